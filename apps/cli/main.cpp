@@ -1,0 +1,105 @@
+// The coactive command-line tool. CLI11 is kept to this file (it is slow to compile).
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "coactive/core/error.h"
+#include "commands.h"
+
+namespace {
+
+std::vector<std::filesystem::path> environment_package_paths() {
+  std::vector<std::filesystem::path> paths;
+  if (const char* value = std::getenv("COACTIVE_PACKAGE_PATH")) {
+    std::stringstream stream(value);
+    std::string entry;
+    while (std::getline(stream, entry, ':'))
+      if (!entry.empty()) paths.emplace_back(entry);
+  }
+  return paths;
+}
+
+void add_robot_options(CLI::App& command, coactive::cli::RobotSelection& selection) {
+  command.add_option("--robot", selection.robot, "Robot: pr2, baxter (built-in models) or the path of a URDF file")
+      ->capture_default_str();
+  command.add_option("--arm", selection.arm, "Arm whose chain is used: right or left")
+      ->check(CLI::IsMember({"right", "left"}))
+      ->capture_default_str();
+  command.add_option("--chain", selection.chain, "Arm chain as BASE:TIP link names (default: the robot's preset)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace coactive;
+  CLI::App app{
+      "coactive: teach a robot arm how you like objects moved, by coactive feedback.\n"
+      "Without a command it runs the main job on the built-in default scene."};
+  app.set_version_flag("--version", "coactive 0.1.0");
+  app.require_subcommand(0, 1);
+
+  cli::CommonOptions common;
+  app.add_flag("--json", common.json, "Machine-readable JSON output on stdout");
+  std::vector<std::string> package_paths;
+  app.add_option("--package-path", package_paths,
+                 "Directory searched for package:// URIs of URDF meshes (repeatable; also COACTIVE_PACKAGE_PATH)");
+
+  cli::SceneCommandOptions run_options;
+  CLI::App* run = app.add_subcommand("run", "The main job: robot, scene, reachable goal and its clearances");
+  run->add_option("--scene", run_options.scene_file, "Scene file (default: the built-in default scene)");
+  run->add_option("--seed", run_options.seed, "Seed of every random choice")->capture_default_str();
+
+  CLI::App* scene = app.add_subcommand("scene", "Scene files");
+  scene->require_subcommand(1);
+  cli::SceneCommandOptions check_options;
+  CLI::App* check = scene->add_subcommand("check", "Validate a scene; report goal reachability and clearances");
+  check->add_option("file", check_options.scene_file, "Scene file")->required();
+  check->add_option("--seed", check_options.seed, "Seed of the IK restarts")->capture_default_str();
+
+  CLI::App* robot = app.add_subcommand("robot", "Robot models");
+  robot->require_subcommand(1);
+  cli::RobotSelection info_selection;
+  CLI::App* info = robot->add_subcommand("info", "Chain, joints, limits and tool frame of a robot arm");
+  add_robot_options(*info, info_selection);
+
+  cli::RobotSelection fk_selection;
+  std::string joint_values;
+  CLI::App* fk = app.add_subcommand("fk", "Forward kinematics: the pose of every chain link");
+  add_robot_options(*fk, fk_selection);
+  fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
+
+  for (CLI::App* command : {run, check, info, fk}) {
+    command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
+    command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return static_cast<int>(ExitCode::kBadInput);
+  }
+  for (const auto& path : package_paths) common.package_paths.emplace_back(path);
+  for (const auto& path : environment_package_paths()) common.package_paths.push_back(path);
+
+  try {
+    if (*check) return cli::run_scene_check(check_options, common);
+    if (*info) return cli::run_robot_info(info_selection, common);
+    if (*fk) return cli::run_fk(fk_selection, joint_values, common);
+    return cli::run_main_job(run_options, common);
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::kBadInput);
+  } catch (const std::exception& e) {
+    std::cerr << "internal error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::kInternal);
+  }
+}

@@ -1,0 +1,14 @@
+# Third-party packages, all from Debian 12 (see scripts/install-deps.sh).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(fcl 0.7 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# KDL's package exports the plain library name; wrap it in a target.
+add_library(coactive_kdl INTERFACE)
+target_include_directories(coactive_kdl SYSTEM INTERFACE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(coactive_kdl INTERFACE ${orocos_kdl_LIBRARIES})

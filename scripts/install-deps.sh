@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of coactive from Debian 12's packages.
+# Idempotent: packages already installed are left alone; nothing is done when all are present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev nlohmann-json3-dev
+  liburdfdom-dev liborocos-kdl-dev
+  libfcl-dev libccd-dev libassimp-dev
+  libompl-dev libdlib-dev libtbb-dev libsqlite3-dev
+  libcli11-dev libcpp-httplib-dev libkissfft-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for package in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$package")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages are installed"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

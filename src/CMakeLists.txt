@@ -1,0 +1,37 @@
+# One library per module; dependencies point one way: core -> robot -> collision -> ...
+
+add_library(coactive_core
+  core/attributes.cpp
+  core/error.cpp
+  core/json_input.cpp
+  core/pose.cpp
+  core/resources.cpp
+  core/scene.cpp
+  core/shape.cpp)
+add_library(coactive::core ALIAS coactive_core)
+target_include_directories(coactive_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(coactive_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE coactive_warnings)
+coactive_embed(coactive_core
+  ${PROJECT_SOURCE_DIR}/robots/pr2.urdf
+  ${PROJECT_SOURCE_DIR}/robots/baxter.urdf
+  ${PROJECT_SOURCE_DIR}/scenes/default.json)
+
+add_library(coactive_robot
+  robot/ik.cpp
+  robot/kinematics.cpp
+  robot/robot_model.cpp
+  robot/urdf_messages.cpp)
+add_library(coactive::robot ALIAS coactive_robot)
+target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model coactive_warnings)
+
+add_library(coactive_collision
+  collision/collision_world.cpp
+  collision/geometry.cpp
+  collision/task_check.cpp)
+add_library(coactive::collision ALIAS coactive_collision)
+target_link_libraries(coactive_collision PUBLIC coactive_robot PRIVATE fcl assimp::assimp coactive_warnings)
+
+add_library(coactive_coactive INTERFACE)
+add_library(coactive::coactive ALIAS coactive_coactive)
+target_link_libraries(coactive_coactive INTERFACE coactive_collision)

@@ -1,0 +1,424 @@
+#include "coactive/collision/collision_world.h"
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+#include <set>
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
+#include "coactive/collision/geometry.h"
+#include "coactive/core/error.h"
+
+namespace coactive {
+namespace {
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+struct Element {
+  std::string name;  // scene object name or robot collision label
+  std::string link;  // robot link (empty for scene objects)
+  Shape shape;
+  std::shared_ptr<const TriangleMesh> mesh;
+  Geometry geometry;
+  int frame = -1;
+  Pose offset = Pose::Identity();
+  int group = 0;
+  bool is_mesh() const { return mesh != nullptr; }
+};
+
+fcl::Transform3d to_fcl(const Pose& pose) {
+  fcl::Transform3d t = fcl::Transform3d::Identity();
+  t.linear() = pose.linear();
+  t.translation() = pose.translation();
+  return t;
+}
+
+/// Penetration depth of two objects, or a negative number when they do not intersect.
+double penetration(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, bool meshes) {
+  fcl::CollisionRequestd request(meshes ? 64 : 1, true);
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(&a, &b, request, result);
+  if (!result.isCollision()) return -1.0;
+  double depth = 0.0;
+  for (std::size_t i = 0; i < result.numContacts(); ++i)
+    depth = std::max(depth, result.getContact(i).penetration_depth);
+  return depth;
+}
+
+/// Distance between two objects (negative: penetration depth), libccd GJK with a 1e-8
+/// tolerance. Box-box pairs also run FCL's own GJK and keep the smaller answer: libccd
+/// returns a vertex-vertex distance for some parallel faces (FCL issue 508), and both
+/// solvers return points on the two surfaces, so the smaller distance is the better one.
+fcl::DistanceResultd pair_distance(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, bool nearest_points) {
+  fcl::DistanceRequestd request(nearest_points, true, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
+  fcl::DistanceResultd result;
+  fcl::distance(&a, &b, request, result);
+  if (a.getNodeType() == fcl::GEOM_BOX && b.getNodeType() == fcl::GEOM_BOX && result.min_distance > 0) {
+    request.gjk_solver_type = fcl::GST_INDEP;
+    fcl::DistanceResultd other;
+    fcl::distance(&a, &b, request, other);
+    if (other.min_distance >= 0 && other.min_distance < result.min_distance) result = other;
+  }
+  return result;
+}
+
+}  // namespace
+
+struct CollisionWorld::Data {
+  std::vector<Element> objects;  // scene objects, in scene order
+  std::vector<Eigen::AlignedBox3d> object_bounds;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> object_fcl;
+  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> object_manager;
+  std::vector<Element> body;  // static robot links
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> body_fcl;
+  std::vector<Element> moving;  // robot links that move with the chain
+  Element held;
+  std::vector<std::pair<int, int>> moving_pairs;     // moving x moving
+  std::vector<std::pair<int, int>> body_pairs;       // moving x body
+  std::vector<int> held_vs_moving;                   // moving elements the held object is checked against
+  std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;
+
+  std::shared_ptr<const TriangleMesh> mesh_for(const Shape& shape) {
+    const auto* mesh = std::get_if<Mesh>(&shape);
+    if (!mesh) return nullptr;
+    std::ostringstream key;
+    key << mesh->resolved_path << '|' << mesh->scale.transpose();
+    auto& slot = mesh_cache[key.str()];
+    if (!slot) slot = load_triangle_mesh(mesh->resolved_path, mesh->scale);
+    return slot;
+  }
+  Element make(std::string name, std::string link, const Shape& shape) {
+    Element element;
+    element.name = std::move(name);
+    element.link = std::move(link);
+    element.shape = shape;
+    element.mesh = mesh_for(shape);
+    element.geometry = make_fcl_geometry(shape, element.mesh.get());
+    return element;
+  }
+};
+
+struct CollisionWorkspace::Impl {
+  std::vector<Pose> frames;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> moving;
+  std::unique_ptr<fcl::CollisionObjectd> held;
+};
+
+CollisionWorkspace::CollisionWorkspace(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CollisionWorkspace::~CollisionWorkspace() = default;
+CollisionWorkspace::CollisionWorkspace(CollisionWorkspace&&) noexcept = default;
+CollisionWorkspace& CollisionWorkspace::operator=(CollisionWorkspace&&) noexcept = default;
+const std::vector<Pose>& CollisionWorkspace::frames() const { return impl_->frames; }
+
+CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, const CollisionOptions& options)
+    : scene_(scene), robot_(robot), options_(options), data_(std::make_unique<Data>()) {
+  Data& d = *data_;
+  d.object_manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+  for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
+    const SceneObject& object = scene_.objects[i];
+    d.objects.push_back(d.make(object.name, "", object.shape));
+    d.object_bounds.push_back(world_bounds(object.shape, object.pose, d.objects.back().mesh.get()));
+    auto fcl_object = std::make_unique<fcl::CollisionObjectd>(d.objects.back().geometry, to_fcl(object.pose));
+    fcl_object->computeAABB();
+    d.object_fcl.push_back(std::move(fcl_object));
+  }
+  for (std::size_t i = 0; i < d.objects.size(); ++i) {
+    d.object_fcl[i]->setUserData(&d.objects[i]);
+    d.object_manager->registerObject(d.object_fcl[i].get());
+  }
+  d.object_manager->setup();
+
+  for (const LinkCollision& link : robot_.collisions()) {
+    Element element = d.make(link.label, link.link, link.shape);
+    element.frame = link.frame;
+    element.offset = link.offset;
+    element.group = link.group;
+    if (link.frame < 0) {
+      auto fcl_object = std::make_unique<fcl::CollisionObjectd>(element.geometry, to_fcl(link.offset));
+      fcl_object->computeAABB();
+      d.body_fcl.push_back(std::move(fcl_object));
+      d.body.push_back(std::move(element));
+    } else {
+      d.moving.push_back(std::move(element));
+    }
+  }
+  d.held = d.make(scene_.manipulated.name, "", scene_.manipulated.shape);
+
+  // Links the scene allows to touch.
+  std::set<std::pair<std::string, std::string>> allowed;
+  std::set<std::string> links;
+  for (const auto& frame : robot_.frames()) links.insert(frame.link);
+  for (const auto& link : robot_.collisions()) links.insert(link.link);
+  for (std::size_t i = 0; i < scene_.robot.allowed_collisions.size(); ++i) {
+    const auto& [a, b] = scene_.robot.allowed_collisions[i];
+    for (const auto& name : {a, b})
+      if (!links.count(name))
+        throw InputError(scene_.source, "robot.allowed_collisions[" + std::to_string(i) + "]",
+                         "no robot link with collision geometry is named '" + name + "'");
+    allowed.insert({a, b});
+    allowed.insert({b, a});
+  }
+
+  const int tool_group = robot_.frames().back().group;
+  for (int i = 0; i < static_cast<int>(d.moving.size()); ++i) {
+    const Element& a = d.moving[static_cast<std::size_t>(i)];
+    if (a.group < tool_group) d.held_vs_moving.push_back(i);
+    for (int j = i + 1; j < static_cast<int>(d.moving.size()); ++j) {
+      const Element& b = d.moving[static_cast<std::size_t>(j)];
+      if (std::abs(a.group - b.group) > 1 && !allowed.count({a.link, b.link})) d.moving_pairs.emplace_back(i, j);
+    }
+    for (int j = 0; j < static_cast<int>(d.body.size()); ++j) {
+      const Element& b = d.body[static_cast<std::size_t>(j)];
+      if (std::abs(a.group - b.group) > 1 && !allowed.count({a.link, b.link})) d.body_pairs.emplace_back(i, j);
+    }
+  }
+
+  // Drop pairs that collide in every sampled configuration: nested geometry at a joint.
+  if (options_.always_colliding_samples > 0 && (!d.moving_pairs.empty() || !d.body_pairs.empty())) {
+    CollisionWorkspace workspace = make_workspace();
+    auto& ws = *workspace.impl_;
+    std::vector<int> moving_hits(d.moving_pairs.size(), 0), body_hits(d.body_pairs.size(), 0);
+    Rng rng(options_.seed);
+    for (int s = 0; s < options_.always_colliding_samples; ++s) {
+      robot_.forward_kinematics(robot_.random_configuration(rng), ws.frames);
+      for (std::size_t m = 0; m < d.moving.size(); ++m) {
+        ws.moving[m]->setTransform(to_fcl(ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset));
+        ws.moving[m]->computeAABB();
+      }
+      for (std::size_t k = 0; k < d.moving_pairs.size(); ++k) {
+        const auto [i, j] = d.moving_pairs[k];
+        const bool meshes = d.moving[static_cast<std::size_t>(i)].is_mesh() || d.moving[static_cast<std::size_t>(j)].is_mesh();
+        if (penetration(*ws.moving[static_cast<std::size_t>(i)], *ws.moving[static_cast<std::size_t>(j)], meshes) >
+            options_.contact_tolerance)
+          ++moving_hits[k];
+      }
+      for (std::size_t k = 0; k < d.body_pairs.size(); ++k) {
+        const auto [i, j] = d.body_pairs[k];
+        const bool meshes = d.moving[static_cast<std::size_t>(i)].is_mesh() || d.body[static_cast<std::size_t>(j)].is_mesh();
+        if (penetration(*ws.moving[static_cast<std::size_t>(i)], *d.body_fcl[static_cast<std::size_t>(j)], meshes) >
+            options_.contact_tolerance)
+          ++body_hits[k];
+      }
+    }
+    std::vector<std::pair<int, int>> kept;
+    for (std::size_t k = 0; k < d.moving_pairs.size(); ++k) {
+      const auto [i, j] = d.moving_pairs[k];
+      if (moving_hits[k] == options_.always_colliding_samples)
+        always_colliding_names_.emplace_back(d.moving[static_cast<std::size_t>(i)].name, d.moving[static_cast<std::size_t>(j)].name);
+      else
+        kept.push_back(d.moving_pairs[k]);
+    }
+    d.moving_pairs = kept;
+    kept.clear();
+    for (std::size_t k = 0; k < d.body_pairs.size(); ++k) {
+      const auto [i, j] = d.body_pairs[k];
+      if (body_hits[k] == options_.always_colliding_samples)
+        always_colliding_names_.emplace_back(d.moving[static_cast<std::size_t>(i)].name, d.body[static_cast<std::size_t>(j)].name);
+      else
+        kept.push_back(d.body_pairs[k]);
+    }
+    d.body_pairs = kept;
+  }
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+CollisionWorkspace CollisionWorld::make_workspace() const {
+  auto impl = std::make_unique<CollisionWorkspace::Impl>();
+  for (const Element& element : data_->moving)
+    impl->moving.push_back(std::make_unique<fcl::CollisionObjectd>(element.geometry));
+  impl->held = std::make_unique<fcl::CollisionObjectd>(data_->held.geometry);
+  return CollisionWorkspace(std::move(impl));
+}
+
+const Eigen::AlignedBox3d& CollisionWorld::object_bounds(std::size_t index) const {
+  return data_->object_bounds.at(index);
+}
+
+namespace {
+
+struct SceneQuery {
+  const Element* probe;
+  double tolerance;
+  std::vector<Contact>* contacts;
+  bool hit = false;
+};
+
+bool scene_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+  auto& query = *static_cast<SceneQuery*>(data);
+  // The registered scene object carries its Element as user data; the probe carries none.
+  fcl::CollisionObjectd* object = a->getUserData() ? a : b;
+  fcl::CollisionObjectd* probe = object == a ? b : a;
+  const auto* element = static_cast<const Element*>(object->getUserData());
+  const double depth = penetration(*probe, *object, element->is_mesh() || query.probe->is_mesh());
+  if (depth > query.tolerance) {
+    query.hit = true;
+    if (query.contacts) query.contacts->push_back({query.probe->name, element->name, depth});
+    return query.contacts == nullptr;  // stop at the first contact unless all are wanted
+  }
+  return false;
+}
+
+}  // namespace
+
+bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts) const {
+  const Data& d = *data_;
+  auto& ws = *workspace.impl_;
+  robot_.forward_kinematics(q, ws.frames);
+  const double tol = options_.contact_tolerance;
+  bool hit = false;
+  auto done = [&] { return hit && contacts == nullptr; };
+  auto probe_scene = [&](fcl::CollisionObjectd& object, const Element& element) {
+    SceneQuery query{&element, tol, contacts};
+    d.object_manager->collide(&object, &query, scene_callback);
+    hit = hit || query.hit;
+  };
+  auto pair = [&](const fcl::CollisionObjectd& a, const Element& ea, const fcl::CollisionObjectd& b, const Element& eb) {
+    if (!a.getAABB().overlap(b.getAABB())) return;
+    const double depth = penetration(a, b, ea.is_mesh() || eb.is_mesh());
+    if (depth > tol) {
+      hit = true;
+      if (contacts) contacts->push_back({ea.name, eb.name, depth});
+    }
+  };
+
+  for (std::size_t m = 0; m < d.moving.size(); ++m) {
+    ws.moving[m]->setTransform(to_fcl(ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset));
+    ws.moving[m]->computeAABB();
+  }
+  ws.held->setTransform(to_fcl(held_pose(ws.frames.back())));
+  ws.held->computeAABB();
+
+  if (!done()) probe_scene(*ws.held, d.held);
+  for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) probe_scene(*ws.moving[m], d.moving[m]);
+  for (std::size_t b = 0; b < d.body.size() && !done(); ++b) pair(*ws.held, d.held, *d.body_fcl[b], d.body[b]);
+  for (const int m : d.held_vs_moving) {
+    if (done()) break;
+    pair(*ws.held, d.held, *ws.moving[static_cast<std::size_t>(m)], d.moving[static_cast<std::size_t>(m)]);
+  }
+  for (const auto& [i, j] : d.moving_pairs) {
+    if (done()) break;
+    pair(*ws.moving[static_cast<std::size_t>(i)], d.moving[static_cast<std::size_t>(i)], *ws.moving[static_cast<std::size_t>(j)],
+         d.moving[static_cast<std::size_t>(j)]);
+  }
+  for (const auto& [i, j] : d.body_pairs) {
+    if (done()) break;
+    pair(*ws.moving[static_cast<std::size_t>(i)], d.moving[static_cast<std::size_t>(i)], *d.body_fcl[static_cast<std::size_t>(j)],
+         d.body[static_cast<std::size_t>(j)]);
+  }
+  return hit;
+}
+
+bool CollisionWorld::is_valid(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
+  return robot_.within_limits(q) && !check(q, workspace, nullptr);
+}
+
+std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
+  std::vector<Contact> found;
+  check(q, workspace, &found);
+  return found;
+}
+
+std::vector<Contact> CollisionWorld::body_contacts() const {
+  std::vector<Contact> found;
+  for (std::size_t b = 0; b < data_->body.size(); ++b) {
+    SceneQuery query{&data_->body[b], options_.contact_tolerance, &found};
+    data_->object_manager->collide(data_->body_fcl[b].get(), &query, scene_callback);
+  }
+  return found;
+}
+
+std::vector<Contact> CollisionWorld::held_object_contacts(const Pose& pose, CollisionWorkspace& workspace) const {
+  auto& ws = *workspace.impl_;
+  ws.held->setTransform(to_fcl(pose));
+  ws.held->computeAABB();
+  std::vector<Contact> found;
+  SceneQuery query{&data_->held, options_.contact_tolerance, &found};
+  data_->object_manager->collide(ws.held.get(), &query, scene_callback);
+  return found;
+}
+
+std::vector<ObjectDistance> CollisionWorld::object_distances(const Pose& pose, CollisionWorkspace& workspace) const {
+  const Data& d = *data_;
+  auto& ws = *workspace.impl_;
+  ws.held->setTransform(to_fcl(pose));
+  ws.held->computeAABB();
+  const Eigen::AlignedBox3d held = world_bounds(d.held.shape, pose, d.held.mesh.get());
+  std::vector<ObjectDistance> out;
+  out.reserve(d.objects.size());
+  for (std::size_t i = 0; i < d.objects.size(); ++i) {
+    const fcl::DistanceResultd result = pair_distance(*ws.held, *d.object_fcl[i], true);
+    ObjectDistance entry;
+    entry.object = i;
+    entry.distance = result.min_distance;
+    entry.on_held = result.nearest_points[0];
+    entry.on_object = result.nearest_points[1];
+    const Eigen::AlignedBox3d& other = d.object_bounds[i];
+    const bool xy_overlap = held.min().x() < other.max().x() && held.max().x() > other.min().x() &&
+                            held.min().y() < other.max().y() && held.max().y() > other.min().y();
+    entry.below = xy_overlap && other.max().z() <= held.min().z() + options_.contact_tolerance;
+    out.push_back(entry);
+  }
+  return out;
+}
+
+Clearance CollisionWorld::clearance(const Pose& pose, CollisionWorkspace& workspace) const {
+  const Data& d = *data_;
+  auto& ws = *workspace.impl_;
+  ws.held->setTransform(to_fcl(pose));
+  ws.held->computeAABB();
+  const Eigen::AlignedBox3d held = world_bounds(d.held.shape, pose, d.held.mesh.get());
+  const double tol = options_.contact_tolerance;
+  auto distance_to = [&](std::size_t i) { return pair_distance(*ws.held, *d.object_fcl[i], false).min_distance; };
+  Clearance out;
+  for (std::size_t i = 0; i < d.objects.size(); ++i) {
+    if (!scene_.objects[i].surface) continue;
+    const Eigen::AlignedBox3d& surface = d.object_bounds[i];
+    const bool xy_overlap = held.min().x() < surface.max().x() && held.max().x() > surface.min().x() &&
+                            held.min().y() < surface.max().y() && held.max().y() > surface.min().y();
+    if (xy_overlap && surface.max().z() <= held.min().z() + tol) {
+      const double gap = held.min().z() - surface.max().z();
+      if (gap < out.vertical) {
+        out.vertical = gap;
+        out.vertical_surface = i;
+      }
+    } else if (surface.max().z() > held.min().z() + tol && surface.min().z() < held.max().z() - tol) {
+      const double gap = distance_to(i);
+      if (gap < out.horizontal) {
+        out.horizontal = gap;
+        out.horizontal_surface = i;
+      }
+    }
+  }
+  if (scene_.table) out.table = distance_to(*scene_.find_object(*scene_.table));
+  return out;
+}
+
+std::pair<double, Contact> CollisionWorld::arm_clearance(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
+  const Data& d = *data_;
+  auto& ws = *workspace.impl_;
+  robot_.forward_kinematics(q, ws.frames);
+  std::pair<double, Contact> best{std::numeric_limits<double>::infinity(), {}};
+  auto measure = [&](fcl::CollisionObjectd& probe, const Element& element) {
+    for (std::size_t i = 0; i < d.objects.size(); ++i) {
+      const fcl::DistanceResultd result = pair_distance(probe, *d.object_fcl[i], false);
+      if (result.min_distance < best.first) best = {result.min_distance, {element.name, d.objects[i].name, 0.0}};
+    }
+  };
+  for (std::size_t m = 0; m < d.moving.size(); ++m) {
+    ws.moving[m]->setTransform(to_fcl(ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset));
+    ws.moving[m]->computeAABB();
+    measure(*ws.moving[m], d.moving[m]);
+  }
+  ws.held->setTransform(to_fcl(held_pose(ws.frames.back())));
+  ws.held->computeAABB();
+  measure(*ws.held, d.held);
+  return best;
+}
+
+}  // namespace coactive

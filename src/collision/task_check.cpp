@@ -1,0 +1,57 @@
+#include "coactive/collision/task_check.h"
+
+#include <iomanip>
+#include <sstream>
+
+#include "coactive/core/error.h"
+
+namespace coactive {
+namespace {
+std::string describe(const std::vector<Contact>& contacts) {
+  std::ostringstream text;
+  text << std::setprecision(3);
+  for (std::size_t i = 0; i < contacts.size() && i < 4; ++i)
+    text << (i ? ", " : "") << contacts[i].first << " with " << contacts[i].second << " (" << contacts[i].depth * 1000
+         << " mm deep)";
+  if (contacts.size() > 4) text << " and " << contacts.size() - 4 << " more";
+  return text.str();
+}
+}  // namespace
+
+Eigen::VectorXd start_configuration(const Scene& scene, const RobotModel& robot) {
+  if (scene.robot.start) return robot.checked_configuration(*scene.robot.start, scene.source, "robot.start");
+  return robot.default_start();
+}
+
+TaskCheck check_task(const CollisionWorld& world, const IkOptions& ik_options) {
+  const Scene& scene = world.scene();
+  const RobotModel& robot = world.robot();
+  CollisionWorkspace workspace = world.make_workspace();
+  TaskCheck check;
+  if (const auto contacts = world.body_contacts(); !contacts.empty())
+    throw InputError(scene.source, "robot.base_pose",
+                     "the robot's body intersects the scene: " + describe(contacts));
+  check.start = start_configuration(scene, robot);
+  if (const auto contacts = world.contacts(check.start, workspace); !contacts.empty())
+    throw InputError(scene.source, scene.robot.start ? "robot.start" : "robot.start (default)",
+                     "the start configuration is in collision: " + describe(contacts));
+  std::tie(check.start_clearance, check.start_closest) = world.arm_clearance(check.start, workspace);
+
+  const Pose goal = scene.manipulated.goal;
+  if (const auto contacts = world.held_object_contacts(goal, workspace); !contacts.empty())
+    throw InputError(scene.source, "manipulated.goal",
+                     "the object at its goal pose intersects the scene: " + describe(contacts));
+
+  IkSolver solver(robot);
+  IkOptions options = ik_options;
+  if (!options.initial_guess) options.initial_guess = check.start;
+  CollisionWorkspace ik_workspace = world.make_workspace();
+  check.goal = solver.solve(world.goal_tool_pose(), options,
+                            [&](const Eigen::VectorXd& q) { return world.is_valid(q, ik_workspace); });
+  check.goal_distances = world.object_distances(goal, workspace);
+  check.goal_clearance = world.clearance(goal, workspace);
+  if (check.goal.success) std::tie(check.goal_arm_clearance, check.goal_closest) = world.arm_clearance(check.goal.q, workspace);
+  return check;
+}
+
+}  // namespace coactive

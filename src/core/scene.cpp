@@ -1,0 +1,213 @@
+#include "coactive/core/scene.h"
+
+#include <set>
+#include <system_error>
+
+#include "coactive/core/error.h"
+#include "coactive/core/resources.h"
+
+namespace coactive {
+namespace {
+
+AttributeMask read_attributes(const JsonField& field, const AttributeVocabulary& vocabulary) {
+  AttributeMask mask = 0;
+  const std::size_t n = field.array_size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const JsonField entry = field.at(i);
+    const std::string name = entry.as_string();
+    const auto index = vocabulary.index_of(name);
+    if (!index) {
+      std::string known;
+      for (const auto& v : vocabulary.names()) known += (known.empty() ? "" : ", ") + v;
+      entry.fail("unknown attribute '" + name + "' (vocabulary: " + known + ")");
+    }
+    const AttributeMask bit = AttributeMask{1} << *index;
+    if (mask & bit) entry.fail("attribute '" + name + "' is listed twice");
+    mask |= bit;
+  }
+  return mask;
+}
+
+std::string read_name(const JsonField& field) {
+  std::string name = field.as_nonempty_string();
+  for (const char c : name)
+    if (static_cast<unsigned char>(c) < 0x20) field.fail("names must not contain control characters");
+  return name;
+}
+
+RobotSpec read_robot(const JsonField& field, const std::filesystem::path& directory) {
+  field.allow_only({"model", "arm", "chain", "base_pose", "start", "locked_joints", "landmarks",
+                    "allowed_collisions"});
+  RobotSpec robot;
+  const JsonField model = field.at("model");
+  robot.model = model.as_nonempty_string();
+  if (robot.model != "pr2" && robot.model != "baxter") {
+    std::filesystem::path path(robot.model);
+    if (path.is_relative()) path = directory / path;
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path, error))
+      model.fail("expected \"pr2\", \"baxter\" or the path of a URDF file; '" + path.string() +
+                 "' does not exist");
+    robot.urdf_path = std::filesystem::absolute(path).lexically_normal().string();
+  }
+  if (const auto arm = field.find("arm")) {
+    robot.arm = arm->as_string();
+    if (robot.arm != "right" && robot.arm != "left")
+      arm->fail("expected \"right\" or \"left\", got \"" + robot.arm + "\"");
+  }
+  if (const auto chain = field.find("chain")) {
+    chain->allow_only({"base", "tip"});
+    robot.chain = ChainSpec{chain->at("base").as_nonempty_string(), chain->at("tip").as_nonempty_string()};
+  }
+  if (const auto landmarks = field.find("landmarks")) {
+    landmarks->allow_only({"shoulder", "elbow", "wrist"});
+    if (const auto f = landmarks->find("shoulder")) robot.landmarks.shoulder = f->as_nonempty_string();
+    if (const auto f = landmarks->find("elbow")) robot.landmarks.elbow = f->as_nonempty_string();
+    if (const auto f = landmarks->find("wrist")) robot.landmarks.wrist = f->as_nonempty_string();
+  }
+  if (const auto base_pose = field.find("base_pose")) robot.base_pose = pose_from_json(*base_pose);
+  if (const auto start = field.find("start")) robot.start = start->as_number_array();
+  if (const auto locked = field.find("locked_joints")) {
+    if (!locked->value().is_object()) locked->fail("expected an object {\"joint\": value}");
+    for (const auto& [joint, unused] : locked->value().items())
+      robot.locked_joints[joint] = locked->at(joint).as_number();
+  }
+  if (const auto allowed = field.find("allowed_collisions")) {
+    for (std::size_t i = 0; i < allowed->array_size(); ++i) {
+      const JsonField pair = allowed->at(i);
+      const auto names = pair.as_string_array();
+      if (names.size() != 2) pair.fail("expected a pair of link names [\"a\", \"b\"]");
+      robot.allowed_collisions.emplace_back(names[0], names[1]);
+    }
+  }
+  return robot;
+}
+
+}  // namespace
+
+std::optional<std::size_t> Scene::find_object(const std::string& object_name) const {
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    if (objects[i].name == object_name) return i;
+  return std::nullopt;
+}
+
+Scene parse_scene(const nlohmann::json& document, const std::string& source,
+                  const std::filesystem::path& directory, const SceneReadOptions& options) {
+  const JsonField root(document, source);
+  root.allow_only({"name", "description", "robot", "objects", "manipulated", "table",
+                   "attribute_vocabulary", "meta"});
+  Scene scene;
+  scene.source = source;
+  scene.directory = directory;
+  scene.name = read_name(root.at("name"));
+  if (const auto description = root.find("description")) scene.description = description->as_string();
+  scene.vocabulary = options.vocabulary;
+  if (const auto vocabulary = root.find("attribute_vocabulary")) {
+    try {
+      scene.vocabulary = AttributeVocabulary(vocabulary->as_string_array());
+    } catch (const std::invalid_argument& error) {
+      vocabulary->fail(error.what());
+    }
+  }
+  if (const auto meta = root.find("meta")) {
+    if (!meta->value().is_object()) meta->fail("expected an object");
+    scene.meta = meta->value();
+  }
+  scene.robot = read_robot(root.at("robot"), directory);
+
+  const JsonField manipulated = root.at("manipulated");
+  manipulated.allow_only({"name", "shape", "attributes", "grasp", "goal"});
+  scene.manipulated.name = read_name(manipulated.at("name"));
+  scene.manipulated.shape = shape_from_json(manipulated.at("shape"), directory.string());
+  if (const auto attributes = manipulated.find("attributes"))
+    scene.manipulated.attributes = read_attributes(*attributes, scene.vocabulary);
+  if (const auto grasp = manipulated.find("grasp")) scene.manipulated.grasp = pose_from_json(*grasp);
+  scene.manipulated.goal = pose_from_json(manipulated.at("goal"));
+
+  const JsonField objects = root.at("objects");
+  std::set<std::string> names{scene.manipulated.name};
+  for (std::size_t i = 0; i < objects.array_size(); ++i) {
+    const JsonField entry = objects.at(i);
+    entry.allow_only({"name", "shape", "pose", "attributes", "surface"});
+    SceneObject object;
+    const JsonField name_field = entry.at("name");
+    object.name = read_name(name_field);
+    if (!names.insert(object.name).second)
+      name_field.fail("the name '" + object.name + "' is used by another object");
+    object.shape = shape_from_json(entry.at("shape"), directory.string());
+    object.pose = pose_from_json(entry.at("pose"));
+    if (const auto attributes = entry.find("attributes"))
+      object.attributes = read_attributes(*attributes, scene.vocabulary);
+    if (const auto surface = entry.find("surface")) object.surface = surface->as_bool();
+    scene.objects.push_back(std::move(object));
+  }
+
+  if (const auto table = root.find("table")) {
+    const std::string table_name = table->as_nonempty_string();
+    const auto index = scene.find_object(table_name);
+    if (!index) table->fail("no object is named '" + table_name + "'");
+    const JsonField entry = objects.at(*index);
+    if (entry.has("surface") && !scene.objects[*index].surface)
+      table->fail("the table '" + table_name + "' is marked \"surface\": false");
+    scene.objects[*index].surface = true;
+    scene.table = table_name;
+  }
+  return scene;
+}
+
+Scene read_scene_file(const std::filesystem::path& path, const SceneReadOptions& options) {
+  const nlohmann::json document = read_json_file(path);
+  const std::filesystem::path directory = std::filesystem::absolute(path).parent_path();
+  return parse_scene(document, path.string(), directory, options);
+}
+
+Scene default_scene() {
+  const auto text = embedded_resource("scenes/default.json");
+  if (!text) throw std::logic_error("the built-in default scene is missing from the build");
+  return parse_scene(parse_json_text(*text, "<built-in default scene>"), "<built-in default scene>",
+                     std::filesystem::current_path());
+}
+
+nlohmann::json scene_to_json(const Scene& scene) {
+  nlohmann::json robot = {{"model", scene.robot.urdf_path.empty() ? scene.robot.model : scene.robot.urdf_path},
+                          {"arm", scene.robot.arm},
+                          {"base_pose", pose_to_json(scene.robot.base_pose)}};
+  if (scene.robot.chain) robot["chain"] = {{"base", scene.robot.chain->base}, {"tip", scene.robot.chain->tip}};
+  if (scene.robot.start) robot["start"] = *scene.robot.start;
+  if (!scene.robot.locked_joints.empty()) robot["locked_joints"] = scene.robot.locked_joints;
+  nlohmann::json landmarks = nlohmann::json::object();
+  if (!scene.robot.landmarks.shoulder.empty()) landmarks["shoulder"] = scene.robot.landmarks.shoulder;
+  if (!scene.robot.landmarks.elbow.empty()) landmarks["elbow"] = scene.robot.landmarks.elbow;
+  if (!scene.robot.landmarks.wrist.empty()) landmarks["wrist"] = scene.robot.landmarks.wrist;
+  if (!landmarks.empty()) robot["landmarks"] = landmarks;
+  if (!scene.robot.allowed_collisions.empty()) {
+    nlohmann::json pairs = nlohmann::json::array();
+    for (const auto& [a, b] : scene.robot.allowed_collisions) pairs.push_back({a, b});
+    robot["allowed_collisions"] = pairs;
+  }
+  nlohmann::json objects = nlohmann::json::array();
+  for (const SceneObject& object : scene.objects) {
+    objects.push_back({{"name", object.name},
+                       {"shape", shape_to_json(object.shape)},
+                       {"pose", pose_to_json(object.pose)},
+                       {"attributes", scene.vocabulary.names_of(object.attributes)},
+                       {"surface", object.surface}});
+  }
+  nlohmann::json document = {
+      {"name", scene.name},
+      {"attribute_vocabulary", scene.vocabulary.names()},
+      {"robot", robot},
+      {"objects", objects},
+      {"manipulated",
+       {{"name", scene.manipulated.name},
+        {"shape", shape_to_json(scene.manipulated.shape)},
+        {"attributes", scene.vocabulary.names_of(scene.manipulated.attributes)},
+        {"grasp", pose_to_json(scene.manipulated.grasp)},
+        {"goal", pose_to_json(scene.manipulated.goal)}}}};
+  if (!scene.description.empty()) document["description"] = scene.description;
+  if (scene.table) document["table"] = *scene.table;
+  if (!scene.meta.empty()) document["meta"] = scene.meta;
+  return document;
+}
+
+}  // namespace coactive

@@ -1,0 +1,564 @@
+#include "coactive/robot/robot_model.h"
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+#include <urdf_parser/urdf_parser.h>
+
+#include "coactive/core/error.h"
+#include "coactive/core/resources.h"
+#include "urdf_messages.h"
+
+namespace coactive {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::string number_text(double value) {
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  return text.str();
+}
+
+bool finite(const urdf::Vector3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+Pose to_pose(const urdf::Pose& pose) {
+  Pose out = Pose::Identity();
+  out.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  const Eigen::Quaterniond q(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
+  out.linear() = q.normalized().toRotationMatrix();
+  return out;
+}
+
+bool movable(const urdf::Joint& joint) {
+  return joint.type == urdf::Joint::REVOLUTE || joint.type == urdf::Joint::CONTINUOUS ||
+         joint.type == urdf::Joint::PRISMATIC;
+}
+
+Eigen::Vector3d unit_axis(const urdf::Joint& joint) {
+  return Eigen::Vector3d(joint.axis.x, joint.axis.y, joint.axis.z).normalized();
+}
+
+/// Transform across `joint` at position `value`.
+Pose joint_transform(const urdf::Joint& joint, double value) {
+  Pose t = to_pose(joint.parent_to_joint_origin_transform);
+  if (joint.type == urdf::Joint::REVOLUTE || joint.type == urdf::Joint::CONTINUOUS) {
+    t.rotate(Eigen::AngleAxisd(value, unit_axis(joint)));
+  } else if (joint.type == urdf::Joint::PRISMATIC) {
+    t.translate(value * unit_axis(joint));
+  }
+  return t;
+}
+
+/// Rejects what urdfdom accepts but kinematics cannot use: NaN or infinite numbers, zero axes,
+/// inverted limits, non-positive geometry sizes, planar and floating joints.
+void validate_model(const urdf::ModelInterface& model, const std::string& source) {
+  for (const auto& [name, joint] : model.joints_) {
+    const std::string field = "joint '" + name + "'";
+    const auto& origin = joint->parent_to_joint_origin_transform;
+    double qx, qy, qz, qw;
+    origin.rotation.getQuaternion(qx, qy, qz, qw);
+    if (!finite(origin.position) || !std::isfinite(qx) || !std::isfinite(qy) || !std::isfinite(qz) ||
+        !std::isfinite(qw))
+      throw InputError(source, field + " origin", "has a NaN or infinite number");
+    if (joint->type == urdf::Joint::FLOATING || joint->type == urdf::Joint::PLANAR)
+      throw InputError(source, field, "floating and planar joints are not supported in a robot arm model");
+    if (!movable(*joint)) continue;
+    if (!finite(joint->axis) || joint->axis.x * joint->axis.x + joint->axis.y * joint->axis.y +
+                                        joint->axis.z * joint->axis.z < 1e-20)
+      throw InputError(source, field + " axis", "must be a finite, non-zero vector");
+    if (joint->type != urdf::Joint::CONTINUOUS) {
+      if (!joint->limits) throw InputError(source, field + " limit", "a revolute or prismatic joint needs limits");
+      if (!std::isfinite(joint->limits->lower) || !std::isfinite(joint->limits->upper))
+        throw InputError(source, field + " limit", "has a NaN or infinite bound");
+      if (joint->limits->lower > joint->limits->upper)
+        throw InputError(source, field + " limit",
+                         "lower " + number_text(joint->limits->lower) + " exceeds upper " +
+                             number_text(joint->limits->upper));
+    }
+    if (joint->limits && (!std::isfinite(joint->limits->velocity) || joint->limits->velocity < 0))
+      throw InputError(source, field + " limit velocity", "must be a finite, non-negative number");
+  }
+  for (const auto& [name, link] : model.links_) {
+    for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
+      const auto& collision = link->collision_array[k];
+      const std::string field = "link '" + name + "' collision " + std::to_string(k);
+      if (!collision->geometry) throw InputError(source, field, "has no geometry");
+      if (!finite(collision->origin.position)) throw InputError(source, field + " origin", "has a NaN or infinite number");
+      const auto& geometry = *collision->geometry;
+      bool ok = true;
+      switch (geometry.type) {
+        case urdf::Geometry::BOX: {
+          const auto& d = static_cast<const urdf::Box&>(geometry).dim;
+          ok = finite(d) && d.x > 0 && d.y > 0 && d.z > 0;
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& c = static_cast<const urdf::Cylinder&>(geometry);
+          ok = std::isfinite(c.radius) && std::isfinite(c.length) && c.radius > 0 && c.length > 0;
+          break;
+        }
+        case urdf::Geometry::SPHERE: {
+          const double r = static_cast<const urdf::Sphere&>(geometry).radius;
+          ok = std::isfinite(r) && r > 0;
+          break;
+        }
+        case urdf::Geometry::MESH: {
+          const auto& s = static_cast<const urdf::Mesh&>(geometry).scale;
+          ok = finite(s) && s.x > 0 && s.y > 0 && s.z > 0;
+          break;
+        }
+      }
+      if (!ok) throw InputError(source, field + " geometry", "sizes must be finite and positive");
+    }
+  }
+}
+
+std::string resolve_mesh(const std::string& uri, const RobotLoadOptions& options, const std::string& field) {
+  std::vector<std::filesystem::path> candidates;
+  std::error_code error;
+  if (uri.rfind("package://", 0) == 0) {
+    const std::string rest = uri.substr(10);
+    const auto slash = rest.find('/');
+    const std::string package = rest.substr(0, slash);
+    const std::string inner = slash == std::string::npos ? "" : rest.substr(slash + 1);
+    std::vector<std::filesystem::path> roots = options.package_paths;
+    if (!options.urdf_directory.empty()) {
+      roots.push_back(options.urdf_directory);
+      roots.push_back(options.urdf_directory.parent_path());
+    }
+    for (const auto& root : roots) {
+      candidates.push_back(root / package / inner);
+      candidates.push_back(root / inner);
+    }
+  } else {
+    std::filesystem::path path(uri.rfind("file://", 0) == 0 ? uri.substr(7) : uri);
+    if (path.is_relative()) path = options.urdf_directory / path;
+    candidates.push_back(path);
+  }
+  for (const auto& candidate : candidates)
+    if (std::filesystem::is_regular_file(candidate, error))
+      return std::filesystem::absolute(candidate).lexically_normal().string();
+  std::string searched;
+  for (const auto& candidate : candidates) searched += (searched.empty() ? "" : ", ") + candidate.string();
+  throw InputError(options.source, field,
+                   "mesh '" + uri + "' not found" + (searched.empty() ? "" : " (searched: " + searched + ")") +
+                       "; add its package root with --package-path or COACTIVE_PACKAGE_PATH");
+}
+
+Shape to_shape(const urdf::Geometry& geometry, const RobotLoadOptions& options, const std::string& field) {
+  switch (geometry.type) {
+    case urdf::Geometry::BOX: {
+      const auto& d = static_cast<const urdf::Box&>(geometry).dim;
+      return Box{Eigen::Vector3d(d.x, d.y, d.z)};
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(geometry);
+      return Cylinder{c.radius, c.length};
+    }
+    case urdf::Geometry::SPHERE:
+      return Sphere{static_cast<const urdf::Sphere&>(geometry).radius};
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(geometry);
+      Mesh mesh;
+      mesh.file = m.filename;
+      mesh.resolved_path = resolve_mesh(m.filename, options, field);
+      mesh.scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      return mesh;
+    }
+  }
+  throw InputError(options.source, field, "unknown geometry type");
+}
+
+std::string spec_field(const RobotLoadOptions& options, const std::string& sub) {
+  return options.spec_field.empty() ? sub : options.spec_field + "." + sub;
+}
+
+}  // namespace
+
+std::optional<RobotPreset> robot_preset(const std::string& robot_name, const std::string& arm) {
+  const bool right = arm == "right";
+  if (robot_name == "pr2") {
+    const std::string p = right ? "r_" : "l_";
+    const std::string o = right ? "l_" : "r_";
+    RobotPreset preset;
+    preset.chain = {"torso_lift_link", p + "gripper_tool_frame"};
+    preset.locked_joints["torso_lift_joint"] = 0.2;
+    // The other arm tucked in against the torso, out of the workspace.
+    const std::vector<double> tucked_left = {0.06024, 1.248526, 1.789070, -1.683386, -1.7343417, -0.0962141, -0.0864407};
+    const std::vector<double> tucked_right = {-0.023593, 1.1072800, -1.5566882, -2.12, -1.4175, -1.8417, 0.21436};
+    const std::vector<std::string> joints = {"shoulder_pan_joint", "shoulder_lift_joint", "upper_arm_roll_joint",
+                                             "elbow_flex_joint",   "forearm_roll_joint",  "wrist_flex_joint",
+                                             "wrist_roll_joint"};
+    const auto& tucked = right ? tucked_left : tucked_right;
+    for (std::size_t i = 0; i < joints.size(); ++i) preset.locked_joints[o + joints[i]] = tucked[i];
+    // Ready: the gripper level and pointing forward, 0.6 m in front of the base at shoulder
+    // height, elbow down (mirrored for the left arm).
+    preset.ready = {-0.898, -0.460, -2.265, -1.877, 2.783, -0.960, -0.591};
+    if (!right)
+      for (const std::size_t i : {0, 2, 4, 6}) preset.ready[i] = -preset.ready[i];
+    return preset;
+  }
+  if (robot_name == "baxter") {
+    const std::string p = right ? "right_" : "left_";
+    const std::string o = right ? "left_" : "right_";
+    RobotPreset preset;
+    preset.chain = {p + "arm_mount", p + "gripper"};
+    // The other arm tucked (Rethink's tuck pose), out of the workspace.
+    const std::vector<double> tucked = right ? std::vector<double>{-1.0, -2.07, 3.0, 2.55, 0.0, 0.01, 0.0}
+                                             : std::vector<double>{1.0, -2.07, -3.0, 2.55, 0.0, 0.01, 0.0};
+    const std::vector<std::string> joints = {"s0", "s1", "e0", "e1", "w0", "w1", "w2"};
+    for (std::size_t i = 0; i < joints.size(); ++i) preset.locked_joints[o + joints[i]] = tucked[i];
+    // Ready: Rethink's untucked pose, the gripper pointing down in front of the robot.
+    preset.ready = right ? std::vector<double>{0.08, -1.0, 1.19, 1.94, -0.67, 1.03, 0.50}
+                         : std::vector<double>{-0.08, -1.0, -1.19, 1.94, 0.67, 1.03, -0.50};
+    return preset;
+  }
+  return std::nullopt;
+}
+
+RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOptions& options) {
+  urdf::ModelInterfaceSharedPtr urdf;
+  {
+    detail::UrdfMessageCapture capture;
+    urdf = urdf::parseURDF(urdf_xml);
+    if (!urdf) {
+      const std::string detail = capture.text();
+      throw InputError(options.source, "", "not a valid URDF" + (detail.empty() ? std::string() : ": " + detail));
+    }
+  }
+  validate_model(*urdf, options.source);
+  if (options.arm != "right" && options.arm != "left")
+    throw InputError(options.spec_source, spec_field(options, "arm"), "expected \"right\" or \"left\"");
+
+  RobotModel model;
+  model.name_ = urdf->getName();
+  model.source_ = options.source;
+  model.arm_ = options.arm;
+  model.base_pose_ = options.base_pose;
+
+  const auto preset = robot_preset(model.name_, options.arm);
+  ChainSpec chain;
+  if (options.chain) {
+    chain = *options.chain;
+  } else if (preset) {
+    chain = preset->chain;
+  } else {
+    throw InputError(options.spec_source, spec_field(options, "chain"),
+                     "the robot '" + model.name_ + "' in " + options.source +
+                         " has no built-in arm chain; name its base and tip links");
+  }
+  const auto base_link = urdf->getLink(chain.base);
+  if (!base_link)
+    throw InputError(options.spec_source, spec_field(options, "chain.base"),
+                     "no link named '" + chain.base + "' in " + options.source);
+  const auto tip_link = urdf->getLink(chain.tip);
+  if (!tip_link)
+    throw InputError(options.spec_source, spec_field(options, "chain.tip"),
+                     "no link named '" + chain.tip + "' in " + options.source);
+
+  // Path tip -> base through parent joints.
+  std::vector<urdf::LinkConstSharedPtr> path;
+  for (auto link = urdf::LinkConstSharedPtr(tip_link); link; link = link->getParent()) {
+    path.push_back(link);
+    if (link->name == chain.base) break;
+  }
+  if (path.back()->name != chain.base)
+    throw InputError(options.spec_source, spec_field(options, "chain"),
+                     "link '" + chain.tip + "' is not below link '" + chain.base + "' in " + options.source);
+  std::reverse(path.begin(), path.end());
+
+  std::map<std::string, std::size_t> chain_index;  // link -> frame index
+  std::set<std::string> chain_joints;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    chain_index[path[i]->name] = i;
+    ChainFrame frame;
+    frame.link = path[i]->name;
+    if (i > 0) {
+      const auto& joint = *path[i]->parent_joint;
+      if (joint.mimic)
+        throw InputError(options.source, "joint '" + joint.name + "'", "mimic joints inside the arm chain are not supported");
+      frame.joint_name = joint.name;
+      frame.origin = to_pose(joint.parent_to_joint_origin_transform);
+      frame.group = model.frames_.back().group;
+      if (movable(joint)) {
+        chain_joints.insert(joint.name);
+        ChainJoint info;
+        info.name = joint.name;
+        info.type = joint.type == urdf::Joint::PRISMATIC   ? JointType::kPrismatic
+                    : joint.type == urdf::Joint::CONTINUOUS ? JointType::kContinuous
+                                                            : JointType::kRevolute;
+        if (info.continuous()) {
+          info.lower = -kPi;
+          info.upper = kPi;
+        } else {
+          info.lower = joint.limits->lower;
+          info.upper = joint.limits->upper;
+        }
+        if (joint.limits) {
+          info.velocity = joint.limits->velocity;
+          info.effort = joint.limits->effort;
+        }
+        frame.joint = static_cast<int>(model.joints_.size());
+        frame.axis = unit_axis(joint);
+        frame.group += 1;
+        model.joints_.push_back(info);
+      }
+    }
+    model.frames_.push_back(frame);
+  }
+  if (model.joints_.empty())
+    throw InputError(options.spec_source, spec_field(options, "chain"),
+                     "the chain " + chain.base + " -> " + chain.tip + " has no movable joint");
+
+  // Locked values for every movable joint off the chain: explicit, else preset, else 0 within limits.
+  for (const auto& [name, value] : options.locked_joints) {
+    const auto joint = urdf->getJoint(name);
+    const std::string field = spec_field(options, "locked_joints." + name);
+    if (!joint) throw InputError(options.spec_source, field, "no joint named '" + name + "' in " + options.source);
+    if (!movable(*joint)) throw InputError(options.spec_source, field, "joint '" + name + "' is fixed");
+    if (chain_joints.count(name))
+      throw InputError(options.spec_source, field, "joint '" + name + "' is on the arm chain; set it in robot.start");
+    if (joint->mimic)
+      throw InputError(options.spec_source, field,
+                       "joint '" + name + "' mimics '" + joint->mimic->joint_name + "'; lock that joint instead");
+    if (joint->type != urdf::Joint::CONTINUOUS &&
+        (value < joint->limits->lower - 1e-12 || value > joint->limits->upper + 1e-12))
+      throw InputError(options.spec_source, field,
+                       "value " + number_text(value) + " is outside the joint limits [" +
+                           number_text(joint->limits->lower) + ", " + number_text(joint->limits->upper) + "]");
+  }
+  std::function<double(const urdf::Joint&, int)> locked_value = [&](const urdf::Joint& joint, int depth) -> double {
+    if (joint.mimic) {
+      const auto master = urdf->getJoint(joint.mimic->joint_name);
+      if (!master || depth > 16 || chain_joints.count(master->name))
+        throw InputError(options.source, "joint '" + joint.name + "' mimic",
+                         "mimics '" + joint.mimic->joint_name + "', which is missing, on the chain or cyclic");
+      return joint.mimic->multiplier * locked_value(*master, depth + 1) + joint.mimic->offset;
+    }
+    if (const auto it = options.locked_joints.find(joint.name); it != options.locked_joints.end()) return it->second;
+    if (preset)
+      if (const auto it = preset->locked_joints.find(joint.name); it != preset->locked_joints.end()) return it->second;
+    if (joint.type == urdf::Joint::CONTINUOUS) return 0.0;
+    return std::clamp(0.0, joint.limits->lower, joint.limits->upper);
+  };
+
+  // Place every link: static links get a world pose, links below a moving chain frame get an
+  // offset from that frame.
+  struct Placement {
+    int frame;
+    Pose offset;
+  };
+  std::map<std::string, Placement> placement;
+  std::function<void(const urdf::Link&, Placement)> place = [&](const urdf::Link& link, Placement here) {
+    placement[link.name] = here;
+    for (const auto& joint : link.child_joints) {
+      const auto child = urdf->getLink(joint->child_link_name);
+      if (!child) continue;
+      const auto it = chain_index.find(child->name);
+      if (it != chain_index.end() && it->second > 0) {  // the chain continues through this joint
+        place(*child, {static_cast<int>(it->second), Pose::Identity()});
+        continue;
+      }
+      const double value = movable(*joint) ? locked_value(*joint, 0) : 0.0;
+      if (movable(*joint)) model.locked_[joint->name] = value;
+      place(*child, {here.frame, here.offset * joint_transform(*joint, value)});
+    }
+  };
+  place(*urdf->getRoot(), {-1, options.base_pose});
+  // Frame 0 is static; everything placed relative to it stays in world coordinates.
+  model.chain_base_pose_ = placement.at(chain.base).offset;
+
+  for (const auto& [link_name, where] : placement) {
+    const auto link = urdf->getLink(link_name);
+    for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
+      const auto& collision = *link->collision_array[k];
+      LinkCollision element;
+      element.link = link_name;
+      element.label = link_name + "[" + std::to_string(k) + "]";
+      element.shape = to_shape(*collision.geometry, options, "link '" + link_name + "' collision " + std::to_string(k));
+      element.frame = where.frame;
+      element.offset = where.offset * to_pose(collision.origin);
+      element.group = where.frame < 0 ? 0 : model.frames_[static_cast<std::size_t>(where.frame)].group;
+      model.collisions_.push_back(std::move(element));
+    }
+  }
+
+  // Landmark frames: named links of the chain, else the links moved by joints 2, ceil(n/2) and n-1.
+  const std::size_t n = model.joints_.size();
+  auto frame_of_joint = [&](std::size_t joint) {
+    for (std::size_t i = 0; i < model.frames_.size(); ++i)
+      if (model.frames_[i].joint == static_cast<int>(joint)) return i;
+    return std::size_t{0};
+  };
+  auto landmark = [&](const std::string& link, std::size_t fallback_joint, const char* which) {
+    if (link.empty()) return frame_of_joint(std::min(fallback_joint, n - 1));
+    const auto it = chain_index.find(link);
+    if (it == chain_index.end())
+      throw InputError(options.spec_source, spec_field(options, std::string("landmarks.") + which),
+                       "link '" + link + "' is not on the chain " + chain.base + " -> " + chain.tip);
+    return it->second;
+  };
+  model.shoulder_ = landmark(options.landmarks.shoulder, n >= 2 ? 1 : 0, "shoulder");
+  model.elbow_ = landmark(options.landmarks.elbow, (n - 1) / 2, "elbow");
+  model.wrist_ = landmark(options.landmarks.wrist, n >= 2 ? n - 2 : 0, "wrist");
+  model.default_start_ = model.middle_configuration();
+  if (preset && !options.chain && preset->ready.size() == n) {
+    model.default_start_ = Eigen::Map<const Eigen::VectorXd>(preset->ready.data(), static_cast<Eigen::Index>(n));
+  }
+  return model;
+}
+
+RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_source,
+                            const std::vector<std::filesystem::path>& package_paths) {
+  RobotLoadOptions options;
+  options.arm = spec.arm;
+  options.chain = spec.chain;
+  options.landmarks = spec.landmarks;
+  options.locked_joints = spec.locked_joints;
+  options.base_pose = spec.base_pose;
+  options.package_paths = package_paths;
+  options.spec_source = scene_source;
+  options.spec_field = "robot";
+  std::string xml;
+  if (spec.urdf_path.empty()) {
+    const auto text = embedded_resource("robots/" + spec.model + ".urdf");
+    if (!text)
+      throw InputError(scene_source, "robot.model", "unknown built-in robot '" + spec.model + "' (expected pr2 or baxter)");
+    xml = std::string(*text);
+    options.source = "<built-in " + spec.model + ">";
+  } else {
+    std::ifstream in(spec.urdf_path, std::ios::binary);
+    if (!in) throw InputError(spec.urdf_path, "", "cannot open URDF file for reading");
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    xml = buffer.str();
+    options.source = spec.urdf_path;
+    options.urdf_directory = std::filesystem::path(spec.urdf_path).parent_path();
+  }
+  return from_urdf(xml, options);
+}
+
+RobotModel RobotModel::load(const std::string& model, const std::string& arm, const std::optional<ChainSpec>& chain,
+                            const std::vector<std::filesystem::path>& package_paths) {
+  RobotSpec spec;
+  spec.model = model;
+  spec.arm = arm;
+  spec.chain = chain;
+  if (model != "pr2" && model != "baxter") {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(model, error))
+      throw InputError("", "--robot", "expected pr2, baxter or the path of a URDF file; '" + model + "' does not exist");
+    spec.urdf_path = std::filesystem::absolute(model).lexically_normal().string();
+  }
+  return load(spec, "", package_paths);
+}
+
+std::vector<std::string> RobotModel::joint_names() const {
+  std::vector<std::string> names;
+  for (const auto& joint : joints_) names.push_back(joint.name);
+  return names;
+}
+
+std::optional<std::size_t> RobotModel::frame_index(const std::string& link) const {
+  for (std::size_t i = 0; i < frames_.size(); ++i)
+    if (frames_[i].link == link) return i;
+  return std::nullopt;
+}
+
+void RobotModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Pose>& frames) const {
+  frames.resize(frames_.size());
+  frames[0] = chain_base_pose_;
+  for (std::size_t i = 1; i < frames_.size(); ++i) {
+    const ChainFrame& frame = frames_[i];
+    Pose pose = frames[i - 1] * frame.origin;
+    if (frame.joint >= 0) {
+      const double value = q[frame.joint];
+      if (joints_[static_cast<std::size_t>(frame.joint)].type == JointType::kPrismatic)
+        pose.translation() += pose.linear() * (value * frame.axis);
+      else
+        pose.linear() = pose.linear() * Eigen::AngleAxisd(value, frame.axis).toRotationMatrix();
+    }
+    frames[i] = pose;
+  }
+}
+
+std::vector<Pose> RobotModel::forward_kinematics(const Eigen::VectorXd& q) const {
+  std::vector<Pose> frames;
+  forward_kinematics(q, frames);
+  return frames;
+}
+
+Pose RobotModel::tool_pose(const Eigen::VectorXd& q) const {
+  std::vector<Pose> frames;
+  forward_kinematics(q, frames);
+  return frames.back();
+}
+
+bool RobotModel::within_limits(const Eigen::VectorXd& q, double tolerance) const {
+  if (static_cast<std::size_t>(q.size()) != joints_.size()) return false;
+  for (std::size_t i = 0; i < joints_.size(); ++i) {
+    if (!std::isfinite(q[static_cast<Eigen::Index>(i)])) return false;
+    if (joints_[i].continuous()) continue;
+    if (q[static_cast<Eigen::Index>(i)] < joints_[i].lower - tolerance ||
+        q[static_cast<Eigen::Index>(i)] > joints_[i].upper + tolerance)
+      return false;
+  }
+  return true;
+}
+
+Eigen::VectorXd RobotModel::wrap(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd out = q;
+  for (std::size_t i = 0; i < joints_.size(); ++i) {
+    if (!joints_[i].continuous()) continue;
+    double& v = out[static_cast<Eigen::Index>(i)];
+    v = std::remainder(v, 2 * kPi);
+    if (v >= kPi) v -= 2 * kPi;
+  }
+  return out;
+}
+
+Eigen::VectorXd RobotModel::random_configuration(Rng& rng) const {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(joints_.size()));
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    q[static_cast<Eigen::Index>(i)] = uniform(rng, joints_[i].lower, joints_[i].upper);
+  return q;
+}
+
+Eigen::VectorXd RobotModel::middle_configuration() const {
+  Eigen::VectorXd q(static_cast<Eigen::Index>(joints_.size()));
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    q[static_cast<Eigen::Index>(i)] = joints_[i].continuous() ? 0.0 : 0.5 * (joints_[i].lower + joints_[i].upper);
+  return q;
+}
+
+Eigen::VectorXd RobotModel::checked_configuration(const std::vector<double>& values, const std::string& source,
+                                                  const std::string& field) const {
+  if (values.size() != joints_.size()) {
+    std::string names;
+    for (const auto& joint : joints_) names += (names.empty() ? "" : ", ") + joint.name;
+    throw InputError(source, field,
+                     "expected " + std::to_string(joints_.size()) + " joint values (" + names + "), got " +
+                         std::to_string(values.size()));
+  }
+  Eigen::VectorXd q(static_cast<Eigen::Index>(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const ChainJoint& joint = joints_[i];
+    const std::string entry = field + "[" + std::to_string(i) + "]";
+    if (!std::isfinite(values[i])) throw InputError(source, entry, "joint value is not finite");
+    if (!joint.continuous() && (values[i] < joint.lower - 1e-9 || values[i] > joint.upper + 1e-9))
+      throw InputError(source, entry,
+                       "value " + number_text(values[i]) + " of joint '" + joint.name + "' is outside its limits [" +
+                           number_text(joint.lower) + ", " + number_text(joint.upper) + "]");
+    q[static_cast<Eigen::Index>(i)] = values[i];
+  }
+  return wrap(q);
+}
+
+}  // namespace coactive

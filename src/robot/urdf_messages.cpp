@@ -1,0 +1,45 @@
+#include "urdf_messages.h"
+
+#include <mutex>
+
+#include <console_bridge/console.h>
+
+namespace coactive::detail {
+namespace {
+
+class CollectingHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!collected.empty()) collected += "; ";
+      collected += text;
+    }
+  }
+  std::string collected;
+};
+
+std::mutex& parser_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+CollectingHandler& handler() {
+  static CollectingHandler instance;
+  return instance;
+}
+
+}  // namespace
+
+UrdfMessageCapture::UrdfMessageCapture() {
+  parser_mutex().lock();
+  handler().collected.clear();
+  console_bridge::useOutputHandler(&handler());
+}
+
+UrdfMessageCapture::~UrdfMessageCapture() {
+  console_bridge::restorePreviousOutputHandler();
+  parser_mutex().unlock();
+}
+
+std::string UrdfMessageCapture::text() const { return handler().collected; }
+
+}  // namespace coactive::detail

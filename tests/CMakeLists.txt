@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Vendor URDFs used as independent references when they are present next to the checkout.
+set(COACTIVE_VENDOR_ROBOTS_DIR "${PROJECT_SOURCE_DIR}/../shared/robots" CACHE PATH
+    "Folder holding the vendors' baxter/ and pr2/ URDFs (tests that need them skip when absent)")
+
+function(coactive_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE coactive::coactive coactive_test_support GTest::gtest_main coactive_warnings)
+  gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "COACTIVE_VENDOR_ROBOTS=${COACTIVE_VENDOR_ROBOTS_DIR}"
+                       DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_library(coactive_test_support INTERFACE)
+target_include_directories(coactive_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(coactive_test_support INTERFACE
+  COACTIVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COACTIVE_CLI_PATH="$<TARGET_FILE:coactive_cli>")
+
+coactive_test(core_test core/scene_test.cpp core/json_input_test.cpp)
+coactive_test(robot_test robot/robot_model_test.cpp robot/vendor_fk_test.cpp robot/ik_test.cpp)
+coactive_test(collision_test collision/collision_world_test.cpp collision/distance_test.cpp)
+coactive_test(cli_test cli/cli_test.cpp)
+add_dependencies(cli_test coactive_cli)

@@ -1,0 +1,183 @@
+// The command-line tool, run as a user runs it: exit codes, messages and JSON output.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "coactive/robot/robot_model.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun run(const std::string& arguments) {
+  testing::TempDir dir;
+  const auto err_file = dir.path() / "stderr";
+  const std::string command = std::string(COACTIVE_CLI_PATH) + " " + arguments + " 2>" + err_file.string();
+  CliRun result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer{};
+  std::size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.err = testing::read_text(err_file);
+  return result;
+}
+
+TEST(Cli, HelpEverywhere) {
+  for (const std::string command : {"", "run", "scene check", "robot info", "fk"}) {
+    const CliRun r = run(command + " --help");
+    EXPECT_EQ(r.code, 0) << command;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
+  }
+}
+
+TEST(Cli, FkJsonMatchesTheLibrary) {
+  const CliRun r = run("fk --robot baxter --arm left --q 0.1,-0.2,0.3,0.4,-0.5,0.6,0.7 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  const RobotModel robot = RobotModel::load("baxter", "left");
+  Eigen::VectorXd q(7);
+  q << 0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 0.7;
+  const auto frames = robot.forward_kinematics(q);
+  ASSERT_EQ(doc["frames"].size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto& pose = doc["frames"][robot.frames()[i].link];
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(pose["position"][k].get<double>(), frames[i].translation()[k], 1e-12);
+    const Eigen::Quaterniond expected(frames[i].rotation());
+    const Eigen::Quaterniond got(pose["orientation"][3].get<double>(), pose["orientation"][0].get<double>(),
+                                 pose["orientation"][1].get<double>(), pose["orientation"][2].get<double>());
+    EXPECT_NEAR(expected.angularDistance(got), 0.0, 1e-9);
+  }
+}
+
+TEST(Cli, FkWithCustomChain) {
+  const CliRun r = run("fk --robot pr2 --chain r_shoulder_pan_link:r_elbow_flex_link --q 0,0,0 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(doc["frames"].contains("r_upper_arm_link"));
+  EXPECT_FALSE(doc["frames"].contains("r_forearm_link"));
+}
+
+TEST(Cli, FkBadInput) {
+  CliRun r = run("fk --robot pr2 --q 0,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--q: expected 7 joint values"), std::string::npos) << r.err;
+  r = run("fk --robot pr2 --q 0,0,zero,0,0,0,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--q[2]: not a number: 'zero'"), std::string::npos) << r.err;
+  r = run("fk --robot pr2 --chain torso_lift_link --q 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--chain: expected BASE:TIP"), std::string::npos) << r.err;
+  r = run("fk --robot pr2 --chain torso_lift_link:r_hand --q 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no link named 'r_hand'"), std::string::npos) << r.err;
+  r = run("fk --robot nothing.urdf --q 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--robot"), std::string::npos) << r.err;
+}
+
+TEST(Cli, RobotInfoJson) {
+  const CliRun r = run("robot info --robot baxter --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["joints"].size(), 7u);
+  EXPECT_EQ(doc["tool_frame"], "right_gripper");
+  EXPECT_EQ(doc["joints"][3]["name"], "right_e1");
+  EXPECT_DOUBLE_EQ(doc["joints"][3]["lower"].get<double>(), -0.05);
+}
+
+TEST(Cli, MainJobOnTheDefaultScene) {
+  const CliRun r = run("--json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(doc["goal"]["reachable"].get<bool>());
+  EXPECT_EQ(doc["goal"]["q"].size(), 7u);
+  EXPECT_EQ(doc["robot"]["name"], "pr2");
+  const CliRun text = run("run");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("goal       reachable"), std::string::npos) << text.out;
+}
+
+TEST(Cli, SceneCheckExitCodes) {
+  testing::TempDir dir;
+  auto scene = testing::minimal_scene();
+  EXPECT_EQ(run("scene check " + dir.write("ok.json", scene.dump()).string()).code, 0);
+
+  const CliRun syntax = run("scene check " + dir.write("broken.json", "{\"name\": \"x\",\n \"robot\": }").string());
+  EXPECT_EQ(syntax.code, 2);
+  EXPECT_NE(syntax.err.find("broken.json: invalid JSON at line 2"), std::string::npos) << syntax.err;
+
+  auto far = scene;
+  far["manipulated"]["goal"]["position"] = {0.62, 0.12, 2.5};
+  const CliRun unreachable = run("scene check " + dir.write("far.json", far.dump()).string());
+  EXPECT_EQ(unreachable.code, 3);
+  EXPECT_NE(unreachable.err.find("unreachable"), std::string::npos) << unreachable.err;
+
+  auto wrong_count = scene;
+  wrong_count["robot"]["start"] = {0.0, 0.1};
+  const CliRun count = run("scene check " + dir.write("count.json", wrong_count.dump()).string());
+  EXPECT_EQ(count.code, 2);
+  EXPECT_NE(count.err.find("count.json: robot.start: expected 7 joint values"), std::string::npos) << count.err;
+
+  auto in_table = scene;
+  in_table["objects"].push_back({{"name", "pillar"},
+                                 {"shape", {{"type", "box"}, {"size", {0.3, 0.3, 1.0}}}},
+                                 {"pose", {{"position", {0.45, -0.4, 1.1}}, {"orientation", {0, 0, 0, 1}}}}});
+  const CliRun collision = run("scene check " + dir.write("pillar.json", in_table.dump()).string());
+  EXPECT_EQ(collision.code, 2);
+  EXPECT_NE(collision.err.find("pillar.json: robot.start (default): the start configuration is in collision"), std::string::npos)
+      << collision.err;
+
+  auto into_robot = scene;
+  into_robot["objects"][0]["pose"]["position"] = {0.3, 0.0, 0.375};  // the table through the PR2's base
+  const CliRun body = run("scene check " + dir.write("body.json", into_robot.dump()).string());
+  EXPECT_EQ(body.code, 2);
+  EXPECT_NE(body.err.find("body.json: robot.base_pose: the robot's body intersects the scene"), std::string::npos)
+      << body.err;
+
+  auto bad_chain = scene;
+  bad_chain["robot"]["chain"] = {{"base", "torso_lift_link"}, {"tip", "r_gripper"}};
+  const CliRun chain = run("scene check " + dir.write("chain.json", bad_chain.dump()).string());
+  EXPECT_EQ(chain.code, 2);
+  EXPECT_NE(chain.err.find("chain.json: robot.chain.tip: no link named 'r_gripper'"), std::string::npos) << chain.err;
+
+  const CliRun json = run("scene check --json " + dir.write("ok2.json", scene.dump()).string());
+  ASSERT_EQ(json.code, 0) << json.err;
+  const auto doc = nlohmann::json::parse(json.out);
+  EXPECT_NEAR(doc["goal"]["clearance"]["vertical"].get<double>(), 0.001, 1e-9);
+  EXPECT_EQ(doc["goal"]["clearance"]["vertical_surface"], "table");
+}
+
+TEST(Cli, BrokenUrdfInScene) {
+  testing::TempDir dir;
+  auto scene = testing::minimal_scene();
+  scene["robot"]["model"] = dir.write("arm.urdf", "<robot name='arm'><link name='a'>").string();
+  const CliRun r = run("scene check " + dir.write("s.json", scene.dump()).string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("arm.urdf: not a valid URDF"), std::string::npos) << r.err;
+}
+
+TEST(Cli, VendorUrdfsLoad) {
+  const auto dir = testing::vendor_robots_dir();
+  if (!dir) GTEST_SKIP() << "vendor URDFs not found";
+  for (const std::string robot : {"pr2/pr2.urdf", "baxter/baxter.urdf"}) {
+    const CliRun r = run("robot info --json --robot " + (*dir / robot).string());
+    ASSERT_EQ(r.code, 0) << robot << ": " << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["joints"].size(), 7u);
+  }
+}
+
+}  // namespace
+}  // namespace coactive

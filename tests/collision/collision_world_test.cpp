@@ -1,0 +1,209 @@
+#include "coactive/collision/collision_world.h"
+
+#include <gtest/gtest.h>
+
+#include "coactive/collision/task_check.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+// Three links of 0.5 m in the x-y plane (axes along z), each a 0.4 x 0.04 x 0.04 box centred
+// on its link, on a mount 1 m above the world origin. The tool frame is at the end of link 3.
+constexpr const char* kFoldingArm = R"(<?xml version="1.0"?>
+<robot name="folding">
+  <link name="root"/>
+  <link name="mount"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="link1"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.4 0.04 0.04"/></geometry></collision></link>
+  <link name="link2"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.4 0.04 0.04"/></geometry></collision></link>
+  <link name="link3"><collision><origin xyz="0.25 0 0"/><geometry><box size="0.4 0.04 0.04"/></geometry></collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="j1" type="revolute"><parent link="mount"/><child link="link1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="link2"/><child link="link3"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="link3"/><child link="tool"/><origin xyz="0.5 0 0"/></joint>
+</robot>)";
+
+Pose at(double x, double y, double z) {
+  Pose pose = Pose::Identity();
+  pose.translation() = Eigen::Vector3d(x, y, z);
+  return pose;
+}
+
+Scene folding_scene() {
+  Scene scene;
+  scene.name = "folding";
+  scene.source = "folding.json";
+  scene.manipulated.name = "ball";
+  scene.manipulated.shape = Sphere{0.03};
+  scene.manipulated.grasp = at(0.03, 0, 0);
+  SceneObject table;
+  table.name = "table";
+  table.shape = Box{Eigen::Vector3d(2, 2, 0.5)};
+  table.pose = at(0, 0, 0.25);
+  table.surface = true;
+  scene.objects.push_back(table);
+  scene.table = "table";
+  return scene;
+}
+
+RobotModel folding_robot() {
+  RobotLoadOptions options;
+  options.source = "folding.urdf";
+  options.chain = ChainSpec{"mount", "tool"};
+  return RobotModel::from_urdf(kFoldingArm, options);
+}
+
+TEST(CollisionWorld, StraightArmIsValid) {
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(folding_scene(), robot);
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.is_valid(Eigen::Vector3d(0, 0, 0), ws));
+  EXPECT_TRUE(world.contacts(Eigen::Vector3d(0, 0, 0), ws).empty());
+}
+
+TEST(CollisionWorld, NonAdjacentLinksCollideAdjacentOnesDoNot) {
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(folding_scene(), robot);
+  auto ws = world.make_workspace();
+  // Link 2 folded back over link 1: adjacent, not checked.
+  EXPECT_TRUE(world.is_valid(Eigen::Vector3d(0, 2.6, 0), ws));
+  // Link 3 folded down across link 1 (crossing it at x ~ 0.21): a self-collision.
+  const Eigen::Vector3d crossing(0, 2.6, 2.6);
+  EXPECT_FALSE(world.is_valid(crossing, ws));
+  const auto contacts = world.contacts(crossing, ws);
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_EQ(contacts[0].first, "link1[0]");
+  EXPECT_EQ(contacts[0].second, "link3[0]");
+  EXPECT_GT(contacts[0].depth, 0.01);
+}
+
+TEST(CollisionWorld, AllowedCollisionsAreSkipped) {
+  Scene scene = folding_scene();
+  scene.robot.allowed_collisions = {{"link1", "link3"}};
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.is_valid(Eigen::Vector3d(0, 2.6, 2.6), ws));
+  scene.robot.allowed_collisions = {{"link1", "link9"}};
+  COACTIVE_EXPECT_INPUT_ERROR(CollisionWorld(scene, robot),
+                              "folding\\.json: robot\\.allowed_collisions\\[0\\]: no robot link .* named 'link9'");
+}
+
+TEST(CollisionWorld, ArmAgainstSceneObjectsAndLimits) {
+  Scene scene = folding_scene();
+  SceneObject post;
+  post.name = "post";
+  post.shape = Cylinder{0.05, 1.0};
+  post.pose = at(0.75, 0, 1.0);
+  scene.objects.push_back(post);
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  auto ws = world.make_workspace();
+  const auto contacts = world.contacts(Eigen::Vector3d(0, 0, 0), ws);
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_EQ(contacts[0].first, "link2[0]");
+  EXPECT_EQ(contacts[0].second, "post");
+  EXPECT_TRUE(world.is_valid(Eigen::Vector3d(1.0, 0, 0), ws));
+  EXPECT_FALSE(world.is_valid(Eigen::Vector3d(3.5, 0, 0), ws));  // beyond the joint limit
+}
+
+TEST(CollisionWorld, HeldObjectRestingOnTableIsNotAContactButSinkingIsOne) {
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(folding_scene(), robot);
+  auto ws = world.make_workspace();
+  // Sphere of radius 0.03 touching the table top (z = 0.5).
+  EXPECT_TRUE(world.held_object_contacts(at(0.3, 0.3, 0.53), ws).empty());
+  const auto sunk = world.held_object_contacts(at(0.3, 0.3, 0.525), ws);
+  ASSERT_EQ(sunk.size(), 1u);
+  EXPECT_EQ(sunk[0].first, "ball");
+  EXPECT_EQ(sunk[0].second, "table");
+  EXPECT_NEAR(sunk[0].depth, 0.005, 1e-4);
+}
+
+TEST(CollisionWorld, HeldObjectAgainstTheArm) {
+  Scene scene = folding_scene();
+  // Hold the ball 0.6 m behind the tool: with the arm straight it sits inside link 2.
+  scene.manipulated.grasp = at(-0.7, 0, 0);
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  auto ws = world.make_workspace();
+  const auto contacts = world.contacts(Eigen::Vector3d(0, 0, 0), ws);
+  ASSERT_FALSE(contacts.empty());
+  EXPECT_EQ(contacts[0].first, "ball");
+  EXPECT_EQ(contacts[0].second, "link2[0]");
+  // The ball inside link 3 (the tool's own link) is not a contact: the hand holds it.
+  scene.manipulated.grasp = at(-0.25, 0, 0);
+  const CollisionWorld holding(scene, robot);
+  auto ws2 = holding.make_workspace();
+  EXPECT_TRUE(holding.is_valid(Eigen::Vector3d(0, 0, 0), ws2));
+}
+
+TEST(TaskCheck, StartInCollisionIsBadInput) {
+  Scene scene = folding_scene();
+  scene.robot.start = std::vector<double>{0, 2.6, 2.6};
+  scene.manipulated.goal = at(1.0, 0.5, 1.0);
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  COACTIVE_EXPECT_INPUT_ERROR(check_task(world), "^folding\\.json: robot\\.start: the start configuration is in collision: link1\\[0\\] with link3\\[0\\]");
+}
+
+TEST(TaskCheck, GoalInsideAnObjectIsBadInput) {
+  Scene scene = folding_scene();
+  scene.robot.start = std::vector<double>{0, 0, 0};
+  scene.manipulated.goal = at(0.5, 0.5, 0.45);
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  COACTIVE_EXPECT_INPUT_ERROR(check_task(world), "folding\\.json: manipulated\\.goal: the object at its goal pose intersects the scene: ball with table");
+}
+
+TEST(TaskCheck, ReachableGoalOfThePlanarArm) {
+  Scene scene = folding_scene();
+  scene.robot.start = std::vector<double>{0, 0, 0};
+  // The ball 0.03 beyond the tool; reachable in the plane z = 1 (orientation: yaw 0.3).
+  scene.manipulated.goal = at(0.9, 0.6, 1.0);
+  scene.manipulated.goal.rotate(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  const TaskCheck check = check_task(world);
+  ASSERT_TRUE(check.goal.success) << check.goal.reason;
+  const Pose held = world.held_pose(robot.tool_pose(check.goal.q));
+  EXPECT_LE((held.translation() - scene.manipulated.goal.translation()).norm(), 1e-6);
+  EXPECT_LE(rotation_distance(held.linear(), scene.manipulated.goal.linear()), 1e-6);
+  EXPECT_NEAR(check.goal_clearance.vertical, 1.0 - 0.03 - 0.5, 1e-9);
+}
+
+TEST(TaskCheck, UnreachableGoalIsReportedNotThrown) {
+  Scene scene = folding_scene();
+  scene.robot.start = std::vector<double>{0, 0, 0};
+  scene.manipulated.goal = at(0.9, 0.6, 1.4);  // out of the arm's plane
+  const RobotModel robot = folding_robot();
+  const CollisionWorld world(scene, robot);
+  IkOptions options;
+  options.max_attempts = 8;
+  const TaskCheck check = check_task(world, options);
+  EXPECT_FALSE(check.goal.success);
+  EXPECT_FALSE(check.goal.reason.empty());
+}
+
+TEST(TaskCheck, DefaultSceneGoalIsReachableAndCollisionFree) {
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  const TaskCheck check = check_task(world);
+  ASSERT_TRUE(check.goal.success) << check.goal.reason;
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.is_valid(check.goal.q, ws));
+  const Pose held = world.held_pose(robot.tool_pose(check.goal.q));
+  EXPECT_LE((held.translation() - scene.manipulated.goal.translation()).norm(), 1e-6);
+  EXPECT_GT(check.start_clearance, 0.0);
+  // The cup stands 1 mm above the table at its goal.
+  EXPECT_NEAR(check.goal_clearance.vertical, 0.001, 1e-9);
+}
+
+}  // namespace
+}  // namespace coactive
