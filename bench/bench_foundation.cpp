@@ -3,7 +3,11 @@
 #include <benchmark/benchmark.h>
 #include <kdl/chainfksolverpos_recursive.hpp>
 
+#include <fcl/narrowphase/collision_object.h>
+#include <fcl/narrowphase/distance.h>
+
 #include "coactive/collision/collision_world.h"
+#include "coactive/collision/geometry.h"
 #include "coactive/robot/ik.h"
 #include "coactive/robot/kinematics.h"
 
@@ -64,6 +68,41 @@ void BM_HeldObjectDistances(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(scene.objects.size());
 }
 
+// Reference: the same held-object distances as plain FCL calls (libccd GJK, nearest points,
+// one solver per pair), without the project's wrapper.
+void BM_RawFclDistances(benchmark::State& state) {
+  const Scene scene = benchmark_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  const auto qs = configurations(robot, 256);
+  std::vector<fcl::Transform3d> poses;
+  for (const auto& q : qs) {
+    const Pose p = world.held_pose(robot.tool_pose(q));
+    fcl::Transform3d t = fcl::Transform3d::Identity();
+    t.linear() = p.linear();
+    t.translation() = p.translation();
+    poses.push_back(t);
+  }
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+  for (const auto& object : scene.objects) {
+    fcl::Transform3d t = fcl::Transform3d::Identity();
+    t.linear() = object.pose.linear();
+    t.translation() = object.pose.translation();
+    objects.push_back(std::make_unique<fcl::CollisionObjectd>(make_fcl_geometry(object.shape), t));
+  }
+  fcl::CollisionObjectd held(make_fcl_geometry(scene.manipulated.shape));
+  const fcl::DistanceRequestd request(true, true, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    held.setTransform(poses[i++ & 255]);
+    for (const auto& object : objects) {
+      fcl::DistanceResultd result;
+      fcl::distance(&held, object.get(), request, result);
+      benchmark::DoNotOptimize(result.min_distance);
+    }
+  }
+}
+
 void BM_HeldObjectClearance(benchmark::State& state) {
   const Scene scene = benchmark_scene();
   const RobotModel robot = RobotModel::load(scene.robot, scene.source);
@@ -107,6 +146,7 @@ BENCHMARK_CAPTURE(BM_KdlFkAllFrames, pr2, "pr2");
 BENCHMARK_CAPTURE(BM_FkAllFrames, baxter, "baxter");
 BENCHMARK_CAPTURE(BM_KdlFkAllFrames, baxter, "baxter");
 BENCHMARK(BM_HeldObjectDistances);
+BENCHMARK(BM_RawFclDistances);
 BENCHMARK(BM_HeldObjectClearance);
 BENCHMARK(BM_ConfigurationValidity);
 BENCHMARK(BM_IkGoal)->Unit(benchmark::kMillisecond);
