@@ -12,3 +12,13 @@ find_package(Threads REQUIRED)
 add_library(coactive_kdl INTERFACE)
 target_include_directories(coactive_kdl SYSTEM INTERFACE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(coactive_kdl INTERFACE ${orocos_kdl_LIBRARIES})
+find_package(ompl 1.5 REQUIRED)
+find_package(TBB REQUIRED)
+
+# OMPL exports variables, not a target. Its library list also names a bare "ode" and the Boost
+# development libraries, which libompl.so already links itself: keep only libompl.
+add_library(coactive_ompl INTERFACE)
+set(coactive_ompl_libraries ${OMPL_LIBRARIES})
+list(FILTER coactive_ompl_libraries INCLUDE REGEX "libompl")
+target_include_directories(coactive_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(coactive_ompl INTERFACE ${coactive_ompl_libraries})

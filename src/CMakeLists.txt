@@ -15,7 +15,8 @@ target_link_libraries(coactive_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann
 coactive_embed(coactive_core
   ${PROJECT_SOURCE_DIR}/robots/pr2.urdf
   ${PROJECT_SOURCE_DIR}/robots/baxter.urdf
-  ${PROJECT_SOURCE_DIR}/scenes/default.json)
+  ${PROJECT_SOURCE_DIR}/scenes/default.json
+  ${PROJECT_SOURCE_DIR}/scenes/baxter-checkout.json)
 
 add_library(coactive_robot
   robot/ik.cpp
@@ -32,6 +33,12 @@ add_library(coactive_collision
 add_library(coactive::collision ALIAS coactive_collision)
 target_link_libraries(coactive_collision PUBLIC coactive_robot PRIVATE fcl assimp::assimp coactive_warnings)
 
+add_library(coactive_planning
+  planning/sampler.cpp
+  planning/trajectory.cpp)
+add_library(coactive::planning ALIAS coactive_planning)
+target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coactive_ompl TBB::tbb coactive_warnings)
+
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)
-target_link_libraries(coactive_coactive INTERFACE coactive_collision)
+target_link_libraries(coactive_coactive INTERFACE coactive_planning)

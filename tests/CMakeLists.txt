@@ -9,6 +9,7 @@ function(coactive_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE coactive::coactive coactive_test_support GTest::gtest_main coactive_warnings)
   gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "COACTIVE_VENDOR_ROBOTS=${COACTIVE_VENDOR_ROBOTS_DIR}"
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -22,3 +23,4 @@ coactive_test(robot_test robot/robot_model_test.cpp robot/vendor_fk_test.cpp rob
 coactive_test(collision_test collision/collision_world_test.cpp collision/distance_test.cpp)
 coactive_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test coactive_cli)
+coactive_test(planning_test planning/sampler_test.cpp)

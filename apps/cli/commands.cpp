@@ -1,6 +1,12 @@
 #include "commands.h"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <thread>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -9,6 +15,7 @@
 
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/task_check.h"
+#include "coactive/planning/sampler.h"
 #include "coactive/core/error.h"
 #include "coactive/core/scene.h"
 #include "coactive/robot/robot_model.h"
@@ -172,10 +179,10 @@ void print_task(const Scene& scene, const TaskCheck& check) {
 }
 
 Scene load_scene(const SceneCommandOptions& options) {
-  return options.scene_file.empty() ? default_scene() : read_scene_file(options.scene_file);
+  return options.scene_file.empty() ? default_scene() : read_scene(options.scene_file);
 }
 
-int check_scene(const SceneCommandOptions& options, const CommonOptions& common, bool main_job) {
+int check_scene(const SceneCommandOptions& options, const CommonOptions& common) {
   const Scene scene = load_scene(options);
   const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
   const CollisionWorld world(scene, robot);
@@ -185,10 +192,8 @@ int check_scene(const SceneCommandOptions& options, const CommonOptions& common,
   if (common.json) {
     nlohmann::json out = task_json(scene, robot, check);
     out["seed"] = options.seed;
-    if (main_job) out["robot"] = robot_json(robot);
     std::cout << out.dump(2) << "\n";
   } else {
-    if (main_job) print_robot(robot);
     print_task(scene, check);
   }
   if (!check.goal.success) {
@@ -198,15 +203,170 @@ int check_scene(const SceneCommandOptions& options, const CommonOptions& common,
   return static_cast<int>(ExitCode::kOk);
 }
 
+/// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  ~ProgressBar() {
+    if (drawn_) std::cerr << "\r\033[K" << std::flush;
+  }
+  void operator()(std::size_t done, std::size_t total) {
+    if (!enabled_ || total == 0) return;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(kWidth * done / total);
+    std::cerr << "\rsampling [" << std::string(static_cast<std::size_t>(filled), '#')
+              << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/" << total << std::flush;
+    drawn_ = true;
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+};
+
+SamplerOptions sampler_options(const SampleCommandOptions& options) {
+  SamplerOptions sampler;
+  sampler.count = options.count;
+  sampler.seed = options.seed;
+  sampler.planner = options.planner;
+  sampler.waypoints = options.waypoints;
+  sampler.threads = options.threads;
+  sampler.time_per_trajectory = options.time_per_trajectory;
+  sampler.time_budget = options.time_budget;
+  sampler.diversity.min_separation = options.min_separation;
+  sampler.diversity.random_goal_bias = !options.no_goal_bias;
+  sampler.diversity.random_obstacles = !options.no_random_obstacles;
+  sampler.diversity.block_waypoints = !options.no_block_waypoints;
+  return sampler;
+}
+
+nlohmann::json report_json(const SampleReport& report, const SamplerOptions& options) {
+  return {{"status", sample_status_name(report.status)},
+          {"seed", options.seed},
+          {"planner", options.planner},
+          {"requested", options.count},
+          {"found", report.trajectories.size()},
+          {"attempts", report.attempts},
+          {"planner_failures", report.planner_failures},
+          {"duplicates", report.duplicates},
+          {"invalid_after_smoothing", report.invalid},
+          {"goal_configurations", report.goal_configurations},
+          {"time_budget_hit", report.time_budget_hit},
+          {"min_separation", options.diversity.min_separation},
+          {"segment_resolution", options.segment_resolution}};
+}
+
+/// Smallest distance between the arm or held object and the scene along a trajectory.
+double trajectory_clearance(const CollisionWorld& world, const Trajectory& trajectory, CollisionWorkspace& workspace) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Waypoint& w : trajectory.waypoints) best = std::min(best, world.arm_clearance(w.q, workspace).first);
+  return best;
+}
+
+void print_candidates(const CollisionWorld& world, const SampleReport& report) {
+  auto workspace = world.make_workspace();
+  std::cout << "candidates " << report.trajectories.size() << " sampled in " << fixed(report.seconds, 2) << " s ("
+            << report.attempts << " attempts, " << report.duplicates << " near-duplicates dropped)\n"
+            << "           " << std::left << std::setw(6) << "id" << std::right << std::setw(11) << "joint rad"
+            << std::setw(11) << "object m" << std::setw(10) << "time s" << std::setw(13) << "clearance m"
+            << std::setw(13) << "max height m" << "\n";
+  for (const Trajectory& t : report.trajectories) {
+    double height = -std::numeric_limits<double>::infinity();
+    for (const Waypoint& w : t.waypoints) height = std::max(height, w.object.translation().z());
+    std::cout << "           " << std::left << std::setw(6) << t.id << std::right << std::setw(11) << fixed(t.joint_length, 2)
+              << std::setw(11) << fixed(t.object_length, 3) << std::setw(10) << fixed(t.duration, 2) << std::setw(13)
+              << fixed(trajectory_clearance(world, t, workspace), 3) << std::setw(13) << fixed(height, 3) << "\n";
+  }
+}
+
 }  // namespace
 
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common) {
-  return check_scene(options, common, true);
+  const Scene scene = load_scene(options);
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
+  const CollisionWorld world(scene, robot);
+  IkOptions ik;
+  ik.seed = options.seed;
+  const TaskCheck check = check_task(world, ik);
+  if (!check.goal.success) {
+    if (common.json) std::cout << task_json(scene, robot, check).dump(2) << "\n";
+    else print_task(scene, check);
+    std::cerr << "error: " << scene.source << ": manipulated.goal: unreachable: " << check.goal.reason << "\n";
+    return static_cast<int>(ExitCode::kInfeasible);
+  }
+  SampleCommandOptions sample;
+  sample.count = options.count;
+  sample.seed = options.seed;
+  const SamplerOptions sampler = sampler_options(sample);
+  SampleReport report;
+  {
+    ProgressBar bar(!common.json);
+    report = sample_trajectories(world, check.start, sampler, [&](std::size_t d, std::size_t t) { bar(d, t); });
+  }
+  if (common.json) {
+    nlohmann::json out = task_json(scene, robot, check);
+    out["seed"] = options.seed;
+    out["robot"] = robot_json(robot);
+    out["sampling"] = report_json(report, sampler);
+    out["candidates"] = trajectory_set_to_json(scene.name, robot, report.trajectories, nlohmann::json::object())["trajectories"];
+    std::cout << out.dump(2) << "\n";
+  } else {
+    print_robot(robot);
+    print_task(scene, check);
+    print_candidates(world, report);
+  }
+  if (report.status != SampleStatus::kComplete) {
+    std::cerr << "error: " << scene.source << ": " << report.message << "\n";
+    return static_cast<int>(ExitCode::kInfeasible);
+  }
+  return static_cast<int>(ExitCode::kOk);
 }
 
-int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common) {
-  return check_scene(options, common, false);
+int run_sample(const SampleCommandOptions& options, const CommonOptions& common) {
+  SceneCommandOptions scene_options;
+  scene_options.scene_file = options.scene_file;
+  const Scene scene = load_scene(scene_options);
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
+  const CollisionWorld world(scene, robot);
+  // Bad input (start in collision, goal inside an object) is reported here with exit code 2.
+  const Eigen::VectorXd start = validate_task(world);
+  const SamplerOptions sampler = sampler_options(options);
+  SampleReport report;
+  {
+    ProgressBar bar(!options.quiet && !options.geometric);
+    report = options.geometric ? geometric_trajectory(world, start, sampler)
+                               : sample_trajectories(world, start, sampler, [&](std::size_t d, std::size_t t) { bar(d, t); });
+  }
+  const bool complete = report.status == SampleStatus::kComplete;
+  const bool write = complete || (options.partial && !report.trajectories.empty());
+  nlohmann::json info = report_json(report, sampler);
+  if (options.geometric) info["planner"] = "geometric";
+  if (write) {
+    const nlohmann::json document = trajectory_set_to_json(scene.name, robot, report.trajectories, info);
+    if (options.out.empty()) {
+      std::cout << document.dump() << "\n";
+    } else {
+      std::ofstream file(options.out, std::ios::binary);
+      if (!file) throw InputError(options.out, "--out", "cannot open the file for writing");
+      file << document.dump() << "\n";
+      if (!file.flush()) throw InputError(options.out, "--out", "writing the file failed");
+    }
+  }
+  if (!options.out.empty() || !write) {
+    if (common.json && !options.out.empty()) {
+      std::cout << info.dump(2) << "\n";
+    } else if (!options.quiet || !complete) {
+      std::cerr << (complete ? "" : "error: ") << scene.source << ": "
+                << (complete ? "sampled " + std::to_string(report.trajectories.size()) + " trajectories in " +
+                                   fixed(report.seconds, 2) + " s"
+                             : report.message + (write ? " (partial set written)" : ""))
+                << "\n";
+    }
+  }
+  return complete ? 0 : static_cast<int>(ExitCode::kInfeasible);
 }
+
+int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common) { return check_scene(options, common); }
 
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common) {
   const RobotModel robot = load_selected(selection, common);
@@ -266,6 +426,64 @@ int run_fk(const RobotSelection& selection, const std::string& joint_values, con
               << fixed(p.y(), 6) << ", " << fixed(p.z(), 6) << "]  q = [" << fixed(r.x(), 6) << ", " << fixed(r.y(), 6)
               << ", " << fixed(r.z(), 6) << ", " << fixed(r.w(), 6) << "]\n";
   }
+  return 0;
+}
+
+}  // namespace coactive::cli
+
+namespace coactive::cli {
+
+int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common) {
+  using Clock = std::chrono::steady_clock;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  nlohmann::json rows = nlohmann::json::array();
+  if (!common.json)
+    std::cout << "bench sample: " << options.count << " trajectories per run, median of " << options.repeat
+              << " runs, " << cores << " hardware threads\n"
+              << std::left << std::setw(26) << "scene" << std::right << std::setw(14) << "plain traj/s" << std::setw(15)
+              << "diverse traj/s" << std::setw(8) << "ratio" << std::setw(16) << "diverse wall s" << std::setw(10)
+              << "threads" << std::setw(14) << "plain ms/traj" << "\n";
+  for (const std::string& name : options.scenes) {
+    const Scene scene = read_scene(name);
+    const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
+    const CollisionWorld world(scene, robot);
+    const Eigen::VectorXd start = validate_task(world);
+    std::vector<double> plain_per, diverse_per, wall;
+    for (std::size_t r = 0; r < options.repeat; ++r) {
+      SamplerOptions sampler;
+      sampler.count = options.count;
+      sampler.seed = options.seed + r;
+      sampler.threads = 1;
+      const SampleReport plain = plain_rrtconnect_trajectories(world, start, sampler, options.count);
+      const SampleReport one = sample_trajectories(world, start, sampler);
+      sampler.threads = 0;
+      const auto t0 = Clock::now();
+      const SampleReport all = sample_trajectories(world, start, sampler);
+      const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+      if (plain.trajectories.empty() || one.trajectories.empty() || all.trajectories.empty())
+        throw std::runtime_error("bench sample: a run on " + scene.name + " found no trajectory");
+      plain_per.push_back(plain.seconds / static_cast<double>(plain.trajectories.size()));
+      diverse_per.push_back(one.seconds / static_cast<double>(one.trajectories.size()));
+      wall.push_back(seconds);
+    }
+    const double p = median(plain_per), d = median(diverse_per), w = median(wall);
+    rows.push_back({{"scene", scene.name},
+                    {"plain_trajectories_per_second", 1.0 / p},
+                    {"diverse_trajectories_per_second_one_thread", 1.0 / d},
+                    {"ratio_diverse_to_plain_time_per_trajectory", d / p},
+                    {"diverse_wall_seconds_all_threads", w},
+                    {"threads", cores},
+                    {"count", options.count}});
+    if (!common.json)
+      std::cout << std::left << std::setw(26) << scene.name << std::right << std::setw(14) << fixed(1.0 / p, 1)
+                << std::setw(15) << fixed(1.0 / d, 1) << std::setw(8) << fixed(d / p, 2) << std::setw(16) << fixed(w, 3)
+                << std::setw(10) << cores << std::setw(14) << fixed(1000 * p, 2) << "\n";
+  }
+  if (common.json) std::cout << nlohmann::json{{"bench", "sample"}, {"results", rows}}.dump(2) << "\n";
   return 0;
 }
 

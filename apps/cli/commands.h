@@ -23,10 +23,39 @@ struct RobotSelection {
 struct SceneCommandOptions {
   std::string scene_file;  ///< empty: the built-in default scene
   std::uint64_t seed = 1;
+  std::size_t count = 20;  ///< candidates the main job samples
+};
+
+struct SampleCommandOptions {
+  std::string scene_file;  ///< empty: the built-in default scene
+  std::size_t count = 20;
+  std::uint64_t seed = 1;
+  std::string planner = "rrtconnect";
+  std::size_t waypoints = 50;
+  std::string out;  ///< empty: the trajectory set goes to stdout
+  bool geometric = false;
+  bool quiet = false;
+  bool partial = false;
+  std::size_t threads = 0;
+  double time_per_trajectory = 1.0;
+  double time_budget = 30.0;
+  double min_separation = 0.02;
+  bool no_goal_bias = false;
+  bool no_random_obstacles = false;
+  bool no_block_waypoints = false;
+};
+
+struct BenchSampleOptions {
+  std::vector<std::string> scenes = {"default", "baxter-checkout"};
+  std::size_t count = 50;
+  std::size_t repeat = 3;
+  std::uint64_t seed = 1;
 };
 
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
+int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
+int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);

@@ -48,8 +48,50 @@ int main(int argc, char** argv) {
 
   cli::SceneCommandOptions run_options;
   CLI::App* run = app.add_subcommand("run", "The main job: robot, scene, reachable goal and its clearances");
-  run->add_option("--scene", run_options.scene_file, "Scene file (default: the built-in default scene)");
+  run->add_option("--scene", run_options.scene_file,
+                   "Scene file or built-in scene name (default: the built-in default scene)");
   run->add_option("--seed", run_options.seed, "Seed of every random choice")->capture_default_str();
+
+  run->add_option("--count", run_options.count, "Candidate trajectories to sample")->capture_default_str();
+
+  cli::SampleCommandOptions sample_options;
+  CLI::App* sample = app.add_subcommand("sample", "Sample diverse collision-free candidate trajectories of a scene");
+  sample->add_option("--scene", sample_options.scene_file,
+                     "Scene file or built-in scene name (default: the built-in default scene)");
+  sample->add_option("--count", sample_options.count, "Trajectories wanted")->capture_default_str();
+  sample->add_option("--seed", sample_options.seed, "Seed of every random choice")->capture_default_str();
+  sample->add_option("--planner", sample_options.planner, "rrtconnect or rrt")
+      ->check(CLI::IsMember({"rrtconnect", "rrt"}))
+      ->capture_default_str();
+  sample->add_option("--waypoints", sample_options.waypoints, "Waypoints per trajectory")->capture_default_str();
+  sample->add_option("--out", sample_options.out, "Write the trajectory set here (default: stdout)");
+  sample->add_flag("--geometric", sample_options.geometric,
+                   "The Geometric baseline: the shortest of several simplified RRTConnect paths");
+  sample->add_flag("--quiet", sample_options.quiet, "No progress bar");
+  sample->add_flag("--partial", sample_options.partial, "Write what was found when fewer than --count were found");
+  sample->add_option("--threads", sample_options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  sample->add_option("--time-per-trajectory", sample_options.time_per_trajectory, "Wall-clock cap of one planner call (s)")
+      ->capture_default_str();
+  sample->add_option("--time-budget", sample_options.time_budget, "Wall-clock cap of the whole run (s)")->capture_default_str();
+  sample->add_option("--min-separation", sample_options.min_separation,
+                     "Smallest mean distance (m) between the object paths of two candidates")
+      ->capture_default_str();
+  sample->add_flag("--no-goal-bias", sample_options.no_goal_bias, "Diversity off: randomised planner parameters");
+  sample->add_flag("--no-random-obstacles", sample_options.no_random_obstacles, "Diversity off: random virtual obstacles");
+  sample->add_flag("--no-block-waypoints", sample_options.no_block_waypoints,
+                   "Diversity off: virtual obstacles on waypoints of earlier trajectories");
+
+  CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
+  bench->require_subcommand(1);
+  cli::BenchSampleOptions bench_sample_options;
+  CLI::App* bench_sample = bench->add_subcommand(
+      "sample", "Plain RRTConnect against the diverse sampler: trajectories per second and their ratio");
+  bench_sample->add_option("--scene", bench_sample_options.scenes, "Scenes (files or built-in names; repeatable)")
+      ->capture_default_str();
+  bench_sample->add_option("--count", bench_sample_options.count, "Trajectories per run")->capture_default_str();
+  bench_sample->add_option("--repeat", bench_sample_options.repeat, "Runs per scene (the median is reported)")
+      ->capture_default_str();
+  bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->capture_default_str();
 
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
@@ -70,7 +112,7 @@ int main(int argc, char** argv) {
   add_robot_options(*fk, fk_selection);
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
-  for (CLI::App* command : {run, check, info, fk}) {
+  for (CLI::App* command : {run, sample, bench_sample, check, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -92,6 +134,8 @@ int main(int argc, char** argv) {
 
   try {
     if (*check) return cli::run_scene_check(check_options, common);
+    if (*sample) return cli::run_sample(sample_options, common);
+    if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
     if (*info) return cli::run_robot_info(info_selection, common);
     if (*fk) return cli::run_fk(fk_selection, joint_values, common);
     return cli::run_main_job(run_options, common);

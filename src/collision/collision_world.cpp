@@ -30,6 +30,12 @@ struct Element {
   bool is_mesh() const { return mesh != nullptr; }
 };
 
+/// AABB overlap, inlined (FCL's own is an out-of-line call on the hot path).
+inline bool overlap(const fcl::AABBd& a, const fcl::AABBd& b) {
+  return a.min_[0] <= b.max_[0] && b.min_[0] <= a.max_[0] && a.min_[1] <= b.max_[1] && b.min_[1] <= a.max_[1] &&
+         a.min_[2] <= b.max_[2] && b.min_[2] <= a.max_[2];
+}
+
 fcl::Transform3d to_fcl(const Pose& pose) {
   fcl::Transform3d t = fcl::Transform3d::Identity();
   t.linear() = pose.linear();
@@ -39,11 +45,17 @@ fcl::Transform3d to_fcl(const Pose& pose) {
 
 /// Penetration depth of two objects, or a negative number when they do not intersect.
 double penetration(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, bool meshes) {
+  // A boolean test first (GJK); the depth (MPR/EPA) only for pairs that intersect.
+  fcl::CollisionRequestd boolean_request(1, false);
+  boolean_request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd boolean_result;
+  fcl::collide(&a, &b, boolean_request, boolean_result);
+  if (!boolean_result.isCollision()) return -1.0;
   fcl::CollisionRequestd request(meshes ? 64 : 1, true);
   request.gjk_solver_type = fcl::GST_LIBCCD;
   fcl::CollisionResultd result;
   fcl::collide(&a, &b, request, result);
-  if (!result.isCollision()) return -1.0;
+  if (!result.isCollision()) return 0.0;
   double depth = 0.0;
   for (std::size_t i = 0; i < result.numContacts(); ++i)
     depth = std::max(depth, result.getContact(i).penetration_depth);
@@ -81,6 +93,8 @@ struct CollisionWorld::Data {
   std::vector<std::pair<int, int>> moving_pairs;     // moving x moving
   std::vector<std::pair<int, int>> body_pairs;       // moving x body
   std::vector<int> held_vs_moving;                   // moving elements the held object is checked against
+  fcl::AABBd body_bounds;                            // union of the static body's boxes
+  std::vector<std::vector<int>> body_partners;       // per moving element, the body elements to check
   std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;
 
   std::shared_ptr<const TriangleMesh> mesh_for(const Shape& shape) {
@@ -224,6 +238,12 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     }
     d.body_pairs = kept;
   }
+  d.body_partners.assign(d.moving.size(), {});
+  for (const auto& [i, j] : d.body_pairs) d.body_partners[static_cast<std::size_t>(i)].push_back(j);
+  for (std::size_t b = 0; b < d.body_fcl.size(); ++b) {
+    if (b == 0) d.body_bounds = d.body_fcl[b]->getAABB();
+    else d.body_bounds += d.body_fcl[b]->getAABB();
+  }
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -279,7 +299,7 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
     hit = hit || query.hit;
   };
   auto pair = [&](const fcl::CollisionObjectd& a, const Element& ea, const fcl::CollisionObjectd& b, const Element& eb) {
-    if (!a.getAABB().overlap(b.getAABB())) return;
+    if (!overlap(a.getAABB(), b.getAABB())) return;
     const double depth = penetration(a, b, ea.is_mesh() || eb.is_mesh());
     if (depth > tol) {
       hit = true;
@@ -296,7 +316,8 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
 
   if (!done()) probe_scene(*ws.held, d.held);
   for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) probe_scene(*ws.moving[m], d.moving[m]);
-  for (std::size_t b = 0; b < d.body.size() && !done(); ++b) pair(*ws.held, d.held, *d.body_fcl[b], d.body[b]);
+  if (!d.body.empty() && overlap(ws.held->getAABB(), d.body_bounds))
+    for (std::size_t b = 0; b < d.body.size() && !done(); ++b) pair(*ws.held, d.held, *d.body_fcl[b], d.body[b]);
   for (const int m : d.held_vs_moving) {
     if (done()) break;
     pair(*ws.held, d.held, *ws.moving[static_cast<std::size_t>(m)], d.moving[static_cast<std::size_t>(m)]);
@@ -306,10 +327,12 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
     pair(*ws.moving[static_cast<std::size_t>(i)], d.moving[static_cast<std::size_t>(i)], *ws.moving[static_cast<std::size_t>(j)],
          d.moving[static_cast<std::size_t>(j)]);
   }
-  for (const auto& [i, j] : d.body_pairs) {
-    if (done()) break;
-    pair(*ws.moving[static_cast<std::size_t>(i)], d.moving[static_cast<std::size_t>(i)], *d.body_fcl[static_cast<std::size_t>(j)],
-         d.body[static_cast<std::size_t>(j)]);
+  for (std::size_t i = 0; i < d.moving.size() && !done(); ++i) {
+    if (d.body_partners[i].empty() || !overlap(ws.moving[i]->getAABB(), d.body_bounds)) continue;
+    for (const int j : d.body_partners[i]) {
+      if (done()) break;
+      pair(*ws.moving[i], d.moving[i], *d.body_fcl[static_cast<std::size_t>(j)], d.body[static_cast<std::size_t>(j)]);
+    }
   }
   return hit;
 }

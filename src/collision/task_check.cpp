@@ -23,24 +23,29 @@ Eigen::VectorXd start_configuration(const Scene& scene, const RobotModel& robot)
   return robot.default_start();
 }
 
+Eigen::VectorXd validate_task(const CollisionWorld& world) {
+  const Scene& scene = world.scene();
+  if (const auto contacts = world.body_contacts(); !contacts.empty())
+    throw InputError(scene.source, "robot.base_pose", "the robot's body intersects the scene: " + describe(contacts));
+  const Eigen::VectorXd start = start_configuration(scene, world.robot());
+  CollisionWorkspace workspace = world.make_workspace();
+  if (const auto contacts = world.contacts(start, workspace); !contacts.empty())
+    throw InputError(scene.source, scene.robot.start ? "robot.start" : "robot.start (default)",
+                     "the start configuration is in collision: " + describe(contacts));
+  if (const auto contacts = world.held_object_contacts(scene.manipulated.goal, workspace); !contacts.empty())
+    throw InputError(scene.source, "manipulated.goal",
+                     "the object at its goal pose intersects the scene: " + describe(contacts));
+  return start;
+}
+
 TaskCheck check_task(const CollisionWorld& world, const IkOptions& ik_options) {
   const Scene& scene = world.scene();
   const RobotModel& robot = world.robot();
-  CollisionWorkspace workspace = world.make_workspace();
   TaskCheck check;
-  if (const auto contacts = world.body_contacts(); !contacts.empty())
-    throw InputError(scene.source, "robot.base_pose",
-                     "the robot's body intersects the scene: " + describe(contacts));
-  check.start = start_configuration(scene, robot);
-  if (const auto contacts = world.contacts(check.start, workspace); !contacts.empty())
-    throw InputError(scene.source, scene.robot.start ? "robot.start" : "robot.start (default)",
-                     "the start configuration is in collision: " + describe(contacts));
+  check.start = validate_task(world);
+  CollisionWorkspace workspace = world.make_workspace();
   std::tie(check.start_clearance, check.start_closest) = world.arm_clearance(check.start, workspace);
-
   const Pose goal = scene.manipulated.goal;
-  if (const auto contacts = world.held_object_contacts(goal, workspace); !contacts.empty())
-    throw InputError(scene.source, "manipulated.goal",
-                     "the object at its goal pose intersects the scene: " + describe(contacts));
 
   IkSolver solver(robot);
   IkOptions options = ik_options;

@@ -161,11 +161,31 @@ Scene read_scene_file(const std::filesystem::path& path, const SceneReadOptions&
   return parse_scene(document, path.string(), directory, options);
 }
 
-Scene default_scene() {
-  const auto text = embedded_resource("scenes/default.json");
-  if (!text) throw std::logic_error("the built-in default scene is missing from the build");
-  return parse_scene(parse_json_text(*text, "<built-in default scene>"), "<built-in default scene>",
-                     std::filesystem::current_path());
+Scene default_scene() { return builtin_scene("default"); }
+
+std::vector<std::string> builtin_scene_names() {
+  std::vector<std::string> names;
+  for (const std::string& key : embedded_resource_keys())
+    if (key.rfind("scenes/", 0) == 0 && key.size() > 12 && key.substr(key.size() - 5) == ".json")
+      names.push_back(key.substr(7, key.size() - 12));
+  return names;
+}
+
+Scene builtin_scene(const std::string& name) {
+  const auto text = embedded_resource("scenes/" + name + ".json");
+  if (!text) {
+    std::string known;
+    for (const auto& n : builtin_scene_names()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError(name, "", "no such scene file or built-in scene (built-in: " + known + ")");
+  }
+  const std::string source = name == "default" ? "<built-in default scene>" : "<built-in scene " + name + ">";
+  return parse_scene(parse_json_text(*text, source), source, std::filesystem::current_path());
+}
+
+Scene read_scene(const std::string& spec, const SceneReadOptions& options) {
+  std::error_code error;
+  if (!std::filesystem::exists(spec, error) && embedded_resource("scenes/" + spec + ".json")) return builtin_scene(spec);
+  return read_scene_file(spec, options);
 }
 
 nlohmann::json scene_to_json(const Scene& scene) {

@@ -36,7 +36,7 @@ CliRun run(const std::string& arguments) {
 }
 
 TEST(Cli, HelpEverywhere) {
-  for (const std::string command : {"", "run", "scene check", "robot info", "fk"}) {
+  for (const std::string command : {"", "run", "sample", "bench sample", "scene check", "robot info", "fk"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
@@ -105,9 +105,12 @@ TEST(Cli, MainJobOnTheDefaultScene) {
   EXPECT_TRUE(doc["goal"]["reachable"].get<bool>());
   EXPECT_EQ(doc["goal"]["q"].size(), 7u);
   EXPECT_EQ(doc["robot"]["name"], "pr2");
-  const CliRun text = run("run");
+  EXPECT_EQ(doc["candidates"].size(), 20u);
+  EXPECT_EQ(doc["sampling"]["status"], "complete");
+  const CliRun text = run("run --count 5");
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("goal       reachable"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("candidates 5 sampled"), std::string::npos) << text.out;
 }
 
 TEST(Cli, SceneCheckExitCodes) {
@@ -158,6 +161,81 @@ TEST(Cli, SceneCheckExitCodes) {
   const auto doc = nlohmann::json::parse(json.out);
   EXPECT_NEAR(doc["goal"]["clearance"]["vertical"].get<double>(), 0.001, 1e-9);
   EXPECT_EQ(doc["goal"]["clearance"]["vertical_surface"], "table");
+}
+
+TEST(CliSample, WritesAValidatedTrajectorySet) {
+  testing::TempDir dir;
+  const auto out = dir.path() / "set.json";
+  const CliRun r = run("sample --count 5 --waypoints 20 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(testing::read_text(out));
+  EXPECT_EQ(doc["scene"], "kitchen-cup-past-laptop");
+  EXPECT_EQ(doc["robot"], "pr2");
+  EXPECT_EQ(doc["joint_names"].size(), 7u);
+  EXPECT_EQ(doc["status"], "complete");
+  ASSERT_EQ(doc["trajectories"].size(), 5u);
+  const auto& first = doc["trajectories"][0];
+  EXPECT_EQ(first["id"], "c00");
+  ASSERT_EQ(first["waypoints"].size(), 20u);
+  for (const char* key : {"t", "q", "object", "tool", "elbow", "wrist", "shoulder"})
+    EXPECT_TRUE(first["waypoints"][0].contains(key)) << key;
+  EXPECT_DOUBLE_EQ(first["duration"].get<double>(), first["waypoints"][19]["t"].get<double>());
+}
+
+TEST(CliSample, SameBytesWithOneOrTwoThreads) {
+  testing::TempDir dir;
+  const CliRun one = run("sample --count 6 --seed 3 --threads 1 --quiet");
+  const CliRun two = run("sample --count 6 --seed 3 --threads 2 --quiet");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_EQ(one.out, two.out);
+}
+
+TEST(CliSample, GeometricBaseline) {
+  const CliRun r = run("sample --geometric --scene baxter-checkout --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc["trajectories"].size(), 1u);
+  EXPECT_EQ(doc["trajectories"][0]["id"], "geometric");
+  EXPECT_EQ(doc["planner"], "geometric");
+}
+
+TEST(CliSample, FailuresAndPartialResults) {
+  testing::TempDir dir;
+  auto far = testing::minimal_scene();
+  far["manipulated"]["goal"]["position"] = {0.62, 0.12, 2.5};
+  const CliRun unreachable = run("sample --quiet --count 3 --scene " + dir.write("far.json", far.dump()).string());
+  EXPECT_EQ(unreachable.code, 3);
+  EXPECT_TRUE(unreachable.out.empty());
+  EXPECT_NE(unreachable.err.find("no collision-free configuration reaches the goal"), std::string::npos) << unreachable.err;
+
+  const CliRun budget = run("sample --quiet --count 3 --time-per-trajectory 1e-9");
+  EXPECT_EQ(budget.code, 3);
+  EXPECT_TRUE(budget.out.empty()) << "nothing is written without --partial";
+  EXPECT_NE(budget.err.find("found 0 of 3"), std::string::npos) << budget.err;
+
+  const auto partial_file = dir.path() / "partial.json";
+  const CliRun partial = run("sample --quiet --scene baxter-checkout --count 3 --min-separation 5 --partial --out " +
+                             partial_file.string());
+  EXPECT_EQ(partial.code, 3);
+  EXPECT_NE(partial.err.find("(partial set written)"), std::string::npos) << partial.err;
+  const auto doc = nlohmann::json::parse(testing::read_text(partial_file));
+  EXPECT_EQ(doc["status"], "partial");
+  EXPECT_EQ(doc["trajectories"].size(), 1u);
+
+  const auto no_partial_file = dir.path() / "none.json";
+  const CliRun no_partial = run("sample --quiet --scene baxter-checkout --count 3 --min-separation 5 --out " +
+                                no_partial_file.string());
+  EXPECT_EQ(no_partial.code, 3);
+  EXPECT_FALSE(std::filesystem::exists(no_partial_file));
+
+  EXPECT_EQ(run("sample --planner prm").code, 2);
+  const CliRun waypoints = run("sample --waypoints 1");
+  EXPECT_EQ(waypoints.code, 2);
+  EXPECT_NE(waypoints.err.find("--waypoints"), std::string::npos) << waypoints.err;
+  const CliRun missing = run("sample --scene no-such-scene.json");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("no-such-scene.json"), std::string::npos) << missing.err;
 }
 
 TEST(Cli, BrokenUrdfInScene) {

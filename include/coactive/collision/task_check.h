@@ -27,6 +27,12 @@ struct TaskCheck {
 /// @throws InputError for a wrong joint count, NaN or values outside the limits
 Eigen::VectorXd start_configuration(const Scene& scene, const RobotModel& robot);
 
+/// Checks what makes a task's input inconsistent: the robot's body intersecting the scene
+/// (field robot.base_pose), a start configuration in collision (robot.start) or the object
+/// at its goal intersecting the scene (manipulated.goal). Returns the start configuration.
+/// @throws InputError naming the scene file and the field
+Eigen::VectorXd validate_task(const CollisionWorld& world);
+
 /// Checks a task: the robot's body must not intersect the scene, the start must be
 /// collision-free and the object at its goal must not intersect the scene (all bad input,
 /// InputError naming the field); then solves IK for the

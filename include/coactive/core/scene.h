@@ -101,6 +101,16 @@ Scene read_scene_file(const std::filesystem::path& path, const SceneReadOptions&
 /// The built-in default scene (a PR2 moving a cup of water past a laptop on a kitchen table).
 Scene default_scene();
 
+/// Names of the scenes compiled into the library ("default", "baxter-checkout", ...).
+std::vector<std::string> builtin_scene_names();
+/// A built-in scene by name.
+/// @throws InputError when there is no such scene
+Scene builtin_scene(const std::string& name);
+
+/// Reads `spec` as a built-in scene name when it names one (and is not an existing file),
+/// else as a scene file.
+Scene read_scene(const std::string& spec, const SceneReadOptions& options = {});
+
 /// Writes a scene in the file format; parse_scene(scene_to_json(s)) reproduces s.
 nlohmann::json scene_to_json(const Scene& scene);
 

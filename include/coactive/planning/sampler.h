@@ -1,0 +1,97 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "coactive/collision/collision_world.h"
+#include "coactive/planning/trajectory.h"
+
+namespace coactive {
+
+/// Which diversity methods of the paper (section 5.3) the sampler uses.
+struct DiversityOptions {
+  /// (a) randomised planner parameters: RRT's goal bias drawn from [goal_bias_min, goal_bias_max];
+  /// RRTConnect's step range drawn from [range_min, range_max] times its default.
+  bool random_goal_bias = true;
+  double goal_bias_min = 0.02, goal_bias_max = 0.3;
+  double range_min = 0.5, range_max = 1.5;
+  /// (b) virtual spheres placed at random in free space between start and goal.
+  bool random_obstacles = true;
+  int random_obstacles_max = 3;
+  double obstacle_radius_min = 0.05, obstacle_radius_max = 0.12;  ///< m
+  /// (c) virtual spheres on waypoints of trajectories already sampled.
+  bool block_waypoints = true;
+  int blocked_waypoints_max = 3;
+  /// Two candidates are near-duplicates when object_path_distance < this (m).
+  double min_separation = 0.02;
+};
+
+/// Options of the candidate sampler (docs/planning.md).
+struct SamplerOptions {
+  std::size_t count = 20;                ///< trajectories wanted
+  std::string planner = "rrtconnect";    ///< "rrtconnect" or "rrt"
+  std::size_t waypoints = 50;
+  std::uint64_t seed = 1;
+  std::size_t threads = 0;               ///< 0: all hardware threads
+  double time_per_trajectory = 1.0;      ///< s, wall-clock cap of one planner call
+  double time_budget = 30.0;             ///< s, wall-clock cap of the whole run
+  std::size_t max_checks_per_attempt = 20000;  ///< deterministic planner budget (validity checks)
+  std::size_t max_attempts = 0;          ///< 0: 8 x count
+  std::size_t round_size = 8;            ///< attempts planned in parallel between acceptances
+  std::size_t goal_configurations = 8;   ///< distinct IK solutions of the goal
+  double segment_resolution = 0.01;      ///< rad (max-norm) between checks when validating an output segment
+  double planning_resolution = 0.08;     ///< rad (joint-space distance) between checks inside the planner
+  double shortcut_fraction = 1.0;        ///< shortcut iterations as a fraction of OMPL's default
+  DiversityOptions diversity;
+  TimingOptions timing;
+};
+
+/// Why sampling stopped.
+enum class SampleStatus { kComplete, kPartial, kStartInvalid, kGoalUnreachable, kNoPath };
+
+struct SampleReport {
+  SampleStatus status = SampleStatus::kNoPath;
+  std::vector<Trajectory> trajectories;
+  std::size_t attempts = 0;
+  std::size_t planner_failures = 0;  ///< attempts where the planner found no path
+  std::size_t invalid = 0;           ///< post-processed paths rejected by the final check
+  std::size_t duplicates = 0;        ///< rejected as near-duplicates
+  std::size_t goal_configurations = 0;
+  bool time_budget_hit = false;      ///< a wall-clock cap ended some planner call or the run
+  std::string message;               ///< for the user when not complete
+  double seconds = 0.0;
+};
+
+/// Progress: (trajectories accepted, trajectories wanted).
+using SampleProgress = std::function<void(std::size_t, std::size_t)>;
+
+/// Samples diverse, collision-free candidate trajectories moving the held object from the
+/// start configuration to its goal pose. Deterministic by seed whatever the thread count as
+/// long as no wall-clock cap is hit (the report says when one was).
+/// @throws InputError for bad options (unknown planner, zero waypoints)
+SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::VectorXd& start,
+                                 const SamplerOptions& options, const SampleProgress& progress = {});
+
+/// The paper's Geometric baseline: the shortest of several simplified RRTConnect paths,
+/// independent of the task's preferences.
+SampleReport geometric_trajectory(const CollisionWorld& world, const Eigen::VectorXd& start,
+                                  const SamplerOptions& options);
+
+/// The reference for the sampler's speed: `solves` plain RRTConnect solves (default
+/// parameters, all goal configurations, no diversity method, no duplicate removal) with the
+/// same smoothing, resampling and validation, one after the other on the calling thread.
+SampleReport plain_rrtconnect_trajectories(const CollisionWorld& world, const Eigen::VectorXd& start,
+                                          const SamplerOptions& options, std::size_t solves);
+
+/// True when every waypoint is valid and every segment between consecutive waypoints is
+/// valid at `resolution` (rad, max-norm): the independent re-check of an output trajectory.
+bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, double resolution,
+                         std::string* why = nullptr);
+
+const char* sample_status_name(SampleStatus status);
+
+}  // namespace coactive

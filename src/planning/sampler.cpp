@@ -1,0 +1,579 @@
+#include "coactive/planning/sampler.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "coactive/core/error.h"
+#include "coactive/core/random.h"
+#include "coactive/robot/ik.h"
+
+namespace coactive {
+namespace {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using Clock = std::chrono::steady_clock;
+
+/// A sphere the planner must keep the arm's landmarks and the held object out of: the
+/// diversity methods' virtual obstacles. They never enter the final validity check.
+struct VirtualSphere {
+  Eigen::Vector3d centre;
+  double radius;
+};
+
+/// Collision world + joint limits + virtual spheres, counting its calls (the deterministic budget).
+class ArmValidityChecker : public ob::StateValidityChecker {
+ public:
+  ArmValidityChecker(const ob::SpaceInformationPtr& si, const CollisionWorld& world, std::vector<VirtualSphere> spheres)
+      : ob::StateValidityChecker(si),
+        world_(world),
+        spheres_(std::move(spheres)),
+        workspace_(world.make_workspace()),
+        q_(static_cast<Eigen::Index>(world.robot().dof())) {}
+
+  bool isValid(const ob::State* state) const override {
+    ++checks;
+    const auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    for (Eigen::Index j = 0; j < q_.size(); ++j) q_[j] = values[j];
+    if (!world_.is_valid(q_, workspace_)) return false;
+    if (spheres_.empty()) return true;
+    const auto& frames = workspace_.frames();
+    const RobotModel& robot = world_.robot();
+    const Eigen::Vector3d points[] = {world_.held_pose(frames.back()).translation(), frames.back().translation(),
+                                      frames[robot.wrist_frame()].translation(), frames[robot.elbow_frame()].translation()};
+    for (const VirtualSphere& sphere : spheres_)
+      for (const auto& p : points)
+        if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return false;
+    return true;
+  }
+
+  mutable std::size_t checks = 0;
+
+ private:
+  const CollisionWorld& world_;
+  std::vector<VirtualSphere> spheres_;
+  mutable CollisionWorkspace workspace_;
+  mutable Eigen::VectorXd q_;
+};
+
+/// OMPL's uniform sampler with its own seed (OMPL seeds every RNG from one global sequence,
+/// which depends on thread timing).
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint32_t seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+// The planners keep OMPL's default nearest-neighbour structure (GNAT). GNAT picks its pivots
+// with an RNG seeded from OMPL's global sequence, but its queries are exact, so the tree the
+// planner grows does not depend on the pivots.
+class SeededRRTConnect : public og::RRTConnect {
+ public:
+  SeededRRTConnect(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRTConnect(si) { rng_.setLocalSeed(seed); }
+};
+
+class SeededRRT : public og::RRT {
+ public:
+  SeededRRT(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::RRT(si) { rng_.setLocalSeed(seed); }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint32_t seed) : og::PathSimplifier(si) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+std::uint32_t seed32(Rng& rng) { return static_cast<std::uint32_t>(rng() >> 32) | 1u; }
+
+/// Everything one planner call needs, owned by the thread running it.
+struct PlanningContext {
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+  ob::SpaceInformationPtr si;
+  std::shared_ptr<ArmValidityChecker> checker;
+};
+
+/// Joint space bounds: the joint limits, and for continuous joints the window of width 2 pi
+/// centred on the start value (a shortest motion never turns a joint further than pi).
+PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd& start, std::vector<VirtualSphere> spheres,
+                             std::uint32_t seed, double resolution) {
+  const RobotModel& robot = world.robot();
+  PlanningContext context;
+  const auto dof = static_cast<unsigned int>(robot.dof());
+  context.space = std::make_shared<ob::RealVectorStateSpace>(dof);
+  ob::RealVectorBounds bounds(dof);
+  for (unsigned int j = 0; j < dof; ++j) {
+    const ChainJoint& joint = robot.joints()[j];
+    bounds.setLow(j, joint.continuous() ? start[j] - std::numbers::pi : joint.lower);
+    bounds.setHigh(j, joint.continuous() ? start[j] + std::numbers::pi : joint.upper);
+  }
+  context.space->setBounds(bounds);
+  auto counter = std::make_shared<std::uint32_t>(0);
+  context.space->setStateSamplerAllocator([seed, counter](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(s, seed + 7919u * (*counter)++);
+  });
+  context.si = std::make_shared<ob::SpaceInformation>(context.space);
+  context.checker = std::make_shared<ArmValidityChecker>(context.si, world, std::move(spheres));
+  context.si->setStateValidityChecker(context.checker);
+  context.si->setStateValidityCheckingResolution(resolution / context.space->getMaximumExtent());
+  context.si->setup();
+  return context;
+}
+
+void to_state(const Eigen::VectorXd& q, ob::State* state) {
+  auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+  for (Eigen::Index j = 0; j < q.size(); ++j) values[j] = q[j];
+}
+
+std::vector<Eigen::VectorXd> to_configurations(const og::PathGeometric& path, std::size_t dof) {
+  std::vector<Eigen::VectorXd> out;
+  for (std::size_t i = 0; i < path.getStateCount(); ++i) {
+    const auto* values = path.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
+    out.emplace_back(Eigen::Map<const Eigen::VectorXd>(values, static_cast<Eigen::Index>(dof)));
+  }
+  return out;
+}
+
+/// The outcome of one attempt.
+struct Attempt {
+  enum class Outcome { kPlanned, kNoPath, kInvalid, kDuplicate } outcome = Outcome::kNoPath;
+  Trajectory trajectory;
+  bool timed_out = false;
+};
+
+struct AttemptSpec {
+  std::uint64_t seed = 0;
+  std::optional<std::size_t> only_goal;  // plan to this goal configuration only
+  std::string planner;
+  bool diversity = true;
+  bool full_simplify = false;  // geometric baseline: shortcut to convergence, no virtual spheres
+};
+
+Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, const std::vector<Eigen::VectorXd>& goals,
+                    const std::vector<Trajectory>& accepted, const SamplerOptions& options, const AttemptSpec& spec,
+                    Clock::time_point run_deadline) {
+  Rng rng(spec.seed);
+  const DiversityOptions& div = options.diversity;
+  nlohmann::json record = nlohmann::json::object();
+
+  // (b) and (c): virtual spheres.
+  std::vector<VirtualSphere> spheres;
+  // Spheres must leave the start and every goal configuration valid: keep them 5 cm clear of
+  // the landmark points (held object, tool, wrist, elbow) at those configurations.
+  std::vector<Eigen::Vector3d> endpoint_points;
+  {
+    const RobotModel& robot = world.robot();
+    std::vector<Pose> frames;
+    std::vector<const Eigen::VectorXd*> endpoints = {&start};
+    for (const auto& g : goals) endpoints.push_back(&g);
+    for (const Eigen::VectorXd* q : endpoints) {
+      robot.forward_kinematics(*q, frames);
+      endpoint_points.push_back(world.held_pose(frames.back()).translation());
+      endpoint_points.push_back(frames.back().translation());
+      endpoint_points.push_back(frames[robot.wrist_frame()].translation());
+      endpoint_points.push_back(frames[robot.elbow_frame()].translation());
+    }
+  }
+  const Eigen::Vector3d start_object = endpoint_points[0];
+  const Eigen::Vector3d goal_object = world.scene().manipulated.goal.translation();
+  auto clear_of_endpoints = [&](const Eigen::Vector3d& c, double r) {
+    for (const auto& p : endpoint_points)
+      if ((c - p).norm() < r + 0.05) return false;
+    return true;
+  };
+  if (spec.diversity && div.random_obstacles && div.random_obstacles_max > 0 && uniform(rng, 0, 1) < 0.8) {
+    Eigen::AlignedBox3d region(start_object.cwiseMin(goal_object), start_object.cwiseMax(goal_object));
+    region.min() -= Eigen::Vector3d::Constant(0.25);
+    region.max() += Eigen::Vector3d::Constant(0.25);
+    const int wanted = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(div.random_obstacles_max));
+    nlohmann::json placed = nlohmann::json::array();
+    for (int tries = 0; tries < 20 * wanted && static_cast<int>(placed.size()) < wanted; ++tries) {
+      const double r = uniform(rng, div.obstacle_radius_min, div.obstacle_radius_max);
+      Eigen::Vector3d c;
+      for (int k = 0; k < 3; ++k) c[k] = uniform(rng, region.min()[k], region.max()[k]);
+      bool free = clear_of_endpoints(c, r);
+      for (std::size_t i = 0; free && i < world.scene().objects.size(); ++i)
+        free = world.object_bounds(i).exteriorDistance(c) > r;
+      if (!free) continue;
+      spheres.push_back({c, r});
+      placed.push_back({c.x(), c.y(), c.z(), r});
+    }
+    if (!placed.empty()) record["random_obstacles"] = placed;
+  }
+  if (spec.diversity && div.block_waypoints && div.blocked_waypoints_max > 0 && !accepted.empty() &&
+      uniform(rng, 0, 1) < 0.9) {
+    const int wanted = 1 + static_cast<int>(rng() % static_cast<std::uint64_t>(div.blocked_waypoints_max));
+    nlohmann::json blocked = nlohmann::json::array();
+    for (int tries = 0; tries < 10 * wanted && static_cast<int>(blocked.size()) < wanted; ++tries) {
+      const std::size_t which = static_cast<std::size_t>(rng() % accepted.size());
+      const auto& waypoints = accepted[which].waypoints;
+      const std::size_t lo = waypoints.size() / 5, hi = std::max(lo + 1, 4 * waypoints.size() / 5);
+      const std::size_t index = lo + static_cast<std::size_t>(rng() % (hi - lo));
+      const Eigen::Vector3d c = waypoints[index].object.translation();
+      const double r = uniform(rng, div.obstacle_radius_min, div.obstacle_radius_max);
+      if (!clear_of_endpoints(c, r)) continue;
+      spheres.push_back({c, r});
+      blocked.push_back({{"trajectory", accepted[which].id}, {"waypoint", index}, {"radius", r}});
+    }
+    if (!blocked.empty()) record["blocked_waypoints"] = blocked;
+  }
+
+  // Goals: a random non-empty subset of the goal configurations adds diversity at the end.
+  std::vector<std::size_t> goal_order(goals.size());
+  for (std::size_t i = 0; i < goals.size(); ++i) goal_order[i] = i;
+  std::size_t goal_count = goals.size();
+  if (spec.only_goal) {
+    goal_order = {*spec.only_goal % goals.size()};
+    goal_count = 1;
+  } else if (spec.diversity) {
+    for (std::size_t i = goal_order.size(); i > 1; --i) std::swap(goal_order[i - 1], goal_order[rng() % i]);
+    goal_count = 1 + static_cast<std::size_t>(rng() % goals.size());
+  }
+
+  PlanningContext context = make_context(world, start, spheres, seed32(rng), options.planning_resolution);
+  auto pdef = std::make_shared<ob::ProblemDefinition>(context.si);
+  {
+    ob::ScopedState<> state(context.space);
+    to_state(start, state.get());
+    pdef->addStartState(state);
+  }
+  auto goal = std::make_shared<ob::GoalStates>(context.si);
+  for (std::size_t i = 0; i < goal_count; ++i) {
+    ob::ScopedState<> state(context.space);
+    to_state(goals[goal_order[i]], state.get());
+    goal->addState(state);
+  }
+  pdef->setGoal(goal);
+
+  ob::PlannerPtr planner;
+  const std::uint32_t planner_seed = seed32(rng);
+  if (spec.planner == "rrt") {
+    auto rrt = std::make_shared<SeededRRT>(context.si, planner_seed);
+    rrt->setProblemDefinition(pdef);
+    rrt->setup();
+    if (spec.diversity && div.random_goal_bias) {
+      const double bias = uniform(rng, div.goal_bias_min, div.goal_bias_max);
+      rrt->setGoalBias(bias);
+      record["goal_bias"] = bias;
+    }
+    planner = rrt;
+  } else {
+    auto connect = std::make_shared<SeededRRTConnect>(context.si, planner_seed);
+    connect->setProblemDefinition(pdef);
+    connect->setup();
+    if (spec.diversity && div.random_goal_bias) {
+      const double scale = uniform(rng, div.range_min, div.range_max);
+      connect->setRange(connect->getRange() * scale);
+      record["range_scale"] = scale;
+    }
+    planner = connect;
+  }
+  record["goals"] = goal_count;
+
+  Attempt attempt;
+  const auto deadline = std::min(run_deadline, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                                  std::chrono::duration<double>(options.time_per_trajectory)));
+  const std::size_t budget = options.max_checks_per_attempt;
+  ArmValidityChecker& checker = *context.checker;
+  bool timed_out = false;
+  const ob::PlannerTerminationCondition ptc([&] {
+    if (checker.checks > budget) return true;
+    if (Clock::now() > deadline) {
+      timed_out = true;
+      return true;
+    }
+    return false;
+  });
+  const ob::PlannerStatus status = planner->solve(ptc);
+  attempt.timed_out = timed_out;
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return attempt;
+
+  og::PathGeometric path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+  SeededSimplifier simplifier(context.si, seed32(rng));
+  if (spec.full_simplify) {
+    for (int pass = 0; pass < 4; ++pass) {
+      simplifier.reduceVertices(path);
+      simplifier.shortcutPath(path);
+    }
+    simplifier.collapseCloseVertices(path);
+  } else {
+    // Two passes; the virtual spheres stay in the checker, so smoothing keeps the detour
+    // that made this candidate different.
+    for (int pass = 0; pass < 2; ++pass) {
+      const auto steps = static_cast<unsigned int>(
+          std::ceil(options.shortcut_fraction * static_cast<double>(std::max<std::size_t>(path.getStateCount(), 10))));
+      simplifier.reduceVertices(path, steps);
+      simplifier.shortcutPath(path, steps);
+    }
+  }
+
+  attempt.trajectory = make_trajectory(world, to_configurations(path, world.robot().dof()), options.waypoints, options.timing);
+  attempt.trajectory.method = spec.planner;
+  attempt.trajectory.diversity = record;
+  // A near-duplicate of a trajectory accepted in an earlier round needs no validation.
+  for (const Trajectory& other : accepted)
+    if (object_path_distance(attempt.trajectory, other) < div.min_separation) {
+      attempt.outcome = Attempt::Outcome::kDuplicate;
+      return attempt;
+    }
+  attempt.outcome = trajectory_is_valid(world, attempt.trajectory, options.segment_resolution) ? Attempt::Outcome::kPlanned
+                                                                                              : Attempt::Outcome::kInvalid;
+  return attempt;
+}
+
+void check_options(const SamplerOptions& options) {
+  if (options.planner != "rrtconnect" && options.planner != "rrt")
+    throw InputError("", "--planner", "expected rrtconnect or rrt, got '" + options.planner + "'");
+  if (options.waypoints < 2) throw InputError("", "--waypoints", "at least 2 waypoints are needed");
+  if (options.count == 0) throw InputError("", "--count", "must be at least 1");
+  if (!(options.segment_resolution > 0.0)) throw InputError("", "--resolution", "must be positive");
+  if (!(options.time_per_trajectory > 0.0) || !(options.time_budget > 0.0))
+    throw InputError("", "--time-per-trajectory/--time-budget", "must be positive");
+}
+
+/// Start and goal checks shared by both entry points; returns false with the report filled in.
+bool prepare(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options,
+             std::vector<Eigen::VectorXd>& goals, SampleReport& report) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  CollisionWorkspace workspace = world.make_workspace();
+  if (!world.is_valid(start, workspace)) {
+    report.status = SampleStatus::kStartInvalid;
+    report.message = "the start configuration is in collision or outside the joint limits";
+    return false;
+  }
+  IkSolver solver(world.robot());
+  IkOptions ik;
+  ik.seed = derive_seed(options.seed, 0x60a1);
+  ik.initial_guess = start;
+  ik.max_attempts = static_cast<int>(std::max<std::size_t>(60, 12 * options.goal_configurations));
+  goals = solver.solve_many(world.goal_tool_pose(), std::max<std::size_t>(1, options.goal_configurations), 0.2, ik,
+                            [&](const Eigen::VectorXd& q) { return world.is_valid(q, workspace); });
+  // Continuous joints of each goal: the value nearest the start's (see make_context).
+  for (Eigen::VectorXd& goal : goals)
+    for (std::size_t j = 0; j < world.robot().dof(); ++j)
+      if (world.robot().joints()[j].continuous()) {
+        const auto i = static_cast<Eigen::Index>(j);
+        double delta = std::remainder(goal[i] - start[i], 2 * std::numbers::pi);
+        if (delta >= std::numbers::pi) delta -= 2 * std::numbers::pi;
+        goal[i] = start[i] + delta;
+      }
+  report.goal_configurations = goals.size();
+  if (goals.empty()) {
+    report.status = SampleStatus::kGoalUnreachable;
+    report.message = "no collision-free configuration reaches the goal pose (" + std::to_string(ik.max_attempts) +
+                     " IK attempts)";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* sample_status_name(SampleStatus status) {
+  switch (status) {
+    case SampleStatus::kComplete: return "complete";
+    case SampleStatus::kPartial: return "partial";
+    case SampleStatus::kStartInvalid: return "start-invalid";
+    case SampleStatus::kGoalUnreachable: return "goal-unreachable";
+    case SampleStatus::kNoPath: return "no-path";
+  }
+  return "?";
+}
+
+bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, double resolution, std::string* why) {
+  CollisionWorkspace workspace = world.make_workspace();
+  const auto& w = trajectory.waypoints;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (!world.is_valid(w[i].q, workspace)) {
+      if (why) *why = "waypoint " + std::to_string(i) + " is in collision or outside the limits";
+      return false;
+    }
+    if (i == 0) continue;
+    const Eigen::VectorXd step = w[i].q - w[i - 1].q;
+    const int pieces = static_cast<int>(std::ceil(step.cwiseAbs().maxCoeff() / resolution));
+    for (int k = 1; k < pieces; ++k) {
+      const Eigen::VectorXd q = w[i - 1].q + (static_cast<double>(k) / pieces) * step;
+      if (!world.is_valid(q, workspace)) {
+        if (why) *why = "segment " + std::to_string(i - 1) + "-" + std::to_string(i) + " is in collision";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options,
+                                 const SampleProgress& progress) {
+  check_options(options);
+  const auto started = Clock::now();
+  SampleReport report;
+  std::vector<Eigen::VectorXd> goals;
+  if (!prepare(world, start, options, goals, report)) return report;
+
+  const auto run_deadline = started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  const std::size_t max_attempts = options.max_attempts > 0 ? options.max_attempts : 8 * options.count;
+  const std::size_t round_size = std::max<std::size_t>(1, options.round_size);
+  const std::size_t threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::task_arena arena(static_cast<int>(threads));
+  std::vector<Trajectory> accepted;
+  if (progress) progress(0, options.count);
+  while (accepted.size() < options.count && report.attempts < max_attempts) {
+    if (Clock::now() > run_deadline) {
+      report.time_budget_hit = true;
+      break;
+    }
+    const std::size_t first = report.attempts;
+    const std::size_t n = std::min(round_size, max_attempts - first);
+    std::vector<Attempt> results(n);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
+        AttemptSpec spec;
+        spec.seed = derive_seed(options.seed, first + k);
+        spec.planner = options.planner;
+        results[k] = run_attempt(world, start, goals, accepted, options, spec, run_deadline);
+      });
+    });
+    report.attempts += n;
+    for (std::size_t k = 0; k < n; ++k) {
+      Attempt& attempt = results[k];
+      report.time_budget_hit = report.time_budget_hit || attempt.timed_out;
+      if (attempt.outcome == Attempt::Outcome::kNoPath) {
+        ++report.planner_failures;
+        continue;
+      }
+      if (attempt.outcome == Attempt::Outcome::kInvalid) {
+        ++report.invalid;
+        continue;
+      }
+      if (attempt.outcome == Attempt::Outcome::kDuplicate) {
+        ++report.duplicates;
+        continue;
+      }
+      if (accepted.size() >= options.count) continue;
+      bool distinct = true;
+      for (const Trajectory& other : accepted)
+        distinct = distinct && object_path_distance(attempt.trajectory, other) >= options.diversity.min_separation;
+      if (!distinct) {
+        ++report.duplicates;
+        continue;
+      }
+      std::ostringstream id;
+      id << "c" << (accepted.size() < 10 ? "0" : "") << accepted.size();
+      attempt.trajectory.id = id.str();
+      accepted.push_back(std::move(attempt.trajectory));
+      if (progress) progress(accepted.size(), options.count);
+    }
+  }
+  report.trajectories = std::move(accepted);
+  report.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  if (report.trajectories.size() == options.count) {
+    report.status = SampleStatus::kComplete;
+  } else {
+    report.status = report.trajectories.empty() ? SampleStatus::kNoPath : SampleStatus::kPartial;
+    std::ostringstream message;
+    message << "found " << report.trajectories.size() << " of " << options.count << " distinct trajectories in "
+            << report.attempts << " attempts (" << report.planner_failures << " without a path, " << report.duplicates
+            << " near-duplicates, " << report.invalid << " invalid after smoothing"
+            << (report.time_budget_hit ? ", time budget reached" : "") << ")";
+    report.message = message.str();
+  }
+  return report;
+}
+
+SampleReport plain_rrtconnect_trajectories(const CollisionWorld& world, const Eigen::VectorXd& start,
+                                          const SamplerOptions& options, std::size_t solves) {
+  check_options(options);
+  const auto started = Clock::now();
+  SampleReport report;
+  std::vector<Eigen::VectorXd> goals;
+  if (!prepare(world, start, options, goals, report)) return report;
+  const auto run_deadline = started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  for (std::size_t k = 0; k < solves; ++k) {
+    AttemptSpec spec;
+    spec.seed = derive_seed(options.seed ^ 0x91a1dULL, k);
+    spec.planner = "rrtconnect";
+    spec.diversity = false;
+    Attempt attempt = run_attempt(world, start, goals, {}, options, spec, run_deadline);
+    ++report.attempts;
+    report.time_budget_hit = report.time_budget_hit || attempt.timed_out;
+    if (attempt.outcome == Attempt::Outcome::kNoPath) ++report.planner_failures;
+    if (attempt.outcome == Attempt::Outcome::kInvalid) ++report.invalid;
+    if (attempt.outcome != Attempt::Outcome::kPlanned) continue;
+    attempt.trajectory.id = "p" + std::to_string(k);
+    report.trajectories.push_back(std::move(attempt.trajectory));
+  }
+  report.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  report.status = report.trajectories.size() == solves ? SampleStatus::kComplete
+                  : report.trajectories.empty()        ? SampleStatus::kNoPath
+                                                       : SampleStatus::kPartial;
+  return report;
+}
+
+SampleReport geometric_trajectory(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options) {
+  check_options(options);
+  const auto started = Clock::now();
+  SampleReport report;
+  std::vector<Eigen::VectorXd> goals;
+  if (!prepare(world, start, options, goals, report)) return report;
+  const auto run_deadline = started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  constexpr std::size_t kSolves = 8;
+  std::vector<Attempt> results(kSolves);
+  const std::size_t threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::task_arena arena(static_cast<int>(threads));
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, kSolves, [&](std::size_t k) {
+      AttemptSpec spec;
+      spec.seed = derive_seed(options.seed ^ 0x9e0e7a1cULL, k);
+      spec.planner = "rrtconnect";
+      spec.diversity = false;
+      spec.full_simplify = true;
+      spec.only_goal = k;  // the solves cycle through the goal configurations
+      results[k] = run_attempt(world, start, goals, {}, options, spec, run_deadline);
+    });
+  });
+  report.attempts = kSolves;
+  std::optional<std::size_t> best;
+  for (std::size_t k = 0; k < kSolves; ++k) {
+    report.time_budget_hit = report.time_budget_hit || results[k].timed_out;
+    if (results[k].outcome == Attempt::Outcome::kNoPath) ++report.planner_failures;
+    if (results[k].outcome == Attempt::Outcome::kInvalid) ++report.invalid;
+    if (results[k].outcome != Attempt::Outcome::kPlanned) continue;
+    if (!best || results[k].trajectory.joint_length < results[*best].trajectory.joint_length) best = k;
+  }
+  report.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  if (!best) {
+    report.status = SampleStatus::kNoPath;
+    report.message = "no RRTConnect solve found a path in " + std::to_string(kSolves) + " attempts";
+    return report;
+  }
+  Trajectory trajectory = std::move(results[*best].trajectory);
+  trajectory.id = "geometric";
+  trajectory.method = "geometric";
+  trajectory.diversity = {{"solves", kSolves}, {"chosen", *best}};
+  report.trajectories.push_back(std::move(trajectory));
+  report.status = SampleStatus::kComplete;
+  return report;
+}
+
+}  // namespace coactive

@@ -1,0 +1,128 @@
+#include "coactive/planning/trajectory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "coactive/collision/collision_world.h"
+
+namespace coactive {
+
+std::vector<Eigen::VectorXd> Trajectory::configurations() const {
+  std::vector<Eigen::VectorXd> out;
+  out.reserve(waypoints.size());
+  for (const Waypoint& w : waypoints) out.push_back(w.q);
+  return out;
+}
+
+double joint_path_length(const std::vector<Eigen::VectorXd>& path) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  return length;
+}
+
+Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& path, std::size_t count,
+                           const TimingOptions& timing) {
+  const RobotModel& robot = world.robot();
+  std::vector<double> cumulative(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i) cumulative[i] = cumulative[i - 1] + (path[i] - path[i - 1]).norm();
+  const double total = cumulative.back();
+
+  // Resample evenly in arc length along the polyline.
+  std::vector<Eigen::VectorXd> samples;
+  samples.reserve(count);
+  std::size_t segment = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    if (k + 1 == count || total <= 0.0) {
+      samples.push_back(k + 1 == count ? path.back() : path.front());
+      continue;
+    }
+    const double s = total * static_cast<double>(k) / static_cast<double>(count - 1);
+    while (segment + 2 < path.size() && cumulative[segment + 1] < s) ++segment;
+    const double span = cumulative[segment + 1] - cumulative[segment];
+    const double f = span > 0.0 ? std::clamp((s - cumulative[segment]) / span, 0.0, 1.0) : 0.0;
+    samples.push_back(path[segment] + f * (path[segment + 1] - path[segment]));
+  }
+
+  // Constant joint-space speed, capped by the joints' velocity limits.
+  double speed = timing.joint_speed;
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    const Eigen::VectorXd step = samples[i] - samples[i - 1];
+    const double length = step.norm();
+    if (length <= 0.0) continue;
+    for (std::size_t j = 0; j < robot.dof(); ++j) {
+      const double limit = timing.velocity_scale * robot.joints()[j].velocity;
+      const double moved = std::abs(step[static_cast<Eigen::Index>(j)]);
+      if (limit > 0.0 && moved > 0.0) speed = std::min(speed, limit * length / moved);
+    }
+  }
+
+  Trajectory trajectory;
+  std::vector<Pose> frames;
+  double arc = 0.0;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (i > 0) arc += (samples[i] - samples[i - 1]).norm();
+    Waypoint w;
+    w.t = speed > 0.0 ? arc / speed : 0.0;
+    w.q = samples[i];
+    robot.forward_kinematics(w.q, frames);
+    w.tool = frames.back();
+    w.object = world.held_pose(w.tool);
+    w.shoulder = frames[robot.shoulder_frame()].translation();
+    w.elbow = frames[robot.elbow_frame()].translation();
+    w.wrist = frames[robot.wrist_frame()].translation();
+    if (i > 0) trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
+    trajectory.waypoints.push_back(std::move(w));
+  }
+  trajectory.joint_length = arc;
+  trajectory.duration = trajectory.waypoints.back().t;
+  return trajectory;
+}
+
+double object_path_distance(const Trajectory& a, const Trajectory& b) {
+  const std::size_t n = std::min(a.waypoints.size(), b.waypoints.size());
+  if (n == 0) return std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    sum += (a.waypoints[i].object.translation() - b.waypoints[i].object.translation()).norm();
+  return sum / static_cast<double>(n);
+}
+
+namespace {
+nlohmann::json point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+}  // namespace
+
+nlohmann::json trajectory_to_json(const Trajectory& trajectory) {
+  nlohmann::json waypoints = nlohmann::json::array();
+  for (const Waypoint& w : trajectory.waypoints) {
+    waypoints.push_back({{"t", w.t},
+                         {"q", std::vector<double>(w.q.data(), w.q.data() + w.q.size())},
+                         {"object", pose_to_json(w.object)},
+                         {"tool", pose_to_json(w.tool)},
+                         {"elbow", point(w.elbow)},
+                         {"wrist", point(w.wrist)},
+                         {"shoulder", point(w.shoulder)}});
+  }
+  return {{"id", trajectory.id},
+          {"duration", trajectory.duration},
+          {"method", trajectory.method},
+          {"joint_length", trajectory.joint_length},
+          {"object_length", trajectory.object_length},
+          {"diversity", trajectory.diversity},
+          {"waypoints", waypoints}};
+}
+
+nlohmann::json trajectory_set_to_json(const std::string& scene, const RobotModel& robot,
+                                      const std::vector<Trajectory>& trajectories, const nlohmann::json& info) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Trajectory& t : trajectories) list.push_back(trajectory_to_json(t));
+  nlohmann::json document = {{"scene", scene},
+                             {"robot", robot.name()},
+                             {"arm", robot.arm()},
+                             {"joint_names", robot.joint_names()},
+                             {"trajectories", list}};
+  for (const auto& [key, value] : info.items()) document[key] = value;
+  return document;
+}
+
+}  // namespace coactive

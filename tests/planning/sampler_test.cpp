@@ -1,0 +1,191 @@
+#include "coactive/planning/sampler.h"
+
+#include <gtest/gtest.h>
+
+#include "coactive/collision/task_check.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+struct Task {
+  explicit Task(Scene s) : scene(std::move(s)), robot(RobotModel::load(scene.robot, scene.source)), world(scene, robot) {}
+  Scene scene;
+  RobotModel robot;
+  CollisionWorld world;
+  Eigen::VectorXd start() const { return start_configuration(scene, robot); }
+};
+
+SamplerOptions fast_options(std::size_t count) {
+  SamplerOptions options;
+  options.count = count;
+  options.seed = 7;
+  return options;
+}
+
+/// Independent re-check: every waypoint and every segment at 2.5 mm-scale resolution, plus
+/// start and goal poses, against the collision world without any virtual obstacle.
+void expect_valid_output(const Task& task, const std::vector<Trajectory>& trajectories, std::size_t waypoints) {
+  const Eigen::VectorXd start = task.start();
+  for (const Trajectory& t : trajectories) {
+    ASSERT_EQ(t.waypoints.size(), waypoints) << t.id;
+    std::string why;
+    EXPECT_TRUE(trajectory_is_valid(task.world, t, 0.0025, &why)) << t.id << ": " << why;
+    EXPECT_LT((t.waypoints.front().q - start).norm(), 1e-12) << t.id;
+    const Pose& end = t.waypoints.back().object;
+    EXPECT_LE((end.translation() - task.scene.manipulated.goal.translation()).norm(), 1e-3) << t.id;
+    EXPECT_LE(rotation_distance(end.linear(), task.scene.manipulated.goal.linear()), 0.01) << t.id;
+    // Frames recorded with each waypoint agree with forward kinematics.
+    const auto frames = task.robot.forward_kinematics(t.waypoints[waypoints / 2].q);
+    EXPECT_LT((frames.back().translation() - t.waypoints[waypoints / 2].tool.translation()).norm(), 1e-12);
+    EXPECT_LT((frames[task.robot.elbow_frame()].translation() - t.waypoints[waypoints / 2].elbow).norm(), 1e-12);
+    // Time stamps increase, at constant joint-space speed.
+    for (std::size_t i = 1; i < t.waypoints.size(); ++i) EXPECT_GE(t.waypoints[i].t, t.waypoints[i - 1].t);
+    EXPECT_DOUBLE_EQ(t.duration, t.waypoints.back().t);
+  }
+}
+
+TEST(Sampler, DiverseValidTrajectoriesOnTheDefaultScene) {
+  const Task task(default_scene());
+  const SamplerOptions options = fast_options(12);
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  ASSERT_EQ(report.trajectories.size(), 12u);
+  expect_valid_output(task, report.trajectories, options.waypoints);
+  for (std::size_t i = 0; i < report.trajectories.size(); ++i)
+    for (std::size_t j = i + 1; j < report.trajectories.size(); ++j)
+      EXPECT_GE(object_path_distance(report.trajectories[i], report.trajectories[j]), options.diversity.min_separation);
+}
+
+TEST(Sampler, BaxterAndRrtAndWaypointCount) {
+  const Task task(builtin_scene("baxter-checkout"));
+  SamplerOptions options = fast_options(6);
+  options.planner = "rrt";
+  options.waypoints = 30;
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  expect_valid_output(task, report.trajectories, 30);
+  for (const auto& t : report.trajectories) EXPECT_EQ(t.method, "rrt");
+}
+
+TEST(Sampler, SameSeedSameBytesWhateverTheThreadCount) {
+  const Task task(default_scene());
+  SamplerOptions options = fast_options(10);
+  std::string reference;
+  for (const std::size_t threads : {1, 2, 3}) {
+    options.threads = threads;
+    const SampleReport report = sample_trajectories(task.world, task.start(), options);
+    ASSERT_EQ(report.status, SampleStatus::kComplete);
+    const std::string bytes = trajectory_set_to_json(task.scene.name, task.robot, report.trajectories, {}).dump();
+    if (reference.empty()) reference = bytes;
+    EXPECT_EQ(bytes, reference) << threads << " threads";
+  }
+  options.seed = 8;
+  const SampleReport other = sample_trajectories(task.world, task.start(), options);
+  EXPECT_NE(trajectory_set_to_json(task.scene.name, task.robot, other.trajectories, {}).dump(), reference);
+}
+
+double mean_pairwise_distance(const std::vector<Trajectory>& set) {
+  double sum = 0;
+  std::size_t pairs = 0;
+  for (std::size_t i = 0; i < set.size(); ++i)
+    for (std::size_t j = i + 1; j < set.size(); ++j, ++pairs) sum += object_path_distance(set[i], set[j]);
+  return pairs ? sum / static_cast<double>(pairs) : 0.0;
+}
+
+TEST(Sampler, DiversityMethodsSpreadTheCandidates) {
+  // With every diversity method off, candidates crowd around the easiest path.
+  const Task task(default_scene());
+  SamplerOptions diverse = fast_options(10);
+  SamplerOptions plain = diverse;
+  plain.diversity.random_goal_bias = plain.diversity.random_obstacles = plain.diversity.block_waypoints = false;
+  const auto a = sample_trajectories(task.world, task.start(), diverse);
+  const auto b = sample_trajectories(task.world, task.start(), plain);
+  ASSERT_EQ(a.trajectories.size(), 10u);
+  ASSERT_EQ(b.trajectories.size(), 10u);
+  EXPECT_GT(mean_pairwise_distance(a.trajectories), 1.2 * mean_pairwise_distance(b.trajectories))
+      << mean_pairwise_distance(a.trajectories) << " vs " << mean_pairwise_distance(b.trajectories);
+}
+
+TEST(Sampler, GeometricBaselineIsTheShortest) {
+  const Task task(default_scene());
+  const SamplerOptions options = fast_options(8);
+  const SampleReport geometric = geometric_trajectory(task.world, task.start(), options);
+  ASSERT_EQ(geometric.status, SampleStatus::kComplete);
+  ASSERT_EQ(geometric.trajectories.size(), 1u);
+  EXPECT_EQ(geometric.trajectories[0].id, "geometric");
+  expect_valid_output(task, geometric.trajectories, options.waypoints);
+  const SampleReport diverse = sample_trajectories(task.world, task.start(), options);
+  double mean = 0;
+  for (const auto& t : diverse.trajectories) mean += t.joint_length / static_cast<double>(diverse.trajectories.size());
+  EXPECT_LT(geometric.trajectories[0].joint_length, mean);
+}
+
+TEST(Sampler, UnreachableGoal) {
+  Scene scene = default_scene();
+  scene.manipulated.goal.translation() = Eigen::Vector3d(0.62, 0.12, 2.5);
+  const Task task(scene);
+  const SampleReport report = sample_trajectories(task.world, task.start(), fast_options(3));
+  EXPECT_EQ(report.status, SampleStatus::kGoalUnreachable);
+  EXPECT_TRUE(report.trajectories.empty());
+  EXPECT_NE(report.message.find("no collision-free configuration reaches the goal"), std::string::npos);
+}
+
+TEST(Sampler, StartInCollision) {
+  const Task task(default_scene());
+  Eigen::VectorXd start = task.start();
+  start[1] = 1.3;  // shoulder lifted: the arm goes down into the table
+  auto ws = task.world.make_workspace();
+  ASSERT_FALSE(task.world.is_valid(start, ws));
+  const SampleReport report = sample_trajectories(task.world, start, fast_options(3));
+  EXPECT_EQ(report.status, SampleStatus::kStartInvalid);
+}
+
+TEST(Sampler, NoPathWithinTheBudget) {
+  // A time budget of a nanosecond per planner call ends every call before its first
+  // iteration (the easy default scene is otherwise solved within one RRTConnect iteration).
+  const Task task(default_scene());
+  SamplerOptions options = fast_options(3);
+  options.max_attempts = 4;
+  options.time_per_trajectory = 1e-9;
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  EXPECT_EQ(report.status, SampleStatus::kNoPath);
+  EXPECT_TRUE(report.trajectories.empty());
+  EXPECT_EQ(report.planner_failures, 4u);
+  EXPECT_TRUE(report.time_budget_hit);
+  EXPECT_NE(report.message.find("found 0 of 3"), std::string::npos) << report.message;
+}
+
+TEST(Sampler, PartialWhenTooFewDistinctCandidatesExist) {
+  // An absurd separation: after the first candidate every other one is a near-duplicate.
+  const Task task(builtin_scene("baxter-checkout"));
+  SamplerOptions options = fast_options(4);
+  options.max_attempts = 12;
+  options.diversity.min_separation = 5.0;
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  EXPECT_EQ(report.status, SampleStatus::kPartial);
+  EXPECT_EQ(report.trajectories.size(), 1u);
+  EXPECT_GT(report.duplicates, 0u);
+}
+
+TEST(Trajectory, ResamplingIsEvenInJointSpace) {
+  const Task task(default_scene());
+  const Eigen::VectorXd a = task.start();
+  Eigen::VectorXd b = a, c = a;
+  b[0] += 0.3;
+  c[0] += 0.3;
+  c[1] += 0.1;
+  const Trajectory t = make_trajectory(task.world, {a, b, c}, 5);
+  ASSERT_EQ(t.waypoints.size(), 5u);
+  EXPECT_NEAR(t.joint_length, 0.4, 1e-12);
+  for (std::size_t i = 1; i < 5; ++i)
+    EXPECT_NEAR((t.waypoints[i].q - t.waypoints[i - 1].q).norm(), 0.1, 1e-12);
+  EXPECT_NEAR(t.waypoints[3].q[0], a[0] + 0.3, 1e-12);  // the corner at arc length 0.3
+  // Speed: 0.5 rad/s unless a joint limit binds (PR2 joint velocities are >= 2 rad/s).
+  EXPECT_NEAR(t.duration, 0.4 / 0.5, 1e-12);
+  const Trajectory u = make_trajectory(task.world, {a, b, c}, 5);
+  EXPECT_NEAR(object_path_distance(t, u), 0.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace coactive
