@@ -48,6 +48,12 @@ std::string fixed(double value, int digits = 3) {
 /// "0.123 m", or "none" when there is no such surface.
 std::string metres_text(double value) { return std::isfinite(value) ? fixed(value) + " m" : "none"; }
 
+/// "0.123 m (a to b)", or "none (no objects)".
+std::string closest_text(double value, const Contact& pair) {
+  if (!std::isfinite(value)) return "none (no objects)";
+  return fixed(value) + " m (" + pair.first + " to " + pair.second + ")";
+}
+
 std::string vector_text(const Eigen::VectorXd& q, int digits = 4) {
   std::ostringstream text;
   text << "[";
@@ -155,8 +161,7 @@ void print_task(const Scene& scene, const TaskCheck& check) {
             << surfaces << " support surfaces)" << (scene.table ? ", table '" + *scene.table + "'" : std::string()) << "\n"
             << "object     " << scene.manipulated.name << " [" << attribute_text << "]\n"
             << "start      q = " << vector_text(check.start) << "\n"
-            << "           collision-free, clearance " << fixed(check.start_clearance) << " m ("
-            << check.start_closest.first << " to " << check.start_closest.second << ")\n";
+            << "           collision-free, clearance " << closest_text(check.start_clearance, check.start_closest) << "\n";
   if (!check.goal.success) {
     std::cout << "goal       UNREACHABLE: " << check.goal.reason << "\n";
     return;
@@ -165,8 +170,7 @@ void print_task(const Scene& scene, const TaskCheck& check) {
   std::cout << "goal       reachable, q = " << vector_text(check.goal.q) << "\n"
             << "           IK " << check.goal.attempts << " attempt(s), error " << std::scientific << std::setprecision(1)
             << check.goal.position_error << " m / " << check.goal.orientation_error << " rad" << std::defaultfloat << "\n"
-            << "clearance  arm " << fixed(check.goal_arm_clearance) << " m (" << check.goal_closest.first << " to "
-            << check.goal_closest.second << ")\n"
+            << "clearance  arm " << closest_text(check.goal_arm_clearance, check.goal_closest) << "\n"
             << "           object: vertical " << metres_text(c.vertical)
             << (c.vertical_surface ? " above " + scene.objects[*c.vertical_surface].name : std::string())
             << ", horizontal " << metres_text(c.horizontal)
@@ -399,6 +403,8 @@ int run_fk(const RobotSelection& selection, const std::string& joint_values, con
   std::vector<double> values;
   std::stringstream stream(joint_values);
   std::string item;
+  if (!joint_values.empty() && joint_values.back() == ',')
+    throw InputError("", "--q", "trailing comma: expected one number per joint");
   while (std::getline(stream, item, ',')) {
     std::size_t used = 0;
     double value = 0.0;

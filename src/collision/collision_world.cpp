@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <set>
 
@@ -62,20 +63,49 @@ double penetration(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& 
   return depth;
 }
 
-/// Distance between two objects (negative: penetration depth), libccd GJK with a 1e-8
-/// tolerance. Box-box pairs also run FCL's own GJK and keep the smaller answer: libccd
-/// returns a vertex-vertex distance for some parallel faces (FCL issue 508), and both
-/// solvers return points on the two surfaces, so the smaller distance is the better one.
-fcl::DistanceResultd pair_distance(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, bool nearest_points) {
-  fcl::DistanceRequestd request(nearest_points, true, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
+/// Distance between two objects (negative: penetration depth) with nearest points.
+///
+/// Intersecting pairs are found by FCL's boolean test first; their depth comes from the contact
+/// query (MPR), with the contact point as both nearest points. Separate pairs get FCL's
+/// unsigned distance (libccd GJK, tolerance 1e-8). FCL's signed distance is not used: its EPA
+/// step aborts on assertions for some exactly touching shapes (a box resting on a table).
+/// Box-box pairs also run FCL's own GJK and keep the smaller answer: libccd returns a
+/// vertex-vertex distance for some parallel faces (FCL issue 508), and both solvers return
+/// points on the two surfaces, so the smaller distance is the better one.
+fcl::DistanceResultd pair_distance(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, bool meshes) {
   fcl::DistanceResultd result;
+  fcl::CollisionRequestd boolean_request(1, false);
+  boolean_request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd boolean_result;
+  fcl::collide(&a, &b, boolean_request, boolean_result);
+  if (boolean_result.isCollision()) {
+    fcl::CollisionRequestd request(meshes ? 64 : 1, true);
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::CollisionResultd contacts;
+    fcl::collide(&a, &b, request, contacts);
+    double depth = 0.0;
+    Eigen::Vector3d point = 0.5 * (a.getTranslation() + b.getTranslation());
+    for (std::size_t i = 0; i < contacts.numContacts(); ++i) {
+      const auto& contact = contacts.getContact(i);
+      if (i == 0 || contact.penetration_depth > depth) {
+        depth = std::max(0.0, contact.penetration_depth);
+        point = contact.pos;
+      }
+    }
+    result.min_distance = -depth;
+    result.nearest_points[0] = result.nearest_points[1] = point;
+    return result;
+  }
+  const fcl::DistanceRequestd request(true, false, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
   fcl::distance(&a, &b, request, result);
-  if (a.getNodeType() == fcl::GEOM_BOX && b.getNodeType() == fcl::GEOM_BOX && result.min_distance > 0) {
-    request.gjk_solver_type = fcl::GST_INDEP;
+  if (a.getNodeType() == fcl::GEOM_BOX && b.getNodeType() == fcl::GEOM_BOX) {
+    fcl::DistanceRequestd indep = request;
+    indep.gjk_solver_type = fcl::GST_INDEP;
     fcl::DistanceResultd other;
-    fcl::distance(&a, &b, request, other);
+    fcl::distance(&a, &b, indep, other);
     if (other.min_distance >= 0 && other.min_distance < result.min_distance) result = other;
   }
+  result.min_distance = std::max(0.0, result.min_distance);
   return result;
 }
 
@@ -106,12 +136,17 @@ struct CollisionWorld::Data {
     if (!slot) slot = load_triangle_mesh(mesh->resolved_path, mesh->scale);
     return slot;
   }
-  Element make(std::string name, std::string link, const Shape& shape) {
+  /// `source` and `field` name where the shape came from, for mesh errors.
+  Element make(std::string name, std::string link, const Shape& shape, const std::string& source, const std::string& field) {
     Element element;
     element.name = std::move(name);
     element.link = std::move(link);
     element.shape = shape;
-    element.mesh = mesh_for(shape);
+    try {
+      element.mesh = mesh_for(shape);
+    } catch (const InputError& error) {
+      throw InputError(source, field, error.what());
+    }
     element.geometry = make_fcl_geometry(shape, element.mesh.get());
     return element;
   }
@@ -135,7 +170,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   d.object_manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
   for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
     const SceneObject& object = scene_.objects[i];
-    d.objects.push_back(d.make(object.name, "", object.shape));
+    d.objects.push_back(d.make(object.name, "", object.shape, scene_.source, "objects[" + std::to_string(i) + "].shape.file"));
     d.object_bounds.push_back(world_bounds(object.shape, object.pose, d.objects.back().mesh.get()));
     auto fcl_object = std::make_unique<fcl::CollisionObjectd>(d.objects.back().geometry, to_fcl(object.pose));
     fcl_object->computeAABB();
@@ -148,7 +183,8 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   d.object_manager->setup();
 
   for (const LinkCollision& link : robot_.collisions()) {
-    Element element = d.make(link.label, link.link, link.shape);
+    Element element = d.make(link.label, link.link, link.shape, robot_.source(),
+                             "link '" + link.link + "' collision " + link.label.substr(link.link.size() + 1, link.label.size() - link.link.size() - 2));
     element.frame = link.frame;
     element.offset = link.offset;
     element.group = link.group;
@@ -161,7 +197,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
       d.moving.push_back(std::move(element));
     }
   }
-  d.held = d.make(scene_.manipulated.name, "", scene_.manipulated.shape);
+  d.held = d.make(scene_.manipulated.name, "", scene_.manipulated.shape, scene_.source, "manipulated.shape.file");
 
   // Links the scene allows to touch.
   std::set<std::pair<std::string, std::string>> allowed;
@@ -198,8 +234,15 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     auto& ws = *workspace.impl_;
     std::vector<int> moving_hits(d.moving_pairs.size(), 0), body_hits(d.body_pairs.size(), 0);
     Rng rng(options_.seed);
-    for (int s = 0; s < options_.always_colliding_samples; ++s) {
-      robot_.forward_kinematics(robot_.random_configuration(rng), ws.frames);
+    // Sample -1 is the zero configuration (clamped into the limits): pairs in contact there
+    // count as always colliding, as in a robot's default collision matrix.
+    Eigen::VectorXd zero = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
+    for (std::size_t j = 0; j < robot_.dof(); ++j)
+      zero[static_cast<Eigen::Index>(j)] = std::clamp(0.0, robot_.joints()[j].lower, robot_.joints()[j].upper);
+    const int samples = options_.always_colliding_samples;
+    for (int s = -1; s < samples; ++s) {
+      robot_.forward_kinematics(s < 0 ? zero : robot_.random_configuration(rng), ws.frames);
+      const int weight = s < 0 ? samples : 1;
       for (std::size_t m = 0; m < d.moving.size(); ++m) {
         ws.moving[m]->setTransform(to_fcl(ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset));
         ws.moving[m]->computeAABB();
@@ -209,20 +252,20 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
         const bool meshes = d.moving[static_cast<std::size_t>(i)].is_mesh() || d.moving[static_cast<std::size_t>(j)].is_mesh();
         if (penetration(*ws.moving[static_cast<std::size_t>(i)], *ws.moving[static_cast<std::size_t>(j)], meshes) >
             options_.contact_tolerance)
-          ++moving_hits[k];
+          moving_hits[k] += weight;
       }
       for (std::size_t k = 0; k < d.body_pairs.size(); ++k) {
         const auto [i, j] = d.body_pairs[k];
         const bool meshes = d.moving[static_cast<std::size_t>(i)].is_mesh() || d.body[static_cast<std::size_t>(j)].is_mesh();
         if (penetration(*ws.moving[static_cast<std::size_t>(i)], *d.body_fcl[static_cast<std::size_t>(j)], meshes) >
             options_.contact_tolerance)
-          ++body_hits[k];
+          body_hits[k] += weight;
       }
     }
     std::vector<std::pair<int, int>> kept;
     for (std::size_t k = 0; k < d.moving_pairs.size(); ++k) {
       const auto [i, j] = d.moving_pairs[k];
-      if (moving_hits[k] == options_.always_colliding_samples)
+      if (moving_hits[k] >= samples)
         always_colliding_names_.emplace_back(d.moving[static_cast<std::size_t>(i)].name, d.moving[static_cast<std::size_t>(j)].name);
       else
         kept.push_back(d.moving_pairs[k]);
@@ -231,7 +274,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     kept.clear();
     for (std::size_t k = 0; k < d.body_pairs.size(); ++k) {
       const auto [i, j] = d.body_pairs[k];
-      if (body_hits[k] == options_.always_colliding_samples)
+      if (body_hits[k] >= samples)
         always_colliding_names_.emplace_back(d.moving[static_cast<std::size_t>(i)].name, d.body[static_cast<std::size_t>(j)].name);
       else
         kept.push_back(d.body_pairs[k]);
@@ -249,10 +292,18 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
 CollisionWorld::~CollisionWorld() = default;
 
 CollisionWorkspace CollisionWorld::make_workspace() const {
+  // FCL's CollisionObject constructor writes the geometry's local bounds. Primitives are cheap:
+  // each workspace gets its own copy. Meshes are shared; their objects are built under a lock
+  // (the bounds written are the values already there).
+  static std::mutex mesh_mutex;
+  auto own = [&](const Element& element) {
+    if (!element.is_mesh()) return std::make_unique<fcl::CollisionObjectd>(make_fcl_geometry(element.shape));
+    const std::lock_guard<std::mutex> lock(mesh_mutex);
+    return std::make_unique<fcl::CollisionObjectd>(element.geometry);
+  };
   auto impl = std::make_unique<CollisionWorkspace::Impl>();
-  for (const Element& element : data_->moving)
-    impl->moving.push_back(std::make_unique<fcl::CollisionObjectd>(element.geometry));
-  impl->held = std::make_unique<fcl::CollisionObjectd>(data_->held.geometry);
+  for (const Element& element : data_->moving) impl->moving.push_back(own(element));
+  impl->held = own(data_->held);
   return CollisionWorkspace(std::move(impl));
 }
 
@@ -375,7 +426,7 @@ std::vector<ObjectDistance> CollisionWorld::object_distances(const Pose& pose, C
   std::vector<ObjectDistance> out;
   out.reserve(d.objects.size());
   for (std::size_t i = 0; i < d.objects.size(); ++i) {
-    const fcl::DistanceResultd result = pair_distance(*ws.held, *d.object_fcl[i], true);
+    const fcl::DistanceResultd result = pair_distance(*ws.held, *d.object_fcl[i], d.held.is_mesh() || d.objects[i].is_mesh());
     ObjectDistance entry;
     entry.object = i;
     entry.distance = result.min_distance;
@@ -397,7 +448,9 @@ Clearance CollisionWorld::clearance(const Pose& pose, CollisionWorkspace& worksp
   ws.held->computeAABB();
   const Eigen::AlignedBox3d held = world_bounds(d.held.shape, pose, d.held.mesh.get());
   const double tol = options_.contact_tolerance;
-  auto distance_to = [&](std::size_t i) { return pair_distance(*ws.held, *d.object_fcl[i], false).min_distance; };
+  auto distance_to = [&](std::size_t i) {
+    return pair_distance(*ws.held, *d.object_fcl[i], d.held.is_mesh() || d.objects[i].is_mesh()).min_distance;
+  };
   Clearance out;
   for (std::size_t i = 0; i < d.objects.size(); ++i) {
     if (!scene_.objects[i].surface) continue;
@@ -429,7 +482,7 @@ std::pair<double, Contact> CollisionWorld::arm_clearance(const Eigen::VectorXd& 
   std::pair<double, Contact> best{std::numeric_limits<double>::infinity(), {}};
   auto measure = [&](fcl::CollisionObjectd& probe, const Element& element) {
     for (std::size_t i = 0; i < d.objects.size(); ++i) {
-      const fcl::DistanceResultd result = pair_distance(probe, *d.object_fcl[i], false);
+      const fcl::DistanceResultd result = pair_distance(probe, *d.object_fcl[i], element.is_mesh() || d.objects[i].is_mesh());
       if (result.min_distance < best.first) best = {result.min_distance, {element.name, d.objects[i].name, 0.0}};
     }
   };

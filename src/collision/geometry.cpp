@@ -18,7 +18,7 @@ namespace coactive {
 std::shared_ptr<const TriangleMesh> load_triangle_mesh(const std::string& path, const Eigen::Vector3d& scale) {
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate |
                                                      aiProcess_PreTransformVertices | aiProcess_SortByPType);
   if (!scene) throw InputError(path, "", std::string("cannot read mesh: ") + importer.GetErrorString());
   auto mesh = std::make_shared<TriangleMesh>();
@@ -37,8 +37,10 @@ std::shared_ptr<const TriangleMesh> load_triangle_mesh(const std::string& path, 
     }
   }
   if (mesh->triangles.empty()) throw InputError(path, "", "the mesh holds no triangles");
+  if (mesh->vertices.size() > 5'000'000) throw InputError(path, "", "the mesh has more than 5 million vertices");
   for (const auto& v : mesh->vertices)
-    if (!v.allFinite()) throw InputError(path, "", "the mesh has a NaN or infinite vertex");
+    if (!v.allFinite() || v.cwiseAbs().maxCoeff() > 1e4)
+      throw InputError(path, "", "the mesh has a NaN, infinite or implausibly far (> 1e4 m) vertex");
   return mesh;
 }
 

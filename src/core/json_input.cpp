@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "coactive/core/error.h"
@@ -9,8 +10,22 @@
 namespace coactive {
 
 nlohmann::json parse_json_text(std::string_view text, const std::string& source) {
+  // Duplicate keys are legal JSON but a silent "last one wins" would hide mistakes: reject them.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const nlohmann::json::parser_callback_t reject_duplicates = [&](int, nlohmann::json::parse_event_t event,
+                                                                  nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys.emplace_back();
+    else if (event == nlohmann::json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    else if (event == nlohmann::json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
+             !keys.back().insert(parsed.get<std::string>()).second)
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
   try {
-    return nlohmann::json::parse(text.begin(), text.end());
+    nlohmann::json document = nlohmann::json::parse(text.begin(), text.end(), reject_duplicates);
+    if (!duplicate.empty()) throw InputError(source, duplicate, "the key appears twice in the same object");
+    return document;
   } catch (const nlohmann::json::parse_error& error) {
     // Locate the byte the parser stopped at as line:column for the message.
     std::size_t line = 1, column = 1;

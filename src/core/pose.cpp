@@ -8,7 +8,13 @@ namespace coactive {
 Pose pose_from_json(const JsonField& field) {
   field.allow_only({"position", "orientation"});
   Pose pose = Pose::Identity();
-  pose.translation() = field.at("position").as_vector3();
+  const JsonField position = field.at("position");
+  pose.translation() = position.as_vector3();
+  if (pose.translation().cwiseAbs().maxCoeff() > kMaxPositionMagnitude) {
+    std::ostringstream text;
+    text << "coordinates beyond " << kMaxPositionMagnitude << " m are not a place in a robot's workspace";
+    position.fail(text.str());
+  }
   if (const auto orientation = field.find("orientation")) {
     if (orientation->array_size() != 4)
       orientation->fail("expected a quaternion [qx, qy, qz, qw], found " +

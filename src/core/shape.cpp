@@ -4,6 +4,21 @@
 #include <system_error>
 
 namespace coactive {
+namespace {
+/// Largest size (m) or scale factor accepted for a shape.
+constexpr double kMaxShapeSize = 1e3;
+
+double size_value(const JsonField& field) {
+  const double value = field.as_positive_number();
+  if (value > kMaxShapeSize) field.fail("sizes and scales beyond 1000 are not objects a robot handles");
+  return value;
+}
+
+Eigen::Vector3d size_vector(const JsonField& field) {
+  if (field.array_size() != 3) field.fail("expected 3 numbers, found " + std::to_string(field.array_size()));
+  return {size_value(field.at(0)), size_value(field.at(1)), size_value(field.at(2))};
+}
+}  // namespace
 
 const char* shape_type_name(const Shape& shape) {
   static constexpr const char* kNames[] = {"box", "cylinder", "sphere", "mesh"};
@@ -14,19 +29,15 @@ Shape shape_from_json(const JsonField& field, const std::string& base_dir) {
   const std::string type = field.at("type").as_string();
   if (type == "box") {
     field.allow_only({"type", "size"});
-    const JsonField size_field = field.at("size");
-    const Eigen::Vector3d size = size_field.as_vector3();
-    for (int i = 0; i < 3; ++i)
-      if (!(size[i] > 0.0)) size_field.at(static_cast<std::size_t>(i)).as_positive_number();
-    return Box{size};
+    return Box{size_vector(field.at("size"))};
   }
   if (type == "cylinder") {
     field.allow_only({"type", "radius", "length"});
-    return Cylinder{field.at("radius").as_positive_number(), field.at("length").as_positive_number()};
+    return Cylinder{size_value(field.at("radius")), size_value(field.at("length"))};
   }
   if (type == "sphere") {
     field.allow_only({"type", "radius"});
-    return Sphere{field.at("radius").as_positive_number()};
+    return Sphere{size_value(field.at("radius"))};
   }
   if (type == "mesh") {
     field.allow_only({"type", "file", "scale"});
@@ -41,11 +52,7 @@ Shape shape_from_json(const JsonField& field, const std::string& base_dir) {
     if (!std::filesystem::is_regular_file(resolved, error))
       file_field.fail("mesh file '" + resolved.string() + "' does not exist");
     mesh.resolved_path = std::filesystem::absolute(resolved).lexically_normal().string();
-    if (const auto scale = field.find("scale")) {
-      mesh.scale = scale->as_vector3();
-      for (int i = 0; i < 3; ++i)
-        if (!(mesh.scale[i] > 0.0)) scale->at(static_cast<std::size_t>(i)).as_positive_number();
-    }
+    if (const auto scale = field.find("scale")) mesh.scale = size_vector(*scale);
     return mesh;
   }
   field.at("type").fail("unknown shape type '" + type + "' (expected box, cylinder, sphere or mesh)");

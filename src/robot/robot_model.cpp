@@ -1,5 +1,6 @@
 #include "coactive/robot/robot_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -70,13 +71,15 @@ void validate_model(const urdf::ModelInterface& model, const std::string& source
     if (joint->type == urdf::Joint::FLOATING || joint->type == urdf::Joint::PLANAR)
       throw InputError(source, field, "floating and planar joints are not supported in a robot arm model");
     if (!movable(*joint)) continue;
-    if (!finite(joint->axis) || joint->axis.x * joint->axis.x + joint->axis.y * joint->axis.y +
-                                        joint->axis.z * joint->axis.z < 1e-20)
-      throw InputError(source, field + " axis", "must be a finite, non-zero vector");
+    const double largest = std::max({std::abs(joint->axis.x), std::abs(joint->axis.y), std::abs(joint->axis.z)});
+    if (!finite(joint->axis) || !(largest > 1e-10) || largest > 1e10)
+      throw InputError(source, field + " axis", "must be a finite, non-zero vector of moderate size");
     if (joint->type != urdf::Joint::CONTINUOUS) {
       if (!joint->limits) throw InputError(source, field + " limit", "a revolute or prismatic joint needs limits");
       if (!std::isfinite(joint->limits->lower) || !std::isfinite(joint->limits->upper))
         throw InputError(source, field + " limit", "has a NaN or infinite bound");
+      if (std::abs(joint->limits->lower) > 1e6 || std::abs(joint->limits->upper) > 1e6)
+        throw InputError(source, field + " limit", "bounds beyond 1e6 are not joint limits; use a continuous joint");
       if (joint->limits->lower > joint->limits->upper)
         throw InputError(source, field + " limit",
                          "lower " + number_text(joint->limits->lower) + " exceeds upper " +
@@ -228,8 +231,10 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
   {
     detail::UrdfMessageCapture capture;
     urdf = urdf::parseURDF(urdf_xml);
-    if (!urdf) {
-      const std::string detail = capture.text();
+    // urdfdom reports some errors (an unparsable collision element, say) and still returns a
+    // model without the element: any error it reports is bad input.
+    if (!urdf || !capture.errors().empty()) {
+      const std::string detail = capture.errors();
       throw InputError(options.source, "", "not a valid URDF" + (detail.empty() ? std::string() : ": " + detail));
     }
   }
@@ -337,9 +342,9 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
   std::function<double(const urdf::Joint&, int)> locked_value = [&](const urdf::Joint& joint, int depth) -> double {
     if (joint.mimic) {
       const auto master = urdf->getJoint(joint.mimic->joint_name);
-      if (!master || depth > 16 || chain_joints.count(master->name))
+      if (!master || depth > 16 || chain_joints.count(master->name) || !movable(*master))
         throw InputError(options.source, "joint '" + joint.name + "' mimic",
-                         "mimics '" + joint.mimic->joint_name + "', which is missing, on the chain or cyclic");
+                         "mimics '" + joint.mimic->joint_name + "', which is missing, fixed, on the chain or cyclic");
       return joint.mimic->multiplier * locked_value(*master, depth + 1) + joint.mimic->offset;
     }
     if (const auto it = options.locked_joints.find(joint.name); it != options.locked_joints.end()) return it->second;
@@ -409,7 +414,9 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
   model.elbow_ = landmark(options.landmarks.elbow, (n - 1) / 2, "elbow");
   model.wrist_ = landmark(options.landmarks.wrist, n >= 2 ? n - 2 : 0, "wrist");
   model.default_start_ = model.middle_configuration();
-  if (preset && !options.chain && preset->ready.size() == n) {
+  const bool preset_chain =
+      preset && (!options.chain || (options.chain->base == preset->chain.base && options.chain->tip == preset->chain.tip));
+  if (preset_chain && preset->ready.size() == n) {
     model.default_start_ = Eigen::Map<const Eigen::VectorXd>(preset->ready.data(), static_cast<Eigen::Index>(n));
   }
   return model;

@@ -14,8 +14,13 @@ class CollectingHandler : public console_bridge::OutputHandler {
       if (!collected.empty()) collected += "; ";
       collected += text;
     }
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!errors.empty()) errors += "; ";
+      errors += text;
+    }
   }
   std::string collected;
+  std::string errors;
 };
 
 std::mutex& parser_mutex() {
@@ -32,6 +37,7 @@ CollectingHandler& handler() {
 UrdfMessageCapture::UrdfMessageCapture() {
   parser_mutex().lock();
   handler().collected.clear();
+  handler().errors.clear();
   console_bridge::useOutputHandler(&handler());
 }
 
@@ -41,5 +47,6 @@ UrdfMessageCapture::~UrdfMessageCapture() {
 }
 
 std::string UrdfMessageCapture::text() const { return handler().collected; }
+std::string UrdfMessageCapture::errors() const { return handler().errors; }
 
 }  // namespace coactive::detail

@@ -13,6 +13,8 @@ class UrdfMessageCapture {
   UrdfMessageCapture(const UrdfMessageCapture&) = delete;
   UrdfMessageCapture& operator=(const UrdfMessageCapture&) = delete;
   std::string text() const;
+  /// Error-level messages only.
+  std::string errors() const;
 };
 
 }  // namespace coactive::detail

@@ -190,6 +190,21 @@ TEST(TaskCheck, UnreachableGoalIsReportedNotThrown) {
   EXPECT_FALSE(check.goal.reason.empty());
 }
 
+TEST(TaskCheck, DefaultSceneWithTheVendorsUrdfs) {
+  // The vendor models' meshes overlap at several joints; the zero-configuration and
+  // always-colliding filters must leave the default task feasible.
+  const auto dir = testing::vendor_robots_dir();
+  if (!dir) GTEST_SKIP() << "vendor URDFs not found";
+  Scene scene = default_scene();
+  scene.robot.model = (*dir / "pr2" / "pr2.urdf").string();
+  scene.robot.urdf_path = scene.robot.model;
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  const TaskCheck check = check_task(world);
+  EXPECT_TRUE(check.goal.success) << check.goal.reason;
+  EXPECT_FALSE(world.always_colliding_pairs().empty());
+}
+
 TEST(TaskCheck, DefaultSceneGoalIsReachableAndCollisionFree) {
   const Scene scene = default_scene();
   const RobotModel robot = RobotModel::load(scene.robot, scene.source);

@@ -109,6 +109,28 @@ TEST(Distance, TiltedCylinderToPlaneBox) {
   EXPECT_NEAR(bounds.max().x(), r, 1e-12);
 }
 
+TEST(Distance, ObjectsRestingExactlyOnATable) {
+  // Touching shapes used to reach assertions inside FCL's signed distance: every query on a
+  // grid of resting poses, across the table's edge, must answer with a distance of about 0.
+  Scene scene = scene_with(Cylinder{0.04, 0.12}, {object("table", Box{Eigen::Vector3d(0.8, 1.4, 0.75)}, at(0.85, 0, 0.375), true)});
+  scene.table = "table";
+  Fixture cup(scene);
+  scene.manipulated.shape = Box{Eigen::Vector3d(0.1, 0.1, 0.1)};
+  Fixture box(scene);
+  // Table footprint: x >= 0.45, y >= -0.7. Both shapes stand on the plane of its top, so
+  // the distance is the horizontal gap from the footprint.
+  for (double x = 0.40; x <= 0.52; x += 0.01)
+    for (double y = -0.74; y <= -0.62; y += 0.02) {
+      const double cup_gap = std::max(0.0, std::hypot(std::max(0.0, 0.45 - x), std::max(0.0, -0.7 - y)) - 0.04);
+      const auto c = cup.world.object_distances(at(x, y, 0.75 + 0.06), cup.ws);
+      EXPECT_NEAR(c[0].distance, cup_gap, 1e-4) << x << " " << y;
+      EXPECT_TRUE(std::isfinite(cup.world.clearance(at(x, y, 0.81), cup.ws).table));
+      const double box_gap = std::hypot(std::max(0.0, 0.45 - x - 0.05), std::max(0.0, -0.7 - y - 0.05));
+      const auto b = box.world.object_distances(at(x, y, 0.75 + 0.05), box.ws);
+      EXPECT_NEAR(b[0].distance, box_gap, 1e-4) << x << " " << y;
+    }
+}
+
 TEST(Clearance, VerticalHorizontalAndTable) {
   // A table (top at 0.75) and a wall beside it; the held box (0.1 cube) 0.2 above the table.
   Scene scene = scene_with(Box{Eigen::Vector3d(0.1, 0.1, 0.1)},

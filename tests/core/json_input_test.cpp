@@ -13,6 +13,13 @@ TEST(JsonInput, SyntaxErrorNamesFileLineAndColumn) {
                               "^scene\\.json: invalid JSON at line 3, column 8");
 }
 
+TEST(JsonInput, DuplicateKeysAreRejected) {
+  COACTIVE_EXPECT_INPUT_ERROR(parse_json_text(R"({"objects": [1], "name": "a", "objects": []})", "f.json"),
+                              "^f\\.json: objects: the key appears twice in the same object");
+  // The same key in different objects is fine.
+  EXPECT_NO_THROW(parse_json_text(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 3}, {"x": 4}]})", "f.json"));
+}
+
 TEST(JsonInput, MissingFileIsAnInputError) {
   COACTIVE_EXPECT_INPUT_ERROR(read_json_file("/nonexistent/dir/scene.json"), "scene\\.json: cannot open file");
 }

@@ -103,6 +103,15 @@ TEST(SceneBadInput, InfiniteNumber) {
   COACTIVE_EXPECT_INPUT_ERROR(parse_json_text(text, "scene.json"), "scene\\.json: invalid JSON: number overflow");
 }
 
+TEST(SceneBadInput, ImplausibleMagnitudes) {
+  auto doc = minimal_scene();
+  doc["objects"][1]["pose"]["position"] = {1e300, 0, 0};
+  COACTIVE_EXPECT_INPUT_ERROR(parse(doc), "objects\\[1\\]\\.pose\\.position: coordinates beyond 10000 m");
+  doc = minimal_scene();
+  doc["objects"][0]["shape"]["size"] = {0.8, 1e100, 0.75};
+  COACTIVE_EXPECT_INPUT_ERROR(parse(doc), "objects\\[0\\]\\.shape\\.size\\[1\\]: sizes and scales beyond 1000");
+}
+
 TEST(SceneBadInput, UnknownAttribute) {
   auto doc = minimal_scene();
   doc["objects"][1]["attributes"] = {"electronic", "explosive"};

@@ -138,6 +138,13 @@ TEST(RobotModel, BuiltInFramesAreTheVendors) {
   EXPECT_EQ(baxter.frames()[baxter.elbow_frame()].link, "left_lower_elbow");
 }
 
+TEST(RobotModel, ExplicitPresetChainKeepsTheReadyPose) {
+  RobotSpec spec;
+  spec.model = "pr2";
+  spec.chain = ChainSpec{"torso_lift_link", "r_gripper_tool_frame"};
+  EXPECT_EQ(RobotModel::load(spec, "s.json").default_start(), RobotModel::load("pr2").default_start());
+}
+
 TEST(RobotModel, DefaultStartIsWithinLimits) {
   for (const std::string name : {"pr2", "baxter"})
     for (const std::string arm : {"right", "left"}) {
@@ -195,6 +202,33 @@ TEST(RobotBadInput, NanInJointOrigin) {
     // urdfdom itself may reject the number; either way the URDF file is named.
     EXPECT_NE(std::string(error.what()).find("planar.urdf"), std::string::npos) << error.what();
   }
+}
+
+TEST(RobotBadInput, UnparsableCollisionElement) {
+  // urdfdom drops such an element and returns a model; coactive refuses the file.
+  std::string urdf = kPlanarArm;
+  urdf.replace(urdf.find("<sphere radius=\"0.02\"/>"), 23, "<capsule radius=\"0.02\" length=\"0.1\"/>");
+  COACTIVE_EXPECT_INPUT_ERROR(RobotModel::from_urdf(urdf, planar_options()),
+                              "^planar\\.urdf: not a valid URDF: .*Could not parse collision element for Link \\[side\\]");
+}
+
+TEST(RobotBadInput, MimicOfAFixedJoint) {
+  std::string urdf = kPlanarArm;
+  urdf.replace(urdf.find("</robot>"), 8, R"(<link name="finger"/>
+  <joint name="finger_joint" type="revolute"><parent link="world_base"/><child link="finger"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/><mimic joint="mount_joint"/></joint>
+</robot>)");
+  COACTIVE_EXPECT_INPUT_ERROR(RobotModel::from_urdf(urdf, planar_options()),
+                              "planar\\.urdf: joint 'finger_joint' mimic: mimics 'mount_joint', which is missing, fixed");
+}
+
+TEST(RobotBadInput, HugeLimitsAndAxes) {
+  std::string urdf = kPlanarArm;
+  urdf.replace(urdf.find("lower=\"-2\" upper=\"2\""), 21, "lower=\"-1e300\" upper=\"1e300\"");
+  COACTIVE_EXPECT_INPUT_ERROR(RobotModel::from_urdf(urdf, planar_options()), "joint 'elbow' limit: bounds beyond 1e6");
+  urdf = kPlanarArm;
+  urdf.replace(urdf.find("<axis xyz=\"1 0 0\"/>"), 20, "<axis xyz=\"1e308 1e308 0\"/>");
+  COACTIVE_EXPECT_INPUT_ERROR(RobotModel::from_urdf(urdf, planar_options()), "joint 'extend' axis: must be a finite");
 }
 
 TEST(RobotBadInput, InvertedLimits) {

@@ -22,7 +22,8 @@ struct CollisionOptions {
   /// on a table is not in collision with it.
   double contact_tolerance = 1e-4;
   /// Number of seeded random configurations used to find link pairs that collide in every
-  /// configuration (nested geometry at a joint); such pairs are excluded from self-collision.
+  /// configuration (nested geometry at a joint); such pairs, and pairs in contact in the zero
+  /// configuration (clamped into the limits), are excluded from self-collision.
   int always_colliding_samples = 20;
   std::uint64_t seed = 7;
 };
@@ -119,7 +120,7 @@ class CollisionWorld {
   std::pair<double, Contact> arm_clearance(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
 
   /// Robot link pairs excluded from self-collision because they collide in every sampled
-  /// configuration (besides adjacent ones).
+  /// configuration or in the zero configuration (besides adjacent ones).
   const std::vector<std::pair<std::string, std::string>>& always_colliding_pairs() const {
     return always_colliding_names_;
   }

@@ -13,9 +13,13 @@ using Pose = Eigen::Isometry3d;
 /// Largest |‖q‖ - 1| accepted for an input quaternion before it is normalised.
 inline constexpr double kQuaternionNormTolerance = 1e-3;
 
+/// Largest |coordinate| (m) accepted for an input position.
+inline constexpr double kMaxPositionMagnitude = 1e4;
+
 /// Reads {"position": [x,y,z], "orientation": [qx,qy,qz,qw]}. "orientation" defaults to
 /// identity only when the key is absent; a quaternion whose norm differs from 1 by more
-/// than kQuaternionNormTolerance is rejected, otherwise it is normalised.
+/// than kQuaternionNormTolerance is rejected, otherwise it is normalised. Coordinates beyond
+/// kMaxPositionMagnitude are rejected.
 /// @throws InputError naming the field
 Pose pose_from_json(const JsonField& field);
 
