@@ -186,10 +186,20 @@ Scene load_scene(const SceneCommandOptions& options) {
   return options.scene_file.empty() ? default_scene() : read_scene(options.scene_file);
 }
 
+/// A scene with its robot and collision world, as every scene command needs them.
+struct LoadedTask {
+  LoadedTask(Scene s, const CommonOptions& common)
+      : scene(std::move(s)), robot(RobotModel::load(scene.robot, scene.source, common.package_paths)), world(scene, robot) {}
+  Scene scene;
+  RobotModel robot;
+  CollisionWorld world;
+};
+
 int check_scene(const SceneCommandOptions& options, const CommonOptions& common) {
-  const Scene scene = load_scene(options);
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
-  const CollisionWorld world(scene, robot);
+  const LoadedTask task(load_scene(options), common);
+  const Scene& scene = task.scene;
+  const RobotModel& robot = task.robot;
+  const CollisionWorld& world = task.world;
   IkOptions ik;
   ik.seed = options.seed;
   const TaskCheck check = check_task(world, ik);
@@ -286,9 +296,10 @@ void print_candidates(const CollisionWorld& world, const SampleReport& report) {
 }  // namespace
 
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common) {
-  const Scene scene = load_scene(options);
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
-  const CollisionWorld world(scene, robot);
+  const LoadedTask task(load_scene(options), common);
+  const Scene& scene = task.scene;
+  const RobotModel& robot = task.robot;
+  const CollisionWorld& world = task.world;
   IkOptions ik;
   ik.seed = options.seed;
   const TaskCheck check = check_task(world, ik);
@@ -329,9 +340,10 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common) {
   SceneCommandOptions scene_options;
   scene_options.scene_file = options.scene_file;
-  const Scene scene = load_scene(scene_options);
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
-  const CollisionWorld world(scene, robot);
+  const LoadedTask task(load_scene(scene_options), common);
+  const Scene& scene = task.scene;
+  const RobotModel& robot = task.robot;
+  const CollisionWorld& world = task.world;
   // Bad input (start in collision, goal inside an object) is reported here with exit code 2.
   const Eigen::VectorXd start = validate_task(world);
   const SamplerOptions sampler = sampler_options(options);
@@ -454,9 +466,9 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
               << "diverse traj/s" << std::setw(8) << "ratio" << std::setw(16) << "diverse wall s" << std::setw(10)
               << "threads" << std::setw(14) << "plain ms/traj" << "\n";
   for (const std::string& name : options.scenes) {
-    const Scene scene = read_scene(name);
-    const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
-    const CollisionWorld world(scene, robot);
+    const LoadedTask task(read_scene(name), common);
+    const Scene& scene = task.scene;
+    const CollisionWorld& world = task.world;
     const Eigen::VectorXd start = validate_task(world);
     std::vector<double> plain_per, diverse_per, wall;
     for (std::size_t r = 0; r < options.repeat; ++r) {

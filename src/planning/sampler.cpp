@@ -386,6 +386,42 @@ bool prepare(const CollisionWorld& world, const Eigen::VectorXd& start, const Sa
   return true;
 }
 
+/// The start of every entry point: options checked, start and goals prepared, deadline set.
+struct RunSetup {
+  Clock::time_point started;
+  Clock::time_point deadline;
+  std::vector<Eigen::VectorXd> goals;
+};
+
+std::optional<RunSetup> begin_run(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options,
+                                  SampleReport& report) {
+  check_options(options);
+  RunSetup setup;
+  setup.started = Clock::now();
+  if (!prepare(world, start, options, setup.goals, report)) return std::nullopt;
+  setup.deadline =
+      setup.started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  return setup;
+}
+
+double seconds_since(Clock::time_point started) { return std::chrono::duration<double>(Clock::now() - started).count(); }
+
+/// Counts a finished attempt in the report; true when it produced a usable trajectory.
+bool tally(SampleReport& report, const Attempt& attempt) {
+  report.time_budget_hit = report.time_budget_hit || attempt.timed_out;
+  switch (attempt.outcome) {
+    case Attempt::Outcome::kNoPath: ++report.planner_failures; return false;
+    case Attempt::Outcome::kInvalid: ++report.invalid; return false;
+    case Attempt::Outcome::kDuplicate: ++report.duplicates; return false;
+    case Attempt::Outcome::kPlanned: return true;
+  }
+  return false;
+}
+
+std::size_t thread_count(const SamplerOptions& options) {
+  return options.threads > 0 ? options.threads : static_cast<std::size_t>(tbb::info::default_concurrency());
+}
+
 }  // namespace
 
 const char* sample_status_name(SampleStatus status) {
@@ -423,16 +459,14 @@ bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajecto
 
 SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options,
                                  const SampleProgress& progress) {
-  check_options(options);
-  const auto started = Clock::now();
   SampleReport report;
-  std::vector<Eigen::VectorXd> goals;
-  if (!prepare(world, start, options, goals, report)) return report;
-
-  const auto run_deadline = started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  const auto setup = begin_run(world, start, options, report);
+  if (!setup) return report;
+  const auto& goals = setup->goals;
+  const auto run_deadline = setup->deadline;
   const std::size_t max_attempts = options.max_attempts > 0 ? options.max_attempts : 8 * options.count;
   const std::size_t round_size = std::max<std::size_t>(1, options.round_size);
-  const std::size_t threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  const std::size_t threads = thread_count(options);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
   tbb::task_arena arena(static_cast<int>(threads));
   std::vector<Trajectory> accepted;
@@ -456,20 +490,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
     report.attempts += n;
     for (std::size_t k = 0; k < n; ++k) {
       Attempt& attempt = results[k];
-      report.time_budget_hit = report.time_budget_hit || attempt.timed_out;
-      if (attempt.outcome == Attempt::Outcome::kNoPath) {
-        ++report.planner_failures;
-        continue;
-      }
-      if (attempt.outcome == Attempt::Outcome::kInvalid) {
-        ++report.invalid;
-        continue;
-      }
-      if (attempt.outcome == Attempt::Outcome::kDuplicate) {
-        ++report.duplicates;
-        continue;
-      }
-      if (accepted.size() >= options.count) continue;
+      if (!tally(report, attempt) || accepted.size() >= options.count) continue;
       bool distinct = true;
       for (const Trajectory& other : accepted)
         distinct = distinct && object_path_distance(attempt.trajectory, other) >= options.diversity.min_separation;
@@ -485,7 +506,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
     }
   }
   report.trajectories = std::move(accepted);
-  report.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  report.seconds = seconds_since(setup->started);
   if (report.trajectories.size() == options.count) {
     report.status = SampleStatus::kComplete;
   } else {
@@ -502,27 +523,21 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
 
 SampleReport plain_rrtconnect_trajectories(const CollisionWorld& world, const Eigen::VectorXd& start,
                                           const SamplerOptions& options, std::size_t solves) {
-  check_options(options);
-  const auto started = Clock::now();
   SampleReport report;
-  std::vector<Eigen::VectorXd> goals;
-  if (!prepare(world, start, options, goals, report)) return report;
-  const auto run_deadline = started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  const auto setup = begin_run(world, start, options, report);
+  if (!setup) return report;
   for (std::size_t k = 0; k < solves; ++k) {
     AttemptSpec spec;
     spec.seed = derive_seed(options.seed ^ 0x91a1dULL, k);
     spec.planner = "rrtconnect";
     spec.diversity = false;
-    Attempt attempt = run_attempt(world, start, goals, {}, options, spec, run_deadline);
+    Attempt attempt = run_attempt(world, start, setup->goals, {}, options, spec, setup->deadline);
     ++report.attempts;
-    report.time_budget_hit = report.time_budget_hit || attempt.timed_out;
-    if (attempt.outcome == Attempt::Outcome::kNoPath) ++report.planner_failures;
-    if (attempt.outcome == Attempt::Outcome::kInvalid) ++report.invalid;
-    if (attempt.outcome != Attempt::Outcome::kPlanned) continue;
+    if (!tally(report, attempt)) continue;
     attempt.trajectory.id = "p" + std::to_string(k);
     report.trajectories.push_back(std::move(attempt.trajectory));
   }
-  report.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  report.seconds = seconds_since(setup->started);
   report.status = report.trajectories.size() == solves ? SampleStatus::kComplete
                   : report.trajectories.empty()        ? SampleStatus::kNoPath
                                                        : SampleStatus::kPartial;
@@ -530,15 +545,12 @@ SampleReport plain_rrtconnect_trajectories(const CollisionWorld& world, const Ei
 }
 
 SampleReport geometric_trajectory(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options) {
-  check_options(options);
-  const auto started = Clock::now();
   SampleReport report;
-  std::vector<Eigen::VectorXd> goals;
-  if (!prepare(world, start, options, goals, report)) return report;
-  const auto run_deadline = started + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  const auto setup = begin_run(world, start, options, report);
+  if (!setup) return report;
   constexpr std::size_t kSolves = 8;
   std::vector<Attempt> results(kSolves);
-  const std::size_t threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  const std::size_t threads = thread_count(options);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
   tbb::task_arena arena(static_cast<int>(threads));
   arena.execute([&] {
@@ -549,19 +561,16 @@ SampleReport geometric_trajectory(const CollisionWorld& world, const Eigen::Vect
       spec.diversity = false;
       spec.full_simplify = true;
       spec.only_goal = k;  // the solves cycle through the goal configurations
-      results[k] = run_attempt(world, start, goals, {}, options, spec, run_deadline);
+      results[k] = run_attempt(world, start, setup->goals, {}, options, spec, setup->deadline);
     });
   });
   report.attempts = kSolves;
   std::optional<std::size_t> best;
   for (std::size_t k = 0; k < kSolves; ++k) {
-    report.time_budget_hit = report.time_budget_hit || results[k].timed_out;
-    if (results[k].outcome == Attempt::Outcome::kNoPath) ++report.planner_failures;
-    if (results[k].outcome == Attempt::Outcome::kInvalid) ++report.invalid;
-    if (results[k].outcome != Attempt::Outcome::kPlanned) continue;
+    if (!tally(report, results[k])) continue;
     if (!best || results[k].trajectory.joint_length < results[*best].trajectory.joint_length) best = k;
   }
-  report.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+  report.seconds = seconds_since(setup->started);
   if (!best) {
     report.status = SampleStatus::kNoPath;
     report.message = "no RRTConnect solve found a path in " + std::to_string(kSolves) + " attempts";
