@@ -344,7 +344,19 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
   const Scene& scene = task.scene;
   const RobotModel& robot = task.robot;
   const CollisionWorld& world = task.world;
-  // Bad input (start in collision, goal inside an object) is reported here with exit code 2.
+  // A start in collision is a task the sampler cannot plan (exit code 3, as for an unreachable
+  // goal); the other inconsistencies (the robot's body or the goal inside an object) are bad
+  // input (exit code 2).
+  {
+    const Eigen::VectorXd start = start_configuration(scene, robot);
+    auto workspace = world.make_workspace();
+    if (const auto contacts = world.contacts(start, workspace); !contacts.empty()) {
+      std::cerr << "error: " << scene.source << ": " << (scene.robot.start ? "robot.start" : "robot.start (default)")
+                << ": cannot plan from a start configuration in collision: " << contacts.front().first << " with "
+                << contacts.front().second << "\n";
+      return static_cast<int>(ExitCode::kInfeasible);
+    }
+  }
   const Eigen::VectorXd start = validate_task(world);
   const SamplerOptions sampler = sampler_options(options);
   SampleReport report;

@@ -229,6 +229,18 @@ TEST(CliSample, FailuresAndPartialResults) {
   EXPECT_EQ(no_partial.code, 3);
   EXPECT_FALSE(std::filesystem::exists(no_partial_file));
 
+  // A start in collision: `scene check` calls the scene inconsistent (2), `sample` cannot plan (3).
+  auto colliding = testing::minimal_scene();
+  colliding["objects"].push_back({{"name", "pillar"},
+                                  {"shape", {{"type", "box"}, {"size", {0.3, 0.3, 1.0}}}},
+                                  {"pose", {{"position", {0.45, -0.4, 1.1}}, {"orientation", {0, 0, 0, 1}}}}});
+  const auto colliding_file = dir.write("pillar.json", colliding.dump());
+  const CliRun start = run("sample --quiet --scene " + colliding_file.string());
+  EXPECT_EQ(start.code, 3);
+  EXPECT_NE(start.err.find("robot.start (default): cannot plan from a start configuration in collision"), std::string::npos)
+      << start.err;
+  EXPECT_EQ(run("scene check " + colliding_file.string()).code, 2);
+
   EXPECT_EQ(run("sample --planner prm").code, 2);
   const CliRun waypoints = run("sample --waypoints 1");
   EXPECT_EQ(waypoints.code, 2);
