@@ -39,6 +39,12 @@ add_library(coactive_planning
 add_library(coactive::planning ALIAS coactive_planning)
 target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coactive_ompl TBB::tbb coactive_warnings)
 
+add_library(coactive_features
+  features/features.cpp
+  features/spectrogram.cpp)
+add_library(coactive::features ALIAS coactive_features)
+target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tbb coactive_warnings)
+
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)
-target_link_libraries(coactive_coactive INTERFACE coactive_planning)
+target_link_libraries(coactive_coactive INTERFACE coactive_features)

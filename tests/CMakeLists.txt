@@ -24,3 +24,4 @@ coactive_test(collision_test collision/collision_world_test.cpp collision/distan
 coactive_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test coactive_cli)
 coactive_test(planning_test planning/sampler_test.cpp)
+coactive_test(features_test features/features_test.cpp)

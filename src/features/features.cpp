@@ -1,0 +1,261 @@
+#include "coactive/features/features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "coactive/features/spectrogram.h"
+
+namespace coactive {
+namespace {
+
+struct Entry {
+  const char* name;
+  const char* meaning;
+  const char* unit;
+  const char* computation;
+};
+
+// The per-part and whole-trajectory dimensions of phi_E, in the order they are computed.
+constexpr Entry kArmPart[] = {
+    {"wrist_r_max", "largest distance of the wrist from the shoulder's vertical axis", "m", "max over the part of r(wrist)"},
+    {"wrist_r_min", "smallest distance of the wrist from the shoulder's vertical axis", "m", "min over the part of r(wrist)"},
+    {"wrist_theta_max", "largest azimuth of the wrist about the shoulder", "rad", "max over the part of theta(wrist)"},
+    {"wrist_theta_min", "smallest azimuth of the wrist about the shoulder", "rad", "min over the part of theta(wrist)"},
+    {"wrist_z_max", "highest wrist above the shoulder", "m", "max over the part of z(wrist)"},
+    {"wrist_z_min", "lowest wrist above the shoulder", "m", "min over the part of z(wrist)"},
+    {"elbow_r_at_tool_r_max", "elbow r where the tool is farthest from the shoulder axis", "m",
+     "r(elbow) at the waypoint of the part with the largest r(tool)"},
+    {"elbow_theta_at_tool_theta_max", "elbow azimuth where the tool's azimuth is largest", "rad",
+     "theta(elbow) at the waypoint of the part with the largest theta(tool)"},
+    {"elbow_z_at_tool_z_max", "elbow height where the tool is highest", "m",
+     "z(elbow) at the waypoint of the part with the largest z(tool)"},
+};
+constexpr Entry kObjectPart[] = {
+    {"cos_max_tilt", "cosine of the largest angle between the object's z axis and its z axis at the goal", "1",
+     "cos(max over the part of angle(z_object, z_object at the last waypoint))"},
+    {"x_psd_low", "oscillation of the object along x, low band", "m^2", "mean spectrogram power of x, bins 1..w/4"},
+    {"x_psd_high", "oscillation of the object along x, high band", "m^2", "mean spectrogram power of x, bins w/4+1..w/2"},
+    {"y_psd_low", "oscillation of the object along y, low band", "m^2", "mean spectrogram power of y, bins 1..w/4"},
+    {"y_psd_high", "oscillation of the object along y, high band", "m^2", "mean spectrogram power of y, bins w/4+1..w/2"},
+    {"z_psd_low", "oscillation of the object along z, low band", "m^2", "mean spectrogram power of z, bins 1..w/4"},
+    {"z_psd_high", "oscillation of the object along z, high band", "m^2", "mean spectrogram power of z, bins w/4+1..w/2"},
+    {"tilt_psd_low", "oscillation of the tilt angle, low band", "rad^2", "mean spectrogram power of the tilt, bins 1..w/4"},
+    {"tilt_psd_high", "oscillation of the tilt angle, high band", "rad^2",
+     "mean spectrogram power of the tilt, bins w/4+1..w/2"},
+};
+constexpr Entry kObjectWhole = {"max_tilt", "largest angle between the object's z axis and its z axis at the goal",
+                                "rad", "max over all waypoints of angle(z_object, z_object at the last waypoint)"};
+constexpr Entry kEnvironmentPart[] = {
+    {"vertical_min", "smallest gap between the object and the surface below it", "m",
+     "min over the part of Clearance::vertical, capped"},
+    {"horizontal_min", "smallest distance to a surface beside the object", "m",
+     "min over the part of Clearance::horizontal, capped"},
+    {"table_min", "smallest distance to the table", "m", "min over the part of Clearance::table, capped"},
+    {"goal_min", "smallest distance of the object to its goal position", "m", "min over the part of |p - p_goal|"},
+};
+constexpr Entry kEnvironmentWhole[] = {
+    {"horizontal_mean", "mean distance to surfaces beside the object", "m", "mean over all waypoints of Clearance::horizontal, capped"},
+    {"vertical_mean", "mean gap to the surface below", "m", "mean over all waypoints of Clearance::vertical, capped"},
+};
+constexpr const char* kOoNames[] = {"dx", "dy", "dz", "below"};
+
+/// First waypoint of part p (0, 1, 2; 3 gives n): waypoint i belongs to part floor(3 i / n),
+/// equal thirds in time since waypoints are evenly timed.
+std::size_t part_begin(int p, std::size_t n) { return (static_cast<std::size_t>(p) * n + 2) / 3; }
+
+double tilt(const Pose& object, const Eigen::Vector3d& goal_axis) {
+  return std::acos(std::clamp(object.linear().col(2).dot(goal_axis), -1.0, 1.0));
+}
+
+}  // namespace
+
+std::size_t object_feature_count(const AttributeVocabulary& vocabulary) { return 4 * vocabulary.size() * vocabulary.size(); }
+
+Eigen::Vector3d cylindrical(const Eigen::Vector3d& point, const Eigen::Vector3d& origin, const Eigen::Matrix3d& frame) {
+  const Eigen::Vector3d local = frame.transpose() * (point - origin);
+  return {std::hypot(local.x(), local.y()), std::atan2(local.y(), local.x()), local.z()};
+}
+
+std::vector<FeatureInfo> feature_table(const AttributeVocabulary& vocabulary) {
+  std::vector<FeatureInfo> table;
+  auto add = [&](std::string group, int part, std::string name, std::string meaning, std::string unit, std::string how) {
+    table.push_back({table.size(), std::move(group), part, std::move(name), std::move(meaning), std::move(unit), std::move(how)});
+  };
+  const auto& names = vocabulary.names();
+  const char* oo_meaning[] = {"x projection of the nearest-point vector", "y projection of the nearest-point vector",
+                              "z projection of the nearest-point vector", "the object lies below the held object"};
+  for (std::size_t p = 0; p < names.size(); ++p)
+    for (std::size_t q = 0; q < names.size(); ++q)
+      for (int f = 0; f < 4; ++f)
+        add("object-object", -1, "oo." + names[p] + "-" + names[q] + "." + kOoNames[f],
+            std::string(oo_meaning[f]) + ", summed over edges to '" + names[p] + "' objects while holding a '" + names[q] +
+                "' object",
+            f < 3 ? "m" : "count",
+            "sum over edges (y_j, o_k) with l_k^" + names[p] + " l^" + names[q] + " = 1 of phi_oo[" + std::to_string(f) + "]");
+  for (int part = 0; part < 3; ++part)
+    for (const Entry& e : kArmPart)
+      add("arm", part, "arm.p" + std::to_string(part) + "." + e.name, e.meaning, e.unit, e.computation);
+  for (int part = 0; part < 3; ++part)
+    for (const Entry& e : kObjectPart)
+      add("object", part, "object.p" + std::to_string(part) + "." + e.name, e.meaning, e.unit, e.computation);
+  add("object", -1, std::string("object.") + kObjectWhole.name, kObjectWhole.meaning, kObjectWhole.unit, kObjectWhole.computation);
+  for (int part = 0; part < 3; ++part)
+    for (const Entry& e : kEnvironmentPart)
+      add("object-environment", part, "env.p" + std::to_string(part) + "." + e.name, e.meaning, e.unit, e.computation);
+  for (const Entry& e : kEnvironmentWhole)
+    add("object-environment", -1, std::string("env.") + e.name, e.meaning, e.unit, e.computation);
+  for (int third = 0; third < 3; ++third)
+    for (const char* band : {"low", "high"})
+      add("object-environment", third, "env.vertical_psd.t" + std::to_string(third) + "." + band,
+          std::string("change of the vertical gap to the surface below, ") + band + " band, third " + std::to_string(third) +
+              " of the trajectory",
+          "m^2",
+          std::string("mean power of the whole-trajectory spectrogram of Clearance::vertical (capped) over the frames of "
+                      "the third and the ") +
+              band + " bins");
+  return table;
+}
+
+Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory, const FeatureOptions& options,
+                                    CollisionWorkspace& workspace) {
+  const Scene& scene = world.scene();
+  const RobotModel& robot = world.robot();
+  const std::size_t m = scene.vocabulary.size();
+  const std::size_t n = trajectory.waypoints.size();
+  Eigen::VectorXd phi = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(object_feature_count(scene.vocabulary) + kEnvironmentFeatureCount));
+  const Eigen::Matrix3d base = robot.chain_base_pose().linear();
+  const Eigen::Vector3d goal_position = scene.manipulated.goal.translation();
+  const Eigen::Vector3d goal_axis = trajectory.waypoints.back().object.linear().col(2);
+  auto cap = [&](double d) { return std::min(d, options.distance_cap); };
+
+  // Per-waypoint quantities.
+  std::vector<double> x(n), y(n), z(n), tilts(n), vertical(n), horizontal(n), table(n), goal(n);
+  std::vector<Eigen::Vector3d> wrist(n), elbow(n), tool(n);
+  const AttributeMask held = scene.manipulated.attributes;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Waypoint& w = trajectory.waypoints[i];
+    const Eigen::Vector3d p = w.object.translation();
+    x[i] = p.x();
+    y[i] = p.y();
+    z[i] = p.z();
+    tilts[i] = tilt(w.object, goal_axis);
+    wrist[i] = cylindrical(w.wrist, w.shoulder, base);
+    elbow[i] = cylindrical(w.elbow, w.shoulder, base);
+    tool[i] = cylindrical(w.tool.translation(), w.shoulder, base);
+    goal[i] = (p - goal_position).norm();
+    const Clearance c = world.clearance(w.object, workspace);
+    vertical[i] = cap(c.vertical);
+    horizontal[i] = cap(c.horizontal);
+    table[i] = cap(c.table);
+    // Object-object graph: edges to near objects and to objects below.
+    if (held == 0) continue;
+    for (const ObjectDistance& d : world.object_distances(w.object, workspace)) {
+      if (!(d.distance < options.edge_distance) && !d.below) continue;
+      const AttributeMask other = scene.objects[d.object].attributes;
+      if (other == 0) continue;
+      const Eigen::Vector3d v = d.vector();
+      const double edge[4] = {v.x(), v.y(), v.z(), d.below ? 1.0 : 0.0};
+      for (std::size_t pa = 0; pa < m; ++pa) {
+        if (!(other & (AttributeMask{1} << pa))) continue;
+        for (std::size_t qa = 0; qa < m; ++qa) {
+          if (!(held & (AttributeMask{1} << qa))) continue;
+          const std::size_t block = 4 * (pa * m + qa);
+          for (int f = 0; f < 4; ++f) phi[static_cast<Eigen::Index>(block + static_cast<std::size_t>(f))] += edge[f];
+        }
+      }
+    }
+  }
+
+  // phi_E, in the order of feature_table().
+  Eigen::Index k = static_cast<Eigen::Index>(object_feature_count(scene.vocabulary));
+  auto range = [&](int p) { return std::pair{part_begin(p, n), part_begin(p + 1, n)}; };
+
+  for (int p = 0; p < 3; ++p) {  // arm
+    const auto [b, e] = range(p);
+    Eigen::Vector3d hi = wrist[b], lo = wrist[b];
+    std::size_t arg[3] = {b, b, b};
+    for (std::size_t i = b; i < e; ++i) {
+      hi = hi.cwiseMax(wrist[i]);
+      lo = lo.cwiseMin(wrist[i]);
+      for (int c = 0; c < 3; ++c)
+        if (tool[i][c] > tool[arg[c]][c]) arg[c] = i;
+    }
+    for (int c = 0; c < 3; ++c) {
+      phi[k++] = hi[c];
+      phi[k++] = lo[c];
+    }
+    for (int c = 0; c < 3; ++c) phi[k++] = elbow[arg[c]][c];
+  }
+  double max_tilt = 0.0;
+  for (int p = 0; p < 3; ++p) {  // object
+    const auto [b, e] = range(p);
+    double part_tilt = 0.0;
+    for (std::size_t i = b; i < e; ++i) part_tilt = std::max(part_tilt, tilts[i]);
+    max_tilt = std::max(max_tilt, part_tilt);
+    phi[k++] = std::cos(part_tilt);
+    for (const std::vector<double>* signal : {&x, &y, &z, &tilts}) {
+      const std::vector<double> piece(signal->begin() + static_cast<long>(b), signal->begin() + static_cast<long>(e));
+      const Eigen::MatrixXd s = spectrogram(piece, options.part_window, options.part_hop);
+      const Eigen::Vector2d power = band_power(s, 0, s.rows());
+      phi[k++] = power[0];
+      phi[k++] = power[1];
+    }
+  }
+  phi[k++] = max_tilt;
+  for (int p = 0; p < 3; ++p) {  // object-environment
+    const auto [b, e] = range(p);
+    double v = options.distance_cap, h = options.distance_cap, t = options.distance_cap, g = std::numeric_limits<double>::infinity();
+    for (std::size_t i = b; i < e; ++i) {
+      v = std::min(v, vertical[i]);
+      h = std::min(h, horizontal[i]);
+      t = std::min(t, table[i]);
+      g = std::min(g, goal[i]);
+    }
+    phi[k++] = v;
+    phi[k++] = h;
+    phi[k++] = t;
+    phi[k++] = g;
+  }
+  double h_sum = 0.0, v_sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    h_sum += horizontal[i];
+    v_sum += vertical[i];
+  }
+  phi[k++] = h_sum / static_cast<double>(n);
+  phi[k++] = v_sum / static_cast<double>(n);
+  const Eigen::MatrixXd s = spectrogram(vertical, options.vertical_window, options.vertical_hop);
+  for (int third = 0; third < 3; ++third) {
+    const Eigen::Index rows = s.rows();
+    const Eigen::Index begin = third * rows / 3, end = std::max(begin + 1, (third + 1) * rows / 3);
+    const Eigen::Vector2d power = band_power(s, std::min(begin, rows - 1), std::min(end, rows));
+    phi[k++] = power[0];
+    phi[k++] = power[1];
+  }
+  return phi;
+}
+
+Eigen::MatrixXd candidate_features(const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
+                                   const FeatureOptions& options, std::size_t threads) {
+  const std::size_t dims = object_feature_count(world.scene().vocabulary) + kEnvironmentFeatureCount;
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(trajectories.size()), static_cast<Eigen::Index>(dims));
+  const std::size_t workers = threads > 0 ? threads : static_cast<std::size_t>(tbb::info::default_concurrency());
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, workers);
+  tbb::task_arena arena(static_cast<int>(workers));
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, trajectories.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+      CollisionWorkspace workspace = world.make_workspace();
+      for (std::size_t i = r.begin(); i < r.end(); ++i)
+        out.row(static_cast<Eigen::Index>(i)) = trajectory_features(world, trajectories[i], options, workspace).transpose();
+    });
+  });
+  return out;
+}
+
+}  // namespace coactive
