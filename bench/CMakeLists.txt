@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_foundation bench_foundation.cpp)
 target_link_libraries(bench_foundation PRIVATE coactive::coactive benchmark::benchmark coactive_warnings)
+add_executable(bench_features bench_features.cpp)
+target_link_libraries(bench_features PRIVATE coactive::coactive benchmark::benchmark coactive_warnings)

@@ -41,6 +41,7 @@ target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coacti
 
 add_library(coactive_features
   features/features.cpp
+  features/scaling.cpp
   features/spectrogram.cpp)
 add_library(coactive::features ALIAS coactive_features)
 target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tbb coactive_warnings)

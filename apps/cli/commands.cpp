@@ -15,6 +15,8 @@
 
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/task_check.h"
+#include "coactive/features/features.h"
+#include "coactive/features/scaling.h"
 #include "coactive/planning/sampler.h"
 #include "coactive/core/error.h"
 #include "coactive/core/scene.h"
@@ -514,6 +516,77 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
                 << std::setw(10) << cores << std::setw(14) << fixed(1000 * p, 2) << "\n";
   }
   if (common.json) std::cout << nlohmann::json{{"bench", "sample"}, {"results", rows}}.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace coactive::cli
+
+namespace coactive::cli {
+
+int run_features(const FeaturesCommandOptions& options, const CommonOptions& common) {
+  SceneCommandOptions scene_options;
+  scene_options.scene_file = options.scene_file;
+  const LoadedTask task(load_scene(scene_options), common);
+  const nlohmann::json set = read_json_file(options.trajectories_file);
+  const std::vector<Trajectory> trajectories =
+      trajectories_from_json(JsonField(set, options.trajectories_file), task.world);
+  for (std::size_t i = 0; i < trajectories.size(); ++i)
+    if (trajectories[i].waypoints.size() < 3)
+      throw InputError(options.trajectories_file, "trajectories[" + std::to_string(i) + "].waypoints",
+                       "features need at least 3 waypoints");
+  const auto table = feature_table(task.scene.vocabulary);
+  std::vector<std::string> names;
+  for (const auto& f : table) names.push_back(f.name);
+  const Eigen::MatrixXd raw = candidate_features(task.world, trajectories, FeatureOptions{}, options.threads);
+  nlohmann::json out = {{"scene", task.scene.name}, {"names", names}, {"raw", options.raw}};
+  Eigen::MatrixXd values = raw;
+  if (!options.raw && !trajectories.empty()) {
+    FeatureScaling scaling;
+    if (options.scaling_file.empty()) {
+      scaling = FeatureScaling::fit(raw, names);
+    } else {
+      const nlohmann::json saved = read_json_file(options.scaling_file);
+      scaling = FeatureScaling::from_json(JsonField(saved, options.scaling_file), names);
+    }
+    values = scaling.apply_rows(raw);
+    out["scaling"] = scaling.to_json();
+  }
+  nlohmann::json vectors = nlohmann::json::object();
+  for (std::size_t i = 0; i < trajectories.size(); ++i) {
+    const Eigen::VectorXd row = values.row(static_cast<Eigen::Index>(i)).transpose();
+    vectors[trajectories[i].id] = std::vector<double>(row.data(), row.data() + row.size());
+  }
+  out["features"] = vectors;
+  if (options.out.empty()) {
+    std::cout << out.dump(common.json ? 2 : -1) << "\n";
+  } else {
+    std::ofstream file(options.out, std::ios::binary);
+    file << out.dump() << "\n";
+    if (!file.flush()) throw InputError(options.out, "--out", "writing the file failed");
+  }
+  return 0;
+}
+
+int run_feature_table(bool markdown, const CommonOptions& common) {
+  const auto table = feature_table(AttributeVocabulary::default_vocabulary());
+  if (common.json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& f : table)
+      rows.push_back({{"index", f.index}, {"group", f.group}, {"part", f.part}, {"name", f.name}, {"meaning", f.meaning},
+                      {"unit", f.unit}, {"computation", f.computation}});
+    std::cout << rows.dump(2) << "\n";
+    return 0;
+  }
+  if (markdown) std::cout << "| index | group | part | name | meaning | unit | computed as |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& f : table) {
+    const std::string part = f.part < 0 ? "all" : std::to_string(f.part);
+    if (markdown)
+      std::cout << "| " << f.index << " | " << f.group << " | " << part << " | `" << f.name << "` | " << f.meaning << " | "
+                << f.unit << " | " << f.computation << " |\n";
+    else
+      std::cout << std::setw(4) << f.index << "  " << std::left << std::setw(20) << f.group << std::setw(5) << part
+                << f.name << std::right << "\n";
+  }
   return 0;
 }
 

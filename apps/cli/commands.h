@@ -52,10 +52,22 @@ struct BenchSampleOptions {
   std::uint64_t seed = 1;
 };
 
+struct FeaturesCommandOptions {
+  std::string scene_file;
+  std::string trajectories_file;
+  std::string scaling_file;  ///< a saved scaling to apply; empty: fit one on this set
+  std::string out;
+  bool raw = false;
+  std::size_t threads = 0;
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
 int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common);
+int run_features(const FeaturesCommandOptions& options, const CommonOptions& common);
+/// The feature table as text, JSON or the Markdown of docs/features.md.
+int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);

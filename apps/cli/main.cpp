@@ -93,6 +93,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->capture_default_str();
 
+  cli::FeaturesCommandOptions features_options;
+  CLI::App* features = app.add_subcommand("features", "Trajectory features phi = [phi_O; phi_E] of a trajectory set");
+  features->add_option("--scene", features_options.scene_file, "Scene file or built-in scene name");
+  features->add_option("--trajectories", features_options.trajectories_file, "Trajectory set (as written by sample)");
+  features->add_option("--scaling", features_options.scaling_file,
+                       "Apply this saved scaling (default: fit one on this set)");
+  features->add_flag("--raw", features_options.raw, "Values before scaling");
+  features->add_option("--out", features_options.out, "Write the JSON here (default: stdout)");
+  features->add_option("--threads", features_options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  bool table_markdown = false;
+  CLI::App* feature_table = features->add_subcommand("table", "One row per feature dimension");
+  feature_table->add_flag("--markdown", table_markdown, "The table of docs/features.md");
+  features->require_subcommand(0, 1);
+
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
   cli::SceneCommandOptions check_options;
@@ -112,7 +126,7 @@ int main(int argc, char** argv) {
   add_robot_options(*fk, fk_selection);
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
-  for (CLI::App* command : {run, sample, bench_sample, check, info, fk}) {
+  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, check, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -136,6 +150,12 @@ int main(int argc, char** argv) {
     if (*check) return cli::run_scene_check(check_options, common);
     if (*sample) return cli::run_sample(sample_options, common);
     if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
+    if (*feature_table) return cli::run_feature_table(table_markdown, common);
+    if (*features) {
+      if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
+        throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");
+      return cli::run_features(features_options, common);
+    }
     if (*info) return cli::run_robot_info(info_selection, common);
     if (*fk) return cli::run_fk(fk_selection, joint_values, common);
     return cli::run_main_job(run_options, common);

@@ -417,7 +417,8 @@ std::vector<Contact> CollisionWorld::held_object_contacts(const Pose& pose, Coll
   return found;
 }
 
-std::vector<ObjectDistance> CollisionWorld::object_distances(const Pose& pose, CollisionWorkspace& workspace) const {
+std::vector<ObjectDistance> CollisionWorld::object_distances(const Pose& pose, CollisionWorkspace& workspace,
+                                                             const std::vector<bool>* wanted) const {
   const Data& d = *data_;
   auto& ws = *workspace.impl_;
   ws.held->setTransform(to_fcl(pose));
@@ -426,6 +427,7 @@ std::vector<ObjectDistance> CollisionWorld::object_distances(const Pose& pose, C
   std::vector<ObjectDistance> out;
   out.reserve(d.objects.size());
   for (std::size_t i = 0; i < d.objects.size(); ++i) {
+    if (wanted && !(*wanted)[i]) continue;
     const fcl::DistanceResultd result = pair_distance(*ws.held, *d.object_fcl[i], d.held.is_mesh() || d.objects[i].is_mesh());
     ObjectDistance entry;
     entry.object = i;
@@ -441,7 +443,8 @@ std::vector<ObjectDistance> CollisionWorld::object_distances(const Pose& pose, C
   return out;
 }
 
-Clearance CollisionWorld::clearance(const Pose& pose, CollisionWorkspace& workspace) const {
+Clearance CollisionWorld::clearance(const Pose& pose, CollisionWorkspace& workspace,
+                                    const std::vector<ObjectDistance>* known) const {
   const Data& d = *data_;
   auto& ws = *workspace.impl_;
   ws.held->setTransform(to_fcl(pose));
@@ -449,6 +452,9 @@ Clearance CollisionWorld::clearance(const Pose& pose, CollisionWorkspace& worksp
   const Eigen::AlignedBox3d held = world_bounds(d.held.shape, pose, d.held.mesh.get());
   const double tol = options_.contact_tolerance;
   auto distance_to = [&](std::size_t i) {
+    if (known)
+      for (const ObjectDistance& entry : *known)
+        if (entry.object == i) return entry.distance;
     return pair_distance(*ws.held, *d.object_fcl[i], d.held.is_mesh() || d.objects[i].is_mesh()).min_distance;
   };
   Clearance out;

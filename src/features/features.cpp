@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "coactive/collision/geometry.h"
 #include "coactive/features/spectrogram.h"
 
 namespace coactive {
@@ -123,6 +124,32 @@ std::vector<FeatureInfo> feature_table(const AttributeVocabulary& vocabulary) {
   return table;
 }
 
+WaypointGeometry waypoint_geometry(const CollisionWorld& world, const Pose& object_pose, const FeatureOptions& options,
+                                   CollisionWorkspace& workspace) {
+  const Scene& scene = world.scene();
+  const AttributeMask held = scene.manipulated.attributes;
+  const bool mesh_held = std::holds_alternative<Mesh>(scene.manipulated.shape);
+  const Eigen::AlignedBox3d bounds = world_bounds(scene.manipulated.shape, object_pose);
+  // An object with attributes is skipped when the bounds alone show it is farther than
+  // edge_distance and not below: its exact distance could not make an edge.
+  std::vector<bool> wanted(scene.objects.size());
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    const SceneObject& object = scene.objects[k];
+    wanted[k] = object.surface || (held != 0 && object.attributes != 0);
+    if (!wanted[k] || object.surface || mesh_held) continue;
+    const Eigen::AlignedBox3d& other = world.object_bounds(k);
+    const Eigen::Vector3d gap =
+        (other.min() - bounds.max()).cwiseMax(bounds.min() - other.max()).cwiseMax(Eigen::Vector3d::Zero());
+    const bool maybe_below =
+        gap.x() == 0.0 && gap.y() == 0.0 && other.max().z() <= bounds.min().z() + world.options().contact_tolerance;
+    if (!maybe_below && gap.norm() >= options.edge_distance) wanted[k] = false;
+  }
+  WaypointGeometry geometry;
+  geometry.distances = world.object_distances(object_pose, workspace, &wanted);
+  geometry.clearance = world.clearance(object_pose, workspace, &geometry.distances);
+  return geometry;
+}
+
 Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory, const FeatureOptions& options,
                                     CollisionWorkspace& workspace) {
   const Scene& scene = world.scene();
@@ -139,6 +166,8 @@ Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajector
   std::vector<double> x(n), y(n), z(n), tilts(n), vertical(n), horizontal(n), table(n), goal(n);
   std::vector<Eigen::Vector3d> wrist(n), elbow(n), tool(n);
   const AttributeMask held = scene.manipulated.attributes;
+  // One distance query per waypoint and object that matters: objects with attributes (phi_O,
+  // when the held object has some) and surfaces (clearances).
   for (std::size_t i = 0; i < n; ++i) {
     const Waypoint& w = trajectory.waypoints[i];
     const Eigen::Vector3d p = w.object.translation();
@@ -150,13 +179,15 @@ Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajector
     elbow[i] = cylindrical(w.elbow, w.shoulder, base);
     tool[i] = cylindrical(w.tool.translation(), w.shoulder, base);
     goal[i] = (p - goal_position).norm();
-    const Clearance c = world.clearance(w.object, workspace);
+    const WaypointGeometry geometry = waypoint_geometry(world, w.object, options, workspace);
+    const std::vector<ObjectDistance>& distances = geometry.distances;
+    const Clearance& c = geometry.clearance;
     vertical[i] = cap(c.vertical);
     horizontal[i] = cap(c.horizontal);
     table[i] = cap(c.table);
     // Object-object graph: edges to near objects and to objects below.
     if (held == 0) continue;
-    for (const ObjectDistance& d : world.object_distances(w.object, workspace)) {
+    for (const ObjectDistance& d : distances) {
       if (!(d.distance < options.edge_distance) && !d.below) continue;
       const AttributeMask other = scene.objects[d.object].attributes;
       if (other == 0) continue;
@@ -249,11 +280,11 @@ Eigen::MatrixXd candidate_features(const CollisionWorld& world, const std::vecto
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, workers);
   tbb::task_arena arena(static_cast<int>(workers));
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, trajectories.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, trajectories.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
       CollisionWorkspace workspace = world.make_workspace();
       for (std::size_t i = r.begin(); i < r.end(); ++i)
         out.row(static_cast<Eigen::Index>(i)) = trajectory_features(world, trajectories[i], options, workspace).transpose();
-    });
+    }, tbb::simple_partitioner());
   });
   return out;
 }

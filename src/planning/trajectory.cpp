@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 #include "coactive/collision/collision_world.h"
 
@@ -86,6 +87,56 @@ double object_path_distance(const Trajectory& a, const Trajectory& b) {
   for (std::size_t i = 0; i < n; ++i)
     sum += (a.waypoints[i].object.translation() - b.waypoints[i].object.translation()).norm();
   return sum / static_cast<double>(n);
+}
+
+std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world) {
+  const RobotModel& robot = world.robot();
+  const JsonField names = document.at("joint_names");
+  if (names.as_string_array() != robot.joint_names()) {
+    std::string expected;
+    for (const auto& n : robot.joint_names()) expected += (expected.empty() ? "" : ", ") + n;
+    names.fail("the joints differ from the scene robot's chain (" + expected + ")");
+  }
+  const JsonField list = document.at("trajectories");
+  std::vector<Trajectory> out;
+  std::set<std::string> ids;
+  std::vector<Pose> frames;
+  for (std::size_t i = 0; i < list.array_size(); ++i) {
+    const JsonField entry = list.at(i);
+    Trajectory trajectory;
+    const JsonField id = entry.at("id");
+    trajectory.id = id.as_nonempty_string();
+    if (!ids.insert(trajectory.id).second) id.fail("the id '" + trajectory.id + "' is used twice");
+    if (const auto method = entry.find("method")) trajectory.method = method->as_string();
+    const JsonField waypoints = entry.at("waypoints");
+    if (waypoints.array_size() < 2) waypoints.fail("a trajectory needs at least 2 waypoints");
+    for (std::size_t k = 0; k < waypoints.array_size(); ++k) {
+      const JsonField wf = waypoints.at(k);
+      Waypoint w;
+      w.t = wf.at("t").as_number();
+      if (!trajectory.waypoints.empty() && w.t < trajectory.waypoints.back().t)
+        wf.at("t").fail("time stamps must not decrease");
+      const JsonField q = wf.at("q");
+      const std::vector<double> values = q.as_number_array();
+      if (values.size() != robot.dof()) q.fail("expected " + std::to_string(robot.dof()) + " joint values");
+      w.q = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+      if (!robot.within_limits(w.q, 1e-9)) q.fail("a joint value is outside its limits");
+      robot.forward_kinematics(w.q, frames);
+      w.tool = frames.back();
+      w.object = world.held_pose(w.tool);
+      w.shoulder = frames[robot.shoulder_frame()].translation();
+      w.elbow = frames[robot.elbow_frame()].translation();
+      w.wrist = frames[robot.wrist_frame()].translation();
+      if (!trajectory.waypoints.empty()) {
+        trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
+        trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
+      }
+      trajectory.waypoints.push_back(std::move(w));
+    }
+    trajectory.duration = trajectory.waypoints.back().t - trajectory.waypoints.front().t;
+    out.push_back(std::move(trajectory));
+  }
+  return out;
 }
 
 namespace {

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coactive/features/scaling.h"
 #include "coactive/features/spectrogram.h"
 #include "test_support.h"
 
@@ -240,6 +241,28 @@ TEST(Features, CylindricalCoordinatesOfTheArm) {
   EXPECT_NEAR(f.get(phi, "arm.p1.elbow_r_at_tool_r_max"), std::hypot(0.2, 0.3), 1e-12);
   EXPECT_NEAR(f.get(phi, "arm.p1.elbow_z_at_tool_z_max"), -0.2, 1e-12);
   EXPECT_NEAR(f.get(phi, "arm.p1.elbow_theta_at_tool_theta_max"), std::atan2(-0.3, 0.2), 1e-12);
+}
+
+TEST(FeatureScaling, StandardisesAndRoundTrips) {
+  Eigen::MatrixXd rows(4, 3);
+  rows << 1, 10, 5,  //
+      2, 10, 5,      //
+      3, 10, 5,      //
+      6, 10, 5;
+  const FeatureScaling scaling = FeatureScaling::fit(rows, {"a", "b", "c"});
+  EXPECT_DOUBLE_EQ(scaling.offset[0], 3.0);
+  // Population standard deviation of 1, 2, 3, 6: sqrt(14 / 4).
+  EXPECT_NEAR(scaling.scale[0], 1.0 / std::sqrt(3.5), 1e-15);
+  EXPECT_EQ(scaling.scale[1], 1.0);  // constant dimensions keep their unit scale
+  const Eigen::MatrixXd scaled = scaling.apply_rows(rows);
+  EXPECT_NEAR(scaled.col(0).mean(), 0.0, 1e-15);
+  EXPECT_NEAR(scaled.col(0).squaredNorm() / 4.0, 1.0, 1e-12);
+  EXPECT_NEAR(scaling.bound, 3.0 / std::sqrt(3.5), 1e-12);
+  const nlohmann::json saved = scaling.to_json();
+  const FeatureScaling loaded = FeatureScaling::from_json(JsonField(saved, "model.json", "scaling"), {"a", "b", "c"});
+  EXPECT_EQ(loaded.apply(rows.row(3).transpose()), scaling.apply(rows.row(3).transpose()));
+  COACTIVE_EXPECT_INPUT_ERROR(FeatureScaling::from_json(JsonField(saved, "model.json", "scaling"), {"a", "b"}),
+                              "model\\.json: scaling\\.names: the feature names differ");
 }
 
 TEST(Features, CandidateSetIsTheSameWhateverTheThreadCount) {

@@ -111,10 +111,14 @@ class CollisionWorld {
   /// Contacts of the held object alone at `held_pose` with the scene objects (no robot).
   std::vector<Contact> held_object_contacts(const Pose& held_pose, CollisionWorkspace& workspace) const;
 
-  /// Distance and nearest points from the held object at `held_pose` to every scene object.
-  std::vector<ObjectDistance> object_distances(const Pose& held_pose, CollisionWorkspace& workspace) const;
-  /// Vertical, horizontal and table clearances of the held object at `held_pose`.
-  Clearance clearance(const Pose& held_pose, CollisionWorkspace& workspace) const;
+  /// Distance and nearest points from the held object at `held_pose` to every scene object, or
+  /// only to the objects i with `wanted[i]` true.
+  std::vector<ObjectDistance> object_distances(const Pose& held_pose, CollisionWorkspace& workspace,
+                                               const std::vector<bool>* wanted = nullptr) const;
+  /// Vertical, horizontal and table clearances of the held object at `held_pose`. `known`, the
+  /// result of object_distances at the same pose covering every surface, saves the queries.
+  Clearance clearance(const Pose& held_pose, CollisionWorkspace& workspace,
+                      const std::vector<ObjectDistance>* known = nullptr) const;
   /// Smallest distance (m) between the arm's moving links or the held object and the scene
   /// objects at `q`, with the names of the closest pair.
   std::pair<double, Contact> arm_clearance(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;

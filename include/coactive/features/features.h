@@ -43,6 +43,16 @@ std::vector<FeatureInfo> feature_table(const AttributeVocabulary& vocabulary);
 std::size_t object_feature_count(const AttributeVocabulary& vocabulary);
 constexpr std::size_t kEnvironmentFeatureCount = 75;
 
+/// The distance queries of one waypoint: the held object at `object_pose` against every object
+/// with attributes that could make an edge (bounds within edge_distance or below) and every
+/// surface, and the clearances derived from them. Most of the features' time goes here.
+struct WaypointGeometry {
+  std::vector<ObjectDistance> distances;
+  Clearance clearance;
+};
+WaypointGeometry waypoint_geometry(const CollisionWorld& world, const Pose& object_pose, const FeatureOptions& options,
+                                   CollisionWorkspace& workspace);
+
 /// phi(x, y) of one trajectory in its scene. The trajectory's waypoints carry the frames.
 /// @pre the trajectory has at least 3 waypoints
 Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory,

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "coactive/core/json_input.h"
 #include "coactive/core/pose.h"
 #include "coactive/robot/robot_model.h"
 
@@ -60,6 +61,13 @@ double object_path_distance(const Trajectory& a, const Trajectory& b);
 
 /// Joint-space polyline length (rad) of a configuration sequence.
 double joint_path_length(const std::vector<Eigen::VectorXd>& path);
+
+/// Reads the trajectories of a trajectory-set document (docs/planning.md). Only `id`, the
+/// waypoints' `t` and `q` are read; every frame is recomputed from q by forward kinematics, so
+/// sets written by other planners need no frames.
+/// @throws InputError naming the field: joint names that differ from the robot's, wrong joint
+///         counts, values outside the limits, decreasing time stamps, duplicate ids
+std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world);
 
 /// The trajectory-set file format (docs/planning.md).
 nlohmann::json trajectory_to_json(const Trajectory& trajectory);
