@@ -537,8 +537,14 @@ int run_features(const FeaturesCommandOptions& options, const CommonOptions& com
   const auto table = feature_table(task.scene.vocabulary);
   std::vector<std::string> names;
   for (const auto& f : table) names.push_back(f.name);
-  const Eigen::MatrixXd raw = candidate_features(task.world, trajectories, FeatureOptions{}, options.threads);
-  nlohmann::json out = {{"scene", task.scene.name}, {"names", names}, {"raw", options.raw}};
+  FeatureOptions feature_options;
+  feature_options.edge_distance = options.edge_distance;
+  feature_options.distance_cap = options.distance_cap;
+  const Eigen::MatrixXd raw = candidate_features(task.world, trajectories, feature_options, options.threads);
+  nlohmann::json out = {{"scene", task.scene.name},
+                        {"names", names},
+                        {"raw", options.raw},
+                        {"options", {{"edge_distance", options.edge_distance}, {"distance_cap", options.distance_cap}}}};
   Eigen::MatrixXd values = raw;
   if (!options.raw && !trajectories.empty()) {
     FeatureScaling scaling;

@@ -59,6 +59,8 @@ struct FeaturesCommandOptions {
   std::string out;
   bool raw = false;
   std::size_t threads = 0;
+  double edge_distance = 0.2;
+  double distance_cap = 1.0;
 };
 
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).

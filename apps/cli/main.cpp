@@ -102,6 +102,13 @@ int main(int argc, char** argv) {
   features->add_flag("--raw", features_options.raw, "Values before scaling");
   features->add_option("--out", features_options.out, "Write the JSON here (default: stdout)");
   features->add_option("--threads", features_options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  features->add_option("--edge-distance", features_options.edge_distance,
+                       "Join a waypoint to an object closer than this (m) in phi_O")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  features->add_option("--distance-cap", features_options.distance_cap, "Cap of the clearances (m)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   bool table_markdown = false;
   CLI::App* feature_table = features->add_subcommand("table", "One row per feature dimension");
   feature_table->add_flag("--markdown", table_markdown, "The table of docs/features.md");
