@@ -269,7 +269,8 @@ nlohmann::json report_json(const SampleReport& report, const SamplerOptions& opt
           {"goal_configurations", report.goal_configurations},
           {"time_budget_hit", report.time_budget_hit},
           {"min_separation", options.diversity.min_separation},
-          {"segment_resolution", options.segment_resolution}};
+          {"segment_resolution", {{"joint", options.segment_resolution.joint}, {"cartesian", options.segment_resolution.cartesian}}},
+          {"message", report.message}};
 }
 
 /// Smallest distance between the arm or held object and the scene along a trajectory.
@@ -370,28 +371,28 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
   const bool complete = report.status == SampleStatus::kComplete;
   const bool write = complete || (options.partial && !report.trajectories.empty());
   nlohmann::json info = report_json(report, sampler);
-  if (options.geometric) info["planner"] = "geometric";
+  if (options.geometric) {
+    info["planner"] = "geometric";
+    info["requested"] = 1;
+  }
   if (write) {
     const nlohmann::json document = trajectory_set_to_json(scene.name, robot, report.trajectories, info);
     if (options.out.empty()) {
-      std::cout << document.dump() << "\n";
+      std::cout << document.dump() << "\n" << std::flush;
+      if (!std::cout) throw std::runtime_error("writing the trajectory set to stdout failed");
     } else {
       std::ofstream file(options.out, std::ios::binary);
       if (!file) throw InputError(options.out, "--out", "cannot open the file for writing");
       file << document.dump() << "\n";
-      if (!file.flush()) throw InputError(options.out, "--out", "writing the file failed");
+      if (!file.flush()) throw std::runtime_error(options.out + ": writing the trajectory set failed");
     }
   }
-  if (!options.out.empty() || !write) {
-    if (common.json && !options.out.empty()) {
-      std::cout << info.dump(2) << "\n";
-    } else if (!options.quiet || !complete) {
-      std::cerr << (complete ? "" : "error: ") << scene.source << ": "
-                << (complete ? "sampled " + std::to_string(report.trajectories.size()) + " trajectories in " +
-                                   fixed(report.seconds, 2) + " s"
-                             : report.message + (write ? " (partial set written)" : ""))
-                << "\n";
-    }
+  if (common.json && !options.out.empty()) std::cout << info.dump(2) << "\n";
+  if (!complete) {
+    std::cerr << "error: " << scene.source << ": " << report.message << (write ? " (partial set written)" : "") << "\n";
+  } else if (!options.quiet && !options.out.empty() && !common.json) {
+    std::cerr << scene.source << ": sampled " << report.trajectories.size() << " trajectories in " << fixed(report.seconds, 2)
+              << " s\n";
   }
   return complete ? 0 : static_cast<int>(ExitCode::kInfeasible);
 }
@@ -467,6 +468,8 @@ namespace coactive::cli {
 
 int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common) {
   using Clock = std::chrono::steady_clock;
+  if (options.repeat == 0) throw InputError("", "--repeat", "must be at least 1");
+  if (options.count == 0) throw InputError("", "--count", "must be at least 1");
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
@@ -496,8 +499,11 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
       const auto t0 = Clock::now();
       const SampleReport all = sample_trajectories(world, start, sampler);
       const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-      if (plain.trajectories.empty() || one.trajectories.empty() || all.trajectories.empty())
-        throw std::runtime_error("bench sample: a run on " + scene.name + " found no trajectory");
+      if (plain.trajectories.empty() || one.trajectories.empty() || all.trajectories.empty()) {
+        const std::string reason = !one.message.empty() ? one.message : !plain.message.empty() ? plain.message : all.message;
+        std::cerr << "error: " << scene.source << ": bench sample found no trajectory: " << reason << "\n";
+        return static_cast<int>(ExitCode::kInfeasible);
+      }
       plain_per.push_back(plain.seconds / static_cast<double>(plain.trajectories.size()));
       diverse_per.push_back(one.seconds / static_cast<double>(one.trajectories.size()));
       wall.push_back(seconds);

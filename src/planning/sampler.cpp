@@ -21,6 +21,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "coactive/collision/geometry.h"
 #include "coactive/core/error.h"
 #include "coactive/core/random.h"
 #include "coactive/robot/ik.h"
@@ -345,9 +346,18 @@ void check_options(const SamplerOptions& options) {
     throw InputError("", "--planner", "expected rrtconnect or rrt, got '" + options.planner + "'");
   if (options.waypoints < 2) throw InputError("", "--waypoints", "at least 2 waypoints are needed");
   if (options.count == 0) throw InputError("", "--count", "must be at least 1");
-  if (!(options.segment_resolution > 0.0)) throw InputError("", "--resolution", "must be positive");
-  if (!(options.time_per_trajectory > 0.0) || !(options.time_budget > 0.0))
-    throw InputError("", "--time-per-trajectory/--time-budget", "must be positive");
+  if (!(options.segment_resolution.joint > 0.0) || !(options.segment_resolution.cartesian > 0.0))
+    throw InputError("", "segment_resolution", "must be positive");
+  if (!(options.planning_resolution > 0.0)) throw InputError("", "planning_resolution", "must be positive");
+  if (!(options.shortcut_fraction > 0.0) || options.shortcut_fraction > 100.0)
+    throw InputError("", "shortcut_fraction", "must be in (0, 100]");
+  if (!(options.time_per_trajectory > 0.0) || options.time_per_trajectory > 1e6)
+    throw InputError("", "--time-per-trajectory", "must be a positive number of seconds, at most 1e6");
+  if (!(options.time_budget > 0.0) || options.time_budget > 1e6)
+    throw InputError("", "--time-budget", "must be a positive number of seconds, at most 1e6");
+  if (!(options.diversity.min_separation >= 0.0) || !std::isfinite(options.diversity.min_separation))
+    throw InputError("", "--min-separation", "must be a finite distance >= 0");
+  if (options.threads > 1024) throw InputError("", "--threads", "at most 1024 threads");
 }
 
 /// Start and goal checks shared by both entry points; returns false with the report filled in.
@@ -376,6 +386,14 @@ bool prepare(const CollisionWorld& world, const Eigen::VectorXd& start, const Sa
         if (delta >= std::numbers::pi) delta -= 2 * std::numbers::pi;
         goal[i] = start[i] + delta;
       }
+  // Distinct by at least 0.2 rad once unwrapped (solve_many compared wrapped angles).
+  std::vector<Eigen::VectorXd> distinct;
+  for (const Eigen::VectorXd& goal : goals) {
+    bool far = true;
+    for (const Eigen::VectorXd& other : distinct) far = far && (goal - other).cwiseAbs().maxCoeff() >= 0.2;
+    if (far) distinct.push_back(goal);
+  }
+  goals = std::move(distinct);
   report.goal_configurations = goals.size();
   if (goals.empty()) {
     report.status = SampleStatus::kGoalUnreachable;
@@ -435,8 +453,13 @@ const char* sample_status_name(SampleStatus status) {
   return "?";
 }
 
-bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, double resolution, std::string* why) {
+bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, const SegmentResolution& resolution,
+                         std::string* why) {
   CollisionWorkspace workspace = world.make_workspace();
+  // The farthest a point of the held object lies from its frame origin.
+  const Eigen::AlignedBox3d held = world_bounds(world.scene().manipulated.shape, Pose::Identity());
+  const double held_radius = held.isEmpty() ? 0.0 : held.min().cwiseAbs().cwiseMax(held.max().cwiseAbs()).norm();
+  constexpr double kHandMargin = 0.1;  // fingers and palm beyond the tool frame
   const auto& w = trajectory.waypoints;
   for (std::size_t i = 0; i < w.size(); ++i) {
     if (!world.is_valid(w[i].q, workspace)) {
@@ -445,7 +468,17 @@ bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajecto
     }
     if (i == 0) continue;
     const Eigen::VectorXd step = w[i].q - w[i - 1].q;
-    const int pieces = static_cast<int>(std::ceil(step.cwiseAbs().maxCoeff() / resolution));
+    // Motion between the segment's ends of the held object (its farthest point: translation
+    // plus rotation times its radius), the hand (tool frame plus 10 cm) and the wrist and elbow.
+    const Waypoint& a = w[i - 1];
+    const Waypoint& b = w[i];
+    const double object_turn = rotation_distance(a.object.linear(), b.object.linear());
+    const double tool_turn = rotation_distance(a.tool.linear(), b.tool.linear());
+    const double motion = std::max({(b.object.translation() - a.object.translation()).norm() + object_turn * held_radius,
+                                    (b.tool.translation() - a.tool.translation()).norm() + tool_turn * kHandMargin,
+                                    (b.wrist - a.wrist).norm(), (b.elbow - a.elbow).norm()});
+    const int pieces = static_cast<int>(std::max(std::ceil(step.cwiseAbs().maxCoeff() / resolution.joint),
+                                                 std::ceil(motion / resolution.cartesian)));
     for (int k = 1; k < pieces; ++k) {
       const Eigen::VectorXd q = w[i - 1].q + (static_cast<double>(k) / pieces) * step;
       if (!world.is_valid(q, workspace)) {
@@ -515,7 +548,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
     message << "found " << report.trajectories.size() << " of " << options.count << " distinct trajectories in "
             << report.attempts << " attempts (" << report.planner_failures << " without a path, " << report.duplicates
             << " near-duplicates, " << report.invalid << " invalid after smoothing"
-            << (report.time_budget_hit ? ", time budget reached" : "") << ")";
+            << (report.time_budget_hit ? ", a time cap was reached" : "") << ")";
     report.message = message.str();
   }
   return report;

@@ -23,14 +23,15 @@ SamplerOptions fast_options(std::size_t count) {
   return options;
 }
 
-/// Independent re-check: every waypoint and every segment at 2.5 mm-scale resolution, plus
+/// Independent re-check: every waypoint and every segment four times denser than the sampler's
+/// own check (0.0025 rad, 0.5 mm), plus
 /// start and goal poses, against the collision world without any virtual obstacle.
 void expect_valid_output(const Task& task, const std::vector<Trajectory>& trajectories, std::size_t waypoints) {
   const Eigen::VectorXd start = task.start();
   for (const Trajectory& t : trajectories) {
     ASSERT_EQ(t.waypoints.size(), waypoints) << t.id;
     std::string why;
-    EXPECT_TRUE(trajectory_is_valid(task.world, t, 0.0025, &why)) << t.id << ": " << why;
+    EXPECT_TRUE(trajectory_is_valid(task.world, t, SegmentResolution{0.0025, 0.0005}, &why)) << t.id << ": " << why;
     EXPECT_LT((t.waypoints.front().q - start).norm(), 1e-12) << t.id;
     const Pose& end = t.waypoints.back().object;
     EXPECT_LE((end.translation() - task.scene.manipulated.goal.translation()).norm(), 1e-3) << t.id;

@@ -12,6 +12,14 @@
 
 namespace coactive {
 
+/// Spacing of the checks along a segment between two waypoints: at most `joint` (rad,
+/// max-norm over the joints) and at most `cartesian` (m) of motion of the held object, the
+/// hand, the wrist or the elbow, measured between the segment's ends (docs/planning.md).
+struct SegmentResolution {
+  double joint = 0.01;
+  double cartesian = 0.002;
+};
+
 /// Which diversity methods of the paper (section 5.3) the sampler uses.
 struct DiversityOptions {
   /// (a) randomised planner parameters: RRT's goal bias drawn from [goal_bias_min, goal_bias_max];
@@ -43,7 +51,7 @@ struct SamplerOptions {
   std::size_t max_attempts = 0;          ///< 0: 8 x count
   std::size_t round_size = 8;            ///< attempts planned in parallel between acceptances
   std::size_t goal_configurations = 8;   ///< distinct IK solutions of the goal
-  double segment_resolution = 0.01;      ///< rad (max-norm) between checks when validating an output segment
+  SegmentResolution segment_resolution;  ///< spacing of the checks when validating an output segment
   double planning_resolution = 0.08;     ///< rad (joint-space distance) between checks inside the planner
   double shortcut_fraction = 1.0;        ///< shortcut iterations as a fraction of OMPL's default
   DiversityOptions diversity;
@@ -88,8 +96,8 @@ SampleReport plain_rrtconnect_trajectories(const CollisionWorld& world, const Ei
                                           const SamplerOptions& options, std::size_t solves);
 
 /// True when every waypoint is valid and every segment between consecutive waypoints is
-/// valid at `resolution` (rad, max-norm): the independent re-check of an output trajectory.
-bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, double resolution,
+/// valid at `resolution`: the independent re-check of an output trajectory.
+bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, const SegmentResolution& resolution,
                          std::string* why = nullptr);
 
 const char* sample_status_name(SampleStatus status);
