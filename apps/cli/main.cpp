@@ -1,4 +1,5 @@
 // The coactive command-line tool. CLI11 is kept to this file (it is slow to compile).
+#include <cerrno>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -20,6 +21,18 @@ std::vector<std::filesystem::path> environment_package_paths() {
   }
   return paths;
 }
+
+/// A seed: a whole number in [0, 2^64).
+const CLI::Validator kSeed(
+    [](std::string& text) -> std::string {
+      if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+        return "a seed is a whole number >= 0, got '" + text + "'";
+      errno = 0;
+      (void)std::strtoull(text.c_str(), nullptr, 10);
+      if (errno == ERANGE) return "a seed must be below 2^64, got '" + text + "'";
+      return "";
+    },
+    "SEED");
 
 void add_robot_options(CLI::App& command, coactive::cli::RobotSelection& selection) {
   command.add_option("--robot", selection.robot, "Robot: pr2, baxter (built-in models) or the path of a URDF file")
@@ -50,7 +63,7 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "The main job: robot, scene, reachable goal and its clearances");
   run->add_option("--scene", run_options.scene_file,
                    "Scene file or built-in scene name (default: the built-in default scene)");
-  run->add_option("--seed", run_options.seed, "Seed of every random choice")->capture_default_str();
+  run->add_option("--seed", run_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
 
   run->add_option("--count", run_options.count, "Candidate trajectories to sample")->capture_default_str();
 
@@ -59,7 +72,7 @@ int main(int argc, char** argv) {
   sample->add_option("--scene", sample_options.scene_file,
                      "Scene file or built-in scene name (default: the built-in default scene)");
   sample->add_option("--count", sample_options.count, "Trajectories wanted")->capture_default_str();
-  sample->add_option("--seed", sample_options.seed, "Seed of every random choice")->capture_default_str();
+  sample->add_option("--seed", sample_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
   sample->add_option("--planner", sample_options.planner, "rrtconnect or rrt")
       ->check(CLI::IsMember({"rrtconnect", "rrt"}))
       ->capture_default_str();
@@ -91,7 +104,7 @@ int main(int argc, char** argv) {
   bench_sample->add_option("--count", bench_sample_options.count, "Trajectories per run")->capture_default_str();
   bench_sample->add_option("--repeat", bench_sample_options.repeat, "Runs per scene (the median is reported)")
       ->capture_default_str();
-  bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->capture_default_str();
+  bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->check(kSeed)->capture_default_str();
 
   cli::FeaturesCommandOptions features_options;
   CLI::App* features = app.add_subcommand("features", "Trajectory features phi = [phi_O; phi_E] of a trajectory set");
@@ -119,7 +132,7 @@ int main(int argc, char** argv) {
   cli::SceneCommandOptions check_options;
   CLI::App* check = scene->add_subcommand("check", "Validate a scene; report goal reachability and clearances");
   check->add_option("file", check_options.scene_file, "Scene file")->required();
-  check->add_option("--seed", check_options.seed, "Seed of the IK restarts")->capture_default_str();
+  check->add_option("--seed", check_options.seed, "Seed of the IK restarts")->check(kSeed)->capture_default_str();
 
   CLI::App* robot = app.add_subcommand("robot", "Robot models");
   robot->require_subcommand(1);

@@ -180,6 +180,7 @@ Shape to_shape(const urdf::Geometry& geometry, const RobotLoadOptions& options, 
 }
 
 std::string spec_field(const RobotLoadOptions& options, const std::string& sub) {
+  if (!options.chain_field.empty() && sub.rfind("chain", 0) == 0) return options.chain_field;
   return options.spec_field.empty() ? sub : options.spec_field + "." + sub;
 }
 
@@ -423,7 +424,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
 }
 
 RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_source,
-                            const std::vector<std::filesystem::path>& package_paths) {
+                            const std::vector<std::filesystem::path>& package_paths, const std::string& chain_field) {
   RobotLoadOptions options;
   options.arm = spec.arm;
   options.chain = spec.chain;
@@ -433,6 +434,7 @@ RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_sour
   options.package_paths = package_paths;
   options.spec_source = scene_source;
   options.spec_field = "robot";
+  options.chain_field = chain_field;
   std::string xml;
   if (spec.urdf_path.empty()) {
     const auto text = embedded_resource("robots/" + spec.model + ".urdf");
@@ -464,7 +466,7 @@ RobotModel RobotModel::load(const std::string& model, const std::string& arm, co
       throw InputError("", "--robot", "expected pr2, baxter or the path of a URDF file; '" + model + "' does not exist");
     spec.urdf_path = std::filesystem::absolute(model).lexically_normal().string();
   }
-  return load(spec, "", package_paths);
+  return load(spec, "", package_paths, "--chain");
 }
 
 std::vector<std::string> RobotModel::joint_names() const {

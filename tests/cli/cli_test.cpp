@@ -83,7 +83,10 @@ TEST(Cli, FkBadInput) {
   EXPECT_NE(r.err.find("--chain: expected BASE:TIP"), std::string::npos) << r.err;
   r = run("fk --robot pr2 --chain torso_lift_link:r_hand --q 0");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("no link named 'r_hand'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--chain: no link named 'r_hand'"), std::string::npos) << r.err;
+  r = run("fk --robot pr2 --q 0,0,0,0,0,0,0,");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--q: trailing comma"), std::string::npos) << r.err;
   r = run("fk --robot nothing.urdf --q 0");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--robot"), std::string::npos) << r.err;
@@ -243,6 +246,15 @@ TEST(CliSample, FailuresAndPartialResults) {
   EXPECT_EQ(run("scene check " + colliding_file.string()).code, 2);
 
   EXPECT_EQ(run("sample --planner prm").code, 2);
+  const CliRun seed = run("sample --seed -1");
+  EXPECT_EQ(seed.code, 2);
+  EXPECT_NE(seed.err.find("--seed: a seed is a whole number >= 0"), std::string::npos) << seed.err;
+  EXPECT_EQ(run("sample --seed 99999999999999999999999").code, 2);
+  const CliRun budget_inf = run("sample --time-budget inf");
+  EXPECT_EQ(budget_inf.code, 2);
+  EXPECT_NE(budget_inf.err.find("--time-budget"), std::string::npos) << budget_inf.err;
+  EXPECT_EQ(run("sample --min-separation -1").code, 2);
+  EXPECT_EQ(run("sample --threads 100000").code, 2);
   const CliRun waypoints = run("sample --waypoints 1");
   EXPECT_EQ(waypoints.code, 2);
   EXPECT_NE(waypoints.err.find("--waypoints"), std::string::npos) << waypoints.err;

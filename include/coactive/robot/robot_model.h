@@ -65,6 +65,7 @@ struct RobotLoadOptions {
   std::filesystem::path urdf_directory;  ///< relative mesh paths resolve against it
   std::string spec_source;  ///< scene file that asked for this robot, for messages
   std::string spec_field = "robot";
+  std::string chain_field;  ///< names the chain in messages when it did not come from a scene (e.g. "--chain")
 };
 
 /// A robot arm read from URDF: the chain from a base link to a tool link, the collision
@@ -81,7 +82,8 @@ class RobotModel {
   /// Loads "pr2", "baxter" (built-in models) or a URDF file, as a scene asks for it.
   /// @throws InputError naming the scene field or the URDF file
   static RobotModel load(const RobotSpec& spec, const std::string& scene_source,
-                         const std::vector<std::filesystem::path>& package_paths = {});
+                         const std::vector<std::filesystem::path>& package_paths = {},
+                         const std::string& chain_field = "");
   /// Loads a built-in model ("pr2", "baxter") or a URDF file by path, with defaults.
   static RobotModel load(const std::string& model, const std::string& arm = "right",
                          const std::optional<ChainSpec>& chain = std::nullopt,
