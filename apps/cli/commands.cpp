@@ -481,13 +481,13 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
               << " runs, " << cores << " hardware threads\n"
               << std::left << std::setw(26) << "scene" << std::right << std::setw(14) << "plain traj/s" << std::setw(15)
               << "diverse traj/s" << std::setw(8) << "ratio" << std::setw(16) << "diverse wall s" << std::setw(10)
-              << "threads" << std::setw(14) << "plain ms/traj" << "\n";
+              << "threads" << std::setw(14) << "plain ms/traj" << std::setw(16) << "plain distinct" << std::setw(16) << "ratio/distinct" << "\n";
   for (const std::string& name : options.scenes) {
     const LoadedTask task(read_scene(name), common);
     const Scene& scene = task.scene;
     const CollisionWorld& world = task.world;
     const Eigen::VectorXd start = validate_task(world);
-    std::vector<double> plain_per, diverse_per, wall;
+    std::vector<double> plain_per, diverse_per, wall, plain_distinct;
     for (std::size_t r = 0; r < options.repeat; ++r) {
       SamplerOptions sampler;
       sampler.count = options.count;
@@ -505,21 +505,32 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
         return static_cast<int>(ExitCode::kInfeasible);
       }
       plain_per.push_back(plain.seconds / static_cast<double>(plain.trajectories.size()));
+      // How many of the plain trajectories are distinct by the sampler's own criterion.
+      std::vector<const Trajectory*> distinct;
+      for (const Trajectory& t : plain.trajectories) {
+        bool far = true;
+        for (const Trajectory* other : distinct) far = far && object_path_distance(t, *other) >= sampler.diversity.min_separation;
+        if (far) distinct.push_back(&t);
+      }
+      plain_distinct.push_back(static_cast<double>(distinct.size()));
       diverse_per.push_back(one.seconds / static_cast<double>(one.trajectories.size()));
       wall.push_back(seconds);
     }
-    const double p = median(plain_per), d = median(diverse_per), w = median(wall);
+    const double p = median(plain_per), d = median(diverse_per), w = median(wall), k = median(plain_distinct);
     rows.push_back({{"scene", scene.name},
                     {"plain_trajectories_per_second", 1.0 / p},
                     {"diverse_trajectories_per_second_one_thread", 1.0 / d},
                     {"ratio_diverse_to_plain_time_per_trajectory", d / p},
                     {"diverse_wall_seconds_all_threads", w},
+                    {"plain_distinct_of_count", k},
+                    {"ratio_per_distinct_trajectory", d / (p * static_cast<double>(options.count) / k)},
                     {"threads", cores},
                     {"count", options.count}});
     if (!common.json)
       std::cout << std::left << std::setw(26) << scene.name << std::right << std::setw(14) << fixed(1.0 / p, 1)
                 << std::setw(15) << fixed(1.0 / d, 1) << std::setw(8) << fixed(d / p, 2) << std::setw(16) << fixed(w, 3)
-                << std::setw(10) << cores << std::setw(14) << fixed(1000 * p, 2) << "\n";
+                << std::setw(10) << cores << std::setw(14) << fixed(1000 * p, 2) << std::setw(16) << fixed(k, 0)
+                << std::setw(16) << fixed(d / (p * static_cast<double>(options.count) / k), 2) << "\n";
   }
   if (common.json) std::cout << nlohmann::json{{"bench", "sample"}, {"results", rows}}.dump(2) << "\n";
   return 0;
