@@ -46,6 +46,12 @@ add_library(coactive_features
 add_library(coactive::features ALIAS coactive_features)
 target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tbb coactive_warnings)
 
+add_library(coactive_learning
+  learning/learner.cpp
+  learning/metrics.cpp)
+add_library(coactive::learning ALIAS coactive_learning)
+target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE coactive_warnings)
+
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)
-target_link_libraries(coactive_coactive INTERFACE coactive_features)
+target_link_libraries(coactive_coactive INTERFACE coactive_learning)

@@ -1,0 +1,86 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "coactive/core/json_input.h"
+#include "coactive/features/scaling.h"
+#include "coactive/planning/trajectory.h"
+
+namespace coactive {
+
+/// A candidate set of one context x as the learners see it: the scaled features of every
+/// candidate (one row each) and the trajectories themselves.
+struct CandidateSet {
+  std::string context;  ///< task or scenario id
+  Eigen::MatrixXd phi;  ///< scaled features, one row per candidate
+  const std::vector<Trajectory>* trajectories = nullptr;
+};
+
+/// One piece of coactive feedback: in `context`, the robot presented `top` (its highest ranked
+/// candidate) and the user answered with `feedback`, a trajectory they prefer.
+struct FeedbackEvent {
+  std::string context;
+  Eigen::VectorXd phi_top;       ///< scaled features of y_t
+  Eigen::VectorXd phi_feedback;  ///< scaled features of y_bar_t
+  std::string kind;              ///< the feedback model that produced it (e.g. "click-one-to-replace-top")
+};
+
+/// A ranking function over candidate trajectories, possibly learning from feedback.
+class Learner {
+ public:
+  virtual ~Learner() = default;
+  virtual std::string name() const = 0;
+  /// Score of every candidate (higher is better).
+  virtual Eigen::VectorXd score(const CandidateSet& candidates) const = 0;
+  /// Learns from one feedback event (no-op for learners that do not learn).
+  virtual void update(const FeedbackEvent& event) = 0;
+  /// The model's parameters, for saving (see save_model).
+  virtual nlohmann::json parameters() const = 0;
+};
+
+/// The Trajectory Preference Perceptron (paper, Algorithm 1): w starts at 0 and after each
+/// feedback w <- w + phi(x, y_bar) - phi(x, y_t), the same update for the w_O and w_E blocks
+/// (which are contiguous parts of w). Scores are w . phi.
+class TrajectoryPreferencePerceptron : public Learner {
+ public:
+  explicit TrajectoryPreferencePerceptron(std::size_t dimensions);
+  std::string name() const override { return "tpp"; }
+  Eigen::VectorXd score(const CandidateSet& candidates) const override;
+  void update(const FeedbackEvent& event) override;
+  nlohmann::json parameters() const override;
+  const Eigen::VectorXd& weights() const { return w_; }
+  void set_weights(const Eigen::VectorXd& w) { w_ = w; }
+  std::size_t updates() const { return updates_; }
+
+ private:
+  Eigen::VectorXd w_;
+  std::size_t updates_ = 0;
+};
+
+/// The paper's Geometric baseline as a ranking: shorter joint-space paths first, independent
+/// of the task. It does not learn.
+class GeometricRanker : public Learner {
+ public:
+  std::string name() const override { return "geometric"; }
+  Eigen::VectorXd score(const CandidateSet& candidates) const override;
+  void update(const FeedbackEvent&) override {}
+  nlohmann::json parameters() const override { return nlohmann::json::object(); }
+};
+
+/// A saved model: format version, learner name, its parameters and the feature scaling.
+nlohmann::json save_model(const Learner& learner, const FeatureScaling& scaling);
+
+/// Restores a TPP model saved by save_model; the scaling must match `feature_names`.
+/// @throws InputError naming the field for another format version, learner or feature layout
+std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& model,
+                                                              const std::vector<std::string>& feature_names,
+                                                              FeatureScaling& scaling);
+
+inline constexpr int kModelFormatVersion = 1;
+
+}  // namespace coactive

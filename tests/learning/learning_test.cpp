@@ -1,0 +1,93 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "coactive/learning/learner.h"
+#include "coactive/learning/metrics.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+TEST(Tpp, UpdateIsAlgorithmOneByHand) {
+  // Two candidates with 3 features; w starts at 0, so both score 0.
+  TrajectoryPreferencePerceptron tpp(3);
+  Eigen::MatrixXd phi(2, 3);
+  phi << 1.0, 0.0, 2.0,  //
+      0.0, 1.0, -1.0;
+  const CandidateSet set{"task", phi, nullptr};
+  EXPECT_EQ(tpp.score(set), Eigen::Vector2d(0, 0));
+  // The robot showed candidate 0, the user preferred candidate 1:
+  // w = 0 + phi(y_bar) - phi(y_t) = (0, 1, -1) - (1, 0, 2) = (-1, 1, -3).
+  tpp.update({"task", phi.row(0).transpose(), phi.row(1).transpose(), "click-one-to-replace-top"});
+  EXPECT_EQ(tpp.weights(), Eigen::Vector3d(-1, 1, -3));
+  // Scores: w . phi = (-1 - 6, 1 + 3) = (-7, 4): candidate 1 now ranks first.
+  EXPECT_EQ(tpp.score(set), Eigen::Vector2d(-7, 4));
+  EXPECT_EQ(rank_by_score(tpp.score(set), 1), (std::vector<std::size_t>{1, 0}));
+  // A second feedback adds the next difference: w = (-1, 1, -3) + (1, 0, 2) - (0, 1, -1) = (0, 0, 0).
+  tpp.update({"task", phi.row(1).transpose(), phi.row(0).transpose(), "click-one-to-replace-top"});
+  EXPECT_EQ(tpp.weights(), Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(tpp.updates(), 2u);
+}
+
+TEST(Ndcg, HandComputedValues) {
+  // Labels of candidates 0..3 and a predicted order 2, 0, 3, 1.
+  const std::vector<double> labels = {3, 1, 2, 5};
+  const std::vector<std::size_t> order = {2, 0, 3, 1};
+  // DCG@3 = 2/log2(2) + 3/log2(3) + 5/log2(4) = 2 + 1.892789 + 2.5; ideal 5, 3, 2:
+  // 5 + 3/log2(3) + 2/2 = 5 + 1.892789 + 1.
+  const double dcg3 = 2.0 + 3.0 / std::log2(3.0) + 5.0 / 2.0;
+  const double idcg3 = 5.0 + 3.0 / std::log2(3.0) + 2.0 / 2.0;
+  EXPECT_NEAR(ndcg_at_k(order, labels, 3), dcg3 / idcg3, 1e-15);
+  EXPECT_NEAR(ndcg_at_k(order, labels, 1), 2.0 / 5.0, 1e-15);
+  EXPECT_NEAR(ndcg_at_k({3, 0, 2, 1}, labels, 3), 1.0, 1e-15);
+  // k beyond the set uses all candidates.
+  EXPECT_NEAR(ndcg_at_k(order, labels, 10), ndcg_at_k(order, labels, 4), 1e-15);
+  EXPECT_EQ(ndcg_at_k(order, {0, 0, 0, 0}, 3), 0.0);
+}
+
+TEST(Ranking, TiesAreBrokenBySeedNotByInputOrder) {
+  const Eigen::VectorXd scores = Eigen::VectorXd::Zero(8);
+  const auto a = rank_by_score(scores, 1), b = rank_by_score(scores, 1), c = rank_by_score(scores, 2);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  std::vector<std::size_t> identity(8);
+  for (std::size_t i = 0; i < 8; ++i) identity[i] = i;
+  EXPECT_NE(a, identity);
+  // Strict scores are never reordered.
+  Eigen::VectorXd strict(4);
+  strict << 0.1, 0.4, 0.3, 0.2;
+  EXPECT_EQ(rank_by_score(strict, 9), (std::vector<std::size_t>{1, 2, 3, 0}));
+}
+
+TEST(Geometric, ShortestJointPathFirst) {
+  std::vector<Trajectory> trajectories(3);
+  trajectories[0].joint_length = 2.0;
+  trajectories[1].joint_length = 1.0;
+  trajectories[2].joint_length = 3.0;
+  const CandidateSet set{"task", Eigen::MatrixXd::Zero(3, 1), &trajectories};
+  EXPECT_EQ(rank_by_score(GeometricRanker().score(set), 0), (std::vector<std::size_t>{1, 0, 2}));
+}
+
+TEST(Model, SavedTppLoadsBackAndRefusesOtherLayouts) {
+  TrajectoryPreferencePerceptron tpp(2);
+  tpp.set_weights(Eigen::Vector2d(0.5, -2.0));
+  Eigen::MatrixXd rows(2, 2);
+  rows << 1, 2, 3, 5;
+  const FeatureScaling scaling = FeatureScaling::fit(rows, {"a", "b"});
+  const nlohmann::json saved = save_model(tpp, scaling);
+  EXPECT_EQ(saved["version"], kModelFormatVersion);
+  FeatureScaling loaded_scaling;
+  const auto loaded = load_tpp_model(JsonField(saved, "model.json"), {"a", "b"}, loaded_scaling);
+  EXPECT_EQ(loaded->weights(), tpp.weights());
+  EXPECT_EQ(loaded_scaling.offset, scaling.offset);
+  COACTIVE_EXPECT_INPUT_ERROR(load_tpp_model(JsonField(saved, "model.json"), {"a", "c"}, loaded_scaling),
+                              "model\\.json: scaling\\.names: the feature names differ");
+  nlohmann::json other = saved;
+  other["version"] = 99;
+  COACTIVE_EXPECT_INPUT_ERROR(load_tpp_model(JsonField(other, "model.json"), {"a", "b"}, loaded_scaling),
+                              "model\\.json: version: this build reads model version 1");
+}
+
+}  // namespace
+}  // namespace coactive
