@@ -52,6 +52,12 @@ add_library(coactive_learning
 add_library(coactive::learning ALIAS coactive_learning)
 target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE coactive_warnings)
 
+add_library(coactive_eval
+  eval/dataset.cpp
+  eval/evaluation.cpp)
+add_library(coactive::eval ALIAS coactive_eval)
+target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE coactive_warnings)
+
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)
-target_link_libraries(coactive_coactive INTERFACE coactive_learning)
+target_link_libraries(coactive_coactive INTERFACE coactive_eval)

@@ -15,6 +15,7 @@
 
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/task_check.h"
+#include "coactive/eval/evaluation.h"
 #include "coactive/features/features.h"
 #include "coactive/features/scaling.h"
 #include "coactive/planning/sampler.h"
@@ -610,6 +611,54 @@ int run_feature_table(bool markdown, const CommonOptions& common) {
       std::cout << std::setw(4) << f.index << "  " << std::left << std::setw(20) << f.group << std::setw(5) << part
                 << f.name << std::right << "\n";
   }
+  return 0;
+}
+
+}  // namespace coactive::cli
+
+namespace coactive::cli {
+
+int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
+  Dataset dataset = read_dataset(options.dataset);
+  featurize_dataset(dataset);
+  EvalOptions eval;
+  eval.learner = options.learner;
+  eval.feedback = parse_feedback_model(options.feedback);
+  eval.setting = options.setting;
+  eval.iterations = options.iterations;
+  eval.seed = options.seed;
+  const EvalResult result = run_evaluation(dataset, eval);
+  nlohmann::json by_category = nlohmann::json::object();
+  for (const auto& [category, means] : result.by_category)
+    by_category[category] = {{"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}};
+  if (common.json) {
+    std::cout << nlohmann::json{{"dataset", dataset.name},
+                                {"learner", options.learner},
+                                {"feedback", options.feedback},
+                                {"setting", options.setting},
+                                {"iterations", options.iterations},
+                                {"seed", options.seed},
+                                {"ndcg1", result.ndcg1},
+                                {"ndcg3", result.ndcg3},
+                                {"mean_ndcg1", result.mean_ndcg1},
+                                {"mean_ndcg3", result.mean_ndcg3},
+                                {"by_category", by_category},
+                                {"regret", result.regret},
+                                {"feedbacks", result.feedbacks}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::cout << "eval " << dataset.name << ": " << options.learner << ", " << options.feedback << ", " << options.setting
+            << ", " << dataset.tasks.size() << " tasks, seed " << options.seed << "\n"
+            << "iteration   nDCG@1   nDCG@3   regret\n";
+  for (std::size_t i = 0; i < result.ndcg1.size(); ++i)
+    std::cout << std::setw(9) << i + 1 << std::setw(9) << fixed(result.ndcg1[i]) << std::setw(9) << fixed(result.ndcg3[i])
+              << std::setw(9) << fixed(result.regret[i]) << "\n";
+  std::cout << "mean      " << std::setw(8) << fixed(result.mean_ndcg1) << std::setw(9) << fixed(result.mean_ndcg3) << "\n";
+  for (const auto& [category, means] : result.by_category)
+    std::cout << std::left << std::setw(14) << category << std::right << fixed(means.first) << "    " << fixed(means.second)
+              << "\n";
   return 0;
 }
 

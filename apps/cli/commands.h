@@ -63,11 +63,21 @@ struct FeaturesCommandOptions {
   double distance_cap = 1.0;
 };
 
+struct EvalCommandOptions {
+  std::string dataset;
+  std::string learner = "tpp";
+  std::string feedback = "click-one-to-replace-top";
+  std::string setting = "untrained";
+  std::size_t iterations = 20;
+  std::uint64_t seed = 1;
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
 int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common);
 int run_features(const FeaturesCommandOptions& options, const CommonOptions& common);
+int run_eval(const EvalCommandOptions& options, const CommonOptions& common);
 /// The feature table as text, JSON or the Markdown of docs/features.md.
 int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);

@@ -127,6 +127,23 @@ int main(int argc, char** argv) {
   feature_table->add_flag("--markdown", table_markdown, "The table of docs/features.md");
   features->require_subcommand(0, 1);
 
+  cli::EvalCommandOptions eval_options;
+  CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
+  eval->add_option("--dataset", eval_options.dataset, "Dataset directory (holding suite.json)")->required();
+  eval->add_option("--learner", eval_options.learner, "tpp or geometric")
+      ->check(CLI::IsMember({"tpp", "geometric"}))
+      ->capture_default_str();
+  eval->add_option("--feedback", eval_options.feedback, "click-one-to-replace-top, click-one-from-5 or approximate-argmax")
+      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}))
+      ->capture_default_str();
+  eval->add_option("--setting", eval_options.setting, "untrained or pretrained")
+      ->check(CLI::IsMember({"untrained", "pretrained"}))
+      ->capture_default_str();
+  eval->add_option("--iterations", eval_options.iterations, "Feedbacks per task")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  eval->add_option("--seed", eval_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
+
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
   cli::SceneCommandOptions check_options;
@@ -146,7 +163,7 @@ int main(int argc, char** argv) {
   add_robot_options(*fk, fk_selection);
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
-  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, check, info, fk}) {
+  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, eval, check, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -171,6 +188,7 @@ int main(int argc, char** argv) {
     if (*sample) return cli::run_sample(sample_options, common);
     if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
     if (*feature_table) return cli::run_feature_table(table_markdown, common);
+    if (*eval) return cli::run_eval(eval_options, common);
     if (*features) {
       if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
         throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coactive/robot/robot_model.h"
+#include "synthetic_suite.h"
 #include "test_support.h"
 
 namespace coactive {
@@ -37,7 +38,7 @@ CliRun run(const std::string& arguments) {
 
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
-       {"", "run", "sample", "bench sample", "features", "features table", "scene check", "robot info", "fk"}) {
+       {"", "run", "sample", "bench sample", "features", "features table", "eval", "scene check", "robot info", "fk"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
@@ -305,6 +306,29 @@ TEST(CliFeatures, FeaturesOfASampledSet) {
   const CliRun other = run("features --scene baxter-checkout --trajectories " + set.string());
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find("joint_names: the joints differ"), std::string::npos) << other.err;
+}
+
+TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
+  testing::TempDir dir;
+  testing::write_synthetic_suite(dir);
+  for (const std::string learner : {"tpp", "geometric"})
+    for (const std::string feedback : {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}) {
+      const CliRun r = run("eval --json --iterations 5 --dataset " + dir.path().string() + " --learner " + learner +
+                           " --feedback " + feedback);
+      ASSERT_EQ(r.code, 0) << r.err;
+      const auto doc = nlohmann::json::parse(r.out);
+      EXPECT_EQ(doc["ndcg1"].size(), 5u);
+      EXPECT_EQ(doc["ndcg3"].size(), 5u);
+      EXPECT_EQ(doc["regret"].size(), 5u);
+      for (const char* key : {"learner", "feedback", "setting", "iterations", "mean_ndcg1", "mean_ndcg3", "by_category"})
+        EXPECT_TRUE(doc.contains(key)) << key;
+    }
+  const CliRun text = run("eval --iterations 3 --setting pretrained --dataset " + dir.path().string());
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("iteration   nDCG@1   nDCG@3   regret"), std::string::npos) << text.out;
+  const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;
 }
 
 TEST(Cli, BrokenUrdfInScene) {
