@@ -65,7 +65,8 @@ namespace {
 std::unique_ptr<Learner> make_learner(const std::string& name, std::size_t dimensions) {
   if (name == "tpp") return std::make_unique<TrajectoryPreferencePerceptron>(dimensions);
   if (name == "geometric") return std::make_unique<GeometricRanker>();
-  throw InputError("", "--learner", "unknown learner '" + name + "' (available: tpp, geometric)");
+  if (name == "manual") return std::make_unique<ManualRanker>();
+  throw InputError("", "--learner", "unknown learner '" + name + "' (available: tpp, geometric, manual)");
 }
 
 struct ScaledScenario {
@@ -116,7 +117,8 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
     for (const Scenario& s : dataset.tasks[t].scenarios)
       (s.role == "train" ? train[t] : test[t])
-          .push_back({&s, CandidateSet{dataset.tasks[t].id + "/" + s.id, scaling.apply_rows(s.raw_features), &s.trajectories}});
+          .push_back({&s, CandidateSet{dataset.tasks[t].id + "/" + s.id, scaling.apply_rows(s.raw_features), &s.trajectories,
+                                       &s.scene}});
 
   EvalResult result;
   const std::size_t T = options.iterations;

@@ -69,6 +69,65 @@ TEST(Geometric, ShortestJointPathFirst) {
   EXPECT_EQ(rank_by_score(GeometricRanker().score(set), 0), (std::vector<std::size_t>{1, 0, 2}));
 }
 
+Trajectory path_of(const std::vector<Pose>& poses) {
+  Trajectory t;
+  for (const Pose& p : poses) {
+    Waypoint w;
+    w.object = p;
+    t.waypoints.push_back(w);
+  }
+  return t;
+}
+
+Pose at(double x, double y, double z) {
+  Pose p = Pose::Identity();
+  p.translation() = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+Scene manual_scene(const std::string& held) {
+  Scene scene;
+  scene.name = "manual";
+  auto object = [&](const std::string& name, Shape shape, Pose pose, const std::string& attribute) {
+    SceneObject o;
+    o.name = name;
+    o.shape = std::move(shape);
+    o.pose = pose;
+    if (!attribute.empty()) o.attributes = AttributeMask{1} << *scene.vocabulary.index_of(attribute);
+    scene.objects.push_back(o);
+  };
+  object("table", Box{Eigen::Vector3d(2, 2, 0.7)}, at(0, 0, 0.35), "");
+  object("person", Cylinder{0.2, 1.7}, at(0, 1.5, 0.85), "human");
+  object("vase", Cylinder{0.05, 0.2}, at(0.5, 0, 0.8), "fragile");
+  scene.table = "table";
+  scene.manipulated.attributes = AttributeMask{1} << *scene.vocabulary.index_of(held);
+  return scene;
+}
+
+TEST(Manual, PrefersWhatThePaperDescribes) {
+  const ManualRanker manual;
+  auto rank = [&](const Scene& scene, const std::vector<Trajectory>& set) {
+    return rank_by_score(manual.score(CandidateSet{"x", Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(set.size()), 1), &set, &scene}), 0);
+  };
+  // A liquid: upright beats tilted.
+  std::vector<Pose> upright = {at(0, 0, 1), at(0.5, 0, 1), at(1, 0, 1)}, tilted = upright;
+  tilted[1].rotate(Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitX()));
+  const Scene liquid = manual_scene("liquid");
+  EXPECT_EQ(rank(liquid, {path_of(tilted), path_of(upright)}).front(), 1u);
+  // A knife: away from the person beats close to them.
+  const Scene sharp = manual_scene("sharp");
+  const std::vector<Pose> near_person = {at(0, 0, 1), at(0, 1.2, 1), at(1, 0, 1)}, away = {at(0, 0, 1), at(0, -0.5, 1), at(1, 0, 1)};
+  EXPECT_EQ(rank(sharp, {path_of(near_person), path_of(away)}).front(), 1u);
+  // Something heavy: around the vase beats over it.
+  const Scene heavy = manual_scene("heavy");
+  const std::vector<Pose> over = {at(0, 0, 1), at(0.5, 0, 1), at(1, 0, 1)}, around = {at(0, 0, 1), at(0.5, 0.3, 1), at(1, 0, 1)};
+  EXPECT_EQ(rank(heavy, {path_of(over), path_of(around)}).front(), 1u);
+  // Something fragile: low beats high.
+  const Scene fragile = manual_scene("fragile");
+  const std::vector<Pose> low = {at(0, 0, 0.8), at(0.5, 0.3, 0.8), at(1, 0, 0.8)}, high = {at(0, 0, 0.8), at(0.5, 0.3, 1.3), at(1, 0, 0.8)};
+  EXPECT_EQ(rank(fragile, {path_of(high), path_of(low)}).front(), 1u);
+}
+
 TEST(Model, SavedTppLoadsBackAndRefusesOtherLayouts) {
   TrajectoryPreferencePerceptron tpp(2);
   tpp.set_weights(Eigen::Vector2d(0.5, -2.0));

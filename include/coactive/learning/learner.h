@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coactive/core/json_input.h"
+#include "coactive/core/scene.h"
 #include "coactive/features/scaling.h"
 #include "coactive/planning/trajectory.h"
 
@@ -19,6 +20,7 @@ struct CandidateSet {
   std::string context;  ///< task or scenario id
   Eigen::MatrixXd phi;  ///< scaled features, one row per candidate
   const std::vector<Trajectory>* trajectories = nullptr;
+  const Scene* scene = nullptr;  ///< the context x (needed by the Manual ranking)
 };
 
 /// One piece of coactive feedback: in `context`, the robot presented `top` (its highest ranked
@@ -67,6 +69,18 @@ class TrajectoryPreferencePerceptron : public Learner {
 class GeometricRanker : public Learner {
  public:
   std::string name() const override { return "geometric"; }
+  Eigen::VectorXd score(const CandidateSet& candidates) const override;
+  void update(const FeedbackEvent&) override {}
+  nlohmann::json parameters() const override { return nlohmann::json::object(); }
+};
+
+/// The paper's Manual baseline: a fixed, hand-written score from the preferences the paper
+/// describes (docs/learning.md), computed from the trajectories' geometry, never tuned to any
+/// labels. It does not learn.
+class ManualRanker : public Learner {
+ public:
+  std::string name() const override { return "manual"; }
+  /// @pre candidates.scene and candidates.trajectories are set
   Eigen::VectorXd score(const CandidateSet& candidates) const override;
   void update(const FeedbackEvent&) override {}
   nlohmann::json parameters() const override { return nlohmann::json::object(); }
