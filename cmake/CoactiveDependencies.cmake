@@ -6,6 +6,7 @@ find_package(orocos_kdl REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(dlib REQUIRED)
 find_package(Threads REQUIRED)
 
 # KDL's package exports the plain library name; wrap it in a target.

@@ -48,9 +48,10 @@ target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tb
 
 add_library(coactive_learning
   learning/learner.cpp
-  learning/metrics.cpp)
+  learning/metrics.cpp
+  learning/svm_rank.cpp)
 add_library(coactive::learning ALIAS coactive_learning)
-target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE coactive_warnings)
+target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::dlib coactive_warnings)
 
 add_library(coactive_eval
   eval/dataset.cpp

@@ -130,8 +130,8 @@ int main(int argc, char** argv) {
   cli::EvalCommandOptions eval_options;
   CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
   eval->add_option("--dataset", eval_options.dataset, "Dataset directory (holding suite.json)")->required();
-  eval->add_option("--learner", eval_options.learner, "tpp, geometric or manual")
-      ->check(CLI::IsMember({"tpp", "geometric", "manual"}))
+  eval->add_option("--learner", eval_options.learner, "tpp, geometric, manual or oracle-svm")
+      ->check(CLI::IsMember({"tpp", "geometric", "manual", "oracle-svm"}))
       ->capture_default_str();
   eval->add_option("--feedback", eval_options.feedback, "click-one-to-replace-top, click-one-from-5 or approximate-argmax")
       ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}))

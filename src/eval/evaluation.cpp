@@ -7,6 +7,7 @@
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/svm_rank.h"
 
 namespace coactive {
 
@@ -66,7 +67,7 @@ std::unique_ptr<Learner> make_learner(const std::string& name, std::size_t dimen
   if (name == "tpp") return std::make_unique<TrajectoryPreferencePerceptron>(dimensions);
   if (name == "geometric") return std::make_unique<GeometricRanker>();
   if (name == "manual") return std::make_unique<ManualRanker>();
-  throw InputError("", "--learner", "unknown learner '" + name + "' (available: tpp, geometric, manual)");
+  throw InputError("", "--learner", "unknown learner '" + name + "' (available: tpp, geometric, manual, oracle-svm)");
 }
 
 struct ScaledScenario {
@@ -129,9 +130,20 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
   std::map<std::string, std::size_t> category_count;
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
     Rng rng(derive_seed(options.seed, t));
-    std::unique_ptr<Learner> learner = make_learner(options.learner, dims);
+    std::unique_ptr<Learner> learner;
+    if (options.learner == "oracle-svm") {
+      // Trained on the expert labels of the task's training scenarios (and, pretrained, of
+      // every task's); it never learns from feedback.
+      std::vector<LabelledSet> labelled;
+      for (std::size_t other = 0; other < dataset.tasks.size(); ++other)
+        if (other == t || options.setting == "pretrained")
+          for (const ScaledScenario& s : train[other]) labelled.push_back({s.set.phi, s.scenario->labels});
+      learner = std::make_unique<OracleSvm>(labelled);
+    } else {
+      learner = make_learner(options.learner, dims);
+    }
     bool unused = false;
-    if (options.setting == "pretrained")
+    if (options.setting == "pretrained" && options.learner != "oracle-svm")
       for (std::size_t other = 0; other < dataset.tasks.size(); ++other) {
         if (other == t) continue;
         for (std::size_t i = 0; i < T; ++i)

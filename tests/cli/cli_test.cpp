@@ -311,7 +311,7 @@ TEST(CliFeatures, FeaturesOfASampledSet) {
 TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   testing::TempDir dir;
   testing::write_synthetic_suite(dir);
-  for (const std::string learner : {"tpp", "geometric", "manual"})
+  for (const std::string learner : {"tpp", "geometric", "manual", "oracle-svm"})
     for (const std::string feedback : {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}) {
       const CliRun r = run("eval --json --iterations 5 --dataset " + dir.path().string() + " --learner " + learner +
                            " --feedback " + feedback);

@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/svm_rank.h"
 #include "test_support.h"
 
 namespace coactive {
@@ -126,6 +128,34 @@ TEST(Manual, PrefersWhatThePaperDescribes) {
   const Scene fragile = manual_scene("fragile");
   const std::vector<Pose> low = {at(0, 0, 0.8), at(0.5, 0.3, 0.8), at(1, 0, 0.8)}, high = {at(0, 0, 0.8), at(0.5, 0.3, 1.3), at(1, 0, 0.8)};
   EXPECT_EQ(rank(fragile, {path_of(high), path_of(low)}).front(), 1u);
+}
+
+TEST(OracleSvm, RecoversAPlantedLinearRanking) {
+  // Labels 1..5 from the quintiles of a planted score w* . x on random features.
+  Rng rng(4);
+  const Eigen::Vector4d w_star(1.0, -2.0, 0.5, 0.0);
+  auto make_set = [&](int n) {
+    LabelledSet set;
+    set.phi.resize(n, 4);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < 4; ++j) set.phi(i, j) = uniform(rng, -1, 1);
+    const Eigen::VectorXd truth = set.phi * w_star;
+    std::vector<double> sorted(truth.data(), truth.data() + n);
+    std::sort(sorted.begin(), sorted.end());
+    for (int i = 0; i < n; ++i) {
+      const auto rank = std::lower_bound(sorted.begin(), sorted.end(), truth[i]) - sorted.begin();
+      set.labels.push_back(1.0 + static_cast<double>(5 * rank / n));
+    }
+    return set;
+  };
+  std::vector<LabelledSet> training;
+  for (int q = 0; q < 10; ++q) training.push_back(make_set(30));
+  const OracleSvm svm(training, 10.0);
+  const Eigen::VectorXd w = svm.weights();
+  EXPECT_GT(w.normalized().dot(w_star.normalized()), 0.97) << w.transpose();
+  const LabelledSet test = make_set(40);
+  const auto order = rank_by_score(svm.score(CandidateSet{"test", test.phi, nullptr, nullptr}), 0);
+  EXPECT_GT(ndcg_at_k(order, test.labels, 3), 0.95);
 }
 
 TEST(Model, SavedTppLoadsBackAndRefusesOtherLayouts) {
