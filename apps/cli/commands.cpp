@@ -619,7 +619,7 @@ int run_feature_table(bool markdown, const CommonOptions& common) {
 namespace coactive::cli {
 
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
-  Dataset dataset = read_dataset(options.dataset);
+  Dataset dataset = read_dataset(options.dataset, common.package_paths);
   featurize_dataset(dataset);
   EvalOptions eval;
   eval.learner = options.learner;

@@ -1,5 +1,6 @@
 // The coactive command-line tool. CLI11 is kept to this file (it is slow to compile).
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -21,6 +22,17 @@ std::vector<std::filesystem::path> environment_package_paths() {
   }
   return paths;
 }
+
+/// A finite positive number (CLI11's PositiveNumber lets "nan" through).
+const CLI::Validator kFinitePositive(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || *end != '\0' || !std::isfinite(value) || !(value > 0.0))
+        return "expected a finite positive number, got '" + text + "'";
+      return "";
+    },
+    "POSITIVE");
 
 /// A seed: a whole number in [0, 2^64).
 const CLI::Validator kSeed(
@@ -117,10 +129,10 @@ int main(int argc, char** argv) {
   features->add_option("--threads", features_options.threads, "Worker threads (0: all cores)")->capture_default_str();
   features->add_option("--edge-distance", features_options.edge_distance,
                        "Join a waypoint to an object closer than this (m) in phi_O")
-      ->check(CLI::PositiveNumber)
+      ->check(kFinitePositive)
       ->capture_default_str();
   features->add_option("--distance-cap", features_options.distance_cap, "Cap of the clearances (m)")
-      ->check(CLI::PositiveNumber)
+      ->check(kFinitePositive)
       ->capture_default_str();
   bool table_markdown = false;
   CLI::App* feature_table = features->add_subcommand("table", "One row per feature dimension");

@@ -18,7 +18,7 @@ std::filesystem::path existing(const std::filesystem::path& base, const JsonFiel
 
 }  // namespace
 
-Dataset read_dataset(const std::filesystem::path& directory) {
+Dataset read_dataset(const std::filesystem::path& directory, const std::vector<std::filesystem::path>& package_paths) {
   const std::filesystem::path suite_path = directory / "suite.json";
   const nlohmann::json suite = read_json_file(suite_path);
   const JsonField root(suite, suite_path.string());
@@ -47,10 +47,12 @@ Dataset read_dataset(const std::filesystem::path& directory) {
       tf.at("category").fail("expected \"manipulation\", \"environment\" or \"human\"");
     const JsonField scenarios = tf.at("scenarios");
     bool has_train = false, has_test = false;
+    std::set<std::string> scenario_ids;
     for (std::size_t s = 0; s < scenarios.array_size(); ++s) {
       const JsonField sf = scenarios.at(s);
       Scenario scenario;
       scenario.id = sf.at("id").as_nonempty_string();
+      if (!scenario_ids.insert(scenario.id).second) sf.at("id").fail("the scenario id '" + scenario.id + "' is used twice");
       scenario.role = sf.at("role").as_string();
       if (scenario.role != "train" && scenario.role != "test") sf.at("role").fail("expected \"train\" or \"test\"");
       has_train = has_train || scenario.role == "train";
@@ -60,7 +62,7 @@ Dataset read_dataset(const std::filesystem::path& directory) {
       scenario.scene = read_scene_file(existing(directory, sf.at("scene")), scene_options);
       if (!(scenario.scene.vocabulary == dataset.vocabulary))
         sf.at("scene").fail("the scene's attribute vocabulary differs from the suite's \"attributes\"");
-      scenario.robot = std::make_shared<const RobotModel>(RobotModel::load(scenario.scene.robot, scenario.scene.source));
+      scenario.robot = std::make_shared<const RobotModel>(RobotModel::load(scenario.scene.robot, scenario.scene.source, package_paths));
       scenario.world = std::make_shared<const CollisionWorld>(scenario.scene, *scenario.robot);
       const std::filesystem::path set_path = existing(directory, sf.at("trajectories"));
       const nlohmann::json set = read_json_file(set_path);
@@ -74,6 +76,13 @@ Dataset read_dataset(const std::filesystem::path& directory) {
       const std::filesystem::path labels_path = existing(directory, sf.at("labels"));
       const nlohmann::json labels_doc = read_json_file(labels_path);
       const JsonField labels = JsonField(labels_doc, labels_path.string()).at("labels");
+      if (!labels.value().is_object()) labels.fail("expected an object {\"<trajectory id>\": label}");
+      {
+        std::set<std::string> ids;
+        for (const Trajectory& trajectory : scenario.trajectories) ids.insert(trajectory.id);
+        for (const auto& [id, unused] : labels.value().items())
+          if (!ids.count(id)) labels.at(id).fail("no trajectory of " + set_path.string() + " has this id");
+      }
       for (const Trajectory& trajectory : scenario.trajectories) {
         const auto entry = labels.find(trajectory.id);
         if (!entry) throw InputError(labels_path.string(), "labels." + trajectory.id, "the trajectory has no label");

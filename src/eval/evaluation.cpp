@@ -89,17 +89,11 @@ double coactive_round(Learner& learner, const ScaledScenario& s, FeedbackModel f
   return best - s.scenario->labels[order.front()];
 }
 
-}  // namespace
-
-EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
-  if (options.setting != "untrained" && options.setting != "pretrained")
-    throw InputError("", "--setting", "expected untrained or pretrained, got '" + options.setting + "'");
-  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
+/// One scaling for the suite, fitted on the candidates of every training scenario.
+FeatureScaling suite_scaling(const Dataset& dataset) {
   const std::size_t dims = object_feature_count(dataset.vocabulary) + kEnvironmentFeatureCount;
   std::vector<std::string> names;
   for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
-
-  // One scaling for the suite, fitted on the candidates of every training scenario.
   Eigen::Index rows = 0;
   for (const Task& task : dataset.tasks)
     for (const Scenario& s : task.scenarios)
@@ -112,14 +106,43 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
         fitting.middleRows(rows, s.raw_features.rows()) = s.raw_features;
         rows += s.raw_features.rows();
       }
-  const FeatureScaling scaling = FeatureScaling::fit(fitting, names);
+  return FeatureScaling::fit(fitting, names);
+}
 
+}  // namespace
+
+std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
+                                                          FeatureScaling& scaling) {
+  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
+  scaling = suite_scaling(dataset);
+  auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(scaling.names.size());
+  bool unused = false;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    Rng rng(derive_seed(options.seed, t));
+    std::vector<ScaledScenario> train;
+    for (const Scenario& s : dataset.tasks[t].scenarios)
+      if (s.role == "train")
+        train.push_back({&s, CandidateSet{dataset.tasks[t].id + "/" + s.id, scaling.apply_rows(s.raw_features), &s.trajectories,
+                                          &s.scene, s.world.get()}});
+    for (std::size_t i = 0; i < options.iterations; ++i)
+      coactive_round(*tpp, train[i % train.size()], options.feedback, derive_seed(derive_seed(options.seed ^ 0x9a11ULL, t), i),
+                     rng, unused);
+  }
+  return tpp;
+}
+
+EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
+  if (options.setting != "untrained" && options.setting != "pretrained")
+    throw InputError("", "--setting", "expected untrained or pretrained, got '" + options.setting + "'");
+  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
+  const std::size_t dims = object_feature_count(dataset.vocabulary) + kEnvironmentFeatureCount;
+  const FeatureScaling scaling = suite_scaling(dataset);
   std::vector<std::vector<ScaledScenario>> train(dataset.tasks.size()), test(dataset.tasks.size());
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
     for (const Scenario& s : dataset.tasks[t].scenarios)
       (s.role == "train" ? train[t] : test[t])
           .push_back({&s, CandidateSet{dataset.tasks[t].id + "/" + s.id, scaling.apply_rows(s.raw_features), &s.trajectories,
-                                       &s.scene}});
+                                       &s.scene, s.world.get()}});
 
   EvalResult result;
   const std::size_t T = options.iterations;
@@ -148,17 +171,17 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
         if (other == t) continue;
         for (std::size_t i = 0; i < T; ++i)
           coactive_round(*learner, train[other][i % train[other].size()], options.feedback,
-                         derive_seed(options.seed, 1000003 * (other + 1) + i), rng, unused);
+                         derive_seed(derive_seed(options.seed ^ 0x9a11ULL, other), i), rng, unused);
       }
     double regret_sum = 0.0, n1_sum = 0.0, n3_sum = 0.0;
     for (std::size_t i = 0; i < T; ++i) {
       bool gave = false;
       regret_sum += coactive_round(*learner, train[t][i % train[t].size()], options.feedback,
-                                   derive_seed(options.seed ^ 0x5eedULL, 1000003 * t + i), rng, gave);
+                                   derive_seed(derive_seed(options.seed ^ 0x5eedULL, t), i), rng, gave);
       result.feedbacks += gave ? 1 : 0;
       double n1 = 0.0, n3 = 0.0;
       for (const ScaledScenario& s : test[t]) {
-        const auto order = rank_by_score(learner->score(s.set), derive_seed(options.seed, 7 * t + i));
+        const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(options.seed, t), i));
         n1 += ndcg_at_k(order, s.scenario->labels, 1);
         n3 += ndcg_at_k(order, s.scenario->labels, 3);
       }

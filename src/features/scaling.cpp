@@ -49,8 +49,12 @@ FeatureScaling FeatureScaling::from_json(const JsonField& field, const std::vect
   if (scale.size() != expected_names.size()) field.at("scale").fail("expected one value per feature");
   scaling.offset = Eigen::Map<const Eigen::VectorXd>(offset.data(), static_cast<Eigen::Index>(offset.size()));
   scaling.scale = Eigen::Map<const Eigen::VectorXd>(scale.data(), static_cast<Eigen::Index>(scale.size()));
+  for (std::size_t j = 0; j < scale.size(); ++j)
+    if (!(scale[j] > 0.0)) field.at("scale").at(j).fail("scale factors must be positive");
   scaling.bound = field.at("bound").as_number();
-  scaling.samples = static_cast<std::size_t>(field.at("samples").as_number());
+  const double samples = field.at("samples").as_number();
+  if (samples < 0 || samples > 1e15 || samples != std::floor(samples)) field.at("samples").fail("expected a count");
+  scaling.samples = static_cast<std::size_t>(samples);
   return scaling;
 }
 

@@ -11,7 +11,10 @@ namespace coactive {
 Eigen::MatrixXd spectrogram(const std::vector<double>& signal, int window, int hop) {
   std::vector<double> padded = signal;
   if (static_cast<int>(padded.size()) < window) padded.resize(static_cast<std::size_t>(window), padded.empty() ? 0.0 : padded.back());
-  const int frames = 1 + (static_cast<int>(padded.size()) - window) / hop;
+  const int length = static_cast<int>(padded.size());
+  const int regular = 1 + (length - window) / hop;
+  const bool tail = (length - window) % hop != 0;  // one more window, ending at the last sample
+  const int frames = regular + (tail ? 1 : 0);
   const int bins = window / 2 + 1;
   std::vector<double> hann(static_cast<std::size_t>(window));
   double energy = 0.0;
@@ -24,11 +27,12 @@ Eigen::MatrixXd spectrogram(const std::vector<double>& signal, int window, int h
   std::vector<double> segment(static_cast<std::size_t>(window));
   std::vector<std::complex<double>> spectrum;
   for (int f = 0; f < frames; ++f) {
+    const int begin = f < regular ? f * hop : length - window;
     double mean = 0.0;
-    for (int i = 0; i < window; ++i) mean += padded[static_cast<std::size_t>(f * hop + i)];
+    for (int i = 0; i < window; ++i) mean += padded[static_cast<std::size_t>(begin + i)];
     mean /= window;
     for (int i = 0; i < window; ++i)
-      segment[static_cast<std::size_t>(i)] = (padded[static_cast<std::size_t>(f * hop + i)] - mean) * hann[static_cast<std::size_t>(i)];
+      segment[static_cast<std::size_t>(i)] = (padded[static_cast<std::size_t>(begin + i)] - mean) * hann[static_cast<std::size_t>(i)];
     fft.fwd(spectrum, segment);
     for (int k = 0; k < bins; ++k) out(f, k) = std::norm(spectrum[static_cast<std::size_t>(k)]) / energy;
   }

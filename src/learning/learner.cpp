@@ -48,8 +48,12 @@ Eigen::VectorXd ManualRanker::score(const CandidateSet& candidates) const {
   // Where the objects that matter are: their bounds, and the table's top.
   std::vector<Eigen::AlignedBox3d> humans, fragile_objects, electronics;
   double table_top = -std::numeric_limits<double>::infinity();
-  for (const SceneObject& object : scene.objects) {
-    const Eigen::AlignedBox3d bounds = world_bounds(object.shape, object.pose);
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    const SceneObject& object = scene.objects[k];
+    // Mesh bounds need the mesh: from the collision world when given, else meshes are skipped.
+    const Eigen::AlignedBox3d bounds =
+        candidates.world ? candidates.world->object_bounds(k) : world_bounds(object.shape, object.pose);
+    if (bounds.isEmpty()) continue;
     if (has(scene, object.attributes, "human")) humans.push_back(bounds);
     if (has(scene, object.attributes, "fragile")) fragile_objects.push_back(bounds);
     if (has(scene, object.attributes, "electronic")) electronics.push_back(bounds);
@@ -69,8 +73,12 @@ Eigen::VectorXd ManualRanker::score(const CandidateSet& candidates) const {
       tilt = std::max(tilt, std::acos(std::clamp(w.object.linear().col(2).dot(goal_up), -1.0, 1.0)));
       if (std::isfinite(table_top)) height += std::max(0.0, p.z() - table_top) / n;
       for (const auto& h : humans) near_human += std::max(0.0, 0.6 - h.exteriorDistance(p)) / n;
-      for (const auto& f : fragile_objects) over_fragile += above(p, f) ? 1.0 / n : 0.0;
-      for (const auto& e : electronics) over_electronics += above(p, e) ? 1.0 / n : 0.0;
+      bool over_any_fragile = false;
+      for (const auto& f : fragile_objects) over_any_fragile = over_any_fragile || above(p, f);
+      over_fragile += over_any_fragile ? 1.0 / n : 0.0;
+      bool over_any_electronics = false;
+      for (const auto& e : electronics) over_any_electronics = over_any_electronics || above(p, e);
+      over_electronics += over_any_electronics ? 1.0 / n : 0.0;
     }
     // Penalties in rough units of "badness", one per preference of the paper (section 6.1).
     double penalty = 0.1 * t.joint_length;       // a natural, short motion

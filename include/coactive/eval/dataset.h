@@ -46,7 +46,8 @@ struct Dataset {
 /// @throws InputError naming the file and the entry: missing files, labels outside 1..5,
 ///         trajectories without a label, empty candidate sets, joint names that differ from
 ///         the scene robot's, unknown categories or roles
-Dataset read_dataset(const std::filesystem::path& directory);
+Dataset read_dataset(const std::filesystem::path& directory,
+                     const std::vector<std::filesystem::path>& package_paths = {});
 
 /// Computes the raw features of every scenario's candidates (all cores).
 void featurize_dataset(Dataset& dataset);

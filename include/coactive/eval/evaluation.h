@@ -2,12 +2,15 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "coactive/core/random.h"
 #include "coactive/eval/dataset.h"
+#include "coactive/features/scaling.h"
+#include "coactive/learning/learner.h"
 
 namespace coactive {
 
@@ -25,8 +28,8 @@ FeedbackModel parse_feedback_model(const std::string& name, const std::string& f
 const char* feedback_model_name(FeedbackModel model);
 
 /// The candidate the user gives as y_bar for a ranking `order` (best first), or nothing when
-/// the user prefers none to the top one. Ties in the user's score are resolved towards the
-/// higher-ranked candidate.
+/// the user prefers none to the top one. Ties in the user's score go to the higher-ranked
+/// candidate (for approximate-argmax, to the first candidate drawn).
 std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<std::size_t>& order,
                                          const std::vector<double>& user_scores, Rng& rng);
 
@@ -46,6 +49,13 @@ struct EvalResult {
   std::vector<double> regret;  ///< average regret REG_t of the presented top trajectories, per iteration
   std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks
 };
+
+/// Trains a TPP by the coactive loop on the training scenarios of every task (`iterations`
+/// rounds per task, the scenarios in turn, the labels as the user), with the suite's scaling
+/// (returned in `scaling`).
+/// @pre featurize_dataset(dataset) was called
+std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
+                                                          FeatureScaling& scaling);
 
 /// Runs the protocol: per task, the learner starts at w = 0 (untrained) or from the coactive
 /// loop on the other tasks' training scenarios (pretrained); each iteration presents the

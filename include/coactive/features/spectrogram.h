@@ -7,8 +7,9 @@
 namespace coactive {
 
 /// Short-time power spectrum of a uniformly sampled signal: Hann windows of `window` samples
-/// every `hop` samples (the signal is zero-padded to at least one window), the mean of each
-/// window removed, one-sided power |X_k|^2 / sum(w^2) for bins k = 0 .. window/2. Rows are
+/// every `hop` samples, plus a last window ending at the last sample when the hops do not reach
+/// it (a signal shorter than a window is padded with its last value), the mean of each window
+/// removed, one-sided power |X_k|^2 / sum(w^2) for bins k = 0 .. window/2. Rows are
 /// frames in time order, columns frequency bins (bin k is k/window of the sampling rate).
 /// @pre window >= 2, hop >= 1
 Eigen::MatrixXd spectrogram(const std::vector<double>& signal, int window, int hop);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coactive/core/json_input.h"
+#include "coactive/collision/collision_world.h"
 #include "coactive/core/scene.h"
 #include "coactive/features/scaling.h"
 #include "coactive/planning/trajectory.h"
@@ -21,6 +22,7 @@ struct CandidateSet {
   Eigen::MatrixXd phi;  ///< scaled features, one row per candidate
   const std::vector<Trajectory>* trajectories = nullptr;
   const Scene* scene = nullptr;  ///< the context x (needed by the Manual ranking)
+  const CollisionWorld* world = nullptr;  ///< the scene's collision world (mesh bounds for the Manual ranking)
 };
 
 /// One piece of coactive feedback: in `context`, the robot presented `top` (its highest ranked
