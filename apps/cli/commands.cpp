@@ -18,6 +18,8 @@
 #include "coactive/eval/evaluation.h"
 #include "coactive/features/features.h"
 #include "coactive/features/scaling.h"
+#include "coactive/learning/learner.h"
+#include "coactive/learning/metrics.h"
 #include "coactive/planning/sampler.h"
 #include "coactive/core/error.h"
 #include "coactive/core/scene.h"
@@ -25,6 +27,9 @@
 
 namespace coactive::cli {
 namespace {
+
+Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
+                            const std::string& model_file, const std::string& learner, std::string& used);
 
 std::optional<ChainSpec> parse_chain(const std::string& text) {
   if (text.empty()) return std::nullopt;
@@ -281,17 +286,21 @@ double trajectory_clearance(const CollisionWorld& world, const Trajectory& traje
   return best;
 }
 
-void print_candidates(const CollisionWorld& world, const SampleReport& report) {
+void print_candidates(const CollisionWorld& world, const SampleReport& report, const std::vector<std::size_t>& order,
+                      const Eigen::VectorXd& scores, const std::string& ranker) {
   auto workspace = world.make_workspace();
   std::cout << "candidates " << report.trajectories.size() << " sampled in " << fixed(report.seconds, 2) << " s ("
-            << report.attempts << " attempts, " << report.duplicates << " near-duplicates dropped)\n"
-            << "           " << std::left << std::setw(6) << "id" << std::right << std::setw(11) << "joint rad"
-            << std::setw(11) << "object m" << std::setw(10) << "time s" << std::setw(13) << "clearance m"
-            << std::setw(13) << "max height m" << "\n";
-  for (const Trajectory& t : report.trajectories) {
+            << report.attempts << " attempts, " << report.duplicates << " near-duplicates dropped), ranked by " << ranker
+            << "\n"
+            << "           " << std::left << std::setw(6) << "rank" << std::setw(6) << "id" << std::right << std::setw(10)
+            << "score" << std::setw(11) << "joint rad" << std::setw(11) << "object m" << std::setw(10) << "time s"
+            << std::setw(13) << "clearance m" << std::setw(13) << "max height m" << "\n";
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    const Trajectory& t = report.trajectories[order[r]];
     double height = -std::numeric_limits<double>::infinity();
     for (const Waypoint& w : t.waypoints) height = std::max(height, w.object.translation().z());
-    std::cout << "           " << std::left << std::setw(6) << t.id << std::right << std::setw(11) << fixed(t.joint_length, 2)
+    std::cout << "           " << std::left << std::setw(6) << r + 1 << std::setw(6) << t.id << std::right << std::setw(10)
+              << fixed(scores[static_cast<Eigen::Index>(order[r])], 3) << std::setw(11) << fixed(t.joint_length, 2)
               << std::setw(11) << fixed(t.object_length, 3) << std::setw(10) << fixed(t.duration, 2) << std::setw(13)
               << fixed(trajectory_clearance(world, t, workspace), 3) << std::setw(13) << fixed(height, 3) << "\n";
   }
@@ -322,17 +331,25 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
     ProgressBar bar(!common.json);
     report = sample_trajectories(world, check.start, sampler, [&](std::size_t d, std::size_t t) { bar(d, t); });
   }
+  std::string ranker;
+  Eigen::VectorXd scores = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(report.trajectories.size()));
+  if (!report.trajectories.empty()) scores = rank_scores(scene, world, report.trajectories, options.model, "manual", ranker);
+  const auto order = rank_by_score(scores, options.seed);
   if (common.json) {
     nlohmann::json out = task_json(scene, robot, check);
     out["seed"] = options.seed;
     out["robot"] = robot_json(robot);
     out["sampling"] = report_json(report, sampler);
     out["candidates"] = trajectory_set_to_json(scene.name, robot, report.trajectories, nlohmann::json::object())["trajectories"];
+    nlohmann::json ranking = nlohmann::json::array();
+    for (std::size_t r = 0; r < order.size(); ++r)
+      ranking.push_back({{"rank", r + 1}, {"id", report.trajectories[order[r]].id}, {"score", scores[static_cast<Eigen::Index>(order[r])]}});
+    out["ranking"] = {{"ranker", ranker}, {"order", ranking}};
     std::cout << out.dump(2) << "\n";
   } else {
     print_robot(robot);
     print_task(scene, check);
-    print_candidates(world, report);
+    print_candidates(world, report, order, scores, ranker);
   }
   if (report.status != SampleStatus::kComplete) {
     std::cerr << "error: " << scene.source << ": " << report.message << "\n";
@@ -659,6 +676,83 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   for (const auto& [category, means] : result.by_category)
     std::cout << std::left << std::setw(14) << category << std::right << fixed(means.first) << "    " << fixed(means.second)
               << "\n";
+  return 0;
+}
+
+}  // namespace coactive::cli
+
+namespace coactive::cli {
+namespace {
+
+/// Scores of a candidate set by a saved TPP model or a baseline ranking.
+Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
+                            const std::string& model_file, const std::string& learner, std::string& used) {
+  const Eigen::MatrixXd raw = candidate_features(world, trajectories, FeatureOptions{});
+  if (!model_file.empty()) {
+    std::vector<std::string> names;
+    for (const auto& f : feature_table(scene.vocabulary)) names.push_back(f.name);
+    const nlohmann::json saved = read_json_file(model_file);
+    FeatureScaling scaling;
+    const auto tpp = load_tpp_model(JsonField(saved, model_file), names, scaling);
+    used = "tpp (" + model_file + ")";
+    return tpp->score(CandidateSet{scene.name, scaling.apply_rows(raw), &trajectories, &scene, &world});
+  }
+  used = learner;
+  const CandidateSet set{scene.name, raw, &trajectories, &scene, &world};
+  if (learner == "geometric") return GeometricRanker().score(set);
+  return ManualRanker().score(set);
+}
+
+}  // namespace
+
+int run_train(const EvalCommandOptions& options, const std::string& out, const CommonOptions& common) {
+  Dataset dataset = read_dataset(options.dataset, common.package_paths);
+  featurize_dataset(dataset);
+  EvalOptions eval;
+  eval.feedback = parse_feedback_model(options.feedback);
+  eval.iterations = options.iterations;
+  eval.seed = options.seed;
+  FeatureScaling scaling;
+  const auto tpp = train_tpp(dataset, eval, scaling);
+  nlohmann::json model = save_model(*tpp, scaling);
+  model["parameters"]["dataset"] = dataset.name;
+  std::ofstream file(out, std::ios::binary);
+  if (!file) throw InputError(out, "--out", "cannot open the file for writing");
+  file << model.dump() << "\n";
+  if (!file.flush()) throw std::runtime_error(out + ": writing the model failed");
+  if (!common.json)
+    std::cout << "trained tpp on " << dataset.name << ": " << tpp->updates() << " updates from " << dataset.tasks.size()
+              << " tasks; model written to " << out << "\n";
+  else
+    std::cout << nlohmann::json{{"model", out}, {"updates", tpp->updates()}, {"tasks", dataset.tasks.size()}}.dump(2) << "\n";
+  return 0;
+}
+
+int run_rank(const RankCommandOptions& options, const CommonOptions& common) {
+  SceneCommandOptions scene_options;
+  scene_options.scene_file = options.scene_file;
+  const LoadedTask task(load_scene(scene_options), common);
+  const nlohmann::json set = read_json_file(options.trajectories_file);
+  const std::vector<Trajectory> trajectories = trajectories_from_json(JsonField(set, options.trajectories_file), task.world);
+  if (trajectories.empty()) throw InputError(options.trajectories_file, "trajectories", "the candidate set is empty");
+  for (std::size_t i = 0; i < trajectories.size(); ++i)
+    if (trajectories[i].waypoints.size() < 3)
+      throw InputError(options.trajectories_file, "trajectories[" + std::to_string(i) + "].waypoints",
+                       "ranking needs at least 3 waypoints");
+  std::string used;
+  const Eigen::VectorXd scores = rank_scores(task.scene, task.world, trajectories, options.model_file, options.learner, used);
+  const auto order = rank_by_score(scores, options.seed);
+  nlohmann::json ranking = nlohmann::json::array();
+  for (std::size_t r = 0; r < order.size(); ++r)
+    ranking.push_back({{"rank", r + 1}, {"id", trajectories[order[r]].id}, {"score", scores[static_cast<Eigen::Index>(order[r])]}});
+  if (common.json) {
+    std::cout << nlohmann::json{{"scene", task.scene.name}, {"ranker", used}, {"ranking", ranking}}.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "ranking of " << trajectories.size() << " candidates of " << task.scene.name << " by " << used << "\n";
+  for (const auto& row : ranking)
+    std::cout << std::setw(5) << row["rank"].get<std::size_t>() << "  " << std::left << std::setw(10)
+              << row["id"].get<std::string>() << std::right << fixed(row["score"].get<double>(), 4) << "\n";
   return 0;
 }
 

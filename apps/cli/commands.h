@@ -24,6 +24,7 @@ struct SceneCommandOptions {
   std::string scene_file;  ///< empty: the built-in default scene
   std::uint64_t seed = 1;
   std::size_t count = 20;  ///< candidates the main job samples
+  std::string model;       ///< a saved TPP model to rank them with (default: the Manual ranking)
 };
 
 struct SampleCommandOptions {
@@ -72,12 +73,23 @@ struct EvalCommandOptions {
   std::uint64_t seed = 1;
 };
 
+struct RankCommandOptions {
+  std::string scene_file;
+  std::string trajectories_file;
+  std::string model_file;       ///< a saved TPP model; empty: the learner below
+  std::string learner = "manual";  ///< without a model: manual or geometric
+  std::uint64_t seed = 1;
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
 int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common);
 int run_features(const FeaturesCommandOptions& options, const CommonOptions& common);
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common);
+/// Trains a TPP on a dataset and writes the model (`out`).
+int run_train(const EvalCommandOptions& options, const std::string& out, const CommonOptions& common);
+int run_rank(const RankCommandOptions& options, const CommonOptions& common);
 /// The feature table as text, JSON or the Markdown of docs/features.md.
 int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);

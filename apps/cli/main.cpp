@@ -156,6 +156,30 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   eval->add_option("--seed", eval_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
 
+  cli::EvalCommandOptions train_options;
+  std::string train_out;
+  CLI::App* train = app.add_subcommand("train", "Train a TPP model by the coactive loop on a dataset's training scenarios");
+  train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
+  train->add_option("--feedback", train_options.feedback, "click-one-to-replace-top, click-one-from-5 or approximate-argmax")
+      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}))
+      ->capture_default_str();
+  train->add_option("--iterations", train_options.iterations, "Feedbacks per task")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  train->add_option("--seed", train_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
+  train->add_option("--out", train_out, "Model file to write")->required();
+
+  cli::RankCommandOptions rank_options;
+  CLI::App* rank = app.add_subcommand("rank", "Rank a scene's candidate trajectories with a saved model or a baseline");
+  rank->add_option("--scene", rank_options.scene_file, "Scene file or built-in scene name")->required();
+  rank->add_option("--trajectories", rank_options.trajectories_file, "Trajectory set (as written by sample)")->required();
+  rank->add_option("--model", rank_options.model_file, "A TPP model written by train");
+  rank->add_option("--learner", rank_options.learner, "Without --model: manual or geometric")
+      ->check(CLI::IsMember({"manual", "geometric"}))
+      ->capture_default_str();
+  rank->add_option("--seed", rank_options.seed, "Seed of the tie-breaking")->check(kSeed)->capture_default_str();
+  run->add_option("--model", run_options.model, "Rank the candidates with this TPP model (default: the Manual ranking)");
+
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
   cli::SceneCommandOptions check_options;
@@ -175,7 +199,7 @@ int main(int argc, char** argv) {
   add_robot_options(*fk, fk_selection);
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
-  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, eval, check, info, fk}) {
+  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, eval, train, rank, check, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -201,6 +225,8 @@ int main(int argc, char** argv) {
     if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
     if (*feature_table) return cli::run_feature_table(table_markdown, common);
     if (*eval) return cli::run_eval(eval_options, common);
+    if (*train) return cli::run_train(train_options, train_out, common);
+    if (*rank) return cli::run_rank(rank_options, common);
     if (*features) {
       if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
         throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");

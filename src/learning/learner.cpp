@@ -109,7 +109,7 @@ std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& 
   if (model.at("learner").as_string() != "tpp") model.at("learner").fail("expected a \"tpp\" model");
   scaling = FeatureScaling::from_json(model.at("scaling"), feature_names);
   const JsonField parameters = model.at("parameters");
-  parameters.allow_only({"w", "updates"});
+  parameters.allow_only({"w", "updates", "dataset"});
   const std::vector<double> w = parameters.at("w").as_number_array();
   if (w.size() != feature_names.size()) parameters.at("w").fail("expected one weight per feature");
   auto learner = std::make_unique<TrajectoryPreferencePerceptron>(w.size());

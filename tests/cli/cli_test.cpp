@@ -38,7 +38,8 @@ CliRun run(const std::string& arguments) {
 
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
-       {"", "run", "sample", "bench sample", "features", "features table", "eval", "scene check", "robot info", "fk"}) {
+       {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "scene check",
+        "robot info", "fk"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
@@ -111,6 +112,8 @@ TEST(Cli, MainJobOnTheDefaultScene) {
   EXPECT_EQ(doc["goal"]["q"].size(), 7u);
   EXPECT_EQ(doc["robot"]["name"], "pr2");
   EXPECT_EQ(doc["candidates"].size(), 20u);
+  EXPECT_EQ(doc["ranking"]["ranker"], "manual");
+  EXPECT_EQ(doc["ranking"]["order"].size(), 20u);
   EXPECT_EQ(doc["sampling"]["status"], "complete");
   const CliRun text = run("run --count 5");
   ASSERT_EQ(text.code, 0) << text.err;
@@ -326,6 +329,25 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const CliRun text = run("eval --iterations 3 --setting pretrained --dataset " + dir.path().string());
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("iteration   nDCG@1   nDCG@3   regret"), std::string::npos) << text.out;
+  // train writes a model; rank applies it (and the baselines) to a candidate set.
+  const auto model = dir.path() / "model.json";
+  const CliRun trained = run("train --iterations 4 --dataset " + dir.path().string() + " --out " + model.string());
+  ASSERT_EQ(trained.code, 0) << trained.err;
+  const auto saved = nlohmann::json::parse(testing::read_text(model));
+  EXPECT_EQ(saved["learner"], "tpp");
+  EXPECT_EQ(saved["parameters"]["w"].size(), 271u);
+  const std::string set = (dir.path() / "t0s1" / "trajectories.json").string();
+  const std::string scene = (dir.path() / "t0s1" / "scene.json").string();
+  for (const std::string& how : {"--model " + model.string(), std::string("--learner manual"), std::string("--learner geometric")}) {
+    const CliRun ranked = run("rank --json --scene " + scene + " --trajectories " + set + " " + how);
+    ASSERT_EQ(ranked.code, 0) << ranked.err;
+    const auto doc = nlohmann::json::parse(ranked.out);
+    ASSERT_EQ(doc["ranking"].size(), 10u);
+    for (std::size_t r = 1; r < 10; ++r)
+      EXPECT_GE(doc["ranking"][r - 1]["score"].get<double>(), doc["ranking"][r]["score"].get<double>());
+  }
+  const CliRun wrong_model = run("rank --scene " + scene + " --trajectories " + set + " --model " + set);
+  EXPECT_EQ(wrong_model.code, 2);
   const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;
