@@ -8,6 +8,20 @@
 #include "coactive/collision/collision_world.h"
 
 namespace coactive {
+namespace {
+
+/// Sets a waypoint's tool, object and landmark frames from its configuration by FK.
+void set_frames(const CollisionWorld& world, Waypoint& w, std::vector<Pose>& frames) {
+  const RobotModel& robot = world.robot();
+  robot.forward_kinematics(w.q, frames);
+  w.tool = frames.back();
+  w.object = world.held_pose(w.tool);
+  w.shoulder = frames[robot.shoulder_frame()].translation();
+  w.elbow = frames[robot.elbow_frame()].translation();
+  w.wrist = frames[robot.wrist_frame()].translation();
+}
+
+}  // namespace
 
 std::vector<Eigen::VectorXd> Trajectory::configurations() const {
   std::vector<Eigen::VectorXd> out;
@@ -66,12 +80,7 @@ Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen:
     Waypoint w;
     w.t = speed > 0.0 ? arc / speed : 0.0;
     w.q = samples[i];
-    robot.forward_kinematics(w.q, frames);
-    w.tool = frames.back();
-    w.object = world.held_pose(w.tool);
-    w.shoulder = frames[robot.shoulder_frame()].translation();
-    w.elbow = frames[robot.elbow_frame()].translation();
-    w.wrist = frames[robot.wrist_frame()].translation();
+    set_frames(world, w, frames);
     if (i > 0) trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
     trajectory.waypoints.push_back(std::move(w));
   }
@@ -121,12 +130,7 @@ std::vector<Trajectory> trajectories_from_json(const JsonField& document, const 
       if (values.size() != robot.dof()) q.fail("expected " + std::to_string(robot.dof()) + " joint values");
       w.q = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
       if (!robot.within_limits(w.q, 1e-9)) q.fail("a joint value is outside its limits");
-      robot.forward_kinematics(w.q, frames);
-      w.tool = frames.back();
-      w.object = world.held_pose(w.tool);
-      w.shoulder = frames[robot.shoulder_frame()].translation();
-      w.elbow = frames[robot.elbow_frame()].translation();
-      w.wrist = frames[robot.wrist_frame()].translation();
+      set_frames(world, w, frames);
       if (!trajectory.waypoints.empty()) {
         trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
         trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
