@@ -203,14 +203,18 @@ struct LoadedTask {
   CollisionWorld world;
 };
 
+/// The task check of a loaded scene, IK seeded by the command's seed.
+TaskCheck checked(const LoadedTask& task, const SceneCommandOptions& options) {
+  IkOptions ik;
+  ik.seed = options.seed;
+  return check_task(task.world, ik);
+}
+
 int check_scene(const SceneCommandOptions& options, const CommonOptions& common) {
   const LoadedTask task(load_scene(options), common);
   const Scene& scene = task.scene;
   const RobotModel& robot = task.robot;
-  const CollisionWorld& world = task.world;
-  IkOptions ik;
-  ik.seed = options.seed;
-  const TaskCheck check = check_task(world, ik);
+  const TaskCheck check = checked(task, options);
   if (common.json) {
     nlohmann::json out = task_json(scene, robot, check);
     out["seed"] = options.seed;
@@ -313,9 +317,7 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
   const Scene& scene = task.scene;
   const RobotModel& robot = task.robot;
   const CollisionWorld& world = task.world;
-  IkOptions ik;
-  ik.seed = options.seed;
-  const TaskCheck check = check_task(world, ik);
+  const TaskCheck check = checked(task, options);
   if (!check.goal.success) {
     if (common.json) std::cout << task_json(scene, robot, check).dump(2) << "\n";
     else print_task(scene, check);

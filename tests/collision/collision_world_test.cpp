@@ -28,11 +28,7 @@ constexpr const char* kFoldingArm = R"(<?xml version="1.0"?>
   <joint name="tool_joint" type="fixed"><parent link="link3"/><child link="tool"/><origin xyz="0.5 0 0"/></joint>
 </robot>)";
 
-Pose at(double x, double y, double z) {
-  Pose pose = Pose::Identity();
-  pose.translation() = Eigen::Vector3d(x, y, z);
-  return pose;
-}
+using testing::at;
 
 Scene folding_scene() {
   Scene scene;

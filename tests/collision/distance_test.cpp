@@ -10,11 +10,7 @@
 namespace coactive {
 namespace {
 
-Pose at(double x, double y, double z) {
-  Pose pose = Pose::Identity();
-  pose.translation() = Eigen::Vector3d(x, y, z);
-  return pose;
-}
+using testing::at;
 
 SceneObject object(const std::string& name, Shape shape, Pose pose, bool surface = false) {
   SceneObject o;

@@ -15,11 +15,7 @@
 namespace coactive {
 namespace {
 
-Pose at(double x, double y, double z) {
-  Pose pose = Pose::Identity();
-  pose.translation() = Eigen::Vector3d(x, y, z);
-  return pose;
-}
+using testing::at;
 
 /// A table (top at 0.75) and a laptop on it; a PR2 far away (its frames are not used: the
 /// trajectories below carry their own landmark positions).

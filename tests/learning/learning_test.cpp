@@ -81,11 +81,7 @@ Trajectory path_of(const std::vector<Pose>& poses) {
   return t;
 }
 
-Pose at(double x, double y, double z) {
-  Pose p = Pose::Identity();
-  p.translation() = Eigen::Vector3d(x, y, z);
-  return p;
-}
+using testing::at;
 
 Scene manual_scene(const std::string& held) {
   Scene scene;

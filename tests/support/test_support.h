@@ -8,6 +8,7 @@
 #include <regex>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,13 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// A pose at (x, y, z) with identity orientation.
+inline Eigen::Isometry3d at(double x, double y, double z) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(x, y, z);
+  return pose;
+}
 
 /// A small valid scene: a PR2 with a table in front of it and a cup to place on it.
 inline nlohmann::json minimal_scene() {
