@@ -31,6 +31,15 @@ namespace {
 Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
                             const std::string& model_file, const std::string& learner, std::string& used);
 
+/// Writes a JSON document to the file named by --out: a path that cannot be opened is bad
+/// input (exit 2), a failed write an environment failure (exit 1).
+void write_json_file(const std::string& path, const nlohmann::json& document) {
+  std::ofstream file(path, std::ios::binary);
+  if (!file) throw InputError(path, "--out", "cannot open the file for writing");
+  file << document.dump() << "\n";
+  if (!file.flush()) throw std::runtime_error(path + ": writing the file failed");
+}
+
 std::optional<ChainSpec> parse_chain(const std::string& text) {
   if (text.empty()) return std::nullopt;
   const auto colon = text.find(':');
@@ -401,10 +410,7 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
       std::cout << document.dump() << "\n" << std::flush;
       if (!std::cout) throw std::runtime_error("writing the trajectory set to stdout failed");
     } else {
-      std::ofstream file(options.out, std::ios::binary);
-      if (!file) throw InputError(options.out, "--out", "cannot open the file for writing");
-      file << document.dump() << "\n";
-      if (!file.flush()) throw std::runtime_error(options.out + ": writing the trajectory set failed");
+      write_json_file(options.out, document);
     }
   }
   if (common.json && !options.out.empty()) std::cout << info.dump(2) << "\n";
@@ -603,9 +609,7 @@ int run_features(const FeaturesCommandOptions& options, const CommonOptions& com
   if (options.out.empty()) {
     std::cout << out.dump(common.json ? 2 : -1) << "\n";
   } else {
-    std::ofstream file(options.out, std::ios::binary);
-    file << out.dump() << "\n";
-    if (!file.flush()) throw InputError(options.out, "--out", "writing the file failed");
+    write_json_file(options.out, out);
   }
   return 0;
 }
@@ -718,10 +722,7 @@ int run_train(const EvalCommandOptions& options, const std::string& out, const C
   const auto tpp = train_tpp(dataset, eval, scaling);
   nlohmann::json model = save_model(*tpp, scaling);
   model["parameters"]["dataset"] = dataset.name;
-  std::ofstream file(out, std::ios::binary);
-  if (!file) throw InputError(out, "--out", "cannot open the file for writing");
-  file << model.dump() << "\n";
-  if (!file.flush()) throw std::runtime_error(out + ": writing the model failed");
+  write_json_file(out, model);
   if (!common.json)
     std::cout << "trained tpp on " << dataset.name << ": " << tpp->updates() << " updates from " << dataset.tasks.size()
               << " tasks; model written to " << out << "\n";
