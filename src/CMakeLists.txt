@@ -48,6 +48,7 @@ target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tb
 
 add_library(coactive_learning
   learning/learner.cpp
+  learning/mmp.cpp
   learning/metrics.cpp
   learning/svm_rank.cpp)
 add_library(coactive::learning ALIAS coactive_learning)
@@ -55,7 +56,8 @@ target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::d
 
 add_library(coactive_eval
   eval/dataset.cpp
-  eval/evaluation.cpp)
+  eval/evaluation.cpp
+  eval/user_model.cpp)
 add_library(coactive::eval ALIAS coactive_eval)
 target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE coactive_warnings)
 

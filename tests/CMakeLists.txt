@@ -15,8 +15,11 @@ endfunction()
 
 add_library(coactive_test_support INTERFACE)
 target_include_directories(coactive_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_executable(coactive_test_user support/external_user_main.cpp)
+target_link_libraries(coactive_test_user PRIVATE nlohmann_json::nlohmann_json coactive_warnings)
 target_compile_definitions(coactive_test_support INTERFACE
-  COACTIVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COACTIVE_CLI_PATH="$<TARGET_FILE:coactive_cli>")
+  COACTIVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" COACTIVE_CLI_PATH="$<TARGET_FILE:coactive_cli>"
+  COACTIVE_TEST_USER_PATH="$<TARGET_FILE:coactive_test_user>")
 
 coactive_test(core_test core/scene_test.cpp core/json_input_test.cpp)
 coactive_test(robot_test robot/robot_model_test.cpp robot/vendor_fk_test.cpp robot/ik_test.cpp)
@@ -27,3 +30,4 @@ coactive_test(planning_test planning/sampler_test.cpp)
 coactive_test(features_test features/features_test.cpp)
 coactive_test(learning_test learning/learning_test.cpp)
 coactive_test(eval_test eval/eval_test.cpp)
+add_dependencies(eval_test coactive_test_user)

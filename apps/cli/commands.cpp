@@ -241,21 +241,28 @@ int check_scene(const SceneCommandOptions& options, const CommonOptions& common)
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
 class ProgressBar {
  public:
-  explicit ProgressBar(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  explicit ProgressBar(bool enabled, std::string label = "sampling")
+      : enabled_(enabled && isatty(STDERR_FILENO)), label_(std::move(label)) {}
   ~ProgressBar() {
     if (drawn_) std::cerr << "\r\033[K" << std::flush;
+  }
+  /// Clears the bar before the command prints its result.
+  void finish() {
+    if (drawn_) std::cerr << "\r\033[K" << std::flush;
+    drawn_ = false;
   }
   void operator()(std::size_t done, std::size_t total) {
     if (!enabled_ || total == 0) return;
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(kWidth * done / total);
-    std::cerr << "\rsampling [" << std::string(static_cast<std::size_t>(filled), '#')
+    std::cerr << "\r" << label_ << " [" << std::string(static_cast<std::size_t>(filled), '#')
               << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/" << total << std::flush;
     drawn_ = true;
   }
 
  private:
   bool enabled_;
+  std::string label_;
   bool drawn_ = false;
 };
 
@@ -650,38 +657,79 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   eval.setting = options.setting;
   eval.iterations = options.iterations;
   eval.seed = options.seed;
+  eval.seeds = options.seeds;
+  eval.mmp_c_grid = options.mmp_c_grid;
+  eval.threads = options.threads;
+  std::unique_ptr<ExternalUser> user;
+  if (!options.user_command.empty()) {
+    user = std::make_unique<ExternalUser>(options.user_command, options.user_timeout);
+    eval.user = user.get();
+  }
+  ProgressBar bar(!options.quiet, "eval");
+  eval.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const EvalResult result = run_evaluation(dataset, eval);
+  bar.finish();
   nlohmann::json by_category = nlohmann::json::object();
   for (const auto& [category, means] : result.by_category)
     by_category[category] = {{"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}};
   if (common.json) {
-    std::cout << nlohmann::json{{"dataset", dataset.name},
-                                {"learner", options.learner},
-                                {"feedback", options.feedback},
-                                {"setting", options.setting},
-                                {"iterations", options.iterations},
-                                {"seed", options.seed},
-                                {"ndcg1", result.ndcg1},
-                                {"ndcg3", result.ndcg3},
-                                {"mean_ndcg1", result.mean_ndcg1},
-                                {"mean_ndcg3", result.mean_ndcg3},
-                                {"by_category", by_category},
-                                {"regret", result.regret},
-                                {"feedbacks", result.feedbacks}}
-                     .dump(2)
-              << "\n";
+    nlohmann::json per_seed = nlohmann::json::array();
+    for (const auto& [seed, means] : result.per_seed)
+      per_seed.push_back({{"seed", seed}, {"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}});
+    nlohmann::json out = {{"dataset", dataset.name},
+                          {"learner", options.learner},
+                          {"feedback", options.feedback},
+                          {"setting", options.setting},
+                          {"user", user ? "external" : "labels"},
+                          {"iterations", options.iterations},
+                          {"seed", options.seed},
+                          {"seeds", options.seeds},
+                          {"ndcg1", result.ndcg1},
+                          {"ndcg3", result.ndcg3},
+                          {"ndcg1_std", result.ndcg1_std},
+                          {"ndcg3_std", result.ndcg3_std},
+                          {"mean_ndcg1", result.mean_ndcg1},
+                          {"mean_ndcg3", result.mean_ndcg3},
+                          {"by_category", by_category},
+                          {"regret", result.regret},
+                          {"feedbacks", result.feedbacks},
+                          {"corrections_failed", result.corrections_failed},
+                          {"per_seed", per_seed}};
+    if (const auto& ref = result.regret_reference)
+      out["regret_reference"] = {{"feature_bound", ref->feature_bound}, {"w_star_norm", ref->w_star_norm},
+                                 {"w_star_r2", ref->w_star_r2},         {"alpha", ref->alpha},
+                                 {"alpha_samples", ref->alpha_samples}, {"curve", ref->curve}};
+    if (const auto& h = result.hindsight)
+      out["hindsight"] = {{"grid", h->grid}, {"mean_ndcg1", h->mean_ndcg1}, {"mean_ndcg3", h->mean_ndcg3}, {"picked_c", h->picked}};
+    std::cout << out.dump(2) << "\n";
     return 0;
   }
   std::cout << "eval " << dataset.name << ": " << options.learner << ", " << options.feedback << ", " << options.setting
-            << ", " << dataset.tasks.size() << " tasks, seed " << options.seed << "\n"
-            << "iteration   nDCG@1   nDCG@3   regret\n";
-  for (std::size_t i = 0; i < result.ndcg1.size(); ++i)
+            << ", " << dataset.tasks.size() << " tasks, seed " << options.seed;
+  if (options.seeds > 1) std::cout << " (" << options.seeds << " seeds, mean +- sd)";
+  std::cout << "\niteration   nDCG@1   nDCG@3   regret\n";
+  for (std::size_t i = 0; i < result.ndcg1.size(); ++i) {
     std::cout << std::setw(9) << i + 1 << std::setw(9) << fixed(result.ndcg1[i]) << std::setw(9) << fixed(result.ndcg3[i])
-              << std::setw(9) << fixed(result.regret[i]) << "\n";
+              << std::setw(9) << fixed(result.regret[i]);
+    if (options.seeds > 1) std::cout << "   +-" << fixed(result.ndcg1_std[i]) << " +-" << fixed(result.ndcg3_std[i]);
+    std::cout << "\n";
+  }
   std::cout << "mean      " << std::setw(8) << fixed(result.mean_ndcg1) << std::setw(9) << fixed(result.mean_ndcg3) << "\n";
   for (const auto& [category, means] : result.by_category)
     std::cout << std::left << std::setw(14) << category << std::right << fixed(means.first) << "    " << fixed(means.second)
               << "\n";
+  if (const auto& h = result.hindsight) {
+    std::cout << "MMP-online C in hindsight (mean nDCG@3):";
+    for (std::size_t g = 0; g < h->grid.size(); ++g) std::cout << " " << h->grid[g] << ": " << fixed(h->mean_ndcg3[g]);
+    std::cout << "; picked " << h->picked << "\n";
+  }
+  if (result.corrections_failed > 0)
+    std::cout << result.corrections_failed << " waypoint corrections could not be re-planned\n";
+  if (const auto& ref = result.regret_reference; ref && !ref->curve.empty())
+    std::cout << "regret reference 2C|w*|/(alpha sqrt T): C " << fixed(ref->feature_bound) << ", |w*| "
+              << fixed(ref->w_star_norm) << " (linear fit R^2 " << fixed(ref->w_star_r2) << "), alpha "
+              << fixed(ref->alpha) << " (" << ref->alpha_samples << " feedbacks); at T = " << ref->curve.size() << ": "
+              << fixed(ref->curve.back()) << "\n";
   return 0;
 }
 

@@ -142,11 +142,13 @@ int main(int argc, char** argv) {
   cli::EvalCommandOptions eval_options;
   CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
   eval->add_option("--dataset", eval_options.dataset, "Dataset directory (holding suite.json)")->required();
-  eval->add_option("--learner", eval_options.learner, "tpp, geometric, manual or oracle-svm")
-      ->check(CLI::IsMember({"tpp", "geometric", "manual", "oracle-svm"}))
+  eval->add_option("--learner", eval_options.learner, "tpp, mmp-online, oracle-svm, manual or geometric")
+      ->check(CLI::IsMember({"tpp", "mmp-online", "oracle-svm", "manual", "geometric"}))
       ->capture_default_str();
-  eval->add_option("--feedback", eval_options.feedback, "click-one-to-replace-top, click-one-from-5 or approximate-argmax")
-      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}))
+  eval->add_option("--feedback", eval_options.feedback,
+                   "click-one-to-replace-top, click-one-from-5, approximate-argmax, waypoint-correction or mixed")
+      ->check(CLI::IsMember(
+          {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}))
       ->capture_default_str();
   eval->add_option("--setting", eval_options.setting, "untrained or pretrained")
       ->check(CLI::IsMember({"untrained", "pretrained"}))
@@ -155,13 +157,29 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   eval->add_option("--seed", eval_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
+  eval->add_option("--seeds", eval_options.seeds, "Runs with seeds seed, seed+1, ...; results averaged")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  eval->add_option("--user-command", eval_options.user_command,
+                   "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
+  eval->add_option("--user-timeout", eval_options.user_timeout, "Seconds to wait for each answer of the user program")
+      ->check(kFinitePositive)
+      ->capture_default_str();
+  eval->add_option("--mmp-c", eval_options.mmp_c_grid, "MMP-online's grid of C values (picked in hindsight)")
+      ->check(kFinitePositive)
+      ->delimiter(',')
+      ->capture_default_str();
+  eval->add_option("--threads", eval_options.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  eval->add_flag("--quiet", eval_options.quiet, "No progress bar");
 
   cli::EvalCommandOptions train_options;
   std::string train_out;
   CLI::App* train = app.add_subcommand("train", "Train a TPP model by the coactive loop on a dataset's training scenarios");
   train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
-  train->add_option("--feedback", train_options.feedback, "click-one-to-replace-top, click-one-from-5 or approximate-argmax")
-      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}))
+  train->add_option("--feedback", train_options.feedback,
+                    "click-one-to-replace-top, click-one-from-5, approximate-argmax, waypoint-correction or mixed")
+      ->check(CLI::IsMember(
+          {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}))
       ->capture_default_str();
   train->add_option("--iterations", train_options.iterations, "Feedbacks per task")
       ->check(CLI::Range(1, 100000))

@@ -1,12 +1,22 @@
 #include "coactive/eval/evaluation.h"
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include <Eigen/Cholesky>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "coactive/core/error.h"
 #include "coactive/features/features.h"
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/mmp.h"
 #include "coactive/learning/svm_rank.h"
 
 namespace coactive {
@@ -15,9 +25,12 @@ FeedbackModel parse_feedback_model(const std::string& name, const std::string& f
   if (name == "click-one-to-replace-top") return FeedbackModel::kClickOneToReplaceTop;
   if (name == "click-one-from-5") return FeedbackModel::kClickOneFromFive;
   if (name == "approximate-argmax") return FeedbackModel::kApproximateArgmax;
+  if (name == "waypoint-correction") return FeedbackModel::kWaypointCorrection;
+  if (name == "mixed") return FeedbackModel::kMixed;
   throw InputError("", field,
                    "unknown feedback model '" + name +
-                       "' (expected click-one-to-replace-top, click-one-from-5 or approximate-argmax)");
+                       "' (expected click-one-to-replace-top, click-one-from-5, approximate-argmax, "
+                       "waypoint-correction or mixed)");
 }
 
 const char* feedback_model_name(FeedbackModel model) {
@@ -25,6 +38,8 @@ const char* feedback_model_name(FeedbackModel model) {
     case FeedbackModel::kClickOneToReplaceTop: return "click-one-to-replace-top";
     case FeedbackModel::kClickOneFromFive: return "click-one-from-5";
     case FeedbackModel::kApproximateArgmax: return "approximate-argmax";
+    case FeedbackModel::kWaypointCorrection: return "waypoint-correction";
+    case FeedbackModel::kMixed: return "mixed";
   }
   return "?";
 }
@@ -57,36 +72,96 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
       if (!(user_scores[best] > top_score)) return std::nullopt;
       return best;
     }
+    case FeedbackModel::kWaypointCorrection:
+    case FeedbackModel::kMixed:
+      throw std::invalid_argument("user_feedback: not a re-rank feedback model");
   }
   return std::nullopt;
 }
 
-namespace {
-
-std::unique_ptr<Learner> make_learner(const std::string& name, std::size_t dimensions) {
-  if (name == "tpp") return std::make_unique<TrajectoryPreferencePerceptron>(dimensions);
-  if (name == "geometric") return std::make_unique<GeometricRanker>();
-  if (name == "manual") return std::make_unique<ManualRanker>();
-  throw InputError("", "--learner", "unknown learner '" + name + "' (available: tpp, geometric, manual, oracle-svm)");
+WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const std::vector<std::size_t>& order,
+                                                const std::vector<double>& user_scores,
+                                                const std::function<double(const Trajectory&)>& score_new,
+                                                const SamplerOptions& planner, std::size_t tries) {
+  WaypointCorrection out;
+  if (order.empty()) return out;
+  const std::size_t top = order.front();
+  std::size_t best = top;
+  for (const std::size_t candidate : order)
+    if (user_scores[candidate] > user_scores[best]) best = candidate;
+  if (best == top) return out;
+  const Trajectory& a = scenario.trajectories[top];
+  const Trajectory& b = scenario.trajectories[best];
+  const std::size_t na = a.waypoints.size(), nb = b.waypoints.size();
+  if (na < 3 || nb < 2) return out;
+  // b's waypoint at the same fraction of the path.
+  auto partner = [&](std::size_t i) {
+    return static_cast<std::size_t>(std::lround(static_cast<double>(i) * static_cast<double>(nb - 1) / static_cast<double>(na - 1)));
+  };
+  std::vector<std::pair<double, std::size_t>> offence;
+  for (std::size_t i = 1; i + 1 < na; ++i)
+    offence.emplace_back((a.waypoints[i].object.translation() - b.waypoints[partner(i)].object.translation()).norm(), i);
+  std::stable_sort(offence.begin(), offence.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  if (offence.front().first <= 1e-9) return out;  // the same path: nothing to move
+  const std::size_t attempts = score_new ? std::max<std::size_t>(1, std::min(tries, offence.size())) : 1;
+  for (std::size_t k = 0; k < attempts; ++k) {
+    const std::size_t index = offence[k].second;
+    SamplerOptions options = planner;
+    options.seed = derive_seed(planner.seed, index);
+    CorrectionReport report = replan_through_waypoint(*scenario.world, a, index, b.waypoints[partner(index)].q, options);
+    if (report.status != CorrectionStatus::kPlanned) continue;
+    if (!score_new) {
+      out.trajectory = std::move(report.trajectory);
+      return out;
+    }
+    const double s = score_new(report.trajectory);
+    if (!out.score || s > *out.score) {
+      out.score = s;
+      out.trajectory = std::move(report.trajectory);
+    }
+  }
+  if (!out.trajectory) {
+    out.replan_failed = true;
+    return out;
+  }
+  if (out.score && !(*out.score > user_scores[top])) {  // the user would not give a worse trajectory
+    out.trajectory.reset();
+    out.score.reset();
+  }
+  return out;
 }
 
-struct ScaledScenario {
-  const Scenario* scenario;
+namespace {
+
+/// A scenario ready for the loop: its scaled candidates and the user's judgement of them.
+struct Prepared {
+  const Scenario* scenario = nullptr;
   CandidateSet set;
+  std::shared_ptr<const Eigen::MatrixXd> phi;
+  std::vector<double> judgement;
+  double best = 0.0;
 };
 
-/// One coactive round on a scenario: rank, present the top, take feedback, update.
-/// Returns the regret of the presented top (best label minus its label).
-double coactive_round(Learner& learner, const ScaledScenario& s, FeedbackModel feedback, std::uint64_t seed, Rng& rng,
-                      bool& gave_feedback) {
-  const auto order = rank_by_score(learner.score(s.set), seed);
-  const auto choice = user_feedback(feedback, order, s.scenario->labels, rng);
-  gave_feedback = choice.has_value();
-  if (choice)
-    learner.update({s.set.context, s.set.phi.row(static_cast<Eigen::Index>(order.front())).transpose(),
-                    s.set.phi.row(static_cast<Eigen::Index>(*choice)).transpose(), feedback_model_name(feedback)});
-  const double best = *std::max_element(s.scenario->labels.begin(), s.scenario->labels.end());
-  return best - s.scenario->labels[order.front()];
+/// Everything the runs of one evaluation share (read-only, except the user behind its mutex).
+struct Shared {
+  const Dataset& dataset;
+  const EvalOptions& options;
+  FeatureScaling scaling;
+  std::vector<std::vector<Prepared>> train, test;  // per task
+  std::mutex user_mutex;
+};
+
+std::unique_ptr<Learner> make_learner(const std::string& name, std::size_t dimensions, double c) {
+  if (name == "tpp") return std::make_unique<TrajectoryPreferencePerceptron>(dimensions);
+  if (name == "mmp-online") return std::make_unique<MaxMarginPlanning>(dimensions, c);
+  if (name == "geometric") return std::make_unique<GeometricRanker>();
+  if (name == "manual") return std::make_unique<ManualRanker>();
+  throw InputError("", "--learner",
+                   "unknown learner '" + name + "' (available: tpp, mmp-online, oracle-svm, manual, geometric)");
+}
+
+void check_learner_name(const std::string& name) {
+  if (name != "oracle-svm") make_learner(name, 1, 1.0);
 }
 
 /// One scaling for the suite, fitted on the candidates of every training scenario.
@@ -109,50 +184,108 @@ FeatureScaling suite_scaling(const Dataset& dataset) {
   return FeatureScaling::fit(fitting, names);
 }
 
-}  // namespace
-
-std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
-                                                          FeatureScaling& scaling) {
-  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
-  scaling = suite_scaling(dataset);
-  auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(scaling.names.size());
-  bool unused = false;
-  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-    Rng rng(derive_seed(options.seed, t));
-    std::vector<ScaledScenario> train;
-    for (const Scenario& s : dataset.tasks[t].scenarios)
-      if (s.role == "train")
-        train.push_back({&s, CandidateSet{dataset.tasks[t].id + "/" + s.id, scaling.apply_rows(s.raw_features), &s.trajectories,
-                                          &s.scene, s.world.get()}});
-    for (std::size_t i = 0; i < options.iterations; ++i)
-      coactive_round(*tpp, train[i % train.size()], options.feedback, derive_seed(derive_seed(options.seed ^ 0x9a11ULL, t), i),
-                     rng, unused);
-  }
-  return tpp;
+void prepare(Shared& shared, UserModel* user) {
+  const Dataset& dataset = shared.dataset;
+  shared.scaling = suite_scaling(dataset);
+  shared.train.assign(dataset.tasks.size(), {});
+  shared.test.assign(dataset.tasks.size(), {});
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
+    for (const Scenario& s : dataset.tasks[t].scenarios) {
+      Prepared p;
+      p.scenario = &s;
+      auto phi = std::make_shared<const Eigen::MatrixXd>(shared.scaling.apply_rows(s.raw_features));
+      p.set = CandidateSet{dataset.tasks[t].id + "/" + s.id, *phi, &s.trajectories, &s.scene, s.world.get()};
+      p.phi = std::move(phi);
+      p.judgement = user ? user->score(s, s.trajectories) : s.labels;
+      p.best = *std::max_element(p.judgement.begin(), p.judgement.end());
+      (s.role == "train" ? shared.train[t] : shared.test[t]).push_back(std::move(p));
+    }
 }
 
-EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
-  if (options.setting != "untrained" && options.setting != "pretrained")
-    throw InputError("", "--setting", "expected untrained or pretrained, got '" + options.setting + "'");
-  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
-  const std::size_t dims = object_feature_count(dataset.vocabulary) + kEnvironmentFeatureCount;
-  const FeatureScaling scaling = suite_scaling(dataset);
-  std::vector<std::vector<ScaledScenario>> train(dataset.tasks.size()), test(dataset.tasks.size());
-  for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
-    for (const Scenario& s : dataset.tasks[t].scenarios)
-      (s.role == "train" ? train[t] : test[t])
-          .push_back({&s, CandidateSet{dataset.tasks[t].id + "/" + s.id, scaling.apply_rows(s.raw_features), &s.trajectories,
-                                       &s.scene, s.world.get()}});
+struct RoundOutcome {
+  double regret = 0.0;
+  bool feedback = false;
+  bool replan_failed = false;
+  std::optional<double> alpha;
+};
 
+/// One coactive round on a scenario: rank, present the top, take the user's feedback, update.
+RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared, std::uint64_t seed, Rng& rng) {
+  const EvalOptions& options = shared.options;
+  const auto order = rank_by_score(learner.score(p.set), seed);
+  const std::size_t top = order.front();
+  const double u_top = p.judgement[top];
+  RoundOutcome out;
+  out.regret = p.best - u_top;
+  std::optional<Eigen::VectorXd> phi_bar;
+  std::optional<double> u_bar;
+  std::string kind = feedback_model_name(options.feedback);
+  FeedbackModel model = options.feedback;
+  if (model == FeedbackModel::kMixed) {
+    if (const auto choice = user_feedback(FeedbackModel::kClickOneFromFive, order, p.judgement, rng)) {
+      phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
+      u_bar = p.judgement[*choice];
+      kind = "click-one-from-5";
+    } else {
+      model = FeedbackModel::kWaypointCorrection;
+    }
+  }
+  if (model == FeedbackModel::kWaypointCorrection) {
+    kind = "waypoint-correction";
+    std::function<double(const Trajectory&)> score_new;
+    if (options.user && options.user->scores_new_trajectories())
+      score_new = [&](const Trajectory& t) {
+        std::lock_guard lock(shared.user_mutex);
+        return options.user->score(*p.scenario, {t}).front();
+      };
+    SamplerOptions planner = options.correction;
+    planner.seed = seed;
+    planner.threads = 1;
+    const WaypointCorrection correction =
+        simulate_waypoint_correction(*p.scenario, order, p.judgement, score_new, planner);
+    out.replan_failed = correction.replan_failed;
+    if (correction.trajectory) {
+      CollisionWorkspace workspace = p.scenario->world->make_workspace();
+      phi_bar = shared.scaling.apply(
+          trajectory_features(*p.scenario->world, *correction.trajectory, FeatureOptions{}, workspace));
+      u_bar = correction.score;
+    }
+  } else if (model != FeedbackModel::kMixed) {
+    if (const auto choice = user_feedback(model, order, p.judgement, rng)) {
+      phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
+      u_bar = p.judgement[*choice];
+    }
+  }
+  if (phi_bar) {
+    learner.update({p.set.context, p.phi->row(static_cast<Eigen::Index>(top)).transpose(), *phi_bar, kind, p.phi});
+    out.feedback = true;
+    if (u_bar && p.best > u_top) out.alpha = (*u_bar - u_top) / (std::max(p.best, *u_bar) - u_top);
+  }
+  return out;
+}
+
+/// The outcome of one run (one seed, one learner configuration).
+struct Run {
   EvalResult result;
+  double alpha_sum = 0.0;
+  std::size_t alpha_samples = 0;
+};
+
+Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function<void()>& task_done) {
+  const Dataset& dataset = shared.dataset;
+  const EvalOptions& options = shared.options;
+  const std::size_t dims = shared.scaling.names.size();
   const std::size_t T = options.iterations;
+  Run run;
+  EvalResult& result = run.result;
   result.ndcg1.assign(T, 0.0);
   result.ndcg3.assign(T, 0.0);
   result.regret.assign(T, 0.0);
   std::map<std::string, std::pair<double, double>> category_sum;
   std::map<std::string, std::size_t> category_count;
+  const auto tasks = static_cast<double>(dataset.tasks.size());
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-    Rng rng(derive_seed(options.seed, t));
+    Rng rng(derive_seed(seed, t));
     std::unique_ptr<Learner> learner;
     if (options.learner == "oracle-svm") {
       // Trained on the expert labels of the task's training scenarios (and, pretrained, of
@@ -160,36 +293,53 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
       std::vector<LabelledSet> labelled;
       for (std::size_t other = 0; other < dataset.tasks.size(); ++other)
         if (other == t || options.setting == "pretrained")
-          for (const ScaledScenario& s : train[other]) labelled.push_back({s.set.phi, s.scenario->labels});
+          for (const Prepared& s : shared.train[other]) labelled.push_back({*s.phi, s.judgement});
       learner = std::make_unique<OracleSvm>(labelled);
     } else {
-      learner = make_learner(options.learner, dims);
+      learner = make_learner(options.learner, dims, c);
     }
-    bool unused = false;
-    if (options.setting == "pretrained" && options.learner != "oracle-svm")
+    auto* mmp = dynamic_cast<MaxMarginPlanning*>(learner.get());
+    if (options.setting == "pretrained" && options.learner != "oracle-svm") {
+      const std::size_t others = dataset.tasks.size() - 1;
+      const std::size_t retrains = std::max<std::size_t>(1, options.mmp_pretrain_retrains);
+      if (mmp) mmp->set_deferred(true);
+      std::size_t block = 0;
       for (std::size_t other = 0; other < dataset.tasks.size(); ++other) {
         if (other == t) continue;
         for (std::size_t i = 0; i < T; ++i)
-          coactive_round(*learner, train[other][i % train[other].size()], options.feedback,
-                         derive_seed(derive_seed(options.seed ^ 0x9a11ULL, other), i), rng, unused);
+          coactive_round(*learner, shared.train[other][i % shared.train[other].size()], shared,
+                         derive_seed(derive_seed(seed ^ 0x9a11ULL, other), i), rng);
+        ++block;
+        // Retrain at `retrains` evenly spaced points of the pre-training loop.
+        if (mmp && (block * retrains / others != (block - 1) * retrains / others || block == others)) {
+          mmp->set_deferred(false);
+          if (block < others) mmp->set_deferred(true);
+        }
       }
+      if (mmp) mmp->set_deferred(false);
+    }
     double regret_sum = 0.0, n1_sum = 0.0, n3_sum = 0.0;
     for (std::size_t i = 0; i < T; ++i) {
-      bool gave = false;
-      regret_sum += coactive_round(*learner, train[t][i % train[t].size()], options.feedback,
-                                   derive_seed(derive_seed(options.seed ^ 0x5eedULL, t), i), rng, gave);
-      result.feedbacks += gave ? 1 : 0;
-      double n1 = 0.0, n3 = 0.0;
-      for (const ScaledScenario& s : test[t]) {
-        const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(options.seed, t), i));
-        n1 += ndcg_at_k(order, s.scenario->labels, 1);
-        n3 += ndcg_at_k(order, s.scenario->labels, 3);
+      const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
+                                                derive_seed(derive_seed(seed ^ 0x5eedULL, t), i), rng);
+      regret_sum += round.regret;
+      result.feedbacks += round.feedback ? 1 : 0;
+      result.corrections_failed += round.replan_failed ? 1 : 0;
+      if (round.alpha) {
+        run.alpha_sum += *round.alpha;
+        ++run.alpha_samples;
       }
-      n1 /= static_cast<double>(test[t].size());
-      n3 /= static_cast<double>(test[t].size());
-      result.ndcg1[i] += n1 / static_cast<double>(dataset.tasks.size());
-      result.ndcg3[i] += n3 / static_cast<double>(dataset.tasks.size());
-      result.regret[i] += regret_sum / static_cast<double>(i + 1) / static_cast<double>(dataset.tasks.size());
+      double n1 = 0.0, n3 = 0.0;
+      for (const Prepared& s : shared.test[t]) {
+        const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(seed, t), i));
+        n1 += ndcg_at_k(order, s.judgement, 1);
+        n3 += ndcg_at_k(order, s.judgement, 3);
+      }
+      n1 /= static_cast<double>(shared.test[t].size());
+      n3 /= static_cast<double>(shared.test[t].size());
+      result.ndcg1[i] += n1 / tasks;
+      result.ndcg3[i] += n3 / tasks;
+      result.regret[i] += regret_sum / static_cast<double>(i + 1) / tasks;
       n1_sum += n1;
       n3_sum += n3;
     }
@@ -197,6 +347,7 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
     sum.first += n1_sum / static_cast<double>(T);
     sum.second += n3_sum / static_cast<double>(T);
     ++category_count[dataset.tasks[t].category];
+    if (task_done) task_done();
   }
   for (std::size_t i = 0; i < T; ++i) {
     result.mean_ndcg1 += result.ndcg1[i] / static_cast<double>(T);
@@ -205,6 +356,170 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
   for (const auto& [category, sum] : category_sum)
     result.by_category[category] = {sum.first / static_cast<double>(category_count[category]),
                                     sum.second / static_cast<double>(category_count[category])};
+  result.per_seed.push_back({seed, {result.mean_ndcg1, result.mean_ndcg3}});
+  return run;
+}
+
+/// The mean of runs over seeds, with the spread of the per-iteration nDCG.
+Run average(const std::vector<Run>& runs) {
+  Run out;
+  EvalResult& r = out.result;
+  const std::size_t T = runs.front().result.ndcg1.size();
+  const auto n = static_cast<double>(runs.size());
+  r.ndcg1.assign(T, 0.0);
+  r.ndcg3.assign(T, 0.0);
+  r.regret.assign(T, 0.0);
+  r.ndcg1_std.assign(T, 0.0);
+  r.ndcg3_std.assign(T, 0.0);
+  for (const Run& run : runs) {
+    const EvalResult& x = run.result;
+    for (std::size_t i = 0; i < T; ++i) {
+      r.ndcg1[i] += x.ndcg1[i] / n;
+      r.ndcg3[i] += x.ndcg3[i] / n;
+      r.regret[i] += x.regret[i] / n;
+    }
+    r.mean_ndcg1 += x.mean_ndcg1 / n;
+    r.mean_ndcg3 += x.mean_ndcg3 / n;
+    for (const auto& [category, means] : x.by_category) {
+      r.by_category[category].first += means.first / n;
+      r.by_category[category].second += means.second / n;
+    }
+    r.feedbacks += x.feedbacks;
+    r.corrections_failed += x.corrections_failed;
+    r.per_seed.insert(r.per_seed.end(), x.per_seed.begin(), x.per_seed.end());
+    out.alpha_sum += run.alpha_sum;
+    out.alpha_samples += run.alpha_samples;
+  }
+  if (runs.size() > 1)
+    for (const Run& run : runs)
+      for (std::size_t i = 0; i < T; ++i) {
+        r.ndcg1_std[i] += std::pow(run.result.ndcg1[i] - r.ndcg1[i], 2) / (n - 1);
+        r.ndcg3_std[i] += std::pow(run.result.ndcg3[i] - r.ndcg3[i], 2) / (n - 1);
+      }
+  for (std::size_t i = 0; i < T; ++i) {
+    r.ndcg1_std[i] = std::sqrt(r.ndcg1_std[i]);
+    r.ndcg3_std[i] = std::sqrt(r.ndcg3_std[i]);
+  }
+  return out;
+}
+
+/// C, |w*| and its fit for the regret reference: w* is the least-squares fit (tiny ridge) of
+/// the user's scores on the scaled features, both centred per scenario (only differences
+/// within a context matter to a ranking).
+RegretReference regret_reference(const Shared& shared, const Run& run, std::size_t iterations) {
+  RegretReference ref;
+  const auto dims = static_cast<Eigen::Index>(shared.scaling.names.size());
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(dims, dims);
+  Eigen::VectorXd moment = Eigen::VectorXd::Zero(dims);
+  double total = 0.0;
+  std::vector<std::pair<Eigen::MatrixXd, Eigen::VectorXd>> centred;
+  for (const auto* group : {&shared.train, &shared.test})
+    for (const auto& task : *group)
+      for (const Prepared& p : task) {
+        ref.feature_bound = std::max(ref.feature_bound, p.phi->rowwise().norm().maxCoeff());
+        Eigen::MatrixXd x = p.phi->rowwise() - p.phi->colwise().mean();
+        Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(p.judgement.data(), static_cast<Eigen::Index>(p.judgement.size()));
+        y.array() -= y.mean();
+        gram += x.transpose() * x;
+        moment += x.transpose() * y;
+        total += y.squaredNorm();
+        centred.emplace_back(std::move(x), std::move(y));
+      }
+  const double ridge = 1e-6 * (gram.trace() / static_cast<double>(dims) + 1e-12);
+  const Eigen::VectorXd w = (gram + ridge * Eigen::MatrixXd::Identity(dims, dims)).ldlt().solve(moment);
+  double residual = 0.0;
+  for (const auto& [x, y] : centred) residual += (y - x * w).squaredNorm();
+  ref.w_star_norm = w.norm();
+  ref.w_star_r2 = total > 0.0 ? 1.0 - residual / total : 0.0;
+  ref.alpha_samples = run.alpha_samples;
+  ref.alpha = run.alpha_samples > 0 ? run.alpha_sum / static_cast<double>(run.alpha_samples) : 0.0;
+  if (ref.alpha > 0.0)
+    for (std::size_t t = 1; t <= iterations; ++t)
+      ref.curve.push_back(2.0 * ref.feature_bound * ref.w_star_norm / (ref.alpha * std::sqrt(static_cast<double>(t))));
+  return ref;
+}
+
+void check_options(const Dataset& dataset, const EvalOptions& options) {
+  if (options.setting != "untrained" && options.setting != "pretrained")
+    throw InputError("", "--setting", "expected untrained or pretrained, got '" + options.setting + "'");
+  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
+  if (options.seeds == 0) throw InputError("", "--seeds", "must be at least 1");
+  check_learner_name(options.learner);
+  if (options.learner == "mmp-online") {
+    if (options.mmp_c_grid.empty()) throw InputError("", "--mmp-c", "the grid of C values is empty");
+    for (const double c : options.mmp_c_grid)
+      if (!(c > 0.0) || !std::isfinite(c)) throw InputError("", "--mmp-c", "every C must be a positive number");
+  }
+  if (options.setting == "pretrained" && dataset.tasks.size() < 2)
+    throw InputError(dataset.directory.string(), "tasks", "the pretrained setting needs at least two tasks");
+}
+
+}  // namespace
+
+std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
+                                                          FeatureScaling& scaling) {
+  if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
+  Shared shared{dataset, options, {}, {}, {}, {}};
+  prepare(shared, options.user);
+  scaling = shared.scaling;
+  auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(scaling.names.size());
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    Rng rng(derive_seed(options.seed, t));
+    for (std::size_t i = 0; i < options.iterations; ++i)
+      coactive_round(*tpp, shared.train[t][i % shared.train[t].size()], shared,
+                     derive_seed(derive_seed(options.seed ^ 0x9a11ULL, t), i), rng);
+  }
+  return tpp;
+}
+
+EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
+  check_options(dataset, options);
+  Shared shared{dataset, options, {}, {}, {}, {}};
+  prepare(shared, options.user);
+
+  const std::vector<double> grid = options.learner == "mmp-online" ? options.mmp_c_grid : std::vector<double>{1.0};
+  const std::size_t jobs = grid.size() * options.seeds;
+  std::vector<Run> runs(jobs);
+  std::mutex progress_mutex;
+  std::size_t finished = 0;
+  const std::size_t total = jobs * dataset.tasks.size();
+  const std::function<void()> task_done = [&] {
+    std::lock_guard lock(progress_mutex);
+    ++finished;
+    if (options.progress) options.progress(finished, total);
+  };
+  auto job = [&](std::size_t k) {
+    runs[k] = run_single(shared, options.seed + k % options.seeds, grid[k / options.seeds], task_done);
+  };
+  const bool parallel = !options.user || options.user->thread_safe();
+  if (parallel) {
+    const std::size_t threads =
+        options.threads > 0 ? options.threads : static_cast<std::size_t>(tbb::info::default_concurrency());
+    tbb::task_arena arena(static_cast<int>(threads));
+    arena.execute([&] { tbb::parallel_for(std::size_t{0}, jobs, job); });
+  } else {
+    for (std::size_t k = 0; k < jobs; ++k) job(k);
+  }
+
+  std::vector<Run> per_c;
+  for (std::size_t g = 0; g < grid.size(); ++g)
+    per_c.push_back(average(std::vector<Run>(runs.begin() + static_cast<std::ptrdiff_t>(g * options.seeds),
+                                             runs.begin() + static_cast<std::ptrdiff_t>((g + 1) * options.seeds))));
+  std::size_t picked = 0;
+  for (std::size_t g = 1; g < grid.size(); ++g)
+    if (per_c[g].result.mean_ndcg3 > per_c[picked].result.mean_ndcg3) picked = g;
+  EvalResult result = per_c[picked].result;
+  if (options.learner == "mmp-online") {
+    HindsightChoice choice;
+    choice.grid = grid;
+    for (const Run& run : per_c) {
+      choice.mean_ndcg1.push_back(run.result.mean_ndcg1);
+      choice.mean_ndcg3.push_back(run.result.mean_ndcg3);
+    }
+    choice.picked = grid[picked];
+    result.hindsight = choice;
+  }
+  result.regret_reference = regret_reference(shared, per_c[picked], options.iterations);
   return result;
 }
 

@@ -91,6 +91,41 @@ Eigen::VectorXd ManualRanker::score(const CandidateSet& candidates) const {
   return s;
 }
 
+nlohmann::json feedback_event_to_json(const FeedbackEvent& event) {
+  auto vector = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+  nlohmann::json out = {{"context", event.context},
+                        {"kind", event.kind},
+                        {"phi_top", vector(event.phi_top)},
+                        {"phi_feedback", vector(event.phi_feedback)}};
+  if (event.candidates) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (Eigen::Index r = 0; r < event.candidates->rows(); ++r) rows.push_back(vector(event.candidates->row(r).transpose()));
+    out["candidates"] = rows;
+  }
+  return out;
+}
+
+FeedbackEvent feedback_event_from_json(const JsonField& field, std::size_t dimensions) {
+  field.allow_only({"context", "kind", "phi_top", "phi_feedback", "candidates"});
+  auto vector = [dimensions](const JsonField& f) {
+    const std::vector<double> values = f.as_number_array();
+    if (values.size() != dimensions) f.fail("expected " + std::to_string(dimensions) + " feature values");
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size())));
+  };
+  FeedbackEvent event;
+  event.context = field.at("context").as_string();
+  event.kind = field.at("kind").as_nonempty_string();
+  event.phi_top = vector(field.at("phi_top"));
+  event.phi_feedback = vector(field.at("phi_feedback"));
+  if (const auto rows = field.find("candidates")) {
+    auto matrix = std::make_shared<Eigen::MatrixXd>(static_cast<Eigen::Index>(rows->array_size()),
+                                                    static_cast<Eigen::Index>(dimensions));
+    for (std::size_t r = 0; r < rows->array_size(); ++r) matrix->row(static_cast<Eigen::Index>(r)) = vector(rows->at(r)).transpose();
+    event.candidates = std::move(matrix);
+  }
+  return event;
+}
+
 nlohmann::json save_model(const Learner& learner, const FeatureScaling& scaling) {
   return {{"format", "coactive-model"},
           {"version", kModelFormatVersion},

@@ -36,19 +36,15 @@ double joint_path_length(const std::vector<Eigen::VectorXd>& path) {
   return length;
 }
 
-Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& path, std::size_t count,
-                           const TimingOptions& timing) {
-  const RobotModel& robot = world.robot();
+std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& path, std::size_t count) {
   std::vector<double> cumulative(path.size(), 0.0);
   for (std::size_t i = 1; i < path.size(); ++i) cumulative[i] = cumulative[i - 1] + (path[i] - path[i - 1]).norm();
   const double total = cumulative.back();
-
-  // Resample evenly in arc length along the polyline.
   std::vector<Eigen::VectorXd> samples;
   samples.reserve(count);
   std::size_t segment = 0;
   for (std::size_t k = 0; k < count; ++k) {
-    if (k + 1 == count || total <= 0.0) {
+    if (k + 1 == count || total <= 0.0 || path.size() == 1) {
       samples.push_back(k + 1 == count ? path.back() : path.front());
       continue;
     }
@@ -58,7 +54,12 @@ Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen:
     const double f = span > 0.0 ? std::clamp((s - cumulative[segment]) / span, 0.0, 1.0) : 0.0;
     samples.push_back(path[segment] + f * (path[segment + 1] - path[segment]));
   }
+  return samples;
+}
 
+Trajectory trajectory_from_waypoints(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& samples,
+                                     const TimingOptions& timing) {
+  const RobotModel& robot = world.robot();
   // Constant joint-space speed, capped by the joints' velocity limits.
   double speed = timing.joint_speed;
   for (std::size_t i = 1; i < samples.size(); ++i) {
@@ -87,6 +88,11 @@ Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen:
   trajectory.joint_length = arc;
   trajectory.duration = trajectory.waypoints.back().t;
   return trajectory;
+}
+
+Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& path, std::size_t count,
+                           const TimingOptions& timing) {
+  return trajectory_from_waypoints(world, resample_path(path, count), timing);
 }
 
 double object_path_distance(const Trajectory& a, const Trajectory& b) {

@@ -1,6 +1,7 @@
 #include "coactive/eval/evaluation.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -69,6 +70,177 @@ TEST_F(SyntheticSuite, RunsEndToEndDeterministically) {
   const EvalResult geometric = run_evaluation(dataset, options);
   // The Geometric ranking never learns: its nDCG is the same at every iteration.
   EXPECT_EQ(geometric.ndcg3.front(), geometric.ndcg3.back());
+}
+
+TEST_F(SyntheticSuite, MmpOnlinePicksItsCInHindsight) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.learner = "mmp-online";
+  options.iterations = 6;
+  options.mmp_c_grid = {0.1, 10.0};
+  const EvalResult a = run_evaluation(dataset, options);
+  ASSERT_TRUE(a.hindsight);
+  EXPECT_EQ(a.hindsight->grid, options.mmp_c_grid);
+  ASSERT_EQ(a.hindsight->mean_ndcg3.size(), 2u);
+  // The picked C is the one with the best mean nDCG@3, and the result is that run's.
+  const std::size_t best = a.hindsight->mean_ndcg3[1] > a.hindsight->mean_ndcg3[0] ? 1 : 0;
+  EXPECT_EQ(a.hindsight->picked, options.mmp_c_grid[best]);
+  EXPECT_EQ(a.mean_ndcg3, a.hindsight->mean_ndcg3[best]);
+  EXPECT_GT(a.feedbacks, 0u);
+  // Deterministic whatever the thread count.
+  options.threads = 1;
+  const EvalResult b = run_evaluation(dataset, options);
+  EXPECT_EQ(a.ndcg3, b.ndcg3);
+  EXPECT_EQ(a.hindsight->mean_ndcg1, b.hindsight->mean_ndcg1);
+  options.setting = "pretrained";
+  const EvalResult pre = run_evaluation(dataset, options);
+  EXPECT_EQ(pre.ndcg1.size(), 6u);
+  options.mmp_c_grid = {};
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--mmp-c: the grid of C values is empty");
+}
+
+TEST_F(SyntheticSuite, SeedsAreAveragedWithTheirSpread) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 5;
+  options.feedback = FeedbackModel::kApproximateArgmax;
+  options.seeds = 3;
+  const EvalResult all = run_evaluation(dataset, options);
+  ASSERT_EQ(all.per_seed.size(), 3u);
+  double mean = 0.0;
+  std::vector<std::vector<double>> curves;
+  for (std::uint64_t s = 0; s < 3; ++s) {
+    EvalOptions one = options;
+    one.seeds = 1;
+    one.seed = options.seed + s;
+    const EvalResult r = run_evaluation(dataset, one);
+    EXPECT_EQ(all.per_seed[s].first, one.seed);
+    EXPECT_DOUBLE_EQ(all.per_seed[s].second.second, r.mean_ndcg3);
+    mean += r.mean_ndcg3 / 3.0;
+    curves.push_back(r.ndcg1);
+  }
+  EXPECT_NEAR(all.mean_ndcg3, mean, 1e-12);
+  // Sample standard deviation of the three runs at the first iteration.
+  const double m = (curves[0][0] + curves[1][0] + curves[2][0]) / 3.0;
+  double var = 0.0;
+  for (const auto& c : curves) var += (c[0] - m) * (c[0] - m) / 2.0;
+  EXPECT_NEAR(all.ndcg1_std[0], std::sqrt(var), 1e-12);
+  // The regret reference: alpha of re-rank feedback is in (0, 1], the curve falls as 1/sqrt(t).
+  ASSERT_TRUE(all.regret_reference);
+  const RegretReference& ref = *all.regret_reference;
+  EXPECT_GT(ref.alpha_samples, 0u);
+  EXPECT_GT(ref.alpha, 0.0);
+  EXPECT_LE(ref.alpha, 1.0);
+  EXPECT_GT(ref.feature_bound, 0.0);
+  ASSERT_EQ(ref.curve.size(), 5u);
+  EXPECT_NEAR(ref.curve[3], ref.curve[0] / 2.0, 1e-12);
+  EXPECT_NEAR(ref.curve[0], 2.0 * ref.feature_bound * ref.w_star_norm / ref.alpha, 1e-9);
+}
+
+TEST_F(SyntheticSuite, WaypointCorrectionFeedback) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  const Scenario& scenario = dataset.tasks[0].scenarios[0];
+  // The ranking puts the worst-labelled candidate first.
+  std::vector<std::size_t> order(scenario.trajectories.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return scenario.labels[a] < scenario.labels[b]; });
+  SamplerOptions planner;
+  planner.seed = 5;
+  const WaypointCorrection labels_user = simulate_waypoint_correction(scenario, order, scenario.labels, {}, planner);
+  ASSERT_TRUE(labels_user.trajectory);
+  EXPECT_FALSE(labels_user.score);
+  const Trajectory& top = scenario.trajectories[order.front()];
+  const Trajectory& corrected = *labels_user.trajectory;
+  EXPECT_EQ(corrected.diversity.at("corrected_from"), top.id);
+  const auto index = corrected.diversity.at("waypoint").get<std::size_t>();
+  // The moved waypoint is where the top and the best candidate differ most, and it now lies
+  // on the best candidate's configuration.
+  std::size_t best = order.front();
+  for (std::size_t i : order)
+    if (scenario.labels[i] > scenario.labels[best]) best = i;
+  double farthest = 0.0;
+  std::size_t expected = 0;
+  for (std::size_t i = 1; i + 1 < top.waypoints.size(); ++i) {
+    const double d = (top.waypoints[i].object.translation() - scenario.trajectories[best].waypoints[i].object.translation()).norm();
+    if (d > farthest) farthest = d, expected = i;
+  }
+  EXPECT_EQ(index, expected);
+  const auto via_index = corrected.diversity.at("via_index").get<std::size_t>();
+  EXPECT_LT((corrected.waypoints[via_index].q - scenario.trajectories[best].waypoints[index].q).norm(), 1e-12);
+  EXPECT_TRUE(trajectory_is_valid(*scenario.world, corrected, SegmentResolution{}));
+  // A scoring user keeps the correction it scores best, and none that does not beat the top.
+  std::size_t calls = 0;
+  const auto liked = simulate_waypoint_correction(scenario, order, scenario.labels,
+                                                  [&](const Trajectory&) { return 1.0 + static_cast<double>(++calls); }, planner);
+  ASSERT_TRUE(liked.trajectory);
+  EXPECT_EQ(calls, 3u);
+  EXPECT_EQ(*liked.score, 4.0);  // the third try scored 4
+  const auto disliked = simulate_waypoint_correction(scenario, order, scenario.labels,
+                                                     [](const Trajectory&) { return 1.0; }, planner);
+  EXPECT_FALSE(disliked.trajectory);
+  EXPECT_FALSE(disliked.replan_failed);
+  // No correction when the top is already the best.
+  std::vector<std::size_t> best_first = order;
+  std::reverse(best_first.begin(), best_first.end());
+  EXPECT_FALSE(simulate_waypoint_correction(scenario, best_first, scenario.labels, {}, planner).trajectory);
+
+  // The loop runs with waypoint corrections, and with the mixed user.
+  EvalOptions options;
+  options.iterations = 4;
+  options.feedback = FeedbackModel::kWaypointCorrection;
+  const EvalResult a = run_evaluation(dataset, options);
+  EXPECT_GT(a.feedbacks, 0u);
+  EXPECT_EQ(a.ndcg3, run_evaluation(dataset, options).ndcg3);
+  options.feedback = FeedbackModel::kMixed;
+  EXPECT_GT(run_evaluation(dataset, options).feedbacks, 0u);
+}
+
+TEST_F(SyntheticSuite, ExternalUserProgram) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  const std::string program = COACTIVE_TEST_USER_PATH;
+  {
+    ExternalUser user(program + " height");
+    const Scenario& scenario = dataset.tasks[0].scenarios[0];
+    const std::vector<double> scores = user.score(scenario, scenario.trajectories);
+    ASSERT_EQ(scores.size(), scenario.trajectories.size());
+    for (std::size_t i = 0; i < scores.size(); ++i) {
+      double top = -1e9;
+      for (const auto& w : scenario.trajectories[i].waypoints) top = std::max(top, w.object.translation().z());
+      EXPECT_NEAR(scores[i], std::clamp(5.0 - 4.0 * (top - 0.85) / 0.4, 1.0, 5.0), 1e-9);
+    }
+    EXPECT_EQ(user.requests(), 1u);
+  }
+  {
+    ExternalUser user(program + " height");
+    EvalOptions options;
+    options.iterations = 4;
+    options.user = &user;
+    options.feedback = FeedbackModel::kWaypointCorrection;
+    const EvalResult r = run_evaluation(dataset, options);
+    EXPECT_GT(r.feedbacks, 0u);
+    // One request per scenario for its candidates, then one per tried correction.
+    EXPECT_GT(user.requests(), 4u);
+    ASSERT_TRUE(r.regret_reference);
+    EXPECT_GT(r.regret_reference->alpha_samples, 0u);
+  }
+  const Scenario& scenario = dataset.tasks[0].scenarios[0];
+  ExternalUser short_answer(program + " wrong-count");
+  COACTIVE_EXPECT_INPUT_ERROR(short_answer.score(scenario, scenario.trajectories),
+                              "user program .*: request 1\\.scores: expected 10 scores, got 9");
+  ExternalUser quits(program + " exit");
+  COACTIVE_EXPECT_INPUT_ERROR(quits.score(scenario, scenario.trajectories),
+                              "request 1: the program ended without answering");
+  ExternalUser garbage(program + " not-json");
+  COACTIVE_EXPECT_INPUT_ERROR(garbage.score(scenario, scenario.trajectories), "request 1: the answer is not JSON");
+  ExternalUser missing("/nonexistent/user-program");
+  COACTIVE_EXPECT_INPUT_ERROR(missing.score(scenario, scenario.trajectories),
+                              "ended without answering|stopped reading its input");
+  LabelUser labels;
+  COACTIVE_EXPECT_INPUT_ERROR(labels.score(scenario, {Trajectory{}}), "user: the dataset's labels cannot score");
 }
 
 TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {

@@ -5,6 +5,7 @@
 
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/mmp.h"
 #include "coactive/learning/svm_rank.h"
 #include "test_support.h"
 
@@ -21,15 +22,93 @@ TEST(Tpp, UpdateIsAlgorithmOneByHand) {
   EXPECT_EQ(tpp.score(set), Eigen::Vector2d(0, 0));
   // The robot showed candidate 0, the user preferred candidate 1:
   // w = 0 + phi(y_bar) - phi(y_t) = (0, 1, -1) - (1, 0, 2) = (-1, 1, -3).
-  tpp.update({"task", phi.row(0).transpose(), phi.row(1).transpose(), "click-one-to-replace-top"});
+  tpp.update({"task", phi.row(0).transpose(), phi.row(1).transpose(), "click-one-to-replace-top", nullptr});
   EXPECT_EQ(tpp.weights(), Eigen::Vector3d(-1, 1, -3));
   // Scores: w . phi = (-1 - 6, 1 + 3) = (-7, 4): candidate 1 now ranks first.
   EXPECT_EQ(tpp.score(set), Eigen::Vector2d(-7, 4));
   EXPECT_EQ(rank_by_score(tpp.score(set), 1), (std::vector<std::size_t>{1, 0}));
   // A second feedback adds the next difference: w = (-1, 1, -3) + (1, 0, 2) - (0, 1, -1) = (0, 0, 0).
-  tpp.update({"task", phi.row(1).transpose(), phi.row(0).transpose(), "click-one-to-replace-top"});
+  tpp.update({"task", phi.row(1).transpose(), phi.row(0).transpose(), "click-one-to-replace-top", nullptr});
   EXPECT_EQ(tpp.weights(), Eigen::Vector3d(0, 0, 0));
   EXPECT_EQ(tpp.updates(), 2u);
+}
+
+FeedbackEvent event_of(const Eigen::MatrixXd& candidates, Eigen::Index top, Eigen::Index feedback) {
+  return {"task", candidates.row(top).transpose(), candidates.row(feedback).transpose(), "click-one-to-replace-top",
+          std::make_shared<const Eigen::MatrixXd>(candidates)};
+}
+
+TEST(Mmp, OneDimensionalMarginInClosedForm) {
+  // Outputs phi = 0 and phi = 1, the user's y_bar has phi = 1, so L = 1 and the problem is
+  // min 0.5 w^2 + C max(0, 1 - w): w = min(C, 1).
+  Eigen::MatrixXd candidates(2, 1);
+  candidates << 0.0, 1.0;
+  for (const double c : {0.25, 0.5, 2.0, 10.0}) {
+    MaxMarginPlanning mmp(1, c, 1e-7);
+    mmp.update(event_of(candidates, 0, 1));
+    EXPECT_NEAR(mmp.weights()[0], std::min(c, 1.0), 1e-4) << "C = " << c;
+    EXPECT_EQ(mmp.samples(), 1u);
+  }
+}
+
+TEST(Mmp, TwoActiveMarginsInClosedForm) {
+  // Outputs (0, 0), (1, 0) and y_bar = (0, 1): with a large C both margins are active,
+  // w2 >= L = 1 and w2 - w1 >= L = sqrt(2), so w = (1 - sqrt(2), 1) (KKT multipliers
+  // 2 - sqrt(2) and sqrt(2) - 1, both positive).
+  Eigen::MatrixXd candidates(3, 2);
+  candidates << 0.0, 0.0, 1.0, 0.0, 0.0, 1.0;
+  MaxMarginPlanning mmp(2, 1000.0, 1e-8);
+  mmp.update(event_of(candidates, 0, 2));
+  EXPECT_NEAR(mmp.weights()[0], 1.0 - std::sqrt(2.0), 1e-4);
+  EXPECT_NEAR(mmp.weights()[1], 1.0, 1e-4);
+  // y_bar now ranks first among the candidates.
+  const CandidateSet set{"task", candidates, nullptr};
+  EXPECT_EQ(rank_by_score(mmp.score(set), 1).front(), 2u);
+}
+
+TEST(Mmp, PretrainEqualsUpdatingOneByOne) {
+  Rng rng(4);
+  std::vector<FeedbackEvent> events;
+  for (int e = 0; e < 5; ++e) {
+    Eigen::MatrixXd candidates(6, 4);
+    for (Eigen::Index i = 0; i < candidates.size(); ++i) candidates.data()[i] = uniform(rng, -1, 1);
+    events.push_back(event_of(candidates, e % 6, (e + 3) % 6));
+  }
+  MaxMarginPlanning online(4, 1.0), batch(4, 1.0), deferred(4, 1.0);
+  for (const auto& event : events) online.update(event);
+  batch.pretrain(events);
+  deferred.set_deferred(true);
+  for (const auto& event : events) deferred.update(event);
+  EXPECT_EQ(deferred.weights(), Eigen::VectorXd::Zero(4));  // nothing retrained yet
+  deferred.set_deferred(false);
+  EXPECT_EQ(online.weights(), batch.weights());
+  EXPECT_EQ(online.weights(), deferred.weights());
+  EXPECT_GT(online.weights().norm(), 0.0);
+  // TPP's pre-training is its updates in order.
+  TrajectoryPreferencePerceptron a(4), b(4);
+  for (const auto& event : events) a.update(event);
+  b.pretrain(events);
+  EXPECT_EQ(a.weights(), b.weights());
+  EXPECT_EQ(b.updates(), 5u);
+}
+
+TEST(FeedbackEvents, JsonRoundTripAndBadInput) {
+  Eigen::MatrixXd candidates(2, 3);
+  candidates << 1, 2, 3, 4, 5, 6.5;
+  const FeedbackEvent event = event_of(candidates, 0, 1);
+  const nlohmann::json json = feedback_event_to_json(event);
+  const FeedbackEvent back = feedback_event_from_json(JsonField(json, "events.jsonl"), 3);
+  EXPECT_EQ(back.context, "task");
+  EXPECT_EQ(back.kind, "click-one-to-replace-top");
+  EXPECT_EQ(back.phi_top, event.phi_top);
+  EXPECT_EQ(back.phi_feedback, event.phi_feedback);
+  ASSERT_TRUE(back.candidates);
+  EXPECT_EQ(*back.candidates, candidates);
+  COACTIVE_EXPECT_INPUT_ERROR(feedback_event_from_json(JsonField(json, "events.jsonl"), 4),
+                              "events\\.jsonl: phi_top: expected 4 feature values");
+  nlohmann::json extra = json;
+  extra["weight"] = 1;
+  COACTIVE_EXPECT_INPUT_ERROR(feedback_event_from_json(JsonField(extra, "events.jsonl"), 3), "weight");
 }
 
 TEST(Ndcg, HandComputedValues) {

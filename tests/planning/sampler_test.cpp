@@ -169,6 +169,56 @@ TEST(Sampler, PartialWhenTooFewDistinctCandidatesExist) {
   EXPECT_GT(report.duplicates, 0u);
 }
 
+TEST(WaypointCorrection, ReplansThroughTheMovedWaypoint) {
+  const Task task(default_scene());
+  const SampleReport report = sample_trajectories(task.world, task.start(), fast_options(4));
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  const Trajectory& base = report.trajectories[0];
+  const Trajectory& other = report.trajectories[1];
+  SamplerOptions options = fast_options(1);
+  for (const std::size_t index : {std::size_t{1}, std::size_t{20}, std::size_t{48}}) {
+    const Eigen::VectorXd via = other.waypoints[index].q;
+    const CorrectionReport corrected = replan_through_waypoint(task.world, base, index, via, options);
+    ASSERT_EQ(corrected.status, CorrectionStatus::kPlanned) << corrected.message;
+    const Trajectory& t = corrected.trajectory;
+    expect_valid_output(task, {t}, base.waypoints.size());
+    EXPECT_LT((t.waypoints[corrected.via_index].q - via).norm(), 1e-12);
+    EXPECT_EQ(t.diversity.at("via_index"), corrected.via_index);
+    EXPECT_LT((t.waypoints.back().q - base.waypoints.back().q).norm(), 1e-12);
+    EXPECT_EQ(t.method, "waypoint-correction");
+    EXPECT_EQ(t.id, base.id + "+w" + std::to_string(index));
+    // The same seed gives the same trajectory.
+    const CorrectionReport again = replan_through_waypoint(task.world, base, index, via, options);
+    ASSERT_EQ(again.status, CorrectionStatus::kPlanned);
+    for (std::size_t i = 0; i < t.waypoints.size(); ++i) EXPECT_EQ(again.trajectory.waypoints[i].q, t.waypoints[i].q);
+    // Waypoints are spread evenly: no step is more than twice the mean step.
+    const double mean_step = t.joint_length / static_cast<double>(t.waypoints.size() - 1);
+    for (std::size_t i = 1; i < t.waypoints.size(); ++i)
+      EXPECT_LE((t.waypoints[i].q - t.waypoints[i - 1].q).norm(), 2.0 * mean_step + 1e-9) << i;
+  }
+  // A waypoint in collision is reported, not planned around.
+  Rng rng(3);
+  Eigen::VectorXd colliding = base.waypoints[10].q;
+  CollisionWorkspace workspace = task.world.make_workspace();
+  for (int tries = 0; tries < 1000 && task.world.is_valid(colliding, workspace); ++tries)
+    for (std::size_t j = 0; j < task.robot.dof(); ++j) {
+      const ChainJoint& joint = task.robot.joints()[j];
+      colliding[static_cast<Eigen::Index>(j)] =
+          joint.continuous() ? uniform(rng, -3.0, 3.0) : uniform(rng, joint.lower, joint.upper);
+    }
+  ASSERT_FALSE(task.world.is_valid(colliding, workspace));
+  EXPECT_EQ(replan_through_waypoint(task.world, base, 10, colliding, options).status, CorrectionStatus::kWaypointInvalid);
+  // Bad input names the field.
+  COACTIVE_EXPECT_INPUT_ERROR(replan_through_waypoint(task.world, base, 0, base.waypoints[0].q, options),
+                              "waypoint: waypoint 0 is not an interior waypoint \\(1 to 48\\)");
+  COACTIVE_EXPECT_INPUT_ERROR(replan_through_waypoint(task.world, base, 49, base.waypoints[0].q, options), "waypoint");
+  COACTIVE_EXPECT_INPUT_ERROR(replan_through_waypoint(task.world, base, 5, Eigen::VectorXd::Zero(3), options),
+                              "q: expected 7 joint values, got 3");
+  Eigen::VectorXd nan = base.waypoints[5].q;
+  nan[0] = std::numeric_limits<double>::quiet_NaN();
+  COACTIVE_EXPECT_INPUT_ERROR(replan_through_waypoint(task.world, base, 5, nan, options), "q: joint values must be finite");
+}
+
 TEST(Trajectory, ResamplingIsEvenInJointSpace) {
   const Task task(default_scene());
   const Eigen::VectorXd a = task.start();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -9,50 +10,110 @@
 
 #include "coactive/core/random.h"
 #include "coactive/eval/dataset.h"
+#include "coactive/eval/user_model.h"
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
+#include "coactive/planning/sampler.h"
 
 namespace coactive {
 
-/// How a (simulated) user answers a ranking (paper, section 6). The user's judgement is a
-/// score per candidate (the Likert labels of a dataset).
+/// How a (simulated) user answers a ranking (paper, section 6; docs/protocol.md).
 enum class FeedbackModel {
   kClickOneToReplaceTop,  ///< scan from the top, click the first candidate better than the top one
   kClickOneFromFive,      ///< watch the top 5, pick the best
   kApproximateArgmax,     ///< 5 candidates drawn at random, pick the best
+  kWaypointCorrection,    ///< move the most offending waypoint of the top one; the robot re-plans through it
+  kMixed,                 ///< click-one-from-5 when one of the top 5 is better, else a waypoint correction
 };
 
-/// "click-one-to-replace-top", "click-one-from-5" or "approximate-argmax".
+/// "click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction"
+/// or "mixed".
 /// @throws InputError naming `field` for other names
 FeedbackModel parse_feedback_model(const std::string& name, const std::string& field = "--feedback");
 const char* feedback_model_name(FeedbackModel model);
 
-/// The candidate the user gives as y_bar for a ranking `order` (best first), or nothing when
-/// the user prefers none to the top one. Ties in the user's score go to the higher-ranked
-/// candidate (for approximate-argmax, to the first candidate drawn).
+/// The re-rank feedback models: the candidate the user gives as y_bar for a ranking `order`
+/// (best first), or nothing when the user prefers none to the top one. Ties in the user's
+/// score go to the higher-ranked candidate (for approximate-argmax, to the first drawn).
+/// @pre model is not kWaypointCorrection or kMixed
 std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<std::size_t>& order,
                                          const std::vector<double>& user_scores, Rng& rng);
 
+/// A simulated waypoint correction (docs/protocol.md): the user compares the top candidate
+/// with the one they score best (ties to the higher rank) and, where the held object's paths
+/// differ most (largest distance at the same waypoint index), moves the top trajectory's
+/// waypoint to the best one's configuration; the robot re-plans through it. A user who can
+/// score new trajectories (`score_new` set) tries the `tries` most offending waypoints and
+/// keeps the correction they score best, if it beats the top; without `score_new` (the
+/// dataset's labels) the user makes one correction. Nothing when the top is already the
+/// user's best. Deterministic by planner.seed.
+struct WaypointCorrection {
+  std::optional<Trajectory> trajectory;  ///< y_bar, when the user corrected and the re-plan succeeded
+  std::optional<double> score;           ///< the user's score of it, when the user can score it
+  bool replan_failed = false;            ///< the user wanted a correction the robot could not plan
+};
+WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const std::vector<std::size_t>& order,
+                                                const std::vector<double>& user_scores,
+                                                const std::function<double(const Trajectory&)>& score_new,
+                                                const SamplerOptions& planner, std::size_t tries = 3);
+
 /// An experiment of the coactive loop on a dataset (docs/protocol.md).
 struct EvalOptions {
-  std::string learner = "tpp";  ///< "tpp" or "geometric"
+  std::string learner = "tpp";  ///< tpp, mmp-online, oracle-svm, manual or geometric
   FeedbackModel feedback = FeedbackModel::kClickOneToReplaceTop;
   std::string setting = "untrained";  ///< "untrained" or "pretrained"
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
+  std::size_t seeds = 1;  ///< runs with seeds seed, seed + 1, ...; the results are averaged
+  /// MMP-online's regularisation C is picked in hindsight from this grid (the paper's
+  /// advantage to MMP): the C with the best mean nDCG@3.
+  std::vector<double> mmp_c_grid = {0.01, 0.1, 1.0, 10.0, 100.0};
+  /// The user; nullptr: the dataset's labels.
+  UserModel* user = nullptr;
+  /// Planner options of waypoint corrections (waypoint count comes from the trajectories).
+  SamplerOptions correction;
+  /// In the pretrained setting MMP-online retrains this many times over its pre-training loop
+  /// (evenly spaced over the other tasks) instead of after every feedback, which would cost
+  /// hours on a full suite; after pre-training it retrains after every feedback.
+  std::size_t mmp_pretrain_retrains = 4;
+  std::size_t threads = 0;  ///< 0: all cores (runs of different seeds and C values in parallel)
+  /// Called after every task of every run with (finished, total); from one thread at a time.
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// The theoretical reference of the paper (Theorem 1): REG_T <= 2 C |w*| / (alpha sqrt(T))
+/// for alpha-informative feedback, here with estimates (docs/protocol.md).
+struct RegretReference {
+  double feature_bound = 0.0;   ///< C: the largest |phi| of a scaled candidate
+  double w_star_norm = 0.0;     ///< |w*| of the least-squares fit of the user's scores on phi
+  double w_star_r2 = 0.0;       ///< how well that linear fit explains the scores (1 = exactly linear)
+  double alpha = 0.0;           ///< mean of (u(y_bar) - u(y_t)) / (u(y*) - u(y_t)) over feedbacks
+  std::size_t alpha_samples = 0;
+  std::vector<double> curve;    ///< 2 C |w*| / (alpha sqrt(t)), t = 1 .. iterations
+};
+
+/// MMP-online's choice of C in hindsight.
+struct HindsightChoice {
+  std::vector<double> grid;
+  std::vector<double> mean_ndcg1, mean_ndcg3;  ///< per grid value
+  double picked = 0.0;
 };
 
 struct EvalResult {
-  std::vector<double> ndcg1, ndcg3;  ///< mean over tasks, one per iteration (after its feedback)
+  std::vector<double> ndcg1, ndcg3;  ///< mean over tasks (and seeds), one per iteration (after its feedback)
+  std::vector<double> ndcg1_std, ndcg3_std;  ///< standard deviation over seeds of the task means
   double mean_ndcg1 = 0.0, mean_ndcg3 = 0.0;  ///< averaged over the iterations
   std::map<std::string, std::pair<double, double>> by_category;  ///< mean nDCG@1, nDCG@3 per category
   std::vector<double> regret;  ///< average regret REG_t of the presented top trajectories, per iteration
-  std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks
+  std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks and seeds
+  std::size_t corrections_failed = 0;  ///< waypoint corrections the robot could not re-plan
+  std::vector<std::pair<std::uint64_t, std::pair<double, double>>> per_seed;  ///< seed, mean nDCG@1, @3
+  std::optional<RegretReference> regret_reference;
+  std::optional<HindsightChoice> hindsight;  ///< MMP-online only
 };
 
 /// Trains a TPP by the coactive loop on the training scenarios of every task (`iterations`
-/// rounds per task, the scenarios in turn, the labels as the user), with the suite's scaling
-/// (returned in `scaling`).
+/// rounds per task, the scenarios in turn), with the suite's scaling (returned in `scaling`).
 /// @pre featurize_dataset(dataset) was called
 std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
                                                           FeatureScaling& scaling);
@@ -62,7 +123,8 @@ std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset
 /// ranking of a training scenario (in turn), takes the user's feedback and updates; nDCG@1 and
 /// @3 are measured on the task's test scenarios after every iteration.
 /// @pre featurize_dataset(dataset) was called
-/// @throws InputError for an unknown learner or setting
+/// @throws InputError for an unknown learner or setting, or a user that cannot do the
+///         chosen feedback
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options);
 
 }  // namespace coactive

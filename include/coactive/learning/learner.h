@@ -32,7 +32,17 @@ struct FeedbackEvent {
   Eigen::VectorXd phi_top;       ///< scaled features of y_t
   Eigen::VectorXd phi_feedback;  ///< scaled features of y_bar_t
   std::string kind;              ///< the feedback model that produced it (e.g. "click-one-to-replace-top")
+  /// Scaled features of every candidate presented in the context, one row each, when known
+  /// (MMP-online uses them as the output space of its structural SVM; TPP does not need them).
+  std::shared_ptr<const Eigen::MatrixXd> candidates;
 };
+
+/// A feedback event as JSON: {"context", "kind", "phi_top": [..], "phi_feedback": [..],
+/// "candidates": [[..], ..] (when known)}.
+nlohmann::json feedback_event_to_json(const FeedbackEvent& event);
+/// Reads feedback_event_to_json's format; every vector must have `dimensions` entries.
+/// @throws InputError naming the field
+FeedbackEvent feedback_event_from_json(const JsonField& field, std::size_t dimensions);
 
 /// A ranking function over candidate trajectories, possibly learning from feedback.
 class Learner {
@@ -43,6 +53,10 @@ class Learner {
   virtual Eigen::VectorXd score(const CandidateSet& candidates) const = 0;
   /// Learns from one feedback event (no-op for learners that do not learn).
   virtual void update(const FeedbackEvent& event) = 0;
+  /// Learns from a stored sequence of feedback events, in order (by default one update each).
+  virtual void pretrain(const std::vector<FeedbackEvent>& events) {
+    for (const FeedbackEvent& event : events) update(event);
+  }
   /// The model's parameters, for saving (see save_model).
   virtual nlohmann::json parameters() const = 0;
 };

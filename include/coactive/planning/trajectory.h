@@ -55,6 +55,17 @@ struct TimingOptions {
 Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& path, std::size_t count,
                            const TimingOptions& timing = {});
 
+/// `count` configurations evenly spaced in joint-space arc length along the polyline through
+/// `path`, its first and last configurations included.
+/// @pre path.size() >= 1, count >= 2
+std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& path, std::size_t count);
+
+/// Builds a trajectory whose waypoints are exactly `configurations`, time-stamped at constant
+/// joint-space speed, with the frames of every waypoint.
+/// @pre configurations.size() >= 1
+Trajectory trajectory_from_waypoints(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& configurations,
+                                     const TimingOptions& timing = {});
+
 /// Mean Euclidean distance (m) between the held object's positions at the same waypoint
 /// index of two trajectories with the same number of waypoints: the diversity distance.
 double object_path_distance(const Trajectory& a, const Trajectory& b);
