@@ -457,7 +457,7 @@ double kendall_tau(const std::vector<int>& a, const std::vector<int>& b) {
   return sum / pairs;
 }
 
-TEST(ExpertLabels, DefaultSceneLabelsAreDeterministicAndSpread) {
+TEST(ExpertLabels, DefaultSceneLabelsAreDeterministic) {
   const SampledTask task("default");
   const auto candidates = task.sample(20, 1);
   const SimulatedExpert expert;
@@ -500,9 +500,11 @@ TEST(ExpertLabels, StudyUsersDisagreeButCorrelate) {
   const auto candidates = task.sample(40, 3);
   Rng rng(7);
   const auto reference = SimulatedExpert().label(task.scene, task.world, candidates, rng);
-  for (const auto& name : builtin_user_names()) {
+  const auto names = builtin_user_names();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const std::string& name = names[k];
     if (name == "expert") continue;
-    Rng user_rng(derive_seed(7, std::hash<std::string>{}(name) % 1000));
+    Rng user_rng(derive_seed(7, k));
     const auto labels = SimulatedExpert(builtin_user(name)).label(task.scene, task.world, candidates, user_rng);
     EXPECT_NE(labels, reference) << name;
     EXPECT_GT(kendall_tau(labels, reference), 0.3) << name;
