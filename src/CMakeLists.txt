@@ -62,7 +62,8 @@ add_library(coactive::eval ALIAS coactive_eval)
 target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE coactive_warnings)
 
 add_library(coactive_suites
-  suites/expert.cpp)
+  suites/expert.cpp
+  suites/expert_user.cpp)
 add_library(coactive::suites ALIAS coactive_suites)
 target_link_libraries(coactive_suites PUBLIC coactive_eval PRIVATE coactive_warnings)
 

@@ -24,6 +24,8 @@
 #include "coactive/core/error.h"
 #include "coactive/core/scene.h"
 #include "coactive/robot/robot_model.h"
+#include "coactive/suites/expert.h"
+#include "coactive/suites/expert_user.h"
 
 namespace coactive::cli {
 namespace {
@@ -660,11 +662,14 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   eval.seeds = options.seeds;
   eval.mmp_c_grid = options.mmp_c_grid;
   eval.threads = options.threads;
-  std::unique_ptr<ExternalUser> user;
-  if (!options.user_command.empty()) {
+  std::unique_ptr<UserModel> user;
+  if (!options.user_command.empty() && !options.user.empty())
+    throw InputError("", "--user", "give either --user or --user-command, not both");
+  if (!options.user_command.empty())
     user = std::make_unique<ExternalUser>(options.user_command, options.user_timeout);
-    eval.user = user.get();
-  }
+  else if (!options.user.empty())
+    user = std::make_unique<ExpertUser>(options.user, builtin_user(options.user, "--user"));
+  eval.user = user.get();
   ProgressBar bar(!options.quiet, "eval");
   eval.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const EvalResult result = run_evaluation(dataset, eval);
@@ -680,7 +685,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"learner", options.learner},
                           {"feedback", options.feedback},
                           {"setting", options.setting},
-                          {"user", user ? "external" : "labels"},
+                          {"user", user ? (options.user.empty() ? "external" : options.user) : "labels"},
                           {"iterations", options.iterations},
                           {"seed", options.seed},
                           {"seeds", options.seeds},

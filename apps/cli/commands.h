@@ -72,6 +72,7 @@ struct EvalCommandOptions {
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
   std::size_t seeds = 1;
+  std::string user;                  ///< a built-in simulated user (docs/expert.md); empty: the labels
   std::string user_command;          ///< an external user program (docs/protocol.md); empty: the labels
   double user_timeout = 300.0;       ///< s per answer of the user program
   std::vector<double> mmp_c_grid = {0.01, 0.1, 1.0, 10.0, 100.0};

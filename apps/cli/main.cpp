@@ -160,6 +160,8 @@ int main(int argc, char** argv) {
   eval->add_option("--seeds", eval_options.seeds, "Runs with seeds seed, seed+1, ...; results averaged")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  eval->add_option("--user", eval_options.user,
+                   "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md)");
   eval->add_option("--user-command", eval_options.user_command,
                    "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
   eval->add_option("--user-timeout", eval_options.user_timeout, "Seconds to wait for each answer of the user program")

@@ -314,18 +314,37 @@ TEST(CliFeatures, FeaturesOfASampledSet) {
 TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   testing::TempDir dir;
   testing::write_synthetic_suite(dir);
-  for (const std::string learner : {"tpp", "geometric", "manual", "oracle-svm"})
-    for (const std::string feedback : {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax"}) {
+  for (const std::string learner : {"tpp", "mmp-online", "geometric", "manual", "oracle-svm"})
+    for (const std::string feedback :
+         {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}) {
       const CliRun r = run("eval --json --iterations 5 --dataset " + dir.path().string() + " --learner " + learner +
-                           " --feedback " + feedback);
+                           " --feedback " + feedback + (learner == "mmp-online" ? " --mmp-c 0.1,10" : ""));
       ASSERT_EQ(r.code, 0) << r.err;
       const auto doc = nlohmann::json::parse(r.out);
       EXPECT_EQ(doc["ndcg1"].size(), 5u);
       EXPECT_EQ(doc["ndcg3"].size(), 5u);
       EXPECT_EQ(doc["regret"].size(), 5u);
-      for (const char* key : {"learner", "feedback", "setting", "iterations", "mean_ndcg1", "mean_ndcg3", "by_category"})
+      for (const char* key : {"learner", "feedback", "setting", "iterations", "mean_ndcg1", "mean_ndcg3", "by_category",
+                              "regret_reference", "per_seed", "corrections_failed"})
         EXPECT_TRUE(doc.contains(key)) << key;
+      EXPECT_EQ(doc.contains("hindsight"), learner == "mmp-online");
+      if (learner == "mmp-online") {
+        EXPECT_EQ(doc["hindsight"]["grid"], (nlohmann::json{0.1, 10.0}));
+      }
     }
+  // A simulated user as the judge, several seeds.
+  const CliRun expert = run("eval --json --iterations 3 --seeds 2 --user g2 --feedback mixed --dataset " + dir.path().string());
+  ASSERT_EQ(expert.code, 0) << expert.err;
+  const auto expert_doc = nlohmann::json::parse(expert.out);
+  EXPECT_EQ(expert_doc["user"], "g2");
+  EXPECT_EQ(expert_doc["per_seed"].size(), 2u);
+  EXPECT_EQ(expert_doc["ndcg1_std"].size(), 3u);
+  const CliRun nobody = run("eval --user nobody --dataset " + dir.path().string());
+  EXPECT_EQ(nobody.code, 2);
+  EXPECT_NE(nobody.err.find("--user"), std::string::npos) << nobody.err;
+  const CliRun both = run("eval --user expert --user-command cat --dataset " + dir.path().string());
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.err.find("either --user or --user-command"), std::string::npos) << both.err;
   const CliRun text = run("eval --iterations 3 --setting pretrained --dataset " + dir.path().string());
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("iteration   nDCG@1   nDCG@3   regret"), std::string::npos) << text.out;

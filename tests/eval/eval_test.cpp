@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coactive/suites/expert_user.h"
 #include "synthetic_suite.h"
 #include "test_support.h"
 
@@ -241,6 +242,33 @@ TEST_F(SyntheticSuite, ExternalUserProgram) {
                               "ended without answering|stopped reading its input");
   LabelUser labels;
   COACTIVE_EXPECT_INPUT_ERROR(labels.score(scenario, {Trajectory{}}), "user: the dataset's labels cannot score");
+}
+
+TEST_F(SyntheticSuite, SimulatedExpertAsTheUser) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  const Scenario& scenario = dataset.tasks[0].scenarios[0];
+  ExpertUser user("expert", builtin_user("expert"));
+  const SimulatedExpert expert(builtin_user("expert"));
+  // The scenario's own set is scored as a set.
+  EXPECT_EQ(user.score(scenario, scenario.trajectories), expert.scores(scenario.scene, *scenario.world, scenario.trajectories));
+  // A new trajectory: its detour against the set's shortest candidate.
+  Trajectory fresh = scenario.trajectories[3];
+  fresh.id = "new";
+  std::size_t shortest = 0;
+  for (std::size_t i = 1; i < scenario.trajectories.size(); ++i)
+    if (scenario.trajectories[i].object_length < scenario.trajectories[shortest].object_length) shortest = i;
+  const auto pair = expert.assess_candidates(scenario.scene, *scenario.world, {scenario.trajectories[shortest], fresh});
+  EXPECT_EQ(user.score(scenario, {fresh}).front(), expert.utility(pair[1]));
+  // The loop with the expert judging, and its corrections scored.
+  EvalOptions options;
+  options.iterations = 4;
+  options.user = &user;
+  options.feedback = FeedbackModel::kMixed;
+  const EvalResult r = run_evaluation(dataset, options);
+  EXPECT_EQ(r.ndcg1.size(), 4u);
+  EXPECT_EQ(r.ndcg3, run_evaluation(dataset, options).ndcg3);
+  COACTIVE_EXPECT_INPUT_ERROR(builtin_user("nobody"), "--user");
 }
 
 TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {
