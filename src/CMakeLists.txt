@@ -57,6 +57,7 @@ target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::d
 add_library(coactive_eval
   eval/dataset.cpp
   eval/evaluation.cpp
+  eval/experiments.cpp
   eval/user_model.cpp)
 add_library(coactive::eval ALIAS coactive_eval)
 target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE coactive_warnings)

@@ -16,6 +16,7 @@
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/task_check.h"
 #include "coactive/eval/evaluation.h"
+#include "coactive/eval/experiments.h"
 #include "coactive/features/features.h"
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
@@ -650,6 +651,124 @@ int run_feature_table(bool markdown, const CommonOptions& common) {
 
 namespace coactive::cli {
 
+namespace {
+
+/// The user of an experiment from --user / --user-command (nothing: the labels).
+std::unique_ptr<UserModel> make_user(const EvalCommandOptions& options) {
+  if (!options.user_command.empty() && !options.user.empty())
+    throw InputError("", "--user", "give either --user or --user-command, not both");
+  if (!options.user_command.empty()) return std::make_unique<ExternalUser>(options.user_command, options.user_timeout);
+  if (!options.user.empty()) return std::make_unique<ExpertUser>(options.user, builtin_user(options.user, "--user"));
+  return nullptr;
+}
+
+EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user) {
+  EvalOptions eval;
+  eval.iterations = options.iterations;
+  eval.seed = options.seed;
+  eval.seeds = options.seeds;
+  eval.mmp_c_grid = options.mmp_c_grid;
+  eval.threads = options.threads;
+  eval.user = user;
+  return eval;
+}
+
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out.good()) throw std::runtime_error("cannot write " + path.string());
+}
+
+/// Runs one experiment and writes <dir>/<name>.json and its figures.
+ExperimentOutput experiment_to(const std::string& name, const Dataset& dataset, const EvalOptions& base,
+                               const std::filesystem::path& dir, const std::string& prefix) {
+  ExperimentOutput out = run_experiment(name, dataset, base);
+  std::filesystem::create_directories(dir);
+  write_text_file(dir / (prefix + name + ".json"), out.data.dump(2) + "\n");
+  for (const auto& [stem, figure] : out.figures) write_text_file(dir / (prefix + stem + ".svg"), render_svg(figure));
+  if (!prefix.empty()) {
+    // Figure links in the Markdown name the prefixed files.
+    for (const auto& [stem, figure] : out.figures) {
+      const std::string from = "(" + stem + ".svg)", to = "(" + prefix + stem + ".svg)";
+      for (auto at = out.markdown.find(from); at != std::string::npos; at = out.markdown.find(from, at + to.size()))
+        out.markdown.replace(at, from.size(), to);
+    }
+  }
+  return out;
+}
+
+std::string machine_description() {
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+}  // namespace
+
+int run_experiment_command(const ExperimentCommandOptions& options, const CommonOptions& common) {
+  Dataset dataset = read_dataset(options.datasets.front(), common.package_paths);
+  featurize_dataset(dataset);
+  const auto user = make_user(options.eval);
+  EvalOptions base = base_eval_options(options.eval, user.get());
+  ProgressBar bar(!options.eval.quiet, options.name);
+  base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
+  const ExperimentOutput out = experiment_to(options.name, dataset, base, options.out, "");
+  bar.finish();
+  if (common.json)
+    std::cout << out.data.dump(2) << "\n";
+  else
+    std::cout << out.markdown;
+  return 0;
+}
+
+int run_report(const ExperimentCommandOptions& options, const CommonOptions& common) {
+  const auto started = std::chrono::steady_clock::now();
+  const std::filesystem::path markdown_path = options.out;
+  const std::filesystem::path figures =
+      options.figures.empty() ? markdown_path.parent_path() / "results" : std::filesystem::path(options.figures);
+  const auto user = make_user(options.eval);
+  std::ostringstream md;
+  std::string relative = std::filesystem::relative(figures, markdown_path.parent_path().empty() ? "." : markdown_path.parent_path())
+                             .generic_string();
+  for (const std::string& dir : options.datasets) {
+    Dataset dataset = read_dataset(dir, common.package_paths);
+    featurize_dataset(dataset);
+    md << "## Suite `" << dataset.name << "`\n\n";
+    for (const std::string& name : experiment_names()) {
+      EvalOptions base = base_eval_options(options.eval, user.get());
+      ProgressBar bar(!options.eval.quiet, dataset.name + " " + name);
+      base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
+      ExperimentOutput out = experiment_to(name, dataset, base, figures, dataset.name + "-");
+      bar.finish();
+      std::string text = out.markdown;
+      const std::string from = "](" + dataset.name + "-", to = "](" + relative + "/" + dataset.name + "-";
+      for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) text.replace(at, from.size(), to);
+      md << text;
+      if (!common.json && !options.eval.quiet) std::cerr << dataset.name << ": " << name << " done\n";
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::ostringstream head;
+  head << "# Results\n\nRegenerated by `coactive report`";
+  for (const auto& d : options.datasets) head << " --dataset " << std::filesystem::path(d).filename().string();
+  head << " --seed " << options.eval.seed << " --seeds " << options.eval.seeds << " --iterations " << options.eval.iterations
+       << ". Machine: " << machine_description() << ". Time taken: " << std::fixed << std::setprecision(0) << seconds
+       << " s. Protocol: [protocol.md](protocol.md); experiments: [experiments.md](experiments.md).\n\n";
+  write_text_file(markdown_path, head.str() + md.str());
+  if (common.json)
+    std::cout << nlohmann::json{{"out", markdown_path.string()}, {"figures", figures.string()}, {"seconds", seconds}}.dump(2)
+              << "\n";
+  else
+    std::cout << "wrote " << markdown_path.string() << " and the figures in " << figures.string() << " (" << std::fixed
+              << std::setprecision(0) << seconds << " s)\n";
+  return 0;
+}
+
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
   featurize_dataset(dataset);
@@ -662,13 +781,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   eval.seeds = options.seeds;
   eval.mmp_c_grid = options.mmp_c_grid;
   eval.threads = options.threads;
-  std::unique_ptr<UserModel> user;
-  if (!options.user_command.empty() && !options.user.empty())
-    throw InputError("", "--user", "give either --user or --user-command, not both");
-  if (!options.user_command.empty())
-    user = std::make_unique<ExternalUser>(options.user_command, options.user_timeout);
-  else if (!options.user.empty())
-    user = std::make_unique<ExpertUser>(options.user, builtin_user(options.user, "--user"));
+  const std::unique_ptr<UserModel> user = make_user(options);
   eval.user = user.get();
   ProgressBar bar(!options.quiet, "eval");
   eval.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };

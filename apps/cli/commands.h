@@ -80,6 +80,15 @@ struct EvalCommandOptions {
   bool quiet = false;
 };
 
+/// `coactive experiment` and `coactive report`: the eval options plus where results go.
+struct ExperimentCommandOptions {
+  EvalCommandOptions eval;
+  std::vector<std::string> datasets;
+  std::string name;  ///< experiment; empty for report
+  std::string out;   ///< experiment: a directory; report: the Markdown file
+  std::string figures;  ///< report: figure directory (default: beside the Markdown file)
+};
+
 struct RankCommandOptions {
   std::string scene_file;
   std::string trajectories_file;
@@ -94,6 +103,8 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
 int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& common);
 int run_features(const FeaturesCommandOptions& options, const CommonOptions& common);
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common);
+int run_experiment_command(const ExperimentCommandOptions& options, const CommonOptions& common);
+int run_report(const ExperimentCommandOptions& options, const CommonOptions& common);
 /// Trains a TPP on a dataset and writes the model (`out`).
 int run_train(const EvalCommandOptions& options, const std::string& out, const CommonOptions& common);
 int run_rank(const RankCommandOptions& options, const CommonOptions& common);

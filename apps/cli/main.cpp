@@ -200,6 +200,38 @@ int main(int argc, char** argv) {
   rank->add_option("--seed", rank_options.seed, "Seed of the tie-breaking")->check(kSeed)->capture_default_str();
   run->add_option("--model", run_options.model, "Rank the candidates with this TPP model (default: the Manual ranking)");
 
+  // The paper's experiments: the eval options plus where the results go.
+  auto add_experiment_options = [&](CLI::App& command, cli::ExperimentCommandOptions& o) {
+    command.add_option("--dataset", o.datasets, "Dataset directory (holding suite.json); report: repeatable")->required();
+    command.add_option("--iterations", o.eval.iterations, "Feedbacks per task")
+        ->check(CLI::Range(1, 100000))
+        ->capture_default_str();
+    command.add_option("--seed", o.eval.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
+    command.add_option("--seeds", o.eval.seeds, "Runs with seeds seed, seed+1, ...; results averaged")
+        ->check(CLI::Range(1, 1000))
+        ->capture_default_str();
+    command.add_option("--user", o.eval.user, "A simulated user as the judge instead of the labels (docs/expert.md)");
+    command.add_option("--user-command", o.eval.user_command, "An external program as the user (docs/protocol.md)");
+    command.add_option("--mmp-c", o.eval.mmp_c_grid, "MMP-online's grid of C values (picked in hindsight)")
+        ->check(kFinitePositive)
+        ->delimiter(',')
+        ->capture_default_str();
+    command.add_option("--threads", o.eval.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+    command.add_flag("--quiet", o.eval.quiet, "No progress bar");
+  };
+  cli::ExperimentCommandOptions experiment_options;
+  CLI::App* experiment = app.add_subcommand("experiment", "One of the paper's experiments: JSON, SVG figures and Markdown");
+  experiment->add_option("name", experiment_options.name, "algorithms, generalization, feedback, oracle, regret or waypoint")
+      ->required()
+      ->check(CLI::IsMember({"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint"}));
+  add_experiment_options(*experiment, experiment_options);
+  experiment->add_option("--out", experiment_options.out, "Directory for <name>.json and the figures")->required();
+  cli::ExperimentCommandOptions report_options;
+  CLI::App* report = app.add_subcommand("report", "Every experiment on every dataset, as one Markdown document");
+  add_experiment_options(*report, report_options);
+  report->add_option("--out", report_options.out, "Markdown file to write (e.g. docs/results.md)")->required();
+  report->add_option("--figures", report_options.figures, "Directory of the JSON and SVG files (default: results/ beside --out)");
+
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
   cli::SceneCommandOptions check_options;
@@ -219,7 +251,8 @@ int main(int argc, char** argv) {
   add_robot_options(*fk, fk_selection);
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
-  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, eval, train, rank, check, info, fk}) {
+  for (CLI::App* command :
+       {run, sample, bench_sample, features, feature_table, eval, train, rank, experiment, report, check, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -245,6 +278,11 @@ int main(int argc, char** argv) {
     if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
     if (*feature_table) return cli::run_feature_table(table_markdown, common);
     if (*eval) return cli::run_eval(eval_options, common);
+    if (*experiment) {
+      if (experiment_options.datasets.size() != 1) throw InputError("", "--dataset", "an experiment runs on one dataset");
+      return cli::run_experiment_command(experiment_options, common);
+    }
+    if (*report) return cli::run_report(report_options, common);
     if (*train) return cli::run_train(train_options, train_out, common);
     if (*rank) return cli::run_rank(rank_options, common);
     if (*features) {

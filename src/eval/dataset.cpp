@@ -59,6 +59,15 @@ Dataset read_dataset(const std::filesystem::path& directory, const std::vector<s
       has_test = has_test || scenario.role == "test";
       if (const auto e = sf.find("environment")) scenario.environment = e->as_string();
       if (const auto o = sf.find("object")) scenario.object = o->as_string();
+      if (const auto split = sf.find("split")) {
+        scenario.split = split->as_string();
+        const bool known = scenario.role == "train" ? scenario.split == "train"
+                                                    : (scenario.split == "new-object" || scenario.split == "new-environment" ||
+                                                       scenario.split == "new-both" || scenario.split == "same");
+        if (!known)
+          split->fail(scenario.role == "train" ? "a training scenario's split is \"train\""
+                                               : "expected \"new-object\", \"new-environment\", \"new-both\" or \"same\"");
+      }
       scenario.scene = read_scene_file(existing(directory, sf.at("scene")), scene_options);
       if (!(scenario.scene.vocabulary == dataset.vocabulary))
         sf.at("scene").fail("the scene's attribute vocabulary differs from the suite's \"attributes\"");
@@ -94,6 +103,24 @@ Dataset read_dataset(const std::filesystem::path& directory, const std::vector<s
       task.scenarios.push_back(std::move(scenario));
     }
     if (!has_train || !has_test) scenarios.fail("a task needs at least one train and one test scenario");
+    // Splits not given: from the environments and objects of the training scenarios.
+    for (Scenario& scenario : task.scenarios) {
+      if (!scenario.split.empty()) continue;
+      if (scenario.role == "train") {
+        scenario.split = "train";
+        continue;
+      }
+      bool seen_environment = false, seen_object = false;
+      for (const Scenario& train : task.scenarios)
+        if (train.role == "train") {
+          seen_environment = seen_environment || train.environment == scenario.environment;
+          seen_object = seen_object || train.object == scenario.object;
+        }
+      scenario.split = seen_environment && seen_object ? "same"
+                       : seen_environment             ? "new-object"
+                       : seen_object                  ? "new-environment"
+                                                      : "new-both";
+    }
     dataset.tasks.push_back(std::move(task));
   }
   return dataset;

@@ -198,6 +198,7 @@ void prepare(Shared& shared, UserModel* user) {
       p.phi = std::move(phi);
       p.judgement = user ? user->score(s, s.trajectories) : s.labels;
       p.best = *std::max_element(p.judgement.begin(), p.judgement.end());
+      if (s.role == "test" && !shared.options.test_split.empty() && s.split != shared.options.test_split) continue;
       (s.role == "train" ? shared.train[t] : shared.test[t]).push_back(std::move(p));
     }
 }
@@ -283,8 +284,15 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   result.regret.assign(T, 0.0);
   std::map<std::string, std::pair<double, double>> category_sum;
   std::map<std::string, std::size_t> category_count;
-  const auto tasks = static_cast<double>(dataset.tasks.size());
+  std::size_t active = 0;
+  for (const auto& test : shared.test) active += test.empty() ? 0 : 1;
+  result.tasks = active;
+  const auto tasks = static_cast<double>(active);
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    if (shared.test[t].empty()) {
+      if (task_done) task_done();
+      continue;
+    }
     Rng rng(derive_seed(seed, t));
     std::unique_ptr<Learner> learner;
     if (options.learner == "oracle-svm") {
@@ -385,6 +393,7 @@ Run average(const std::vector<Run>& runs) {
       r.by_category[category].second += means.second / n;
     }
     r.feedbacks += x.feedbacks;
+    r.tasks = x.tasks;
     r.corrections_failed += x.corrections_failed;
     r.per_seed.insert(r.per_seed.end(), x.per_seed.begin(), x.per_seed.end());
     out.alpha_sum += run.alpha_sum;
@@ -476,6 +485,8 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
   check_options(dataset, options);
   Shared shared{dataset, options, {}, {}, {}, {}};
   prepare(shared, options.user);
+  if (std::all_of(shared.test.begin(), shared.test.end(), [](const auto& test) { return test.empty(); }))
+    throw InputError(dataset.directory.string(), "--split", "no test scenario has the split '" + options.test_split + "'");
 
   const std::vector<double> grid = options.learner == "mmp-online" ? options.mmp_c_grid : std::vector<double>{1.0};
   const std::size_t jobs = grid.size() * options.seeds;

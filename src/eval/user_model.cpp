@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstring>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include <poll.h>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coactive/core/error.h"
+#include "coactive/core/json_input.h"
 #include "coactive/core/scene.h"
 
 namespace coactive {
@@ -71,7 +73,16 @@ ExternalUser::~ExternalUser() {
   }
 }
 
+namespace {
+std::string seconds_text(double seconds) {
+  std::ostringstream s;
+  s << seconds;
+  return s.str();
+}
+}  // namespace
+
 std::string ExternalUser::read_line() {
+  const auto timeout_text = [this] { return seconds_text(timeout_seconds_); };
   const std::string source = "user program '" + command_ + "'";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_seconds_);
   for (;;) {
@@ -86,7 +97,7 @@ std::string ExternalUser::read_line() {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0)
       throw InputError(source, "request " + std::to_string(requests_),
-                       "no answer within " + std::to_string(timeout_seconds_) + " s");
+                       "no answer within " + timeout_text() + " s");
     pollfd p{socket_, POLLIN, 0};
     const int ready = poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
     if (ready < 0 && errno != EINTR)
@@ -125,9 +136,9 @@ std::vector<double> ExternalUser::score(const Scenario& scenario, const std::vec
   const std::string answer_line = read_line();
   nlohmann::json answer;
   try {
-    answer = nlohmann::json::parse(answer_line);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(source, field, std::string("the answer is not JSON: ") + e.what());
+    answer = parse_json_text(answer_line, source);
+  } catch (const InputError& e) {
+    throw InputError(source, field, "the answer is not valid JSON (" + e.message() + ")");
   }
   const JsonField root(answer, source, field);
   root.allow_only({"id", "scores"});

@@ -38,8 +38,8 @@ CliRun run(const std::string& arguments) {
 
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
-       {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "scene check",
-        "robot info", "fk"}) {
+       {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "experiment",
+        "report", "scene check", "robot info", "fk"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
@@ -370,6 +370,34 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;
+}
+
+TEST(CliExperiments, OneExperimentAndTheWholeReport) {
+  testing::TempDir dir;
+  testing::write_synthetic_suite(dir);
+  const auto out = dir.path() / "out";
+  const CliRun one = run("experiment feedback --iterations 3 --dataset " + dir.path().string() + " --out " + out.string());
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.out.find("### Weaker feedback"), std::string::npos) << one.out;
+  const auto data = nlohmann::json::parse(testing::read_text(out / "feedback.json"));
+  ASSERT_EQ(data["runs"].size(), 3u);
+  EXPECT_EQ(data["runs"][1]["feedback"], "click-one-from-5");
+  EXPECT_EQ(data["runs"][1]["ndcg1"].size(), 3u);
+  EXPECT_EQ(testing::read_text(out / "feedback.svg").rfind("<svg", 0), 0u);
+  const auto markdown = dir.path() / "doc" / "results.md";
+  std::filesystem::create_directories(markdown.parent_path());
+  const CliRun report = run("report --quiet --iterations 2 --mmp-c 1 --dataset " + dir.path().string() + " --out " +
+                            markdown.string());
+  ASSERT_EQ(report.code, 0) << report.err;
+  const std::string text = testing::read_text(markdown);
+  for (const char* section : {"# Results", "## Suite `synthetic`", "### Algorithm comparison", "### Generalization",
+                              "### Weaker feedback", "### TPP against the fully supervised Oracle-svm", "### Average regret",
+                              "### Waypoint-correction feedback", "Machine: ", "Time taken: ", "--seed 1"})
+    EXPECT_NE(text.find(section), std::string::npos) << section;
+  EXPECT_NE(text.find("](results/synthetic-algorithms.svg)"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(markdown.parent_path() / "results" / "synthetic-regret.svg"));
+  const CliRun unknown = run("experiment shout --dataset " + dir.path().string() + " --out " + out.string());
+  EXPECT_EQ(unknown.code, 2);
 }
 
 TEST(Cli, BrokenUrdfInScene) {

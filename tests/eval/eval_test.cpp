@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coactive/eval/experiments.h"
 #include "coactive/suites/expert_user.h"
 #include "synthetic_suite.h"
 #include "test_support.h"
@@ -236,7 +237,7 @@ TEST_F(SyntheticSuite, ExternalUserProgram) {
   COACTIVE_EXPECT_INPUT_ERROR(quits.score(scenario, scenario.trajectories),
                               "request 1: the program ended without answering");
   ExternalUser garbage(program + " not-json");
-  COACTIVE_EXPECT_INPUT_ERROR(garbage.score(scenario, scenario.trajectories), "request 1: the answer is not JSON");
+  COACTIVE_EXPECT_INPUT_ERROR(garbage.score(scenario, scenario.trajectories), "request 1: the answer is not valid JSON");
   ExternalUser missing("/nonexistent/user-program");
   COACTIVE_EXPECT_INPUT_ERROR(missing.score(scenario, scenario.trajectories),
                               "ended without answering|stopped reading its input");
@@ -269,6 +270,46 @@ TEST_F(SyntheticSuite, SimulatedExpertAsTheUser) {
   EXPECT_EQ(r.ndcg1.size(), 4u);
   EXPECT_EQ(r.ndcg3, run_evaluation(dataset, options).ndcg3);
   COACTIVE_EXPECT_INPUT_ERROR(builtin_user("nobody"), "--user");
+}
+
+TEST(Figures, SvgLineAndBarCharts) {
+  Figure line{"A <title> & more", "feedbacks", "nDCG@3", {{"tpp", {1, 2, 3}, {0.5, 0.6, 0.7}}, {"ref", {1, 2, 3}, {0.7, 0.5, 0.4}, true}}, {}};
+  const std::string svg = render_svg(line);
+  EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
+  EXPECT_NE(svg.find("A &lt;title&gt; &amp; more"), std::string::npos);
+  std::size_t polylines = 0, circles = 0;
+  for (auto at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++polylines;
+  for (auto at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1)) ++circles;
+  EXPECT_EQ(polylines, 2u);
+  EXPECT_EQ(circles, 6u);
+  EXPECT_NE(svg.find("stroke-dasharray"), std::string::npos);
+  EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
+  Figure bars{"bars", "category", "nDCG", {{"a", {}, {0.2, 0.4}}, {"b", {}, {0.3, std::nan("")}}}, {"x", "y"}};
+  const std::string bar_svg = render_svg(bars);
+  std::size_t rects = 0;
+  for (auto at = bar_svg.find("<rect x="); at != std::string::npos; at = bar_svg.find("<rect x=", at + 1)) ++rects;
+  EXPECT_EQ(rects, 3u + 1u);  // three finite bars and the plot frame
+}
+
+TEST_F(SyntheticSuite, ExperimentsAndSplits) {
+  Dataset dataset = read_dataset(dir.path());
+  // The synthetic suite's test scenarios share environment and object with training.
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) EXPECT_EQ(s.split, s.role == "train" ? "train" : "same");
+  featurize_dataset(dataset);
+  EvalOptions base;
+  base.iterations = 3;
+  const ExperimentOutput regret = run_experiment("regret", dataset, base);
+  ASSERT_EQ(regret.figures.size(), 1u);
+  EXPECT_EQ(regret.data["run"]["regret"].size(), 3u);
+  EXPECT_EQ(regret.figures[0].second.series.size(), 2u);
+  // No task has a new-object, new-environment or new-both test scenario: no figures, rows of 0.
+  const ExperimentOutput generalization = run_experiment("generalization", dataset, base);
+  EXPECT_TRUE(generalization.figures.empty());
+  EXPECT_NE(generalization.markdown.find("| new-object | 0 |"), std::string::npos) << generalization.markdown;
+  base.test_split = "new-object";
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, base), "--split: no test scenario has the split 'new-object'");
+  COACTIVE_EXPECT_INPUT_ERROR(run_experiment("shout", dataset, base), "experiment: unknown experiment 'shout'");
 }
 
 TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {

@@ -20,6 +20,11 @@ struct Scenario {
   std::string role;  ///< "train" or "test"
   std::string environment;
   std::string object;
+  /// How a test scenario generalises from the task's training scenarios: "new-object" (same
+  /// environment, another object), "new-environment", "new-both" or "same"; "train" for
+  /// training scenarios. Read from suite.json's optional "split", else derived from the
+  /// `environment` and `object` fields.
+  std::string split;
   Scene scene;
   std::shared_ptr<const RobotModel> robot;
   std::shared_ptr<const CollisionWorld> world;

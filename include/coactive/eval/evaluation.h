@@ -68,6 +68,9 @@ struct EvalOptions {
   /// MMP-online's regularisation C is picked in hindsight from this grid (the paper's
   /// advantage to MMP): the C with the best mean nDCG@3.
   std::vector<double> mmp_c_grid = {0.01, 0.1, 1.0, 10.0, 100.0};
+  /// Only test scenarios of this split count ("new-object", "new-environment", "new-both",
+  /// "same"); empty: all. Tasks without such a scenario are left out of the averages.
+  std::string test_split;
   /// The user; nullptr: the dataset's labels.
   UserModel* user = nullptr;
   /// Planner options of waypoint corrections (waypoint count comes from the trajectories).
@@ -107,6 +110,7 @@ struct EvalResult {
   std::vector<double> regret;  ///< average regret REG_t of the presented top trajectories, per iteration
   std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks and seeds
   std::size_t corrections_failed = 0;  ///< waypoint corrections the robot could not re-plan
+  std::size_t tasks = 0;               ///< tasks in the averages
   std::vector<std::pair<std::uint64_t, std::pair<double, double>>> per_seed;  ///< seed, mean nDCG@1, @3
   std::optional<RegretReference> regret_reference;
   std::optional<HindsightChoice> hindsight;  ///< MMP-online only

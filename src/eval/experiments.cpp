@@ -1,0 +1,422 @@
+#include "coactive/eval/experiments.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+
+#include "coactive/core/error.h"
+
+namespace coactive {
+namespace {
+
+const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+
+std::string escape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string number(double v, int precision = 3) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << v;
+  return s.str();
+}
+
+/// Tick values: about `count` round numbers covering [lo, hi].
+std::vector<double> ticks(double lo, double hi, int count) {
+  const double span = std::max(hi - lo, 1e-12);
+  const double raw = span / count;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = magnitude;
+  for (const double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (m * magnitude >= raw) {
+      step = m * magnitude;
+      break;
+    }
+  std::vector<double> out;
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * span; v += step) out.push_back(std::abs(v) < 1e-12 ? 0.0 : v);
+  return out;
+}
+
+std::string tick_label(double v) {
+  std::ostringstream s;
+  s << std::setprecision(4) << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string render_svg(const Figure& figure) {
+  constexpr double kWidth = 720, kHeight = 440, kLeft = 70, kRight = 190, kTop = 40, kBottom = 60;
+  const double plot_w = kWidth - kLeft - kRight, plot_h = kHeight - kTop - kBottom;
+  const bool bars = !figure.bar_groups.empty();
+  double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+  bool first = true;
+  for (const Series& s : figure.series)
+    for (std::size_t i = 0; i < s.y.size(); ++i) {
+      if (!std::isfinite(s.y[i])) continue;
+      const double x = bars ? static_cast<double>(i) : s.x[i];
+      if (first) x_lo = x_hi = x, y_lo = y_hi = s.y[i], first = false;
+      x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+      y_lo = std::min(y_lo, s.y[i]), y_hi = std::max(y_hi, s.y[i]);
+    }
+  y_lo = std::min(y_lo, 0.0);
+  if (y_hi <= y_lo) y_hi = y_lo + 1.0;
+  y_hi += 0.05 * (y_hi - y_lo);
+  if (bars) x_lo = -0.5, x_hi = static_cast<double>(figure.bar_groups.size()) - 0.5;
+  if (x_hi <= x_lo) x_hi = x_lo + 1.0;
+  auto px = [&](double x) { return kLeft + (x - x_lo) / (x_hi - x_lo) * plot_w; };
+  auto py = [&](double y) { return kTop + (1.0 - (y - y_lo) / (y_hi - y_lo)) * plot_h; };
+
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight << "\" viewBox=\"0 0 "
+      << kWidth << " " << kHeight << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
+      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(figure.title)
+      << "</text>\n";
+  for (const double y : ticks(y_lo, y_hi, 6)) {
+    svg << "<line x1=\"" << kLeft << "\" x2=\"" << kLeft + plot_w << "\" y1=\"" << py(y) << "\" y2=\"" << py(y)
+        << "\" stroke=\"#e0e0e0\"/>\n<text x=\"" << kLeft - 6 << "\" y=\"" << py(y) + 4 << "\" text-anchor=\"end\">"
+        << tick_label(y) << "</text>\n";
+  }
+  if (bars) {
+    for (std::size_t g = 0; g < figure.bar_groups.size(); ++g)
+      svg << "<text x=\"" << px(static_cast<double>(g)) << "\" y=\"" << kTop + plot_h + 18 << "\" text-anchor=\"middle\">"
+          << escape(figure.bar_groups[g]) << "</text>\n";
+  } else {
+    for (const double x : ticks(x_lo, x_hi, 8))
+      svg << "<text x=\"" << px(x) << "\" y=\"" << kTop + plot_h + 18 << "\" text-anchor=\"middle\">" << tick_label(x)
+          << "</text>\n";
+  }
+  svg << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << plot_w << "\" height=\"" << plot_h
+      << "\" fill=\"none\" stroke=\"black\"/>\n"
+      << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"" << kHeight - 18 << "\" text-anchor=\"middle\">"
+      << escape(figure.x_label) << "</text>\n"
+      << "<text transform=\"translate(18," << kTop + plot_h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+      << escape(figure.y_label) << "</text>\n";
+  const std::size_t n = figure.series.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const Series& s = figure.series[k];
+    const char* colour = kColours[k % 8];
+    if (bars) {
+      const double group_w = plot_w / static_cast<double>(figure.bar_groups.size()) * 0.8;
+      const double bar_w = group_w / static_cast<double>(n);
+      for (std::size_t g = 0; g < s.y.size() && g < figure.bar_groups.size(); ++g) {
+        if (!std::isfinite(s.y[g])) continue;
+        const double x = px(static_cast<double>(g)) - group_w / 2 + bar_w * static_cast<double>(k);
+        svg << "<rect x=\"" << x << "\" y=\"" << py(s.y[g]) << "\" width=\"" << bar_w * 0.9 << "\" height=\""
+            << py(y_lo) - py(s.y[g]) << "\" fill=\"" << colour << "\"><title>" << escape(s.name) << ": " << number(s.y[g])
+            << "</title></rect>\n";
+      }
+    } else {
+      svg << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\""
+          << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << " points=\"";
+      for (std::size_t i = 0; i < s.y.size(); ++i)
+        if (std::isfinite(s.y[i])) svg << px(s.x[i]) << "," << py(s.y[i]) << " ";
+      svg << "\"/>\n";
+      for (std::size_t i = 0; i < s.y.size(); ++i)
+        if (std::isfinite(s.y[i]))
+          svg << "<circle cx=\"" << px(s.x[i]) << "\" cy=\"" << py(s.y[i]) << "\" r=\"2.5\" fill=\"" << colour << "\"/>\n";
+    }
+    const double ly = kTop + 14 + 20 * static_cast<double>(k);
+    svg << "<line x1=\"" << kLeft + plot_w + 12 << "\" x2=\"" << kLeft + plot_w + 36 << "\" y1=\"" << ly - 4 << "\" y2=\""
+        << ly - 4 << "\" stroke=\"" << colour << "\" stroke-width=\"" << (bars ? 8 : 2) << "\""
+        << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n<text x=\"" << kLeft + plot_w + 42 << "\" y=\"" << ly
+        << "\">" << escape(s.name) << "</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+std::vector<std::string> experiment_names() {
+  return {"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint"};
+}
+
+namespace {
+
+struct Variant {
+  std::string label;
+  std::string learner;
+  std::string setting;
+  FeedbackModel feedback;
+};
+
+nlohmann::json result_json(const Variant& v, const EvalResult& r) {
+  nlohmann::json by_category = nlohmann::json::object();
+  for (const auto& [category, means] : r.by_category) by_category[category] = {{"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}};
+  nlohmann::json out = {{"label", v.label},         {"learner", v.learner},          {"setting", v.setting},
+                        {"feedback", feedback_model_name(v.feedback)}, {"ndcg1", r.ndcg1}, {"ndcg3", r.ndcg3},
+                        {"ndcg1_std", r.ndcg1_std}, {"ndcg3_std", r.ndcg3_std},      {"mean_ndcg1", r.mean_ndcg1},
+                        {"mean_ndcg3", r.mean_ndcg3}, {"by_category", by_category}, {"regret", r.regret},
+                        {"feedbacks", r.feedbacks}, {"corrections_failed", r.corrections_failed}, {"tasks", r.tasks}};
+  if (r.hindsight)
+    out["hindsight"] = {{"grid", r.hindsight->grid}, {"mean_ndcg1", r.hindsight->mean_ndcg1},
+                        {"mean_ndcg3", r.hindsight->mean_ndcg3}, {"picked_c", r.hindsight->picked}};
+  if (r.regret_reference)
+    out["regret_reference"] = {{"feature_bound", r.regret_reference->feature_bound},
+                               {"w_star_norm", r.regret_reference->w_star_norm},
+                               {"w_star_r2", r.regret_reference->w_star_r2},
+                               {"alpha", r.regret_reference->alpha},
+                               {"alpha_samples", r.regret_reference->alpha_samples},
+                               {"curve", r.regret_reference->curve}};
+  return out;
+}
+
+EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v, const std::string& split = "") {
+  EvalOptions options = base;
+  options.learner = v.learner;
+  options.setting = v.setting;
+  options.feedback = v.feedback;
+  options.test_split = split;
+  return run_evaluation(dataset, options);
+}
+
+std::vector<double> iterations_axis(std::size_t n) {
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = static_cast<double>(i + 1);
+  return x;
+}
+
+std::string context_line(const Dataset& dataset, const EvalOptions& base) {
+  std::ostringstream s;
+  s << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
+    << " feedbacks per task, seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
+    << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels")) << ".\n\n";
+  return s.str();
+}
+
+constexpr FeedbackModel kRerank = FeedbackModel::kClickOneToReplaceTop;
+
+ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base) {
+  const std::vector<Variant> variants = {{"Geometric", "geometric", "untrained", kRerank},
+                                         {"Manual", "manual", "untrained", kRerank},
+                                         {"MMP-online (untrained)", "mmp-online", "untrained", kRerank},
+                                         {"MMP-online (pre-trained)", "mmp-online", "pretrained", kRerank},
+                                         {"TPP (untrained)", "tpp", "untrained", kRerank},
+                                         {"TPP (pre-trained)", "tpp", "pretrained", kRerank}};
+  ExperimentOutput out;
+  out.name = "algorithms";
+  out.data = {{"experiment", out.name}, {"runs", nlohmann::json::array()}};
+  const std::vector<std::string> categories = {"manipulation", "environment", "human"};
+  std::ostringstream md;
+  md << "### Algorithm comparison (nDCG@1 (nDCG@3), averaged over " << base.iterations << " feedbacks)\n\n"
+     << context_line(dataset, base)
+     << "| algorithm | manipulation centric | environment centric | human centric | mean |\n|---|---|---|---|---|\n";
+  Figure figure{"Mean nDCG@3 over " + std::to_string(base.iterations) + " feedbacks, " + dataset.name, "category", "nDCG@3", {},
+                {"manipulation", "environment", "human", "mean"}};
+  for (const Variant& v : variants) {
+    const EvalResult r = run(dataset, base, v);
+    out.data["runs"].push_back(result_json(v, r));
+    md << "| " << v.label;
+    Series bars{v.label, {}, {}};
+    for (const std::string& c : categories) {
+      const auto found = r.by_category.find(c);
+      if (found == r.by_category.end()) {
+        md << " | -";
+        bars.y.push_back(std::nan(""));
+      } else {
+        md << " | " << number(found->second.first, 2) << " (" << number(found->second.second, 2) << ")";
+        bars.y.push_back(found->second.second);
+      }
+    }
+    md << " | " << number(r.mean_ndcg1, 2) << " (" << number(r.mean_ndcg3, 2) << ") |\n";
+    bars.y.push_back(r.mean_ndcg3);
+    figure.series.push_back(bars);
+    if (r.hindsight) {
+      std::ostringstream grid;
+      for (std::size_t g = 0; g < r.hindsight->grid.size(); ++g)
+        grid << (g ? ", " : "") << r.hindsight->grid[g] << ": " << number(r.hindsight->mean_ndcg3[g]);
+      out.data["runs"].back()["hindsight_note"] = grid.str();
+    }
+  }
+  md << "\nMMP-online's C was picked in hindsight (best mean nDCG@3):";
+  for (const auto& runj : out.data["runs"])
+    if (runj.contains("hindsight_note"))
+      md << " " << runj["label"].get<std::string>() << " [" << runj["hindsight_note"].get<std::string>() << "] picked "
+         << runj["hindsight"]["picked_c"].get<double>() << ";";
+  md << "\n\n![" << figure.title << "](algorithms.svg)\n\n";
+  out.figures.push_back({"algorithms", figure});
+  out.markdown = md.str();
+  return out;
+}
+
+ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base) {
+  const std::vector<Variant> variants = {{"TPP (untrained)", "tpp", "untrained", kRerank},
+                                         {"TPP (pre-trained)", "tpp", "pretrained", kRerank},
+                                         {"MMP-online (untrained)", "mmp-online", "untrained", kRerank},
+                                         {"MMP-online (pre-trained)", "mmp-online", "pretrained", kRerank},
+                                         {"Manual", "manual", "untrained", kRerank}};
+  ExperimentOutput out;
+  out.name = "generalization";
+  out.data = {{"experiment", out.name}, {"splits", nlohmann::json::object()}};
+  std::ostringstream md;
+  md << "### Generalization to new environments and objects (nDCG@3 against feedbacks)\n\n" << context_line(dataset, base)
+     << "| split | tasks |";
+  for (const Variant& v : variants) md << " " << v.label << " |";
+  md << "\n|---|---|";
+  for (std::size_t i = 0; i < variants.size(); ++i) md << "---|";
+  md << "\n";
+  const std::vector<std::pair<std::string, std::string>> splits = {
+      {"new-object", "Same environment, different object"},
+      {"new-environment", "New environment, same object"},
+      {"new-both", "New environment, different object"}};
+  for (const auto& [split, title] : splits) {
+    Figure figure{title + " (" + dataset.name + ")", "feedbacks", "nDCG@3", {}, {}};
+    nlohmann::json runs = nlohmann::json::array();
+    std::ostringstream row;
+    std::size_t tasks = 0;
+    bool any = true;
+    for (const Variant& v : variants) {
+      EvalResult r;
+      try {
+        r = run(dataset, base, v, split);
+      } catch (const InputError& e) {
+        if (e.field() != "--split") throw;
+        any = false;
+        break;
+      }
+      tasks = r.tasks;
+      runs.push_back(result_json(v, r));
+      figure.series.push_back({v.label, iterations_axis(r.ndcg3.size()), r.ndcg3});
+      row << " " << number(r.ndcg3.front(), 2) << " -> " << number(r.ndcg3.back(), 2) << " |";
+    }
+    if (!any) {
+      md << "| " << split << " | 0 |";
+      for (std::size_t i = 0; i < variants.size(); ++i) md << " - |";
+      md << "\n";
+      continue;
+    }
+    out.data["splits"][split] = runs;
+    md << "| " << split << " | " << tasks << " |" << row.str() << "\n";
+    out.figures.push_back({"generalization-" + split, figure});
+  }
+  md << "\nCells: nDCG@3 after the first and after the last feedback.\n\n";
+  for (const auto& [stem, figure] : out.figures) md << "![" << figure.title << "](" << stem << ".svg)\n\n";
+  out.markdown = md.str();
+  return out;
+}
+
+ExperimentOutput curves(const Dataset& dataset, const EvalOptions& base, const std::string& name, const std::string& title,
+                        const std::vector<Variant>& variants, bool ndcg1) {
+  ExperimentOutput out;
+  out.name = name;
+  out.data = {{"experiment", name}, {"runs", nlohmann::json::array()}};
+  const std::string metric = ndcg1 ? "nDCG@1" : "nDCG@3";
+  Figure figure{title + " (" + dataset.name + ")", "feedbacks", metric, {}, {}};
+  std::ostringstream md;
+  md << "### " << title << " (" << metric << " against feedbacks)\n\n" << context_line(dataset, base)
+     << "| run | first | 5th | 10th | last | mean | feedbacks given |\n|---|---|---|---|---|---|---|\n";
+  for (const Variant& v : variants) {
+    const EvalResult r = run(dataset, base, v);
+    out.data["runs"].push_back(result_json(v, r));
+    const auto& y = ndcg1 ? r.ndcg1 : r.ndcg3;
+    figure.series.push_back({v.label, iterations_axis(y.size()), y});
+    auto at = [&](std::size_t i) { return i < y.size() ? number(y[i], 3) : std::string("-"); };
+    md << "| " << v.label << " | " << at(0) << " | " << at(4) << " | " << at(9) << " | " << number(y.back(), 3) << " | "
+       << number(ndcg1 ? r.mean_ndcg1 : r.mean_ndcg3, 3) << " | " << r.feedbacks
+       << (r.corrections_failed ? " (" + std::to_string(r.corrections_failed) + " corrections not re-planned)" : "")
+       << " |\n";
+  }
+  md << "\n![" << figure.title << "](" << name << ".svg)\n\n";
+  out.figures.push_back({name, figure});
+  out.markdown = md.str();
+  return out;
+}
+
+ExperimentOutput oracle(const Dataset& dataset, const EvalOptions& base) {
+  ExperimentOutput out = curves(dataset, base, "oracle", "TPP against the fully supervised Oracle-svm",
+                                {{"TPP (untrained)", "tpp", "untrained", kRerank},
+                                 {"TPP (pre-trained)", "tpp", "pretrained", kRerank},
+                                 {"Oracle-svm", "oracle-svm", "untrained", kRerank}},
+                                false);
+  const auto& runs = out.data["runs"];
+  const std::vector<double> oracle_curve = runs[2]["ndcg3"].get<std::vector<double>>();
+  std::ostringstream md;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const std::vector<double> tpp = runs[k]["ndcg3"].get<std::vector<double>>();
+    std::optional<std::size_t> passed;
+    for (std::size_t i = 0; i < tpp.size() && !passed; ++i)
+      if (tpp[i] >= oracle_curve[i]) passed = i + 1;
+    out.data["feedbacks_to_pass_oracle"][runs[k]["label"].get<std::string>()] =
+        passed ? nlohmann::json(*passed) : nlohmann::json(nullptr);
+    md << runs[k]["label"].get<std::string>() << " reaches Oracle-svm's nDCG@3 "
+       << (passed ? "after " + std::to_string(*passed) + " feedbacks" : "not within " + std::to_string(tpp.size()) + " feedbacks")
+       << ". ";
+  }
+  out.markdown += md.str() + "\n\n";
+  return out;
+}
+
+ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base) {
+  const Variant v{"TPP (untrained)", "tpp", "untrained", kRerank};
+  const EvalResult r = run(dataset, base, v);
+  ExperimentOutput out;
+  out.name = "regret";
+  out.data = {{"experiment", out.name}, {"run", result_json(v, r)}};
+  const auto x = iterations_axis(r.regret.size());
+  Figure figure{"Average regret of TPP (" + dataset.name + ")", "feedbacks T", "REG_T (Likert points)", {}, {}};
+  figure.series.push_back({"TPP average regret", x, r.regret});
+  // The O(1/sqrt T) shape through the first point, for comparison of the decay.
+  std::vector<double> shape;
+  for (std::size_t t = 1; t <= r.regret.size(); ++t) shape.push_back(r.regret.front() / std::sqrt(static_cast<double>(t)));
+  figure.series.push_back({"REG_1 / sqrt(T)", x, shape, true});
+  std::ostringstream md;
+  md << "### Average regret\n\n" << context_line(dataset, base) << "REG_T after 1, 5, 10 and " << r.regret.size()
+     << " feedbacks: " << number(r.regret.front());
+  for (const std::size_t t : {std::size_t{5}, std::size_t{10}})
+    if (t <= r.regret.size()) md << ", " << number(r.regret[t - 1]);
+  md << ", " << number(r.regret.back()) << " (Likert points).";
+  if (const auto& ref = r.regret_reference) {
+    md << " Theorem 1's reference 2C|w*|/(alpha sqrt T) with C = " << number(ref->feature_bound, 2) << ", |w*| = "
+       << number(ref->w_star_norm, 3) << " (least-squares fit of the user's scores on phi, R^2 = " << number(ref->w_star_r2, 2)
+       << ")";
+    if (!ref->curve.empty())
+      md << ", alpha = " << number(ref->alpha, 2) << " (from " << ref->alpha_samples << " feedbacks): "
+         << number(ref->curve.front(), 1) << " at T = 1, " << number(ref->curve.back(), 1) << " at T = " << ref->curve.size()
+         << ". The bound is loose by orders of magnitude (the user is far from linear in phi); its 1/sqrt T shape is drawn "
+            "through the first point.";
+    else
+      md << "; alpha could not be estimated (no feedback with known scores).";
+  }
+  md << "\n\n![" << figure.title << "](regret.svg)\n\n";
+  out.figures.push_back({"regret", figure});
+  out.markdown = md.str();
+  return out;
+}
+
+}  // namespace
+
+ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base) {
+  if (name == "algorithms") return algorithms(dataset, base);
+  if (name == "generalization") return generalization(dataset, base);
+  if (name == "feedback")
+    return curves(dataset, base, "feedback", "Weaker feedback: TPP (untrained)",
+                  {{"click-one-to-replace-top", "tpp", "untrained", FeedbackModel::kClickOneToReplaceTop},
+                   {"click-one-from-5", "tpp", "untrained", FeedbackModel::kClickOneFromFive},
+                   {"approximate-argmax", "tpp", "untrained", FeedbackModel::kApproximateArgmax}},
+                  true);
+  if (name == "oracle") return oracle(dataset, base);
+  if (name == "regret") return regret(dataset, base);
+  if (name == "waypoint")
+    return curves(dataset, base, "waypoint", "Waypoint-correction feedback: TPP (untrained)",
+                  {{"re-rank (click-one-to-replace-top)", "tpp", "untrained", FeedbackModel::kClickOneToReplaceTop},
+                   {"waypoint-correction", "tpp", "untrained", FeedbackModel::kWaypointCorrection},
+                   {"mixed (re-rank or correction)", "tpp", "untrained", FeedbackModel::kMixed}},
+                  false);
+  std::string known;
+  for (const auto& n : experiment_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError("", "experiment", "unknown experiment '" + name + "' (available: " + known + ")");
+}
+
+}  // namespace coactive
