@@ -59,6 +59,15 @@ add_library(coactive_eval
 add_library(coactive::eval ALIAS coactive_eval)
 target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE coactive_warnings)
 
+add_library(coactive_suites
+  suites/dataset_build.cpp
+  suites/grocery.cpp
+  suites/household.cpp
+  suites/scene_builder.cpp
+  suites/suite.cpp)
+add_library(coactive::suites ALIAS coactive_suites)
+target_link_libraries(coactive_suites PUBLIC coactive_eval PRIVATE coactive_warnings)
+
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)
-target_link_libraries(coactive_coactive INTERFACE coactive_eval)
+target_link_libraries(coactive_coactive INTERFACE coactive_eval coactive_suites)

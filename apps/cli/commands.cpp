@@ -24,6 +24,7 @@
 #include "coactive/core/error.h"
 #include "coactive/core/scene.h"
 #include "coactive/robot/robot_model.h"
+#include "coactive/suites/suite.h"
 
 namespace coactive::cli {
 namespace {
@@ -424,6 +425,79 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
 }
 
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common) { return check_scene(options, common); }
+
+namespace {
+
+nlohmann::json suite_summary_json(const Suite& suite) {
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const SuiteTask& task : suite.tasks) {
+    nlohmann::json scenarios = nlohmann::json::array();
+    for (const SuiteScenario& scenario : task.scenarios)
+      scenarios.push_back({{"id", scenario.id},
+                           {"role", scenario.role},
+                           {"split", scenario.split},
+                           {"environment", scenario.environment},
+                           {"object", scenario.object},
+                           {"scene", scenario.scene.name},
+                           {"objects", scenario.scene.objects.size()}});
+    tasks.push_back({{"id", task.id},
+                     {"category", task.category},
+                     {"activity", task.activity},
+                     {"description", task.description},
+                     {"scenarios", scenarios}});
+  }
+  return {{"name", suite.name},
+          {"robot", suite.robot},
+          {"seed", suite.seed},
+          {"scenarios", suite.scenario_count()},
+          {"tasks", tasks}};
+}
+
+void print_suite(const Suite& suite) {
+  std::cout << suite.name << ": " << suite.tasks.size() << " tasks, " << suite.scenario_count() << " scenarios on the "
+            << suite.robot << " (seed " << suite.seed << ")\n";
+  for (const SuiteTask& task : suite.tasks) {
+    std::cout << "  " << std::left << std::setw(32) << task.id << std::setw(13) << task.category << std::setw(15)
+              << task.activity << task.description << "\n";
+    for (const SuiteScenario& scenario : task.scenarios)
+      std::cout << "      " << std::setw(16) << scenario.id << std::setw(6) << scenario.role << std::setw(17)
+                << scenario.environment << scenario.object << " (" << scenario.scene.objects.size() << " objects)\n";
+  }
+  std::cout << std::right;
+}
+
+}  // namespace
+
+int run_suite_list(const SuiteCommandOptions& options, const CommonOptions& common) {
+  const std::vector<std::string> names = options.suite.empty() ? suite_names() : std::vector<std::string>{options.suite};
+  nlohmann::json suites = nlohmann::json::array();
+  for (const std::string& name : names) {
+    const Suite suite = make_suite(name, options.seed);
+    if (common.json)
+      suites.push_back(suite_summary_json(suite));
+    else
+      print_suite(suite);
+  }
+  if (common.json) std::cout << nlohmann::json{{"suites", suites}}.dump(2) << "\n";
+  return 0;
+}
+
+int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& common) {
+  const Suite suite = make_suite(options.suite, options.seed);
+  write_suite_scenes(suite, options.out);
+  if (common.json)
+    std::cout << nlohmann::json{{"suite", suite.name},
+                                {"seed", suite.seed},
+                                {"out", options.out},
+                                {"tasks", suite.tasks.size()},
+                                {"scenarios", suite.scenario_count()}}
+                     .dump(2)
+              << "\n";
+  else
+    std::cout << "wrote " << suite.scenario_count() << " scenes of " << suite.tasks.size() << " " << suite.name
+              << " tasks and suite.json to " << options.out << "\n";
+  return 0;
+}
 
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common) {
   const RobotModel robot = load_selected(selection, common);

@@ -81,6 +81,12 @@ struct RankCommandOptions {
   std::uint64_t seed = 1;
 };
 
+struct SuiteCommandOptions {
+  std::string suite;  ///< "household", "grocery"; empty (list only): both
+  std::uint64_t seed = 1;
+  std::string out;    ///< folder the scenes are written to
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
@@ -93,6 +99,10 @@ int run_rank(const RankCommandOptions& options, const CommonOptions& common);
 /// The feature table as text, JSON or the Markdown of docs/features.md.
 int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);
+/// The tasks, categories, scenarios and splits of the benchmark suites.
+int run_suite_list(const SuiteCommandOptions& options, const CommonOptions& common);
+/// Writes a suite's scenes and its suite.json skeleton to `out`.
+int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);
 

@@ -187,6 +187,23 @@ int main(int argc, char** argv) {
   check->add_option("file", check_options.scene_file, "Scene file")->required();
   check->add_option("--seed", check_options.seed, "Seed of the IK restarts")->check(kSeed)->capture_default_str();
 
+  CLI::App* suite = app.add_subcommand("suite", "The benchmark suites (household, grocery): tasks and scenes");
+  suite->require_subcommand(1);
+  cli::SuiteCommandOptions suite_list_options;
+  CLI::App* suite_list = suite->add_subcommand("list", "Tasks, categories, scenarios and splits of the suites");
+  suite_list->add_option("--suite", suite_list_options.suite, "household or grocery (default: both)");
+  suite_list->add_option("--seed", suite_list_options.seed, "Seed of the scene generation")
+      ->check(kSeed)
+      ->capture_default_str();
+  cli::SuiteCommandOptions suite_scenes_options;
+  CLI::App* suite_scenes =
+      suite->add_subcommand("scenes", "Write every scene of a suite and its suite.json skeleton to a folder");
+  suite_scenes->add_option("--suite", suite_scenes_options.suite, "household or grocery")->required();
+  suite_scenes->add_option("--out", suite_scenes_options.out, "Folder to write to (created when missing)")->required();
+  suite_scenes->add_option("--seed", suite_scenes_options.seed, "Seed of the scene generation")
+      ->check(kSeed)
+      ->capture_default_str();
+
   CLI::App* robot = app.add_subcommand("robot", "Robot models");
   robot->require_subcommand(1);
   cli::RobotSelection info_selection;
@@ -199,7 +216,8 @@ int main(int argc, char** argv) {
   add_robot_options(*fk, fk_selection);
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
-  for (CLI::App* command : {run, sample, bench_sample, features, feature_table, eval, train, rank, check, info, fk}) {
+  for (CLI::App* command :
+       {run, sample, bench_sample, features, feature_table, eval, train, rank, check, suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -232,6 +250,8 @@ int main(int argc, char** argv) {
         throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");
       return cli::run_features(features_options, common);
     }
+    if (*suite_list) return cli::run_suite_list(suite_list_options, common);
+    if (*suite_scenes) return cli::run_suite_scenes(suite_scenes_options, common);
     if (*info) return cli::run_robot_info(info_selection, common);
     if (*fk) return cli::run_fk(fk_selection, joint_values, common);
     return cli::run_main_job(run_options, common);
