@@ -39,10 +39,57 @@ CliRun run(const std::string& arguments) {
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
        {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "scene check",
-        "robot info", "fk"}) {
+        "suite list", "suite scenes", "robot info", "fk"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
+  }
+}
+
+TEST(Cli, SuiteListJson) {
+  const CliRun r = run("suite list --suite grocery --seed 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc["suites"].size(), 1u);
+  const auto& suite = doc["suites"][0];
+  EXPECT_EQ(suite["name"], "grocery");
+  EXPECT_EQ(suite["robot"], "baxter");
+  EXPECT_EQ(suite["seed"], 3);
+  ASSERT_EQ(suite["tasks"].size(), 16u);
+  EXPECT_EQ(suite["tasks"][0]["id"], "flower-vase");
+  EXPECT_EQ(suite["tasks"][0]["category"], "manipulation");
+  const auto& scenarios = suite["tasks"][0]["scenarios"];
+  ASSERT_EQ(scenarios.size(), 5u);
+  EXPECT_EQ(scenarios[2]["split"], "new-object");
+  EXPECT_EQ(scenarios[2]["environment"], "checkout-lane");
+  EXPECT_EQ(scenarios[2]["object"], "potted_plant");
+  const CliRun both = run("suite list --json");
+  ASSERT_EQ(both.code, 0) << both.err;
+  const auto all = nlohmann::json::parse(both.out);
+  ASSERT_EQ(all["suites"].size(), 2u);
+  EXPECT_EQ(all["suites"][0]["tasks"].size(), 35u);
+  EXPECT_EQ(all["suites"][0]["scenarios"], 175);
+}
+
+TEST(Cli, SuiteScenesWritesReadableScenes) {
+  testing::TempDir dir;
+  const CliRun r = run("suite scenes --suite household --seed 2 --out " + (dir.path() / "h").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto suite = nlohmann::json::parse(testing::read_text(dir.path() / "h" / "suite.json"));
+  EXPECT_EQ(suite["seed"], 2);
+  ASSERT_EQ(suite["tasks"].size(), 35u);
+  const std::string scene = suite["tasks"][8]["scenarios"][3]["scene"];
+  EXPECT_EQ(scene, "pour-bottle-into-cup/new-environment/scene.json");
+  const CliRun check = run("scene check " + (dir.path() / "h" / scene).string());
+  EXPECT_EQ(check.code, 0) << check.err;
+}
+
+TEST(Cli, UnknownSuiteIsBadInput) {
+  for (const std::string command : {"suite list --suite warehouse", "suite scenes --suite warehouse --out /tmp/x"}) {
+    const CliRun r = run(command);
+    EXPECT_EQ(r.code, 2) << command;
+    EXPECT_NE(r.err.find("--suite"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("warehouse"), std::string::npos) << r.err;
   }
 }
 
