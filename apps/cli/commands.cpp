@@ -27,6 +27,7 @@
 #include "coactive/robot/robot_model.h"
 #include "coactive/suites/expert.h"
 #include "coactive/suites/expert_user.h"
+#include "coactive/suites/suite.h"
 
 namespace coactive::cli {
 namespace {
@@ -435,6 +436,79 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
 
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common) { return check_scene(options, common); }
 
+namespace {
+
+nlohmann::json suite_summary_json(const Suite& suite) {
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const SuiteTask& task : suite.tasks) {
+    nlohmann::json scenarios = nlohmann::json::array();
+    for (const SuiteScenario& scenario : task.scenarios)
+      scenarios.push_back({{"id", scenario.id},
+                           {"role", scenario.role},
+                           {"split", scenario.split},
+                           {"environment", scenario.environment},
+                           {"object", scenario.object},
+                           {"scene", scenario.scene.name},
+                           {"objects", scenario.scene.objects.size()}});
+    tasks.push_back({{"id", task.id},
+                     {"category", task.category},
+                     {"activity", task.activity},
+                     {"description", task.description},
+                     {"scenarios", scenarios}});
+  }
+  return {{"name", suite.name},
+          {"robot", suite.robot},
+          {"seed", suite.seed},
+          {"scenarios", suite.scenario_count()},
+          {"tasks", tasks}};
+}
+
+void print_suite(const Suite& suite) {
+  std::cout << suite.name << ": " << suite.tasks.size() << " tasks, " << suite.scenario_count() << " scenarios on the "
+            << suite.robot << " (seed " << suite.seed << ")\n";
+  for (const SuiteTask& task : suite.tasks) {
+    std::cout << "  " << std::left << std::setw(32) << task.id << std::setw(13) << task.category << std::setw(15)
+              << task.activity << task.description << "\n";
+    for (const SuiteScenario& scenario : task.scenarios)
+      std::cout << "      " << std::setw(16) << scenario.id << std::setw(6) << scenario.role << std::setw(17)
+                << scenario.environment << scenario.object << " (" << scenario.scene.objects.size() << " objects)\n";
+  }
+  std::cout << std::right;
+}
+
+}  // namespace
+
+int run_suite_list(const SuiteCommandOptions& options, const CommonOptions& common) {
+  const std::vector<std::string> names = options.suite.empty() ? suite_names() : std::vector<std::string>{options.suite};
+  nlohmann::json suites = nlohmann::json::array();
+  for (const std::string& name : names) {
+    const Suite suite = make_suite(name, options.seed);
+    if (common.json)
+      suites.push_back(suite_summary_json(suite));
+    else
+      print_suite(suite);
+  }
+  if (common.json) std::cout << nlohmann::json{{"suites", suites}}.dump(2) << "\n";
+  return 0;
+}
+
+int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& common) {
+  const Suite suite = make_suite(options.suite, options.seed);
+  write_suite_scenes(suite, options.out);
+  if (common.json)
+    std::cout << nlohmann::json{{"suite", suite.name},
+                                {"seed", suite.seed},
+                                {"out", options.out},
+                                {"tasks", suite.tasks.size()},
+                                {"scenarios", suite.scenario_count()}}
+                     .dump(2)
+              << "\n";
+  else
+    std::cout << "wrote " << suite.scenario_count() << " scenes of " << suite.tasks.size() << " " << suite.name
+              << " tasks and suite.json to " << options.out << "\n";
+  return 0;
+}
+
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common) {
   const RobotModel robot = load_selected(selection, common);
   if (common.json) {
@@ -709,6 +783,56 @@ std::string machine_description() {
 }
 
 }  // namespace
+
+int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOptions& common) {
+  const Suite suite = make_suite(options.suite, options.seed);
+  const SimulatedExpert expert(builtin_user(options.labeller, "--labeller"));
+  // Each scene's labels draw from a generator seeded by the build seed and the scene's name.
+  const Labeller labeller = [&](const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& candidates) {
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the name
+    for (const unsigned char c : scene.name) h = (h ^ c) * 1099511628211ULL;
+    Rng rng(derive_seed(derive_seed(options.seed, 0x1abe11e5ULL), h));
+    return expert.label(scene, world, candidates, rng);
+  };
+  DatasetBuildOptions build;
+  build.candidates = options.candidates;
+  build.seed = options.seed;
+  build.tasks = options.tasks;
+  build.sampler.threads = options.threads;
+  ProgressBar bar(!options.quiet && !common.json, "dataset " + options.suite);
+  const DatasetBuildReport report = build_dataset(
+      suite, build, labeller, options.out,
+      [&bar](std::size_t done, std::size_t total, const ScenarioBuildResult&) { bar(done, total); });
+  bar.finish();
+  std::size_t short_count = 0;
+  nlohmann::json shortfalls = nlohmann::json::array();
+  for (const ScenarioBuildResult& r : report.scenarios)
+    if (r.found < r.wanted) {
+      ++short_count;
+      shortfalls.push_back({{"task", r.task}, {"scenario", r.scenario}, {"found", r.found}, {"wanted", r.wanted},
+                            {"included", r.included}, {"message", r.message}});
+      std::cerr << "warning: " << r.task << "/" << r.scenario << ": " << r.found << " of " << r.wanted << " candidates"
+                << (r.included ? "" : " (left out)") << (r.message.empty() ? "" : ": " + r.message) << "\n";
+    }
+  for (const std::string& task : report.excluded_tasks) std::cerr << "warning: task " << task << " left out\n";
+  const std::size_t tasks_written = (options.tasks.empty() ? suite.tasks.size() : options.tasks.size()) - report.excluded_tasks.size();
+  if (common.json) {
+    std::cout << nlohmann::json{{"suite", options.suite},     {"out", options.out},
+                                {"seed", options.seed},       {"labeller", options.labeller},
+                                {"scenarios", report.scenarios.size()}, {"trajectories", report.trajectories},
+                                {"tasks", tasks_written},     {"excluded_tasks", report.excluded_tasks},
+                                {"short_scenarios", shortfalls}, {"seconds", report.seconds}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << "dataset " << options.suite << " -> " << options.out << ": " << tasks_written << " tasks, "
+              << report.scenarios.size() << " scenarios, " << report.trajectories << " labelled trajectories ("
+              << options.labeller << "), seed " << options.seed << ", " << std::fixed << std::setprecision(1)
+              << report.seconds << " s" << (short_count ? ", " + std::to_string(short_count) + " scenarios short" : "")
+              << "\n";
+  }
+  return tasks_written == 0 ? static_cast<int>(ExitCode::kInfeasible) : 0;
+}
 
 int run_experiment_command(const ExperimentCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.datasets.front(), common.package_paths);

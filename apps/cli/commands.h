@@ -97,6 +97,24 @@ struct RankCommandOptions {
   std::uint64_t seed = 1;
 };
 
+struct SuiteCommandOptions {
+  std::string suite;  ///< "household", "grocery"; empty (list only): both
+  std::uint64_t seed = 1;
+  std::string out;    ///< folder the scenes are written to
+};
+
+/// `coactive dataset build`.
+struct DatasetBuildCommandOptions {
+  std::string suite;
+  std::string out;
+  std::uint64_t seed = 1;
+  std::size_t candidates = 60;
+  std::string labeller = "expert";  ///< a built-in simulated user (docs/expert.md)
+  std::vector<std::string> tasks;   ///< only these tasks (empty: all)
+  std::size_t threads = 0;
+  bool quiet = false;
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
@@ -111,6 +129,13 @@ int run_rank(const RankCommandOptions& options, const CommonOptions& common);
 /// The feature table as text, JSON or the Markdown of docs/features.md.
 int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);
+/// The tasks, categories, scenarios and splits of the benchmark suites.
+int run_suite_list(const SuiteCommandOptions& options, const CommonOptions& common);
+/// Samples, labels and writes a suite's dataset; exit 0 also when some scenario fell short
+/// (reported on stderr and in the JSON), 3 when no task is left.
+int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOptions& common);
+/// Writes a suite's scenes and its suite.json skeleton to `out`.
+int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);
 

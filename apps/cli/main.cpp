@@ -232,12 +232,48 @@ int main(int argc, char** argv) {
   report->add_option("--out", report_options.out, "Markdown file to write (e.g. docs/results.md)")->required();
   report->add_option("--figures", report_options.figures, "Directory of the JSON and SVG files (default: results/ beside --out)");
 
+  cli::DatasetBuildCommandOptions dataset_options;
+  CLI::App* dataset = app.add_subcommand("dataset", "Labelled datasets");
+  dataset->require_subcommand(1);
+  CLI::App* dataset_build =
+      dataset->add_subcommand("build", "Sample candidates for every scenario of a suite, label them, write the dataset");
+  dataset_build->add_option("--suite", dataset_options.suite, "household or grocery")->required();
+  dataset_build->add_option("--out", dataset_options.out, "Dataset directory to write")->required();
+  dataset_build->add_option("--seed", dataset_options.seed, "Seed of the scenes, the sampler and the labels")
+      ->check(kSeed)
+      ->capture_default_str();
+  dataset_build->add_option("--candidates", dataset_options.candidates, "Candidates per scenario")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  dataset_build->add_option("--labeller", dataset_options.labeller, "The simulated user who labels (docs/expert.md)")
+      ->capture_default_str();
+  dataset_build->add_option("--tasks", dataset_options.tasks, "Only these task ids (comma separated)")->delimiter(',');
+  dataset_build->add_option("--threads", dataset_options.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  dataset_build->add_flag("--quiet", dataset_options.quiet, "No progress bar");
+
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
   cli::SceneCommandOptions check_options;
   CLI::App* check = scene->add_subcommand("check", "Validate a scene; report goal reachability and clearances");
   check->add_option("file", check_options.scene_file, "Scene file")->required();
   check->add_option("--seed", check_options.seed, "Seed of the IK restarts")->check(kSeed)->capture_default_str();
+
+  CLI::App* suite = app.add_subcommand("suite", "The benchmark suites (household, grocery): tasks and scenes");
+  suite->require_subcommand(1);
+  cli::SuiteCommandOptions suite_list_options;
+  CLI::App* suite_list = suite->add_subcommand("list", "Tasks, categories, scenarios and splits of the suites");
+  suite_list->add_option("--suite", suite_list_options.suite, "household or grocery (default: both)");
+  suite_list->add_option("--seed", suite_list_options.seed, "Seed of the scene generation")
+      ->check(kSeed)
+      ->capture_default_str();
+  cli::SuiteCommandOptions suite_scenes_options;
+  CLI::App* suite_scenes =
+      suite->add_subcommand("scenes", "Write every scene of a suite and its suite.json skeleton to a folder");
+  suite_scenes->add_option("--suite", suite_scenes_options.suite, "household or grocery")->required();
+  suite_scenes->add_option("--out", suite_scenes_options.out, "Folder to write to (created when missing)")->required();
+  suite_scenes->add_option("--seed", suite_scenes_options.seed, "Seed of the scene generation")
+      ->check(kSeed)
+      ->capture_default_str();
 
   CLI::App* robot = app.add_subcommand("robot", "Robot models");
   robot->require_subcommand(1);
@@ -252,7 +288,8 @@ int main(int argc, char** argv) {
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
   for (CLI::App* command :
-       {run, sample, bench_sample, features, feature_table, eval, train, rank, experiment, report, check, info, fk}) {
+       {run, sample, bench_sample, features, feature_table, eval, train, rank, experiment, report, dataset_build, check,
+        suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
   }
@@ -283,6 +320,7 @@ int main(int argc, char** argv) {
       return cli::run_experiment_command(experiment_options, common);
     }
     if (*report) return cli::run_report(report_options, common);
+    if (*dataset_build) return cli::run_dataset_build(dataset_options, common);
     if (*train) return cli::run_train(train_options, train_out, common);
     if (*rank) return cli::run_rank(rank_options, common);
     if (*features) {
@@ -290,6 +328,8 @@ int main(int argc, char** argv) {
         throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");
       return cli::run_features(features_options, common);
     }
+    if (*suite_list) return cli::run_suite_list(suite_list_options, common);
+    if (*suite_scenes) return cli::run_suite_scenes(suite_scenes_options, common);
     if (*info) return cli::run_robot_info(info_selection, common);
     if (*fk) return cli::run_fk(fk_selection, joint_values, common);
     return cli::run_main_job(run_options, common);
