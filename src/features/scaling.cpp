@@ -1,6 +1,7 @@
 #include "coactive/features/scaling.h"
 
 #include <cmath>
+#include <limits>
 
 namespace coactive {
 
@@ -20,11 +21,14 @@ FeatureScaling FeatureScaling::fit(const Eigen::MatrixXd& features, std::vector<
 }
 
 Eigen::VectorXd FeatureScaling::apply(const Eigen::VectorXd& phi) const {
-  return ((phi - offset).array() * scale.array()).matrix();
+  return ((phi - offset).array() * scale.array()).cwiseMax(-clip).cwiseMin(clip).matrix();
 }
 
 Eigen::MatrixXd FeatureScaling::apply_rows(const Eigen::MatrixXd& features) const {
-  return ((features.rowwise() - offset.transpose()).array().rowwise() * scale.transpose().array()).matrix();
+  return ((features.rowwise() - offset.transpose()).array().rowwise() * scale.transpose().array())
+      .cwiseMax(-clip)
+      .cwiseMin(clip)
+      .matrix();
 }
 
 nlohmann::json FeatureScaling::to_json() const {
@@ -32,12 +36,13 @@ nlohmann::json FeatureScaling::to_json() const {
           {"names", names},
           {"offset", std::vector<double>(offset.data(), offset.data() + offset.size())},
           {"scale", std::vector<double>(scale.data(), scale.data() + scale.size())},
+          {"clip", std::isfinite(clip) ? nlohmann::json(clip) : nlohmann::json(nullptr)},
           {"bound", bound},
           {"samples", samples}};
 }
 
 FeatureScaling FeatureScaling::from_json(const JsonField& field, const std::vector<std::string>& expected_names) {
-  field.allow_only({"kind", "names", "offset", "scale", "bound", "samples"});
+  field.allow_only({"kind", "names", "offset", "scale", "clip", "bound", "samples"});
   if (field.at("kind").as_string() != "standardise") field.at("kind").fail("expected \"standardise\"");
   FeatureScaling scaling;
   scaling.names = field.at("names").as_string_array();
@@ -51,6 +56,9 @@ FeatureScaling FeatureScaling::from_json(const JsonField& field, const std::vect
   scaling.scale = Eigen::Map<const Eigen::VectorXd>(scale.data(), static_cast<Eigen::Index>(scale.size()));
   for (std::size_t j = 0; j < scale.size(); ++j)
     if (!(scale[j] > 0.0)) field.at("scale").at(j).fail("scale factors must be positive");
+  // Files written before clipping existed have no "clip": they are read unclipped, as written.
+  scaling.clip = std::numeric_limits<double>::infinity();
+  if (const auto clip = field.find("clip"); clip && !clip->value().is_null()) scaling.clip = clip->as_positive_number();
   scaling.bound = field.at("bound").as_number();
   const double samples = field.at("samples").as_number();
   if (samples < 0 || samples > 1e15 || samples != std::floor(samples)) field.at("samples").fail("expected a count");

@@ -259,6 +259,20 @@ TEST(FeatureScaling, StandardisesAndRoundTrips) {
   EXPECT_EQ(loaded.apply(rows.row(3).transpose()), scaling.apply(rows.row(3).transpose()));
   COACTIVE_EXPECT_INPUT_ERROR(FeatureScaling::from_json(JsonField(saved, "model.json", "scaling"), {"a", "b"}),
                               "model\\.json: scaling\\.names: the feature names differ");
+  // A dimension nearly constant in the fitting data is clipped at 10 standard deviations on
+  // new data: 1000 rows of 0 and one of 1e-3 have sd ~3.16e-5, so 1 would scale to ~3.2e4.
+  Eigen::MatrixXd rare = Eigen::MatrixXd::Zero(1001, 1);
+  rare(1000, 0) = 1e-3;
+  const FeatureScaling rare_scaling = FeatureScaling::fit(rare, {"rare"});
+  EXPECT_EQ(rare_scaling.apply(Eigen::VectorXd::Constant(1, 1.0))[0], 10.0);
+  EXPECT_EQ(rare_scaling.apply(Eigen::VectorXd::Constant(1, -1.0))[0], -10.0);
+  EXPECT_EQ(rare_scaling.apply_rows(Eigen::MatrixXd::Constant(2, 1, 1.0)), Eigen::MatrixXd::Constant(2, 1, 10.0));
+  // Saved scalings without "clip" (older files) are applied unclipped.
+  nlohmann::json old = rare_scaling.to_json();
+  old.erase("clip");
+  const FeatureScaling unclipped = FeatureScaling::from_json(JsonField(old, "old.json"), {"rare"});
+  EXPECT_NEAR(unclipped.apply(Eigen::VectorXd::Constant(1, 1.0))[0], (1.0 - rare_scaling.offset[0]) * rare_scaling.scale[0], 1e-9);
+  EXPECT_GT(unclipped.apply(Eigen::VectorXd::Constant(1, 1.0))[0], 3e4);
 }
 
 TEST(Features, CandidateSetIsTheSameWhateverTheThreadCount) {

@@ -12,12 +12,17 @@ namespace coactive {
 
 /// Per-dimension standardisation of features, fitted once on a suite's candidate sets and
 /// saved with every model: phi_scaled = (phi - offset) .* scale, offset the mean and scale
-/// 1 / standard deviation (1 for dimensions that never vary). `bound` is the largest norm of a
-/// scaled feature vector of the fitting data: the C of the regret bound ||phi|| <= C.
+/// 1 / standard deviation (1 for dimensions that never vary), then clipped to [-clip, clip]
+/// so that a dimension almost constant over the fitting data (an attribute pair met by one
+/// candidate) cannot dominate the score of new candidates. `bound` is the largest norm of a
+/// scaled feature vector of the fitting data: the C of the regret bound ||phi|| <= C (at most
+/// clip * sqrt(dimensions) for any input).
 struct FeatureScaling {
+  static constexpr double kDefaultClip = 10.0;
   std::vector<std::string> names;
   Eigen::VectorXd offset;
   Eigen::VectorXd scale;
+  double clip = kDefaultClip;  ///< standard deviations; infinity: no clipping
   double bound = 0.0;
   std::size_t samples = 0;
 
