@@ -279,6 +279,7 @@ SamplerOptions sampler_options(const SampleCommandOptions& options) {
   sampler.diversity.random_goal_bias = !options.no_goal_bias;
   sampler.diversity.random_obstacles = !options.no_random_obstacles;
   sampler.diversity.block_waypoints = !options.no_block_waypoints;
+  sampler.diversity.level = !options.no_level;
   return sampler;
 }
 

@@ -44,6 +44,7 @@ struct SampleCommandOptions {
   bool no_goal_bias = false;
   bool no_random_obstacles = false;
   bool no_block_waypoints = false;
+  bool no_level = false;
 };
 
 struct BenchSampleOptions {

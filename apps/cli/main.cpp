@@ -105,6 +105,8 @@ int main(int argc, char** argv) {
   sample->add_flag("--no-random-obstacles", sample_options.no_random_obstacles, "Diversity off: random virtual obstacles");
   sample->add_flag("--no-block-waypoints", sample_options.no_block_waypoints,
                    "Diversity off: virtual obstacles on waypoints of earlier trajectories");
+  sample->add_flag("--no-level", sample_options.no_level,
+                   "Diversity off: level candidates (held object's up axis kept near its goal direction)");
 
   CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
   bench->require_subcommand(1);

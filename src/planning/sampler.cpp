@@ -40,13 +40,56 @@ struct VirtualSphere {
   double radius;
 };
 
-/// Collision world + joint limits + virtual spheres, counting its calls (the deterministic budget).
+/// Method (d): states whose held object's z axis lies within `limit` of `up`.
+struct LevelBand {
+  Eigen::Vector3d up;  // the held object's z axis at the goal pose, in the world
+  double limit = 0.0;  // rad
+};
+
+/// Angle between the held object's z axis, the tool frame being at `tool`, and `up`.
+double held_tilt(const CollisionWorld& world, const Pose& tool, const Eigen::Vector3d& up) {
+  return std::acos(std::clamp(world.held_pose(tool).linear().col(2).dot(up), -1.0, 1.0));
+}
+
+/// An upper bound of the held object's tilt from `up` along the trajectory's straight
+/// joint-space segments: the largest tilt at points at most 0.01 rad apart in the L1 norm over
+/// the joints (waypoints included), plus half that spacing. A revolute joint turning by dq turns
+/// the object by at most |dq|, so between two such points the tilt exceeds the larger of the
+/// two by at most half their spacing.
+double level_tilt_bound(const CollisionWorld& world, const Trajectory& trajectory, const Eigen::Vector3d& up) {
+  constexpr double kSpacing = 0.01;
+  const RobotModel& robot = world.robot();
+  const auto& w = trajectory.waypoints;
+  std::vector<Pose> frames;
+  double bound = 0.0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const double at_waypoint = std::acos(std::clamp(w[i].object.linear().col(2).dot(up), -1.0, 1.0));
+    bound = std::max(bound, at_waypoint);
+    if (i == 0) continue;
+    const Eigen::VectorXd step = w[i].q - w[i - 1].q;
+    const double l1 = step.lpNorm<1>();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(l1 / kSpacing)));
+    double segment = std::max(at_waypoint, std::acos(std::clamp(w[i - 1].object.linear().col(2).dot(up), -1.0, 1.0)));
+    for (int k = 1; k < pieces; ++k) {
+      robot.forward_kinematics(w[i - 1].q + (static_cast<double>(k) / pieces) * step, frames);
+      segment = std::max(segment, held_tilt(world, frames.back(), up));
+    }
+    bound = std::max(bound, segment + 0.5 * l1 / pieces);
+  }
+  return bound;
+}
+
+/// Collision world + joint limits + virtual spheres (+ the level band of method (d)), counting
+/// its calls (the deterministic budget).
 class ArmValidityChecker : public ob::StateValidityChecker {
  public:
-  ArmValidityChecker(const ob::SpaceInformationPtr& si, const CollisionWorld& world, std::vector<VirtualSphere> spheres)
+  ArmValidityChecker(const ob::SpaceInformationPtr& si, const CollisionWorld& world, std::vector<VirtualSphere> spheres,
+                     std::optional<LevelBand> band)
       : ob::StateValidityChecker(si),
         world_(world),
         spheres_(std::move(spheres)),
+        band_(std::move(band)),
+        cos_limit_(band_ ? std::cos(band_->limit) : -1.0),
         workspace_(world.make_workspace()),
         q_(static_cast<Eigen::Index>(world.robot().dof())) {}
 
@@ -54,6 +97,11 @@ class ArmValidityChecker : public ob::StateValidityChecker {
     ++checks;
     const auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
     for (Eigen::Index j = 0; j < q_.size(); ++j) q_[j] = values[j];
+    // The band first: forward kinematics alone is much cheaper than the collision tests.
+    if (band_) {
+      world_.robot().forward_kinematics(q_, band_frames_);
+      if (world_.held_pose(band_frames_.back()).linear().col(2).dot(band_->up) < cos_limit_) return false;
+    }
     if (!world_.is_valid(q_, workspace_)) return false;
     if (spheres_.empty()) return true;
     const auto& frames = workspace_.frames();
@@ -71,8 +119,11 @@ class ArmValidityChecker : public ob::StateValidityChecker {
  private:
   const CollisionWorld& world_;
   std::vector<VirtualSphere> spheres_;
+  std::optional<LevelBand> band_;
+  double cos_limit_;
   mutable CollisionWorkspace workspace_;
   mutable Eigen::VectorXd q_;
+  mutable std::vector<Pose> band_frames_;
 };
 
 /// OMPL's uniform sampler with its own seed (OMPL seeds every RNG from one global sequence,
@@ -82,6 +133,74 @@ class SeededSampler : public ob::RealVectorStateSampler {
   SeededSampler(const ob::StateSpace* space, std::uint32_t seed) : ob::RealVectorStateSampler(space) {
     rng_.setLocalSeed(seed);
   }
+};
+
+/// Method (d)'s sampler: a seeded uniform sample pulled into the level band by damped least
+/// squares on the held object's z axis, until its tilt is at most half the band's limit (at
+/// most 12 iterations; a sample still outside is rejected by the validity checker). The
+/// Jacobian is analytic: a revolute joint with world axis a turns the z axis z at a x z.
+class LevelSampler : public ob::StateSampler {
+ public:
+  LevelSampler(const ob::StateSpace* space, std::uint32_t seed, const CollisionWorld& world, const LevelBand& band)
+      : ob::StateSampler(space),
+        uniform_(space, seed),
+        world_(world),
+        band_(band),
+        target_cos_(std::cos(0.5 * band.limit)),
+        q_(static_cast<Eigen::Index>(world.robot().dof())),
+        jacobian_(3, static_cast<Eigen::Index>(world.robot().dof())) {}
+
+  void sampleUniform(ob::State* state) override {
+    uniform_.sampleUniform(state);
+    project(state);
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    uniform_.sampleUniformNear(state, near, distance);
+    project(state);
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double std_dev) override {
+    uniform_.sampleGaussian(state, mean, std_dev);
+    project(state);
+  }
+
+ private:
+  void project(ob::State* state) {
+    constexpr int kIterations = 12;
+    constexpr double kDamping = 0.01;  // lambda^2
+    constexpr double kMaxStep = 0.5;   // rad, max-norm of one update
+    const RobotModel& robot = world_.robot();
+    auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    const auto& bounds = space_->as<ob::RealVectorStateSpace>()->getBounds();
+    for (Eigen::Index j = 0; j < q_.size(); ++j) q_[j] = values[j];
+    for (int iteration = 0; iteration < kIterations; ++iteration) {
+      robot.forward_kinematics(q_, frames_);
+      const Eigen::Vector3d z = world_.held_pose(frames_.back()).linear().col(2);
+      if (z.dot(band_.up) >= target_cos_) break;
+      jacobian_.setZero();
+      for (std::size_t i = 0; i < robot.frames().size(); ++i) {
+        const ChainFrame& frame = robot.frames()[i];
+        if (frame.joint < 0 || robot.joints()[static_cast<std::size_t>(frame.joint)].type == JointType::kPrismatic)
+          continue;
+        jacobian_.col(frame.joint) = (frames_[i].linear() * frame.axis).cross(z);
+      }
+      const Eigen::Matrix3d damped = jacobian_ * jacobian_.transpose() + kDamping * Eigen::Matrix3d::Identity();
+      Eigen::VectorXd step = jacobian_.transpose() * damped.ldlt().solve(Eigen::Vector3d(band_.up - z));
+      const double largest = step.cwiseAbs().maxCoeff();
+      if (largest > kMaxStep) step *= kMaxStep / largest;
+      for (Eigen::Index j = 0; j < q_.size(); ++j)
+        q_[j] = std::clamp(q_[j] + step[j], bounds.low[static_cast<std::size_t>(j)],
+                           bounds.high[static_cast<std::size_t>(j)]);
+    }
+    for (Eigen::Index j = 0; j < q_.size(); ++j) values[j] = q_[j];
+  }
+
+  SeededSampler uniform_;
+  const CollisionWorld& world_;
+  LevelBand band_;
+  double target_cos_;
+  Eigen::VectorXd q_;
+  Eigen::Matrix3Xd jacobian_;
+  std::vector<Pose> frames_;
 };
 
 // The planners keep OMPL's default nearest-neighbour structure (GNAT). GNAT picks its pivots
@@ -116,7 +235,7 @@ struct PlanningContext {
 /// Joint space bounds: the joint limits, and for continuous joints the window of width 2 pi
 /// centred on the start value (a shortest motion never turns a joint further than pi).
 PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd& start, std::vector<VirtualSphere> spheres,
-                             std::uint32_t seed, double resolution) {
+                             std::uint32_t seed, double resolution, const std::optional<LevelBand>& band = std::nullopt) {
   const RobotModel& robot = world.robot();
   PlanningContext context;
   const auto dof = static_cast<unsigned int>(robot.dof());
@@ -129,11 +248,13 @@ PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd&
   }
   context.space->setBounds(bounds);
   auto counter = std::make_shared<std::uint32_t>(0);
-  context.space->setStateSamplerAllocator([seed, counter](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-    return std::make_shared<SeededSampler>(s, seed + 7919u * (*counter)++);
+  context.space->setStateSamplerAllocator([seed, counter, band, &world](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+    const std::uint32_t own = seed + 7919u * (*counter)++;
+    if (band) return std::make_shared<LevelSampler>(s, own, world, *band);
+    return std::make_shared<SeededSampler>(s, own);
   });
   context.si = std::make_shared<ob::SpaceInformation>(context.space);
-  context.checker = std::make_shared<ArmValidityChecker>(context.si, world, std::move(spheres));
+  context.checker = std::make_shared<ArmValidityChecker>(context.si, world, std::move(spheres), band);
   context.si->setStateValidityChecker(context.checker);
   context.si->setStateValidityCheckingResolution(resolution / context.space->getMaximumExtent());
   context.si->setup();
@@ -166,6 +287,7 @@ struct AttemptSpec {
   std::optional<std::size_t> only_goal;  // plan to this goal configuration only
   std::string planner;
   bool diversity = true;
+  bool level = false;          // method (d)
   bool full_simplify = false;  // geometric baseline: shortcut to convergence, no virtual spheres
 };
 
@@ -250,7 +372,23 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
     goal_count = 1 + static_cast<std::size_t>(rng() % goals.size());
   }
 
-  PlanningContext context = make_context(world, start, spheres, seed32(rng), options.planning_resolution);
+  // (d) level candidates: the band is the tolerance less a 10% margin for what the planner's
+  // 0.08 rad checks miss between states (the output is checked against the full tolerance).
+  std::optional<LevelBand> band;
+  if (spec.level) {
+    const Eigen::Vector3d up = world.scene().manipulated.goal.linear().col(2);
+    const double start_tilt = held_tilt(world, world.robot().tool_pose(start), up);
+    if (start_tilt > div.level_tolerance) {
+      record["level"] = {{"skipped", "the start is tilted beyond the tolerance"},
+                         {"start_tilt", start_tilt},
+                         {"tolerance", div.level_tolerance}};
+    } else {
+      band = LevelBand{up, std::max(start_tilt, 0.9 * div.level_tolerance)};
+      record["level"] = {{"tolerance", div.level_tolerance}};
+    }
+  }
+
+  PlanningContext context = make_context(world, start, spheres, seed32(rng), options.planning_resolution, band);
   auto pdef = std::make_shared<ob::ProblemDefinition>(context.si);
   {
     ob::ScopedState<> state(context.space);
@@ -336,6 +474,14 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
       attempt.outcome = Attempt::Outcome::kDuplicate;
       return attempt;
     }
+  if (band) {
+    const double bound = level_tilt_bound(world, attempt.trajectory, band->up);
+    attempt.trajectory.diversity["level"]["max_tilt"] = bound;
+    if (bound > div.level_tolerance) {
+      attempt.outcome = Attempt::Outcome::kInvalid;
+      return attempt;
+    }
+  }
   attempt.outcome = trajectory_is_valid(world, attempt.trajectory, options.segment_resolution) ? Attempt::Outcome::kPlanned
                                                                                               : Attempt::Outcome::kInvalid;
   return attempt;
@@ -357,6 +503,10 @@ void check_options(const SamplerOptions& options) {
     throw InputError("", "--time-budget", "must be a positive number of seconds, at most 1e6");
   if (!(options.diversity.min_separation >= 0.0) || !std::isfinite(options.diversity.min_separation))
     throw InputError("", "--min-separation", "must be a finite distance >= 0");
+  if (!(options.diversity.level_fraction >= 0.0) || options.diversity.level_fraction > 1.0)
+    throw InputError("", "level_fraction", "must be in [0, 1]");
+  if (!(options.diversity.level_tolerance > 0.0) || !(options.diversity.level_tolerance < std::numbers::pi / 2))
+    throw InputError("", "level_tolerance", "must be an angle in (0, pi/2) rad");
   if (options.threads > 1024) throw InputError("", "--threads", "at most 1024 threads");
 }
 
@@ -434,6 +584,13 @@ bool tally(SampleReport& report, const Attempt& attempt) {
     case Attempt::Outcome::kPlanned: return true;
   }
   return false;
+}
+
+/// Method (d) takes the attempts where floor(i x fraction) steps up: exactly that fraction of
+/// any run of attempts, spread evenly, whatever the round size and thread count.
+bool is_level_attempt(std::size_t index, double fraction) {
+  const auto i = static_cast<double>(index);
+  return std::floor((i + 1.0) * fraction) > std::floor(i * fraction);
 }
 
 std::size_t thread_count(const SamplerOptions& options) {
@@ -517,6 +674,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
         AttemptSpec spec;
         spec.seed = derive_seed(options.seed, first + k);
         spec.planner = options.planner;
+        spec.level = options.diversity.level && is_level_attempt(first + k, options.diversity.level_fraction);
         results[k] = run_attempt(world, start, goals, accepted, options, spec, run_deadline);
       });
     });

@@ -95,9 +95,11 @@ double mean_pairwise_distance(const std::vector<Trajectory>& set) {
 }
 
 TEST(Sampler, DiversityMethodsSpreadTheCandidates) {
-  // With every diversity method off, candidates crowd around the easiest path.
+  // With every diversity method off, candidates crowd around the easiest path. Methods (a) to
+  // (c) spread them; (d), level candidates, restricts the paths and is off in both sets.
   const Task task(default_scene());
   SamplerOptions diverse = fast_options(10);
+  diverse.diversity.level = false;
   SamplerOptions plain = diverse;
   plain.diversity.random_goal_bias = plain.diversity.random_obstacles = plain.diversity.block_waypoints = false;
   const auto a = sample_trajectories(task.world, task.start(), diverse);
@@ -167,6 +169,123 @@ TEST(Sampler, PartialWhenTooFewDistinctCandidatesExist) {
   EXPECT_EQ(report.status, SampleStatus::kPartial);
   EXPECT_EQ(report.trajectories.size(), 1u);
   EXPECT_GT(report.duplicates, 0u);
+}
+
+/// The held object's largest tilt from its z axis at the goal along a trajectory, computed
+/// from the recorded object poses at the waypoints and from forward kinematics at `between`
+/// evenly spaced points inside every segment (joint-space linear interpolation).
+double max_tilt_along(const Task& task, const Trajectory& t, int between) {
+  const Eigen::Vector3d up = task.scene.manipulated.goal.linear().col(2);
+  auto angle = [&](const Eigen::Matrix3d& r) { return std::acos(std::clamp(r.col(2).dot(up), -1.0, 1.0)); };
+  double worst = 0.0;
+  for (std::size_t i = 0; i < t.waypoints.size(); ++i) {
+    worst = std::max(worst, angle(t.waypoints[i].object.linear()));
+    if (i == 0) continue;
+    for (int k = 1; k <= between; ++k) {
+      const double s = static_cast<double>(k) / (between + 1);
+      const Eigen::VectorXd q = (1 - s) * t.waypoints[i - 1].q + s * t.waypoints[i].q;
+      const Pose object = task.robot.forward_kinematics(q).back() * task.scene.manipulated.grasp;
+      worst = std::max(worst, angle(object.linear()));
+    }
+  }
+  return worst;
+}
+
+/// A level attempt that planned in the band (a skipped one says why instead).
+bool marked_level(const Trajectory& t) {
+  return t.diversity.contains("level") && t.diversity["level"].contains("max_tilt") &&
+         !t.diversity["level"].contains("skipped");
+}
+
+TEST(Sampler, LevelCandidatesKeepTheCupUpright) {
+  const Task task(default_scene());
+  const SamplerOptions options = fast_options(20);
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  expect_valid_output(task, report.trajectories, options.waypoints);
+  const double tolerance = options.diversity.level_tolerance;
+  std::size_t level = 0, level_within = 0, other_within = 0;
+  for (const Trajectory& t : report.trajectories) {
+    // Recorded waypoint poses agree with forward kinematics (the check above looks at one).
+    const Pose object = task.robot.forward_kinematics(t.waypoints[10].q).back() * task.scene.manipulated.grasp;
+    EXPECT_LT(rotation_distance(object.linear(), t.waypoints[10].object.linear()), 1e-9);
+    const double tilt = max_tilt_along(task, t, 20);
+    if (marked_level(t)) {
+      ++level;
+      EXPECT_DOUBLE_EQ(t.diversity["level"]["tolerance"].get<double>(), tolerance) << t.id;
+      // The recorded bound is an upper bound of the independently computed tilt.
+      EXPECT_GE(t.diversity["level"]["max_tilt"].get<double>() + 1e-9, tilt) << t.id;
+      EXPECT_LE(tilt, tolerance) << t.id;
+      if (tilt <= tolerance) ++level_within;
+    } else if (tilt <= tolerance) {
+      ++other_within;
+    }
+  }
+  EXPECT_GE(level_within, options.count / 4) << level << " level candidates";
+  EXPECT_EQ(level_within, level);
+  // Without the method, hardly any candidate is that careful.
+  SamplerOptions off = options;
+  off.diversity.level = false;
+  const SampleReport plain = sample_trajectories(task.world, task.start(), off);
+  ASSERT_EQ(plain.status, SampleStatus::kComplete) << plain.message;
+  std::size_t plain_within = 0;
+  for (const Trajectory& t : plain.trajectories) {
+    EXPECT_FALSE(t.diversity.contains("level")) << t.id;
+    if (max_tilt_along(task, t, 20) <= tolerance) ++plain_within;
+  }
+  EXPECT_LT(plain_within, level_within) << other_within << " unmarked level-enough candidates with the method on";
+}
+
+TEST(Sampler, LevelCandidatesOnBaxter) {
+  const Task task(builtin_scene("baxter-checkout"));
+  SamplerOptions options = fast_options(10);
+  options.diversity.level_fraction = 0.5;
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  expect_valid_output(task, report.trajectories, options.waypoints);
+  std::size_t level = 0;
+  for (const Trajectory& t : report.trajectories) {
+    if (!marked_level(t)) continue;
+    ++level;
+    EXPECT_LE(max_tilt_along(task, t, 20), options.diversity.level_tolerance) << t.id;
+  }
+  EXPECT_GE(level, 3u);
+}
+
+TEST(Sampler, TiltedStartSkipsTheLevelMethod) {
+  const Task task(default_scene());
+  Eigen::VectorXd start = task.start();
+  start[5] -= 0.6;  // wrist flex: the cup tilts by about 0.6 rad
+  auto ws = task.world.make_workspace();
+  ASSERT_TRUE(task.world.is_valid(start, ws));
+  const Eigen::Vector3d up = task.scene.manipulated.goal.linear().col(2);
+  const Pose object = task.robot.forward_kinematics(start).back() * task.scene.manipulated.grasp;
+  const double start_tilt = std::acos(std::clamp(object.linear().col(2).dot(up), -1.0, 1.0));
+  SamplerOptions options = fast_options(5);
+  ASSERT_GT(start_tilt, options.diversity.level_tolerance);
+  const SampleReport report = sample_trajectories(task.world, start, options);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  std::size_t skipped = 0;
+  for (const Trajectory& t : report.trajectories) {
+    EXPECT_FALSE(marked_level(t)) << t.id;
+    if (!t.diversity.contains("level")) continue;
+    ++skipped;
+    EXPECT_TRUE(t.diversity["level"].contains("skipped")) << t.id;
+    EXPECT_NEAR(t.diversity["level"]["start_tilt"].get<double>(), start_tilt, 1e-9) << t.id;
+  }
+  EXPECT_GT(skipped, 0u);
+}
+
+TEST(Sampler, BadLevelOptionsNameTheOption) {
+  const Task task(default_scene());
+  SamplerOptions options = fast_options(2);
+  options.diversity.level_fraction = 1.5;
+  COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "level_fraction");
+  options = fast_options(2);
+  options.diversity.level_tolerance = 0.0;
+  COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "level_tolerance");
+  options.diversity.level_tolerance = 2.0;
+  COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "level_tolerance");
 }
 
 TEST(WaypointCorrection, ReplansThroughTheMovedWaypoint) {

@@ -34,6 +34,13 @@ struct DiversityOptions {
   /// (c) virtual spheres on waypoints of trajectories already sampled.
   bool block_waypoints = true;
   int blocked_waypoints_max = 3;
+  /// (d) level candidates: a fraction `level_fraction` (in [0, 1]) of the attempts keeps the
+  /// held object's z axis within `level_tolerance` (rad, in (0, pi/2)) of its z axis at the goal
+  /// pose at every point of the path. Skipped, and recorded as such, when the start is already
+  /// tilted beyond the tolerance.
+  bool level = true;
+  double level_fraction = 0.4;
+  double level_tolerance = 0.25;  ///< rad
   /// Two candidates are near-duplicates when object_path_distance < this (m).
   double min_separation = 0.02;
 };
