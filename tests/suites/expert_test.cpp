@@ -432,10 +432,11 @@ TEST(ExpertNoise, StandardNormalMoments) {
 struct SampledTask {
   explicit SampledTask(const std::string& name)
       : scene(builtin_scene(name)), robot(RobotModel::load(scene.robot, scene.source)), world(scene, robot) {}
-  std::vector<Trajectory> sample(std::size_t count, std::uint64_t seed) const {
+  std::vector<Trajectory> sample(std::size_t count, std::uint64_t seed, bool level = true) const {
     SamplerOptions options;
     options.count = count;
     options.seed = seed;
+    options.diversity.level = level;
     const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
     EXPECT_EQ(report.status, SampleStatus::kComplete) << report.message;
     return report.trajectories;
@@ -538,11 +539,13 @@ double held_out_r2(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const std
 TEST(ExpertLabels, UtilityIsNotLinearInTheFeatures) {
   // 300 candidates of the checkout task (5 sampling runs of 60); a linear least-squares fit of
   // the utility on the scaled features phi over 200 of them, R^2 on the other 100. As a
-  // control, a target that is linear in phi is recovered by the same fit.
+  // control, a target that is linear in phi is recovered by the same fit. Sampled without level
+  // candidates: they vary along more feature directions than 200 candidates determine (the
+  // control then reaches only R^2 = 0.93), which would make the control meaningless.
   const SampledTask task("baxter-checkout");
   std::vector<Trajectory> candidates;
   for (std::uint64_t seed = 1; seed <= 5; ++seed)
-    for (auto& t : task.sample(60, seed)) candidates.push_back(std::move(t));
+    for (auto& t : task.sample(60, seed, false)) candidates.push_back(std::move(t));
   const Eigen::MatrixXd raw = candidate_features(task.world, candidates, FeatureOptions{});
   std::vector<std::string> names;
   for (const auto& info : feature_table(task.scene.vocabulary)) names.push_back(info.name);
