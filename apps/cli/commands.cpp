@@ -800,6 +800,10 @@ int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOpt
   build.seed = options.seed;
   build.tasks = options.tasks;
   build.sampler.threads = options.threads;
+  // Only the deterministic budgets (validity checks per attempt, attempts per scenario) end
+  // sampling, so the same seed gives the same dataset on a loaded or a slow machine.
+  build.sampler.time_per_trajectory = 600.0;
+  build.sampler.time_budget = 36000.0;
   ProgressBar bar(!options.quiet && !common.json, "dataset " + options.suite);
   const DatasetBuildReport report = build_dataset(
       suite, build, labeller, options.out,
