@@ -756,8 +756,8 @@ void write_text_file(const std::filesystem::path& path, const std::string& text)
 
 /// Runs one experiment and writes <dir>/<name>.json and its figures.
 ExperimentOutput experiment_to(const std::string& name, const Dataset& dataset, const EvalOptions& base,
-                               const std::filesystem::path& dir, const std::string& prefix) {
-  ExperimentOutput out = run_experiment(name, dataset, base);
+                               const std::filesystem::path& dir, const std::string& prefix, RunCache* cache = nullptr) {
+  ExperimentOutput out = run_experiment(name, dataset, base, cache);
   std::filesystem::create_directories(dir);
   write_text_file(dir / (prefix + name + ".json"), out.data.dump(2) + "\n");
   for (const auto& [stem, figure] : out.figures) write_text_file(dir / (prefix + stem + ".svg"), render_svg(figure));
@@ -868,11 +868,12 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
     Dataset dataset = read_dataset(dir, common.package_paths);
     featurize_dataset(dataset);
     md << "## Suite `" << dataset.name << "`\n\n";
+    RunCache cache;
     for (const std::string& name : experiment_names()) {
       EvalOptions base = base_eval_options(options.eval, user.get());
       ProgressBar bar(!options.eval.quiet, dataset.name + " " + name);
       base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
-      ExperimentOutput out = experiment_to(name, dataset, base, figures, dataset.name + "-");
+      ExperimentOutput out = experiment_to(name, dataset, base, figures, dataset.name + "-", &cache);
       bar.finish();
       std::string text = out.markdown;
       const std::string from = "](" + dataset.name + "-", to = "](" + relative + "/" + dataset.name + "-";

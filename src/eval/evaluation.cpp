@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <tuple>
 
 #include <Eigen/Cholesky>
 #include <tbb/global_control.h>
@@ -284,6 +285,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   result.regret.assign(T, 0.0);
   std::map<std::string, std::pair<double, double>> category_sum;
   std::map<std::string, std::size_t> category_count;
+  std::map<std::string, EvalResult::SplitCurves> split_task_sums;
   std::size_t active = 0;
   for (const auto& test : shared.test) active += test.empty() ? 0 : 1;
   result.tasks = active;
@@ -338,10 +340,23 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
         ++run.alpha_samples;
       }
       double n1 = 0.0, n3 = 0.0;
+      std::map<std::string, std::tuple<double, double, std::size_t>> split_sums;
       for (const Prepared& s : shared.test[t]) {
         const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(seed, t), i));
-        n1 += ndcg_at_k(order, s.judgement, 1);
-        n3 += ndcg_at_k(order, s.judgement, 3);
+        const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
+        n1 += a;
+        n3 += b;
+        auto& [s1, s3, count] = split_sums[s.scenario->split];
+        s1 += a;
+        s3 += b;
+        ++count;
+      }
+      for (const auto& [split, sums] : split_sums) {
+        auto& curves = split_task_sums[split];
+        if (curves.ndcg1.empty()) curves.ndcg1.assign(T, 0.0), curves.ndcg3.assign(T, 0.0);
+        curves.ndcg1[i] += std::get<0>(sums) / static_cast<double>(std::get<2>(sums));
+        curves.ndcg3[i] += std::get<1>(sums) / static_cast<double>(std::get<2>(sums));
+        if (i == 0) ++curves.tasks;
       }
       n1 /= static_cast<double>(shared.test[t].size());
       n3 /= static_cast<double>(shared.test[t].size());
@@ -364,6 +379,13 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   for (const auto& [category, sum] : category_sum)
     result.by_category[category] = {sum.first / static_cast<double>(category_count[category]),
                                     sum.second / static_cast<double>(category_count[category])};
+  for (auto& [split, curves] : split_task_sums) {
+    for (std::size_t i = 0; i < T; ++i) {
+      curves.ndcg1[i] /= static_cast<double>(curves.tasks);
+      curves.ndcg3[i] /= static_cast<double>(curves.tasks);
+    }
+    result.by_split[split] = curves;
+  }
   result.per_seed.push_back({seed, {result.mean_ndcg1, result.mean_ndcg3}});
   return run;
 }
@@ -394,6 +416,15 @@ Run average(const std::vector<Run>& runs) {
     }
     r.feedbacks += x.feedbacks;
     r.tasks = x.tasks;
+    for (const auto& [split, curves] : x.by_split) {
+      auto& mean = r.by_split[split];
+      if (mean.ndcg1.empty()) mean.ndcg1.assign(T, 0.0), mean.ndcg3.assign(T, 0.0);
+      mean.tasks = curves.tasks;
+      for (std::size_t i = 0; i < T; ++i) {
+        mean.ndcg1[i] += curves.ndcg1[i] / n;
+        mean.ndcg3[i] += curves.ndcg3[i] / n;
+      }
+    }
     r.corrections_failed += x.corrections_failed;
     r.per_seed.insert(r.per_seed.end(), x.per_seed.begin(), x.per_seed.end());
     out.alpha_sum += run.alpha_sum;

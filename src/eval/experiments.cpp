@@ -173,13 +173,17 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
   return out;
 }
 
-EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v, const std::string& split = "") {
+EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v, RunCache* cache) {
+  const std::string key = v.learner + "|" + v.setting + "|" + feedback_model_name(v.feedback);
+  if (cache)
+    if (const auto found = cache->results.find(key); found != cache->results.end()) return found->second;
   EvalOptions options = base;
   options.learner = v.learner;
   options.setting = v.setting;
   options.feedback = v.feedback;
-  options.test_split = split;
-  return run_evaluation(dataset, options);
+  EvalResult result = run_evaluation(dataset, options);
+  if (cache) cache->results[key] = result;
+  return result;
 }
 
 std::vector<double> iterations_axis(std::size_t n) {
@@ -198,7 +202,7 @@ std::string context_line(const Dataset& dataset, const EvalOptions& base) {
 
 constexpr FeedbackModel kRerank = FeedbackModel::kClickOneToReplaceTop;
 
-ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base) {
+ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const std::vector<Variant> variants = {{"Geometric", "geometric", "untrained", kRerank},
                                          {"Manual", "manual", "untrained", kRerank},
                                          {"MMP-online (untrained)", "mmp-online", "untrained", kRerank},
@@ -216,7 +220,7 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base) {
   Figure figure{"Mean nDCG@3 over " + std::to_string(base.iterations) + " feedbacks, " + dataset.name, "category", "nDCG@3", {},
                 {"manipulation", "environment", "human", "mean"}};
   for (const Variant& v : variants) {
-    const EvalResult r = run(dataset, base, v);
+    const EvalResult r = run(dataset, base, v, cache);
     out.data["runs"].push_back(result_json(v, r));
     md << "| " << v.label;
     Series bars{v.label, {}, {}};
@@ -251,7 +255,7 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base) {
   return out;
 }
 
-ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base) {
+ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const std::vector<Variant> variants = {{"TPP (untrained)", "tpp", "untrained", kRerank},
                                          {"TPP (pre-trained)", "tpp", "pretrained", kRerank},
                                          {"MMP-online (untrained)", "mmp-online", "untrained", kRerank},
@@ -271,34 +275,32 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base)
       {"new-object", "Same environment, different object"},
       {"new-environment", "New environment, same object"},
       {"new-both", "New environment, different object"}};
+  std::vector<EvalResult> results;
+  nlohmann::json runs = nlohmann::json::array();
+  for (const Variant& v : variants) {
+    results.push_back(run(dataset, base, v, cache));
+    runs.push_back(result_json(v, results.back()));
+  }
+  out.data["runs"] = runs;
   for (const auto& [split, title] : splits) {
     Figure figure{title + " (" + dataset.name + ")", "feedbacks", "nDCG@3", {}, {}};
-    nlohmann::json runs = nlohmann::json::array();
-    std::ostringstream row;
-    std::size_t tasks = 0;
-    bool any = true;
-    for (const Variant& v : variants) {
-      EvalResult r;
-      try {
-        r = run(dataset, base, v, split);
-      } catch (const InputError& e) {
-        if (e.field() != "--split") throw;
-        any = false;
-        break;
-      }
-      tasks = r.tasks;
-      runs.push_back(result_json(v, r));
-      figure.series.push_back({v.label, iterations_axis(r.ndcg3.size()), r.ndcg3});
-      row << " " << number(r.ndcg3.front(), 2) << " -> " << number(r.ndcg3.back(), 2) << " |";
-    }
-    if (!any) {
+    const auto found = results.front().by_split.find(split);
+    if (found == results.front().by_split.end()) {
       md << "| " << split << " | 0 |";
       for (std::size_t i = 0; i < variants.size(); ++i) md << " - |";
       md << "\n";
       continue;
     }
-    out.data["splits"][split] = runs;
-    md << "| " << split << " | " << tasks << " |" << row.str() << "\n";
+    nlohmann::json curves = nlohmann::json::array();
+    md << "| " << split << " | " << found->second.tasks << " |";
+    for (std::size_t k = 0; k < variants.size(); ++k) {
+      const auto& c = results[k].by_split.at(split);
+      curves.push_back({{"label", variants[k].label}, {"ndcg1", c.ndcg1}, {"ndcg3", c.ndcg3}, {"tasks", c.tasks}});
+      figure.series.push_back({variants[k].label, iterations_axis(c.ndcg3.size()), c.ndcg3});
+      md << " " << number(c.ndcg3.front(), 2) << " -> " << number(c.ndcg3.back(), 2) << " |";
+    }
+    md << "\n";
+    out.data["splits"][split] = curves;
     out.figures.push_back({"generalization-" + split, figure});
   }
   md << "\nCells: nDCG@3 after the first and after the last feedback.\n\n";
@@ -308,7 +310,7 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base)
 }
 
 ExperimentOutput curves(const Dataset& dataset, const EvalOptions& base, const std::string& name, const std::string& title,
-                        const std::vector<Variant>& variants, bool ndcg1) {
+                        const std::vector<Variant>& variants, bool ndcg1, RunCache* cache) {
   ExperimentOutput out;
   out.name = name;
   out.data = {{"experiment", name}, {"runs", nlohmann::json::array()}};
@@ -318,7 +320,7 @@ ExperimentOutput curves(const Dataset& dataset, const EvalOptions& base, const s
   md << "### " << title << " (" << metric << " against feedbacks)\n\n" << context_line(dataset, base)
      << "| run | first | 5th | 10th | last | mean | feedbacks given |\n|---|---|---|---|---|---|---|\n";
   for (const Variant& v : variants) {
-    const EvalResult r = run(dataset, base, v);
+    const EvalResult r = run(dataset, base, v, cache);
     out.data["runs"].push_back(result_json(v, r));
     const auto& y = ndcg1 ? r.ndcg1 : r.ndcg3;
     figure.series.push_back({v.label, iterations_axis(y.size()), y});
@@ -334,12 +336,12 @@ ExperimentOutput curves(const Dataset& dataset, const EvalOptions& base, const s
   return out;
 }
 
-ExperimentOutput oracle(const Dataset& dataset, const EvalOptions& base) {
+ExperimentOutput oracle(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   ExperimentOutput out = curves(dataset, base, "oracle", "TPP against the fully supervised Oracle-svm",
                                 {{"TPP (untrained)", "tpp", "untrained", kRerank},
                                  {"TPP (pre-trained)", "tpp", "pretrained", kRerank},
                                  {"Oracle-svm", "oracle-svm", "untrained", kRerank}},
-                                false);
+                                false, cache);
   const auto& runs = out.data["runs"];
   const std::vector<double> oracle_curve = runs[2]["ndcg3"].get<std::vector<double>>();
   std::ostringstream md;
@@ -358,9 +360,9 @@ ExperimentOutput oracle(const Dataset& dataset, const EvalOptions& base) {
   return out;
 }
 
-ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base) {
+ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const Variant v{"TPP (untrained)", "tpp", "untrained", kRerank};
-  const EvalResult r = run(dataset, base, v);
+  const EvalResult r = run(dataset, base, v, cache);
   ExperimentOutput out;
   out.name = "regret";
   out.data = {{"experiment", out.name}, {"run", result_json(v, r)}};
@@ -397,23 +399,24 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base) {
 
 }  // namespace
 
-ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base) {
-  if (name == "algorithms") return algorithms(dataset, base);
-  if (name == "generalization") return generalization(dataset, base);
+ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base,
+                                RunCache* cache) {
+  if (name == "algorithms") return algorithms(dataset, base, cache);
+  if (name == "generalization") return generalization(dataset, base, cache);
   if (name == "feedback")
     return curves(dataset, base, "feedback", "Weaker feedback: TPP (untrained)",
                   {{"click-one-to-replace-top", "tpp", "untrained", FeedbackModel::kClickOneToReplaceTop},
                    {"click-one-from-5", "tpp", "untrained", FeedbackModel::kClickOneFromFive},
                    {"approximate-argmax", "tpp", "untrained", FeedbackModel::kApproximateArgmax}},
-                  true);
-  if (name == "oracle") return oracle(dataset, base);
-  if (name == "regret") return regret(dataset, base);
+                  true, cache);
+  if (name == "oracle") return oracle(dataset, base, cache);
+  if (name == "regret") return regret(dataset, base, cache);
   if (name == "waypoint")
     return curves(dataset, base, "waypoint", "Waypoint-correction feedback: TPP (untrained)",
                   {{"re-rank (click-one-to-replace-top)", "tpp", "untrained", FeedbackModel::kClickOneToReplaceTop},
                    {"waypoint-correction", "tpp", "untrained", FeedbackModel::kWaypointCorrection},
                    {"mixed (re-rank or correction)", "tpp", "untrained", FeedbackModel::kMixed}},
-                  false);
+                  false, cache);
   std::string known;
   for (const auto& n : experiment_names()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("", "experiment", "unknown experiment '" + name + "' (available: " + known + ")");

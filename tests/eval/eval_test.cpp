@@ -307,6 +307,15 @@ TEST_F(SyntheticSuite, ExperimentsAndSplits) {
   const ExperimentOutput generalization = run_experiment("generalization", dataset, base);
   EXPECT_TRUE(generalization.figures.empty());
   EXPECT_NE(generalization.markdown.find("| new-object | 0 |"), std::string::npos) << generalization.markdown;
+  // Every test scenario is of split "same": its curves are the overall curves.
+  const EvalResult all = run_evaluation(dataset, base);
+  ASSERT_EQ(all.by_split.size(), 1u);
+  const auto& same = all.by_split.at("same");
+  EXPECT_EQ(same.tasks, 2u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(same.ndcg1[i], all.ndcg1[i], 1e-12);
+    EXPECT_NEAR(same.ndcg3[i], all.ndcg3[i], 1e-12);
+  }
   base.test_split = "new-object";
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, base), "--split: no test scenario has the split 'new-object'");
   COACTIVE_EXPECT_INPUT_ERROR(run_experiment("shout", dataset, base), "experiment: unknown experiment 'shout'");

@@ -111,6 +111,13 @@ struct EvalResult {
   std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks and seeds
   std::size_t corrections_failed = 0;  ///< waypoint corrections the robot could not re-plan
   std::size_t tasks = 0;               ///< tasks in the averages
+  /// The same curves restricted to the test scenarios of each split ("new-object", ...): per
+  /// iteration, the mean over the tasks that have test scenarios of that split.
+  struct SplitCurves {
+    std::vector<double> ndcg1, ndcg3;
+    std::size_t tasks = 0;
+  };
+  std::map<std::string, SplitCurves> by_split;
   std::vector<std::pair<std::uint64_t, std::pair<double, double>>> per_seed;  ///< seed, mean nDCG@1, @3
   std::optional<RegretReference> regret_reference;
   std::optional<HindsightChoice> hindsight;  ///< MMP-online only

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,9 +39,18 @@ struct ExperimentOutput {
 /// "waypoint".
 std::vector<std::string> experiment_names();
 
+/// Results of the runs already made on one dataset with one `base`, shared by the experiments
+/// of a report: a run is fixed by its learner, setting and feedback model, so the
+/// experiments that need the same run (TPP untrained with re-rank feedback is in five of
+/// them) compute it once.
+struct RunCache {
+  std::map<std::string, EvalResult> results;
+};
+
 /// Runs one experiment on a featurised dataset. `base` gives the iterations, seeds, threads,
-/// user and progress; each experiment sets the learner, feedback, setting and split it needs.
+/// user and progress; each experiment sets the learner, feedback and setting it needs.
 /// @throws InputError naming "experiment" for an unknown name
-ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base);
+ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base,
+                                RunCache* cache = nullptr);
 
 }  // namespace coactive
