@@ -902,17 +902,11 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
   featurize_dataset(dataset);
-  EvalOptions eval;
+  const std::unique_ptr<UserModel> user = make_user(options);
+  EvalOptions eval = base_eval_options(options, user.get());
   eval.learner = options.learner;
   eval.feedback = parse_feedback_model(options.feedback);
   eval.setting = options.setting;
-  eval.iterations = options.iterations;
-  eval.seed = options.seed;
-  eval.seeds = options.seeds;
-  eval.mmp_c_grid = options.mmp_c_grid;
-  eval.threads = options.threads;
-  const std::unique_ptr<UserModel> user = make_user(options);
-  eval.user = user.get();
   ProgressBar bar(!options.quiet, "eval");
   eval.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const EvalResult result = run_evaluation(dataset, eval);
