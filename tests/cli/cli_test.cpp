@@ -39,7 +39,7 @@ CliRun run(const std::string& arguments) {
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
        {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "experiment",
-        "report", "scene check", "suite list", "suite scenes", "robot info", "fk"}) {
+        "report", "dataset build", "scene check", "suite list", "suite scenes", "robot info", "fk"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
@@ -417,6 +417,33 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;
+}
+
+TEST(CliDataset, BuildIsDeterministicAndReadable) {
+  testing::TempDir dir;
+  const std::string args = "dataset build --quiet --json --suite grocery --tasks flower-vase --candidates 6 --seed 4 --out ";
+  const CliRun a = run(args + (dir.path() / "a").string());
+  ASSERT_EQ(a.code, 0) << a.err;
+  const auto doc = nlohmann::json::parse(a.out);
+  EXPECT_EQ(doc["tasks"], 1);
+  EXPECT_EQ(doc["scenarios"], 5);
+  EXPECT_EQ(doc["trajectories"], 30);
+  EXPECT_EQ(doc["labeller"], "expert");
+  const CliRun b = run(args + (dir.path() / "b").string());
+  ASSERT_EQ(b.code, 0) << b.err;
+  for (const char* file : {"suite.json", "flower-vase/new-both/trajectories.json", "flower-vase/new-both/labels.json"})
+    EXPECT_EQ(testing::read_text(dir.path() / "a" / file), testing::read_text(dir.path() / "b" / file)) << file;
+  // The dataset runs through eval, labels from 1 to 5.
+  const CliRun eval = run("eval --json --quiet --iterations 2 --dataset " + (dir.path() / "a").string());
+  ASSERT_EQ(eval.code, 0) << eval.err;
+  const auto labels = nlohmann::json::parse(testing::read_text(dir.path() / "a" / "flower-vase/train-1/labels.json"));
+  for (const auto& [id, label] : labels["labels"].items()) {
+    EXPECT_GE(label.get<int>(), 1);
+    EXPECT_LE(label.get<int>(), 5);
+  }
+  const CliRun unknown = run("dataset build --suite grocery --labeller nobody --out " + (dir.path() / "c").string());
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("--labeller"), std::string::npos) << unknown.err;
 }
 
 TEST(CliExperiments, OneExperimentAndTheWholeReport) {
