@@ -74,7 +74,14 @@ struct EvalOptions {
   /// The user; nullptr: the dataset's labels.
   UserModel* user = nullptr;
   /// Planner options of waypoint corrections (waypoint count comes from the trajectories).
-  SamplerOptions correction;
+  /// By default only the deterministic budget (validity checks) ends a re-plan, so results
+  /// do not depend on the machine's load.
+  SamplerOptions correction = [] {
+    SamplerOptions o;
+    o.time_per_trajectory = 600.0;
+    o.time_budget = 36000.0;
+    return o;
+  }();
   /// In the pretrained setting MMP-online retrains this many times over its pre-training loop
   /// (evenly spaced over the other tasks) instead of after every feedback, which would cost
   /// hours on a full suite; after pre-training it retrains after every feedback.
@@ -134,8 +141,8 @@ std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset
 /// ranking of a training scenario (in turn), takes the user's feedback and updates; nDCG@1 and
 /// @3 are measured on the task's test scenarios after every iteration.
 /// @pre featurize_dataset(dataset) was called
-/// @throws InputError for an unknown learner or setting, or a user that cannot do the
-///         chosen feedback
+/// @throws InputError for an unknown learner, setting, split or C grid, and for a user that
+///         cannot score the dataset's candidates or answers badly
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options);
 
 }  // namespace coactive
