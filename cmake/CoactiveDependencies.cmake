@@ -23,3 +23,8 @@ set(coactive_ompl_libraries ${OMPL_LIBRARIES})
 list(FILTER coactive_ompl_libraries INCLUDE REGEX "libompl")
 target_include_directories(coactive_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(coactive_ompl INTERFACE ${coactive_ompl_libraries})
+
+# The server's store and HTTP front end.
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -73,6 +73,19 @@ add_library(coactive_suites
 add_library(coactive::suites ALIAS coactive_suites)
 target_link_libraries(coactive_suites PUBLIC coactive_eval PRIVATE coactive_warnings)
 
+add_library(coactive_store
+  store/store.cpp)
+add_library(coactive::store ALIAS coactive_store)
+target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite3 coactive_warnings)
+
+# cpp-httplib is kept to the server's sources.
+add_library(coactive_server
+  server/http_server.cpp
+  server/service.cpp)
+add_library(coactive::server ALIAS coactive_server)
+target_link_libraries(coactive_server PUBLIC coactive_store coactive_suites PRIVATE PkgConfig::HTTPLIB Threads::Threads
+  coactive_warnings)
+
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)
-target_link_libraries(coactive_coactive INTERFACE coactive_eval coactive_suites)
+target_link_libraries(coactive_coactive INTERFACE coactive_eval coactive_suites coactive_server)

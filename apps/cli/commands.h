@@ -116,6 +116,28 @@ struct DatasetBuildCommandOptions {
   bool quiet = false;
 };
 
+/// `coactive serve`.
+struct ServeCommandOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::string db = "coactive.db";
+  std::string web;            ///< static files at "/"; empty: web/dist of the source tree, else a built-in page
+  std::size_t candidates = 60;
+  std::string scene = "default";  ///< task of the session created when the database has none
+  bool no_default_session = false;
+  std::string synchronous = "full";
+  std::size_t threads = 0;
+};
+
+/// `coactive bench serve`.
+struct BenchServeOptions {
+  std::size_t candidates = 60;
+  std::size_t feedbacks = 200;  ///< re-rank requests timed
+  std::size_t sessions = 3;     ///< new tasks timed
+  std::uint64_t seed = 1;
+  std::string synchronous = "full";
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
@@ -137,6 +159,9 @@ int run_suite_list(const SuiteCommandOptions& options, const CommonOptions& comm
 int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOptions& common);
 /// Writes a suite's scenes and its suite.json skeleton to `out`.
 int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& common);
+/// Runs the HTTP server until SIGINT or SIGTERM.
+int run_serve(const ServeCommandOptions& options, const CommonOptions& common);
+int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);
 

@@ -120,6 +120,43 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->check(kSeed)->capture_default_str();
 
+  cli::BenchServeOptions bench_serve_options;
+  CLI::App* bench_serve = bench->add_subcommand(
+      "serve", "Server-side time of a feedback request and of a new task, against references in the same run");
+  bench_serve->add_option("--candidates", bench_serve_options.candidates, "Candidates per task")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  bench_serve->add_option("--feedbacks", bench_serve_options.feedbacks, "Re-rank requests timed")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  bench_serve->add_option("--sessions", bench_serve_options.sessions, "New tasks timed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  bench_serve->add_option("--seed", bench_serve_options.seed, "Seed of the first session")->check(kSeed)->capture_default_str();
+  bench_serve->add_option("--synchronous", bench_serve_options.synchronous, "Store durability: full or normal")
+      ->check(CLI::IsMember({"full", "normal"}))
+      ->capture_default_str();
+
+  cli::ServeCommandOptions serve_options;
+  CLI::App* serve = app.add_subcommand("serve", "HTTP server with the JSON API of docs/api.md (sessions, feedback, user study)");
+  serve->add_option("--port", serve_options.port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
+  serve->add_option("--host", serve_options.host, "Address to listen on")->capture_default_str();
+  serve->add_option("--db", serve_options.db, "SQLite database file (created when missing)")->capture_default_str();
+  serve->add_option("--web", serve_options.web,
+                    "Directory of static files served at / (default: web/dist of the source tree, else a built-in page)");
+  serve->add_option("--candidates", serve_options.candidates, "Candidates per task when a session does not say")
+      ->check(CLI::Range(2, 200))
+      ->capture_default_str();
+  serve->add_option("--scene", serve_options.scene, "Scene of the session created when the database has none")
+      ->capture_default_str();
+  serve->add_flag("--no-default-session", serve_options.no_default_session, "Do not create that session");
+  serve->add_option("--synchronous", serve_options.synchronous,
+                    "Store durability: full (every commit synced to disk) or normal (survives a crash of the server)")
+      ->check(CLI::IsMember({"full", "normal"}))
+      ->capture_default_str();
+  serve->add_option("--threads", serve_options.threads, "Sampling and feature threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+
   cli::FeaturesCommandOptions features_options;
   CLI::App* features = app.add_subcommand("features", "Trajectory features phi = [phi_O; phi_E] of a trajectory set");
   features->add_option("--scene", features_options.scene_file, "Scene file or built-in scene name");
@@ -290,7 +327,7 @@ int main(int argc, char** argv) {
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
   for (CLI::App* command :
-       {run, sample, bench_sample, features, feature_table, eval, train, rank, experiment, report, dataset_build, check,
+       {run, sample, bench_sample, bench_serve, serve, features, feature_table, eval, train, rank, experiment, report, dataset_build, check,
         suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
@@ -315,6 +352,8 @@ int main(int argc, char** argv) {
     if (*check) return cli::run_scene_check(check_options, common);
     if (*sample) return cli::run_sample(sample_options, common);
     if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
+    if (*bench_serve) return cli::run_bench_serve(bench_serve_options, common);
+    if (*serve) return cli::run_serve(serve_options, common);
     if (*feature_table) return cli::run_feature_table(table_markdown, common);
     if (*eval) return cli::run_eval(eval_options, common);
     if (*experiment) {

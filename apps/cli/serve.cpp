@@ -1,0 +1,267 @@
+// `coactive serve` and `coactive bench serve`.
+#include <pthread.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "coactive/collision/collision_world.h"
+#include "coactive/collision/task_check.h"
+#include "coactive/core/error.h"
+#include "coactive/core/random.h"
+#include "coactive/core/scene.h"
+#include "coactive/features/features.h"
+#include "coactive/learning/learner.h"
+#include "coactive/learning/metrics.h"
+#include "coactive/planning/sampler.h"
+#include "coactive/robot/robot_model.h"
+#include "coactive/server/http_server.h"
+#include "coactive/server/service.h"
+#include "coactive/store/store.h"
+#include "commands.h"
+
+namespace coactive::cli {
+namespace {
+
+std::filesystem::path default_web_dir() {
+  const std::filesystem::path dist = std::filesystem::path(COACTIVE_SOURCE_DIR) / "web" / "dist";
+  std::error_code error;
+  return std::filesystem::is_directory(dist, error) ? dist : std::filesystem::path();
+}
+
+std::unique_ptr<Store> open_store(const std::string& path, const std::string& synchronous) {
+  try {
+    StoreOptions options;
+    options.synchronous = synchronous;
+    return std::make_unique<Store>(path, options);
+  } catch (const std::runtime_error& e) {
+    throw InputError(path, "--db", e.what());
+  }
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[std::min(values.size() - 1, static_cast<std::size_t>(q * static_cast<double>(values.size())))];
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string machine_text() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, cpu = "unknown CPU";
+  while (std::getline(cpuinfo, line))
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+}  // namespace
+
+int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
+  // SIGINT and SIGTERM are taken by a watcher thread (sigwait), so block them before any
+  // other thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  if (options.port < 0 || options.port > 65535)
+    throw InputError("", "--port", "expected a port in 0..65535, got " + std::to_string(options.port));
+  std::unique_ptr<Store> store = open_store(options.db, options.synchronous);
+  ServiceOptions service_options;
+  service_options.candidates = options.candidates;
+  service_options.threads = options.threads;
+  service_options.package_paths = common.package_paths;
+  Service service(*store, service_options);
+  if (service.session_count() == 0 && !options.no_default_session) {
+    const nlohmann::json created =
+        service.create_session({{"user", "guest"}, {"scene", options.scene}, {"candidates", options.candidates}});
+    std::cerr << "created session " << created.at("id").get<std::string>() << " on the " << options.scene << " scene\n";
+  }
+  HttpServerOptions http_options;
+  http_options.host = options.host;
+  http_options.port = options.port;
+  http_options.web_dir = options.web.empty() ? default_web_dir() : std::filesystem::path(options.web);
+  std::unique_ptr<HttpServer> http;
+  try {
+    http = std::make_unique<HttpServer>(service, http_options);
+  } catch (const std::runtime_error& e) {
+    throw InputError(options.web, "--web", e.what());
+  }
+  int port = 0;
+  try {
+    port = http->bind();
+  } catch (const std::runtime_error& e) {
+    throw InputError("", "--port", e.what());
+  }
+  const std::string url = "http://" + options.host + ":" + std::to_string(port);
+  if (common.json)
+    std::cout << nlohmann::json{{"url", url}, {"port", port}, {"database", options.db}, {"sessions", service.session_count()}}
+                     .dump()
+              << std::endl;
+  else
+    std::cout << "coactive serving on " << url << " (database " << options.db << ")" << std::endl;
+
+  std::atomic<bool> signalled{false};
+  std::thread watcher([&] {
+    int signal = 0;
+    sigwait(&signals, &signal);
+    signalled = true;
+    http->stop();
+  });
+  http->listen();
+  if (!signalled) pthread_kill(watcher.native_handle(), SIGTERM);
+  watcher.join();
+  std::cerr << "coactive: stopped\n";
+  return static_cast<int>(ExitCode::kOk);
+}
+
+int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("coactive-bench-serve-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() {
+      std::error_code error;
+      std::filesystem::remove_all(dir, error);
+    }
+  } cleanup{dir};
+  std::unique_ptr<Store> store = open_store((dir / "bench.db").string(), options.synchronous);
+  ServiceOptions service_options;
+  service_options.candidates = options.candidates;
+  service_options.max_candidates = std::max<std::size_t>(200, options.candidates);
+  Service service(*store, service_options);
+
+  // (b) A new task: sample, featurise and rank the candidates, as POST /api/sessions does it,
+  // against sampling alone with the same settings.
+  std::vector<double> new_task, sampling_only;
+  std::string session;
+  for (std::size_t k = 0; k < options.sessions; ++k) {
+    const std::uint64_t seed = options.seed + k;
+    const nlohmann::json request = {{"user", "bench"}, {"scene", "default"}, {"candidates", options.candidates}, {"seed", seed}};
+    auto start = std::chrono::steady_clock::now();
+    const ApiResponse created = service.handle("POST", "/api/sessions", request.dump());
+    new_task.push_back(seconds_since(start));
+    if (created.status != 201) throw std::runtime_error("bench: creating a session failed: " + created.body.dump());
+    if (session.empty()) session = created.body.at("id").get<std::string>();
+
+    const Scene scene = default_scene();
+    const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
+    const CollisionWorld world(scene, robot);
+    const Eigen::VectorXd q0 = validate_task(world);
+    SamplerOptions sampler;
+    sampler.count = options.candidates;
+    sampler.seed = derive_seed(seed, 0);
+    sampler.time_per_trajectory = 600.0;
+    sampler.time_budget = 36000.0;
+    start = std::chrono::steady_clock::now();
+    const SampleReport report = sample_trajectories(world, q0, sampler);
+    sampling_only.push_back(seconds_since(start));
+    (void)report;
+  }
+
+  // (a) Re-rank feedback to the new ranking, server side (JSON in, store commit, TPP update,
+  // ranking, JSON out), each time choosing the candidate ranked last.
+  const std::string path = "/api/sessions/" + session + "/tasks/0/rerank";
+  std::string last = service.handle("GET", "/api/sessions/" + session + "/tasks/0/ranking", "").body.at("ranking").back().at("id");
+  std::vector<double> feedback;
+  std::size_t ranked = 0;
+  for (std::size_t i = 0; i < options.feedbacks; ++i) {
+    const std::string body = nlohmann::json{{"chosen", last}}.dump();
+    const auto start = std::chrono::steady_clock::now();
+    const ApiResponse r = service.handle("POST", path, body);
+    feedback.push_back(seconds_since(start));
+    if (r.status != 200) throw std::runtime_error("bench: feedback failed: " + r.body.dump());
+    ranked = r.body.at("ranking").size();
+    last = r.body.at("ranking").back().at("id").get<std::string>();
+  }
+
+  // References in the same run: the store's commit of one event with its model version alone,
+  // and the TPP update plus ranking alone (no JSON, no store).
+  std::vector<double> commit;
+  {
+    const auto events = store->events(session);
+    const auto model = store->latest_model(session);
+    for (std::size_t i = 0; i < options.feedbacks; ++i) {
+      EventRecord e = events.back();
+      EventSideEffects effects;
+      effects.model = *model;
+      const auto start = std::chrono::steady_clock::now();
+      store->append_event(e, effects);
+      commit.push_back(seconds_since(start));
+    }
+  }
+  std::vector<double> update_rank;
+  {
+    const Eigen::Index dims = 271;
+    Rng rng(options.seed);
+    Eigen::MatrixXd phi(static_cast<Eigen::Index>(options.candidates), dims);
+    for (Eigen::Index i = 0; i < phi.size(); ++i) phi.data()[i] = uniform(rng, -1.0, 1.0);
+    TrajectoryPreferencePerceptron tpp(static_cast<std::size_t>(dims));
+    CandidateSet set{"bench", phi, nullptr, nullptr, nullptr};
+    std::size_t top = 0, bottom = static_cast<std::size_t>(phi.rows() - 1);
+    for (std::size_t i = 0; i < options.feedbacks; ++i) {
+      const auto start = std::chrono::steady_clock::now();
+      FeedbackEvent event;
+      event.phi_top = phi.row(static_cast<Eigen::Index>(top)).transpose();
+      event.phi_feedback = phi.row(static_cast<Eigen::Index>(bottom)).transpose();
+      tpp.update(event);
+      const auto order = rank_by_score(tpp.score(set), options.seed);
+      update_rank.push_back(seconds_since(start));
+      top = order.front();
+      bottom = order.back();
+    }
+  }
+
+  const double fb = median(feedback), fb90 = quantile(feedback, 0.9), cm = median(commit), ur = median(update_rank);
+  const double nt = median(new_task), so = median(sampling_only);
+  if (common.json) {
+    std::cout << nlohmann::json{{"machine", machine_text()},
+                                {"candidates", options.candidates},
+                                {"ranked", ranked},
+                                {"synchronous", options.synchronous},
+                                {"feedback_ms", {{"median", fb * 1e3}, {"p90", fb90 * 1e3}, {"n", feedback.size()}}},
+                                {"store_commit_ms", cm * 1e3},
+                                {"tpp_update_rank_ms", ur * 1e3},
+                                {"ratio_feedback_to_commit", fb / cm},
+                                {"new_task_s", {{"median", nt}, {"n", new_task.size()}}},
+                                {"sampling_only_s", so},
+                                {"ratio_new_task_to_sampling", nt / so}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::cout << std::fixed << std::setprecision(3) << "machine            " << machine_text() << "\n"
+            << "store              synchronous=" << options.synchronous << "\n"
+            << "feedback -> ranking of " << ranked << " candidates, server side: median " << fb * 1e3 << " ms, p90 "
+            << fb90 * 1e3 << " ms (" << feedback.size() << " requests)\n"
+            << "  reference: store commit of one event + model " << cm * 1e3 << " ms (ratio " << std::setprecision(2)
+            << fb / cm << "), TPP update + ranking alone " << std::setprecision(4) << ur * 1e3 << " ms\n"
+            << std::setprecision(3) << "new task (sample + featurise + rank " << options.candidates << "): median " << nt
+            << " s (" << new_task.size() << " sessions)\n"
+            << "  reference: sampling alone " << so << " s (ratio " << std::setprecision(2) << nt / so << ")\n";
+  return 0;
+}
+
+}  // namespace coactive::cli

@@ -1,0 +1,100 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "coactive/store/store.h"
+
+namespace coactive {
+
+/// Options of the coactive server (docs/api.md).
+struct ServiceOptions {
+  std::size_t candidates = 60;        ///< candidates per task when a session does not say
+  std::size_t max_candidates = 200;   ///< largest candidate count a session may ask for
+  std::size_t max_tasks = 50;         ///< largest number of tasks of one session
+  std::size_t threads = 0;            ///< sampling and feature threads (0: all cores)
+  std::uint64_t suite_seed = 1;       ///< seed of the generated suites whose tasks sessions pick
+  std::vector<std::filesystem::path> package_paths;  ///< where package:// meshes are found
+};
+
+/// An error answered to the client: an HTTP status, a message and the offending field.
+class ApiError : public std::runtime_error {
+ public:
+  ApiError(int status, std::string message, std::string field = "");
+  int status() const { return status_; }
+  const std::string& field() const { return field_; }
+
+ private:
+  int status_;
+  std::string field_;
+};
+
+/// The answer to one API request: a JSON body, or (for files and exports) raw bytes.
+struct ApiResponse {
+  int status = 200;
+  nlohmann::json body;
+  std::string raw;  ///< sent instead of the JSON body when `content_type` is not JSON
+  std::string content_type = "application/json";
+  std::map<std::string, std::string> headers;
+};
+
+/// The JSON error body of docs/api.md: {"error": {"status", "message", "field"}}.
+ApiResponse error_response(int status, const std::string& message, const std::string& field = "");
+
+/// The coactive server's logic, independent of HTTP: sessions of a user teaching the robot by
+/// re-rank and waypoint feedback on the ranked candidates of each task, a TPP learner per
+/// session, user-study records. Every change is committed to the store before it is answered;
+/// on construction every stored session is rebuilt from the store (candidate sets and event
+/// log), so a restarted server resumes where it stopped. Thread-safe.
+class Service {
+ public:
+  Service(Store& store, ServiceOptions options = {});
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  /// Routes one request of the JSON API (docs/api.md). `path` starts with "/api"; `query`
+  /// holds the URL's query parameters. Never throws: errors become error responses (500 for
+  /// bugs).
+  ApiResponse handle(const std::string& method, const std::string& path, const std::string& body,
+                     const std::map<std::string, std::string>& query = {});
+
+  /// Creates a session from a request body (docs/api.md, POST /api/sessions).
+  /// @throws ApiError or InputError for bad requests
+  nlohmann::json create_session(const nlohmann::json& request);
+
+  /// The model rebuilt from the session's stored event log alone, and whether it equals the
+  /// model version stored last (bit for bit).
+  /// @throws ApiError 404 for an unknown session
+  nlohmann::json replay(const std::string& session);
+
+  std::size_t session_count() const;
+  Store& store() { return store_; }
+
+ private:
+  struct Session;
+  std::shared_ptr<Session> find(const std::string& id) const;
+  ApiResponse route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
+                    const std::map<std::string, std::string>& query);
+  std::shared_ptr<Session> rebuild(const SessionRecord& record) const;
+
+  Store& store_;
+  ServiceOptions options_;
+  mutable std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<Session>> sessions_;
+  std::vector<std::string> order_;  ///< session ids in creation order
+  std::size_t next_id_ = 1;
+};
+
+/// The maximum request body accepted by the server, in bytes (413 above it).
+inline constexpr std::size_t kMaxRequestBytes = 1 << 20;
+
+}  // namespace coactive

@@ -1,0 +1,132 @@
+#include "coactive/server/http_server.h"
+
+#include <httplib.h>
+
+#include <stdexcept>
+
+namespace coactive {
+namespace {
+
+/// The page served at "/" when there is no web directory: what the server is and its API.
+const char* const kBuiltinPage = R"html(<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>coactive</title>
+<style>body{font-family:sans-serif;max-width:50em;margin:2em auto;padding:0 1em}code{background:#eee;padding:0 .2em}</style>
+</head><body>
+<h1>coactive</h1>
+<p>The coactive learning server: teach the robot how you like objects moved by re-ranking its
+candidate trajectories or correcting one waypoint. The browser interface is not installed
+(start the server with <code>--web DIR</code>); the JSON API is described in docs/api.md.</p>
+<h2>Sessions</h2><ul id="sessions"><li>loading…</li></ul>
+<h2>Routes</h2><ul id="routes"></ul>
+<script>
+fetch('/api').then(r => r.json()).then(d => {
+  document.getElementById('routes').innerHTML = d.routes.map(r => '<li><code>' + r + '</code></li>').join('');
+});
+fetch('/api/sessions').then(r => r.json()).then(d => {
+  document.getElementById('sessions').innerHTML = d.sessions.length ? d.sessions.map(s =>
+    '<li><a href="/api/sessions/' + s.id + '">' + s.id + '</a>: ' + s.user + ', task ' + s.current_task +
+    ' of ' + s.tasks + ', ' + s.events + ' events</li>').join('') : '<li>none</li>';
+});
+</script>
+</body></html>
+)html";
+
+void send(const ApiResponse& response, httplib::Response& res) {
+  res.status = response.status;
+  for (const auto& [key, value] : response.headers) res.set_header(key, value);
+  if (response.content_type == "application/json")
+    res.set_content(response.body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
+                    "application/json");
+  else
+    res.set_content(response.raw, response.content_type.c_str());
+}
+
+}  // namespace
+
+struct HttpServer::Impl {
+  Service& service;
+  HttpServerOptions options;
+  httplib::Server server;
+  int port = -1;
+
+  Impl(Service& s, HttpServerOptions o) : service(s), options(std::move(o)) {}
+};
+
+HttpServer::HttpServer(Service& service, HttpServerOptions options)
+    : impl_(std::make_unique<Impl>(service, std::move(options))) {
+  httplib::Server& server = impl_->server;
+  Impl* impl = impl_.get();
+  server.set_payload_max_length(impl->options.max_body_bytes);
+  const std::size_t threads = std::max<std::size_t>(1, impl->options.threads);
+  server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  auto api = [impl](const httplib::Request& req, httplib::Response& res) {
+    std::map<std::string, std::string> query;
+    for (const auto& [key, value] : req.params) query[key] = value;
+    send(impl->service.handle(req.method, req.path, req.body, query), res);
+  };
+  const std::string pattern = R"(/api(/.*)?)";
+  server.Get(pattern, api);
+  server.Post(pattern, api);
+  server.Put(pattern, api);
+  server.Delete(pattern, api);
+  server.Patch(pattern, api);
+  if (!impl->options.web_dir.empty()) {
+    if (!server.set_mount_point("/", impl->options.web_dir.string()))
+      throw std::runtime_error(impl->options.web_dir.string() + ": --web: not a directory");
+  } else {
+    server.Get("/", [](const httplib::Request&, httplib::Response& res) {
+      res.set_content(kBuiltinPage, "text/html; charset=utf-8");
+    });
+  }
+  // Every error the library produces itself (unknown route, body too large, bad request
+  // line) gets the JSON error body too.
+  server.set_error_handler([impl](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    std::string message;
+    switch (res.status) {
+      case 404: message = "no route " + req.method + " " + req.path; break;
+      case 413:
+        message = "request body over the limit of " + std::to_string(impl->options.max_body_bytes) + " bytes";
+        break;
+      case 400: message = "malformed HTTP request"; break;
+      default: message = "HTTP error " + std::to_string(res.status); break;
+    }
+    send(error_response(res.status, message), res);
+  });
+  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+    std::string message = "internal error";
+    try {
+      if (error) std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      message += std::string(": ") + e.what();
+    } catch (...) {
+    }
+    send(error_response(500, message), res);
+  });
+}
+
+HttpServer::~HttpServer() { stop(); }
+
+int HttpServer::bind() {
+  Impl& impl = *impl_;
+  if (impl.options.port == 0) {
+    impl.port = impl.server.bind_to_any_port(impl.options.host);
+    if (impl.port < 0) throw std::runtime_error("cannot bind " + impl.options.host + " to a free port");
+  } else {
+    if (!impl.server.bind_to_port(impl.options.host, impl.options.port))
+      throw std::runtime_error("cannot listen on " + impl.options.host + ":" + std::to_string(impl.options.port) +
+                               " (in use, or not an address of this machine)");
+    impl.port = impl.options.port;
+  }
+  return impl.port;
+}
+
+void HttpServer::listen() { impl_->server.listen_after_bind(); }
+
+void HttpServer::stop() {
+  if (impl_ && impl_->server.is_running()) impl_->server.stop();
+}
+
+int HttpServer::port() const { return impl_->port; }
+
+}  // namespace coactive

@@ -1,0 +1,538 @@
+// The server against a running instance on loopback: every route, bad input, restart, replay,
+// and a SIGKILL in the middle of a stream of feedback.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <thread>
+
+#include <sqlite3.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "coactive/collision/collision_world.h"
+#include "coactive/core/json_input.h"
+#include "coactive/core/random.h"
+#include "coactive/core/scene.h"
+#include "coactive/features/features.h"
+#include "coactive/learning/learner.h"
+#include "coactive/robot/robot_model.h"
+#include "coactive/server/http_server.h"
+#include "coactive/server/service.h"
+#include "coactive/store/store.h"
+#include "test_support.h"
+
+// Last: it pulls in <resolv.h>, whose _res macro breaks Eigen headers included after it.
+#include <httplib.h>
+
+namespace coactive {
+namespace {
+
+using nlohmann::json;
+
+/// A store, a service and an HTTP server on an ephemeral loopback port.
+class Running {
+ public:
+  explicit Running(const std::filesystem::path& db) {
+    store_ = std::make_unique<Store>(db, StoreOptions{"normal"});
+    ServiceOptions options;
+    options.candidates = 10;
+    service_ = std::make_unique<Service>(*store_, options);
+    HttpServerOptions http;
+    http.host = "127.0.0.1";
+    http.port = 0;
+    http.threads = 4;
+    server_ = std::make_unique<HttpServer>(*service_, http);
+    port_ = server_->bind();
+    thread_ = std::thread([this] { server_->listen(); });
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
+    client_->set_read_timeout(60, 0);
+  }
+  ~Running() {
+    server_->stop();
+    thread_.join();
+  }
+  Store& store() { return *store_; }
+  Service& service() { return *service_; }
+  httplib::Client& client() { return *client_; }
+
+  /// Sends a request; returns (status, parsed body). The body of every answer must be JSON.
+  std::pair<int, json> call(const std::string& method, const std::string& path, const std::string& body = "") {
+    httplib::Result r = method == "GET" ? client_->Get(path.c_str())
+                        : method == "DELETE" ? client_->Delete(path.c_str())
+                                             : client_->Post(path.c_str(), body, "application/json");
+    if (!r) return {-1, json()};
+    const json parsed = json::parse(r->body, nullptr, false);
+    EXPECT_FALSE(parsed.is_discarded()) << method << " " << path << ": not JSON: " << r->body.substr(0, 200);
+    EXPECT_NE(r->get_header_value("Content-Type").find("application/json"), std::string::npos) << path;
+    return {r->status, parsed};
+  }
+  std::pair<int, json> post(const std::string& path, const json& body) { return call("POST", path, body.dump()); }
+
+ private:
+  std::unique_ptr<Store> store_;
+  std::unique_ptr<Service> service_;
+  std::unique_ptr<HttpServer> server_;
+  std::thread thread_;
+  int port_ = 0;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+/// Counts of the store's tables, to check that a rejected request stored nothing.
+std::vector<std::int64_t> counts(Store& store) {
+  std::vector<std::int64_t> out;
+  for (const char* table : {"sessions", "candidates", "events", "models", "study", "cross_scores"})
+    out.push_back(store.count(table));
+  return out;
+}
+
+void expect_error(const std::pair<int, json>& r, int status, const std::string& field = "") {
+  EXPECT_EQ(r.first, status) << r.second.dump();
+  ASSERT_TRUE(r.second.contains("error")) << r.second.dump();
+  EXPECT_EQ(r.second["error"]["status"], status);
+  EXPECT_FALSE(r.second["error"]["message"].get<std::string>().empty());
+  if (!field.empty()) {
+    EXPECT_EQ(r.second["error"].value("field", ""), field) << r.second.dump();
+  }
+}
+
+std::string create_default(Running& server, const std::string& user = "alice", int seed = 1) {
+  const auto r = server.post("/api/sessions", {{"user", user}, {"scene", "default"}, {"candidates", 10}, {"seed", seed}});
+  EXPECT_EQ(r.first, 201) << r.second.dump();
+  return r.second.value("id", "");
+}
+
+json ranking(Running& server, const std::string& id, int task = 0) {
+  return server.call("GET", "/api/sessions/" + id + "/tasks/" + std::to_string(task) + "/ranking").second["ranking"];
+}
+
+TEST(Store, SchemaWalAndAtomicAppend) {
+  testing::TempDir dir;
+  const auto path = dir.path() / "store.db";
+  {
+    Store store(path);
+    store.create_session({"s1", "alice", 1.0, {{"x", 1}}}, {{"s1", 0, 1.0, json::array()}}, {"s1", 0, 0, {{"w", {0.0}}}, 1.0});
+    EventRecord e;
+    e.session = "s1";
+    e.kind = "rerank";
+    e.ranking = {"a", "b"};
+    e.top = "a";
+    e.chosen = "b";
+    e.created = 2.0;
+    EventSideEffects effects;
+    effects.model = ModelRecord{"s1", 0, 1, {{"w", {0.5}}}, 2.0};
+    EXPECT_EQ(store.append_event(e, effects), 1);
+    // An event of an unknown session violates the foreign key: nothing of it is stored.
+    e.session = "nope";
+    EXPECT_THROW(store.append_event(e, effects), std::runtime_error);
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.string().c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA journal_mode", -1, &stmt, nullptr);
+  ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+  EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0)), "wal");
+  sqlite3_finalize(stmt);
+  sqlite3_prepare_v2(db, "SELECT version FROM schema_version", -1, &stmt, nullptr);
+  ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(stmt, 0), kStoreSchemaVersion);
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+
+  Store store(path);
+  const auto events = store.events("s1");
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].ranking, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(events[0].chosen, "b");
+  EXPECT_EQ(store.count("events"), 1);
+  EXPECT_EQ(store.models("s1").size(), 2u);
+  EXPECT_EQ(store.latest_model("s1")->model["w"][0], 0.5);
+}
+
+TEST(ServerApi, EveryRouteOfASession) {
+  testing::TempDir dir;
+  Running server(dir.path() / "api.db");
+  auto index = server.call("GET", "/api");
+  EXPECT_EQ(index.first, 200);
+  EXPECT_GT(index.second["routes"].size(), 20u);
+  const auto scenes = server.call("GET", "/api/scenes");
+  EXPECT_EQ(scenes.first, 200);
+  const auto scene_names = scenes.second["scenes"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(scene_names.begin(), scene_names.end(), "default"), scene_names.end());
+  EXPECT_EQ(scenes.second["suites"].size(), 2u);
+
+  const std::string id = create_default(server);
+  EXPECT_EQ(id, "s1");
+  auto session = server.call("GET", "/api/sessions/" + id);
+  EXPECT_EQ(session.first, 200);
+  EXPECT_EQ(session.second["user"], "alice");
+  EXPECT_EQ(session.second["robot"], "pr2");
+  EXPECT_EQ(session.second["current_task"], 0);
+  EXPECT_EQ(session.second["tasks"][0]["candidates"], 10);
+  EXPECT_EQ(server.call("GET", "/api/sessions").second["sessions"].size(), 1u);
+
+  // The initial model is w = 0: every score 0.
+  json ranked = ranking(server, id);
+  ASSERT_EQ(ranked.size(), 10u);
+  for (const auto& entry : ranked) EXPECT_EQ(entry["score"], 0.0);
+  const auto task = server.call("GET", "/api/sessions/" + id + "/tasks/0?trajectories=1");
+  EXPECT_EQ(task.first, 200);
+  EXPECT_EQ(task.second["trajectories"].size(), 10u);
+  EXPECT_EQ(task.second["status"], "current");
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/tasks").second["tasks"].size(), 1u);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories").second["trajectories"].size(), 10u);
+
+  // Re-rank: the chosen trajectory now scores above the old top (w = phi(chosen) - phi(top)).
+  const std::string top = ranked.front()["id"], chosen = ranked.back()["id"];
+  auto r = server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", chosen}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second["model_version"], 1);
+  EXPECT_EQ(r.second["previous_top"], top);
+  std::map<std::string, double> score;
+  for (const auto& entry : r.second["ranking"]) score[entry["id"].get<std::string>()] = entry["score"].get<double>();
+  EXPECT_GT(score[chosen], score[top]);
+
+  // Waypoint correction by joint values: the via configuration is kept exactly.
+  ranked = r.second["ranking"];
+  const std::string base = ranked.front()["id"];
+  const json trajectory = server.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/" + base).second;
+  std::vector<double> q = trajectory["waypoints"][25]["q"];
+  q[0] += 0.01;
+  r = server.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 25}, {"q", q}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second["trajectory"]["id"], "c1");
+  EXPECT_EQ(r.second["model_version"], 2);
+  const std::size_t via = r.second["via_index"];
+  for (std::size_t j = 0; j < q.size(); ++j)
+    EXPECT_NEAR(r.second["trajectory"]["waypoints"][via]["q"][j].get<double>(), q[j], 1e-9);
+  EXPECT_EQ(r.second["ranking"].size(), 11u);
+
+  // Waypoint correction by a tool pose (IK seeded from the waypoint).
+  const json tool = trajectory["waypoints"][20]["tool"];
+  r = server.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 20}, {"tool", tool}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second["trajectory"]["id"], "c2");
+  EXPECT_EQ(r.second["ranking"].size(), 12u);
+
+  // Undo the last correction: back to 11 candidates, model version 2.
+  r = server.call("POST", "/api/sessions/" + id + "/undo");
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second["undone"]["kind"], "waypoint");
+  EXPECT_EQ(r.second["ranking"].size(), 11u);
+  EXPECT_EQ(r.second["session"]["model_version"], 2);
+
+  // Model: TPP, 271 weights; the export is a model file load_tpp_model reads.
+  const auto model = server.call("GET", "/api/sessions/" + id + "/model");
+  EXPECT_EQ(model.first, 200);
+  EXPECT_EQ(model.second["version"], 2);
+  const auto exported = server.call("GET", "/api/sessions/" + id + "/model/export");
+  EXPECT_EQ(exported.first, 200);
+  const Scene scene = default_scene();
+  std::vector<std::string> names;
+  for (const auto& info : feature_table(scene.vocabulary)) names.push_back(info.name);
+  FeatureScaling scaling;
+  const auto tpp = load_tpp_model(JsonField(exported.second, "export"), names, scaling);
+  EXPECT_EQ(tpp->weights().size(), 271);
+  EXPECT_GT(tpp->weights().norm(), 0.0);
+
+  // Satisfied: the task closes, feedback on it is refused, a cross score is recorded.
+  r = server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 4}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second["session"]["complete"], true);
+  expect_error(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", chosen}}), 409, "task");
+  expect_error(server.post("/api/sessions/" + id + "/tasks/0/cross", {{"rater", "alice"}, {"score", 3}}), 422, "rater");
+  r = server.post("/api/sessions/" + id + "/tasks/0/cross", {{"rater", "bob"}, {"score", 3}});
+  EXPECT_EQ(r.first, 201) << r.second.dump();
+
+  const auto study = server.call("GET", "/api/study");
+  ASSERT_EQ(study.first, 200);
+  ASSERT_EQ(study.second["records"].size(), 1u);
+  const json& record = study.second["records"][0];
+  EXPECT_EQ(record["user"], "alice");
+  EXPECT_EQ(record["rerank_feedbacks"], 1);
+  EXPECT_EQ(record["waypoint_feedbacks"], 1);
+  EXPECT_EQ(record["self_score"], 4);
+  EXPECT_EQ(record["cross_score"], 3.0);
+  EXPECT_GE(record["seconds_to_satisfaction"].get<double>(), 0.0);
+  EXPECT_EQ(study.second["users"][0]["self_score"]["mean"], 4.0);
+  auto csv = server.client().Get("/api/study.csv");
+  ASSERT_TRUE(csv);
+  EXPECT_EQ(csv->status, 200);
+  EXPECT_NE(csv->body.find("alice,s1,0,kitchen-cup-past-laptop,1,1,"), std::string::npos) << csv->body;
+  auto table = server.client().Get("/api/study/table");
+  ASSERT_TRUE(table);
+  EXPECT_NE(table->body.find("| alice | 1 | 1.0 ± 0.0 | 1.0 ± 0.0 |"), std::string::npos) << table->body;
+
+  // Undo the satisfaction: the task is open again and its study record gone.
+  r = server.call("POST", "/api/sessions/" + id + "/undo");
+  ASSERT_EQ(r.first, 200);
+  EXPECT_EQ(r.second["undone"]["kind"], "satisfied");
+  EXPECT_EQ(server.call("GET", "/api/study").second["records"].size(), 0u);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/tasks/0").second["status"], "current");
+
+  auto events = server.call("GET", "/api/sessions/" + id + "/events");
+  EXPECT_EQ(events.second["events"].size(), 6u);
+  auto urdf = server.client().Get(("/api/sessions/" + id + "/robot.urdf").c_str());
+  ASSERT_TRUE(urdf);
+  EXPECT_EQ(urdf->status, 200);
+  EXPECT_NE(urdf->body.find("<robot"), std::string::npos);
+  expect_error(server.call("GET", "/api/sessions/" + id + "/meshes/pr2_description/meshes/x.stl"), 404, "path");
+  auto page = server.client().Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_NE(page->body.find("coactive"), std::string::npos);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/replay").second["equal"], true);
+}
+
+TEST(ServerApi, StudySessionOfSuiteTasks) {
+  testing::TempDir dir;
+  Running server(dir.path() / "study.db");
+  const auto scenes = server.call("GET", "/api/scenes").second;
+  const json& grocery = scenes["suites"][1];
+  ASSERT_EQ(grocery["name"], "grocery");
+  const std::string t0 = grocery["tasks"][0]["id"], t1 = grocery["tasks"][1]["id"];
+  auto r = server.post("/api/sessions", {{"user", "carol"}, {"suite", "grocery"}, {"tasks", {t0, t1}}, {"candidates", 6}});
+  ASSERT_EQ(r.first, 201) << r.second.dump();
+  const std::string id = r.second["id"];
+  EXPECT_EQ(r.second["robot"], "baxter");
+  ASSERT_EQ(r.second["tasks"].size(), 2u);
+  EXPECT_EQ(r.second["tasks"][1]["status"], "pending");
+  const std::string chosen = ranking(server, id, 1).back()["id"];
+  expect_error(server.post("/api/sessions/" + id + "/tasks/1/rerank", {{"chosen", chosen}}), 409, "task");
+  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 5}}).first, 200);
+  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/1/rerank", {{"chosen", chosen}}).first, 200);
+  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/1/satisfied", {{"score", 2}}).first, 200);
+  const auto study = server.call("GET", "/api/study").second;
+  ASSERT_EQ(study["records"].size(), 2u);
+  EXPECT_EQ(study["records"][1]["rerank_feedbacks"], 1);
+  EXPECT_EQ(study["users"][0]["self_score"]["mean"], 3.5);
+  EXPECT_NEAR(study["users"][0]["self_score"]["sd"].get<double>(), std::sqrt(4.5), 1e-12);
+}
+
+TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
+  testing::TempDir dir;
+  Running server(dir.path() / "bad.db");
+  const std::string id = create_default(server);
+  const json ranked = ranking(server, id);
+  const std::string base = ranked.front()["id"];
+  const json trajectory = server.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/" + base).second;
+  std::vector<double> q = trajectory["waypoints"][10]["q"];
+  const auto before = counts(server.store());
+  const std::string rerank = "/api/sessions/" + id + "/tasks/0/rerank", waypoint = "/api/sessions/" + id + "/tasks/0/waypoint";
+
+  expect_error(server.call("POST", rerank, "{\"chosen\": "), 400);
+  expect_error(server.call("POST", rerank, "[1, 2]"), 400);
+  expect_error(server.post(rerank, {{"chosen", 5}}), 400, "chosen");
+  expect_error(server.post(rerank, {{"chosen", base}, {"extra", 1}}), 400, "extra");
+  expect_error(server.post(rerank, {{"chosen", "nope"}}), 404, "chosen");
+  expect_error(server.post(rerank, {{"chosen", base}}), 422, "chosen");  // already the top
+  expect_error(server.post("/api/sessions/s99/tasks/0/rerank", {{"chosen", base}}), 404, "session");
+  expect_error(server.post("/api/sessions/" + id + "/tasks/7/rerank", {{"chosen", base}}), 404, "task");
+  expect_error(server.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/nope"), 404, "trajectory");
+  expect_error(server.post(waypoint, {{"trajectory", "nope"}, {"index", 3}, {"q", q}}), 404, "trajectory");
+  for (int index : {0, 49, 1000, -1})
+    expect_error(server.post(waypoint, {{"trajectory", base}, {"index", index}, {"q", q}}), 400, "index");
+  expect_error(server.post(waypoint, {{"trajectory", base}, {"index", 2.5}, {"q", q}}), 400, "index");
+  expect_error(server.post(waypoint, {{"trajectory", base}, {"index", 3}}), 400, "q");
+  // NaN is not JSON; as a string or a huge number it is a wrong value of "q".
+  std::string nan_body = "{\"trajectory\": \"" + base + "\", \"index\": 3, \"q\": [NaN, 0, 0, 0, 0, 0, 0]}";
+  expect_error(server.call("POST", waypoint, nan_body), 400);
+  std::string inf_body = "{\"trajectory\": \"" + base + "\", \"index\": 3, \"q\": [1e999, 0, 0, 0, 0, 0, 0]}";
+  expect_error(server.call("POST", waypoint, inf_body), 400);
+  std::vector<double> wrong = q;
+  wrong.pop_back();
+  expect_error(server.post(waypoint, {{"trajectory", base}, {"index", 3}, {"q", wrong}}), 400, "q");
+  std::vector<double> out_of_limits = q;
+  out_of_limits[3] = 50.0;
+  expect_error(server.post(waypoint, {{"trajectory", base}, {"index", 3}, {"q", out_of_limits}}), 400, "q[3]");
+  // An unreachable tool pose.
+  const json far = {{"position", {5.0, 5.0, 5.0}}, {"orientation", {0, 0, 0, 1}}};
+  expect_error(server.post(waypoint, {{"trajectory", base}, {"index", 3}, {"tool", far}}), 422, "tool");
+  expect_error(server.post(waypoint, {{"trajectory", base}, {"index", 3}, {"tool", {{"position", {0, 0}}}}}), 400);
+  // A configuration within the limits but in collision: the re-plan fails and says why.
+  {
+    const Scene scene = default_scene();
+    const RobotModel robot = RobotModel::load(scene.robot, scene.source, {});
+    const CollisionWorld world(scene, robot);
+    auto workspace = world.make_workspace();
+    Rng rng(7);
+    Eigen::VectorXd bad;
+    for (int i = 0; i < 1000 && bad.size() == 0; ++i) {
+      const Eigen::VectorXd candidate = robot.random_configuration(rng);
+      if (!world.is_valid(candidate, workspace)) bad = candidate;
+    }
+    ASSERT_GT(bad.size(), 0);
+    const auto r = server.post(waypoint, {{"trajectory", base},
+                                          {"index", 10},
+                                          {"q", std::vector<double>(bad.data(), bad.data() + bad.size())}});
+    expect_error(r, 422, "q");
+    EXPECT_NE(r.second["error"]["message"].get<std::string>().find("re-planning"), std::string::npos);
+  }
+  expect_error(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 6}}), 400, "score");
+  expect_error(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", "4"}}), 400, "score");
+  expect_error(server.post("/api/sessions/" + id + "/tasks/0/cross", {{"rater", "bob"}, {"score", 3}}), 409, "task");
+  expect_error(server.post("/api/sessions", {{"user", ""}}), 400, "user");
+  expect_error(server.post("/api/sessions", {{"scene", "no-such-scene"}}), 404, "scene");
+  expect_error(server.post("/api/sessions", {{"candidates", 100000}}), 400, "candidates");
+  expect_error(server.post("/api/sessions", {{"suite", "grocery"}, {"tasks", {"no-such-task"}}}), 404, "tasks[0].task");
+  expect_error(server.post("/api/sessions", {{"scene", {{"name", "x"}}}}), 400);
+  expect_error(server.call("POST", "/api/sessions/" + id + "/undo"), 409);  // nothing to undo
+  expect_error(server.call("GET", "/api/nowhere"), 404);
+  expect_error(server.call("GET", "/nowhere"), 404);
+  expect_error(server.call("DELETE", "/api/sessions/" + id), 405);
+  // A body over the limit.
+  const std::string huge = "{\"chosen\": \"" + std::string(kMaxRequestBytes + 10, 'x') + "\"}";
+  expect_error(server.call("POST", rerank, huge), 413);
+
+  EXPECT_EQ(counts(server.store()), before);
+  EXPECT_EQ(server.call("GET", "/api").first, 200);  // still serving
+  EXPECT_EQ(server.post(rerank, {{"chosen", ranked.back()["id"]}}).first, 200);
+}
+
+TEST(ServerApi, RestartResumesEverySessionExactly) {
+  testing::TempDir dir;
+  const auto db = dir.path() / "resume.db";
+  json session_before, ranking_before, ranking_second;
+  {
+    Running server(db);
+    const std::string id = create_default(server);
+    const std::string second = create_default(server, "dave", 2);
+    for (int i = 0; i < 3; ++i) {
+      const std::string chosen = ranking(server, id).back()["id"];
+      ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", chosen}}).first, 200);
+    }
+    const std::string base = ranking(server, id).front()["id"];
+    const json trajectory = server.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/" + base).second;
+    std::vector<double> q = trajectory["waypoints"][30]["q"];
+    q[1] += 0.01;
+    ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 30}, {"q", q}}).first, 200);
+    const std::string chosen = ranking(server, id).back()["id"];
+    ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", chosen}}).first, 200);
+    ASSERT_EQ(server.call("POST", "/api/sessions/" + id + "/undo").first, 200);
+    session_before = server.call("GET", "/api/sessions/" + id).second;
+    ranking_before = ranking(server, id);
+    ranking_second = ranking(server, second);
+  }
+  Running server(db);
+  EXPECT_EQ(server.service().session_count(), 2u);
+  EXPECT_EQ(server.call("GET", "/api/sessions/s1").second, session_before);
+  EXPECT_EQ(ranking(server, "s1"), ranking_before);  // ids and scores, bit for bit
+  EXPECT_EQ(ranking(server, "s2"), ranking_second);
+  EXPECT_EQ(session_before["model_version"], 4);
+  EXPECT_EQ(ranking_before.size(), 11u);
+  // New sessions continue the numbering.
+  EXPECT_EQ(create_default(server, "erin"), "s3");
+}
+
+TEST(ServerApi, ModelEqualsReplayOfTheEventLogAfterEveryEvent) {
+  testing::TempDir dir;
+  Running server(dir.path() / "replay.db");
+  const std::string id = create_default(server);
+  auto check = [&] {
+    const auto r = server.call("GET", "/api/sessions/" + id + "/replay");
+    ASSERT_EQ(r.first, 200);
+    EXPECT_EQ(r.second["equal"], true) << r.second.dump();
+    const auto model = server.call("GET", "/api/sessions/" + id + "/model").second;
+    EXPECT_EQ(r.second["model"]["w"], model["model"]["parameters"]["w"]);
+  };
+  check();
+  for (int i = 0; i < 6; ++i) {
+    if (i == 3 || i == 5) {
+      ASSERT_EQ(server.call("POST", "/api/sessions/" + id + "/undo").first, 200);
+    } else {
+      const std::string chosen = ranking(server, id).back()["id"];
+      ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", chosen}}).first, 200);
+    }
+    check();
+  }
+  // One model version per event, plus the initial one.
+  EXPECT_EQ(server.store().models(id).size(), server.store().events(id).size() + 1);
+}
+
+/// Starts `coactive serve` on a free port; returns its pid and port.
+std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db) {
+  int out[2];
+  EXPECT_EQ(pipe(out), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    close(out[0]);
+    close(out[1]);
+    execl(COACTIVE_CLI_PATH, COACTIVE_CLI_PATH, "serve", "--port", "0", "--db", db.c_str(), "--candidates", "10",
+          "--synchronous", "normal", "--json", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  std::string line;
+  char c;
+  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
+  close(out[0]);
+  const json started = json::parse(line, nullptr, false);
+  EXPECT_FALSE(started.is_discarded()) << line;
+  return {pid, started.is_discarded() ? 0 : started.value("port", 0)};
+}
+
+TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
+  testing::TempDir dir;
+  const auto db = dir.path() / "crash.db";
+  auto [pid, port] = start_cli_server(db);
+  ASSERT_GT(port, 0);
+  std::vector<std::pair<std::int64_t, std::string>> acknowledged;  // seq, chosen
+  std::atomic<std::size_t> acked{0};
+  std::thread stream([&, port = port] {
+    httplib::Client client("127.0.0.1", port);
+    client.set_read_timeout(10, 0);
+    auto r = client.Get("/api/sessions/s1/tasks/0/ranking");
+    if (!r || r->status != 200) return;
+    std::string chosen = json::parse(r->body)["ranking"].back()["id"];
+    for (int i = 0; i < 100000; ++i) {
+      auto answer = client.Post("/api/sessions/s1/tasks/0/rerank", json{{"chosen", chosen}}.dump(), "application/json");
+      if (!answer || answer->status != 200) return;  // the server is gone
+      const json body = json::parse(answer->body);
+      acknowledged.emplace_back(body["event"].get<std::int64_t>(), chosen);
+      ++acked;
+      chosen = body["ranking"].back()["id"];
+    }
+  });
+  while (acked < 25) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  stream.join();
+  EXPECT_TRUE(WIFSIGNALED(status));
+  ASSERT_GE(acknowledged.size(), 25u);
+
+  // Every acknowledged event is in the database, as acknowledged.
+  {
+    Store store(db);
+    const auto events = store.events("s1");
+    std::map<std::int64_t, std::string> stored;
+    for (const EventRecord& e : events) stored[e.seq] = e.chosen;
+    for (const auto& [seq, chosen] : acknowledged) {
+      ASSERT_TRUE(stored.count(seq)) << "event " << seq << " was acknowledged but is not stored";
+      EXPECT_EQ(stored[seq], chosen);
+    }
+    EXPECT_LE(acknowledged.size(), events.size());
+    EXPECT_LE(events.size(), acknowledged.size() + 1);  // at most the one in flight
+  }
+  // The restarted server resumes the session with all of them, and its model is the replay.
+  auto [pid2, port2] = start_cli_server(db);
+  ASSERT_GT(port2, 0);
+  httplib::Client client("127.0.0.1", port2);
+  auto r = client.Get("/api/sessions/s1");
+  ASSERT_TRUE(r);
+  EXPECT_GE(json::parse(r->body)["events"].get<std::size_t>(), acknowledged.size());
+  r = client.Get("/api/sessions/s1/replay");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(json::parse(r->body)["equal"], true);
+  kill(pid2, SIGTERM);
+  waitpid(pid2, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+}  // namespace
+}  // namespace coactive
