@@ -985,8 +985,8 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
                      has_q ? "q" : "tool");
     Trajectory corrected = report.trajectory;
     std::size_t number = s.waypoint_events + 1;
-    while (task.index.count("c" + std::to_string(number))) ++number;
-    corrected.id = "c" + std::to_string(number);
+    while (task.index.count("w" + std::to_string(number))) ++number;
+    corrected.id = "w" + std::to_string(number);
     EventRecord event;
     event.task = static_cast<int>(t);
     event.kind = "waypoint";

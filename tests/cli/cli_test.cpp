@@ -39,7 +39,7 @@ CliRun run(const std::string& arguments) {
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
        {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "experiment",
-        "report", "scene check", "suite list", "suite scenes", "robot info", "fk"}) {
+        "report", "scene check", "suite list", "suite scenes", "robot info", "fk", "serve", "bench serve"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;

@@ -204,7 +204,7 @@ TEST(ServerApi, EveryRouteOfASession) {
   q[0] += 0.01;
   r = server.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 25}, {"q", q}});
   ASSERT_EQ(r.first, 200) << r.second.dump();
-  EXPECT_EQ(r.second["trajectory"]["id"], "c1");
+  EXPECT_EQ(r.second["trajectory"]["id"], "w1");
   EXPECT_EQ(r.second["model_version"], 2);
   const std::size_t via = r.second["via_index"];
   for (std::size_t j = 0; j < q.size(); ++j)
@@ -215,7 +215,7 @@ TEST(ServerApi, EveryRouteOfASession) {
   const json tool = trajectory["waypoints"][20]["tool"];
   r = server.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 20}, {"tool", tool}});
   ASSERT_EQ(r.first, 200) << r.second.dump();
-  EXPECT_EQ(r.second["trajectory"]["id"], "c2");
+  EXPECT_EQ(r.second["trajectory"]["id"], "w2");
   EXPECT_EQ(r.second["ranking"].size(), 12u);
 
   // Undo the last correction: back to 11 candidates, model version 2.
