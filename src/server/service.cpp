@@ -419,7 +419,6 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
   auto session = std::make_shared<Session>();
   session->seed = seed;
   session->candidate_count = count;
-  const double created = unix_time();
   std::vector<nlohmann::json> task_specs;
   std::vector<nlohmann::json> candidate_docs;
   std::vector<Eigen::MatrixXd> raw_features;
@@ -460,7 +459,6 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     for (std::size_t i = 0; i < task->trajectories.size(); ++i) task->index[task->trajectories[i].id] = i;
     raw_features.push_back(candidate_features(*task->world, task->trajectories, session->feature_options, options_.threads));
     task->scene_json = scene_to_json(task->scene);
-    task->created = created;
     task_specs.push_back({{"label", task->label},
                           {"scene", task->scene_json},
                           {"source", task->scene.source},
@@ -469,6 +467,9 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     candidate_docs.push_back(std::move(document));
     session->tasks.push_back(std::move(task));
   }
+  // The first task is presented now, when its candidates are ready.
+  const double created = unix_time();
+  for (auto& task : session->tasks) task->created = created;
   const FeatureScaling fitted = FeatureScaling::fit(raw_features.front(), session->names);
   session->scaling = FeatureScaling::from_json(JsonField(fitted.to_json(), kRequest, "scaling"), session->names);
   for (std::size_t t = 0; t < session->tasks.size(); ++t)

@@ -312,6 +312,27 @@ TEST(ServerApi, StudySessionOfSuiteTasks) {
   EXPECT_NEAR(study["users"][0]["self_score"]["sd"].get<double>(), std::sqrt(4.5), 1e-12);
 }
 
+TEST(ServerApi, SceneJsonTasksAndTheirRobot) {
+  testing::TempDir dir;
+  Running server(dir.path() / "scenes.db");
+  const auto before = counts(server.store());
+  expect_error(server.post("/api/sessions", {{"robot", "baxter"}, {"scene", "default"}, {"candidates", 4}}), 400, "robot");
+  EXPECT_EQ(counts(server.store()), before);
+  auto r = server.post("/api/sessions", {{"user", "frank"},
+                                         {"robot", "pr2"},
+                                         {"candidates", 4},
+                                         {"tasks", {{{"scene", testing::minimal_scene()}}, "default"}}});
+  ASSERT_EQ(r.first, 201) << r.second.dump();
+  ASSERT_EQ(r.second["tasks"].size(), 2u);
+  EXPECT_EQ(r.second["tasks"][0]["scene"], "test-scene");
+  EXPECT_EQ(r.second["tasks"][1]["scene"], "kitchen-cup-past-laptop");
+  EXPECT_EQ(r.second["tasks"][0]["candidates"], 4);
+  // The stored scene is the one given: the task's scene JSON reads back to the same name.
+  const auto task = server.call("GET", "/api/sessions/" + r.second["id"].get<std::string>() + "/tasks/0").second;
+  EXPECT_EQ(task["scene_json"]["name"], "test-scene");
+  EXPECT_EQ(server.store().count("candidates"), 2);
+}
+
 TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
   testing::TempDir dir;
   Running server(dir.path() / "bad.db");
