@@ -244,6 +244,62 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, Run
       out.data["runs"].back()["hindsight_note"] = grid.str();
     }
   }
+  // The paper's Table 2 (untrained setting) for the suites built after it.
+  struct PaperRow {
+    const char* suite;
+    const char* label;
+    double values[8];  // nDCG@1, nDCG@3 for manipulation, environment, human, mean
+  };
+  static const PaperRow kPaper[] = {
+      {"grocery", "Geometric", {.46, .48, .45, .39, .31, .30, .40, .39}},
+      {"grocery", "Manual", {.61, .62, .77, .77, .33, .31, .57, .57}},
+      {"grocery", "MMP-online (untrained)", {.47, .50, .54, .56, .33, .30, .45, .46}},
+      {"grocery", "TPP (untrained)", {.88, .84, .90, .85, .90, .80, .89, .83}},
+      {"household", "Geometric", {.36, .54, .43, .38, .36, .27, .38, .40}},
+      {"household", "Manual", {.53, .55, .39, .53, .40, .37, .44, .48}},
+      {"household", "MMP-online (untrained)", {.83, .82, .42, .51, .36, .33, .54, .55}},
+      {"household", "TPP (untrained)", {.93, .92, .85, .75, .78, .66, .85, .78}},
+  };
+  bool paper_suite = false;
+  for (const PaperRow& row : kPaper) paper_suite = paper_suite || dataset.name == row.suite;
+  if (paper_suite) {
+    md << "\nNext to the paper's Table 2 (untrained setting, its own suite and expert), nDCG@1 (nDCG@3):\n\n"
+       << "| algorithm | paper: manipulation | environment | human | mean | this run: mean | difference of the mean nDCG@1 |\n"
+       << "|---|---|---|---|---|---|---|\n";
+    for (const PaperRow& row : kPaper) {
+      if (dataset.name != row.suite) continue;
+      md << "| " << row.label;
+      for (int c = 0; c < 4; ++c) md << " | " << number(row.values[2 * c], 2) << " (" << number(row.values[2 * c + 1], 2) << ")";
+      for (const auto& runj : out.data["runs"])
+        if (runj["label"] == row.label) {
+          const double ours1 = runj["mean_ndcg1"].get<double>(), ours3 = runj["mean_ndcg3"].get<double>();
+          md << " | " << number(ours1, 2) << " (" << number(ours3, 2) << ") | " << (ours1 >= row.values[6] ? "+" : "")
+             << number(ours1 - row.values[6], 2);
+        }
+      md << " |\n";
+    }
+  }
+  // The target: untrained TPP above every baseline in every category.
+  {
+    const nlohmann::json* tpp = nullptr;
+    for (const auto& runj : out.data["runs"])
+      if (runj["label"] == "TPP (untrained)") tpp = &runj;
+    std::vector<std::string> behind;
+    for (const auto& runj : out.data["runs"]) {
+      const std::string label = runj["label"].get<std::string>();
+      if (!tpp || label.rfind("TPP", 0) == 0 || label.find("pre-trained") != std::string::npos) continue;
+      for (const auto& [category, means] : runj["by_category"].items())
+        if ((*tpp)["by_category"].contains(category) &&
+            (*tpp)["by_category"][category]["mean_ndcg1"].get<double>() <= means["mean_ndcg1"].get<double>())
+          behind.push_back(label + " in " + category);
+    }
+    md << "\nUntrained TPP above every untrained baseline in every category (nDCG@1): "
+       << (behind.empty() ? std::string("yes") : "no; at or below " + [&] {
+            std::string list;
+            for (const auto& b : behind) list += (list.empty() ? "" : ", ") + b;
+            return list;
+          }()) << ".\n";
+  }
   md << "\nMMP-online's C was picked in hindsight (best mean nDCG@3):";
   for (const auto& runj : out.data["runs"])
     if (runj.contains("hindsight_note"))
