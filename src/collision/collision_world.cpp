@@ -28,13 +28,103 @@ struct Element {
   int frame = -1;
   Pose offset = Pose::Identity();
   int group = 0;
+  // The shape's bounding box in its own frame (centre and half extents) and the radius of a
+  // sphere about that centre holding the shape.
+  Eigen::Vector3d box_centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
+  double radius = 0.0;
   bool is_mesh() const { return mesh != nullptr; }
 };
 
-/// AABB overlap, inlined (FCL's own is an out-of-line call on the hot path).
-inline bool overlap(const fcl::AABBd& a, const fcl::AABBd& b) {
-  return a.min_[0] <= b.max_[0] && b.min_[0] <= a.max_[0] && a.min_[1] <= b.max_[1] && b.min_[1] <= a.max_[1] &&
-         a.min_[2] <= b.max_[2] && b.min_[2] <= a.max_[2];
+/// A shape's oriented bounding box in the world, with its axis-aligned bounds and bounding
+/// sphere: the conservative tests run before FCL's narrow phase.
+struct Bound {
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  // columns: the box axes in the world
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+/// The local box and bounding sphere of an element's shape (after FCL's conventions: boxes and
+/// cylinders centred on their frame, cylinders along z; meshes: their vertex bounds).
+void set_local_bounds(Element& element) {
+  if (const auto* mesh = element.mesh.get()) {
+    Eigen::AlignedBox3d box;
+    for (const auto& v : mesh->vertices) box.extend(v);
+    element.box_centre = box.center();
+    element.box_half = 0.5 * box.sizes();
+    double r = 0.0;
+    for (const auto& v : mesh->vertices) r = std::max(r, (v - element.box_centre).norm());
+    element.radius = r;
+    return;
+  }
+  element.box_centre.setZero();
+  if (const auto* box = std::get_if<Box>(&element.shape)) {
+    element.box_half = 0.5 * box->size;
+    element.radius = element.box_half.norm();
+  } else if (const auto* cylinder = std::get_if<Cylinder>(&element.shape)) {
+    element.box_half = Eigen::Vector3d(cylinder->radius, cylinder->radius, 0.5 * cylinder->length);
+    element.radius = std::hypot(cylinder->radius, 0.5 * cylinder->length);
+  } else if (const auto* sphere = std::get_if<Sphere>(&element.shape)) {
+    element.box_half.setConstant(sphere->radius);
+    element.radius = sphere->radius;
+  }
+}
+
+/// The world bound of `element` when its frame is at `pose`.
+void place(const Element& element, const Pose& pose, Bound& bound) {
+  bound.axes = pose.linear();
+  bound.centre = pose * element.box_centre;
+  bound.half = element.box_half;
+  const Eigen::Vector3d extent = bound.axes.cwiseAbs() * bound.half;
+  bound.lo = bound.centre - extent;
+  bound.hi = bound.centre + extent;
+  bound.radius = element.radius;
+}
+
+/// Axis-aligned bounds overlap, inlined (FCL's own is an out-of-line call on the hot path).
+inline bool overlap(const Bound& a, const Bound& b) {
+  return a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] && a.lo[2] <= b.hi[2] &&
+         b.lo[2] <= a.hi[2];
+}
+
+/// True when the two bounds are certainly apart: their bounding spheres, or their oriented
+/// boxes by the separating axis test (the 15 axes of two boxes), are separated by more than
+/// 1e-6 m. Then the shapes inside them cannot be in contact, and FCL is not asked. The
+/// absolute rotation terms are padded by 1e-9 so that near-parallel edges, whose cross
+/// products are nearly zero, never separate falsely.
+bool apart(const Bound& a, const Bound& b) {
+  constexpr double kMargin = 1e-6;
+  constexpr double kPad = 1e-9;
+  const Eigen::Vector3d between = b.centre - a.centre;
+  const double reach = a.radius + b.radius + kMargin;
+  if (between.squaredNorm() > reach * reach) return true;
+  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;  // b's axes in a's frame
+  const Eigen::Vector3d t = a.axes.transpose() * between;
+  Eigen::Matrix3d Ra;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Ra(i, j) = std::abs(R(i, j)) + kPad;
+  const Eigen::Vector3d& ha = a.half;
+  const Eigen::Vector3d& hb = b.half;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(t[i]) > ha[i] + Ra(i, 0) * hb[0] + Ra(i, 1) * hb[1] + Ra(i, 2) * hb[2] + kMargin) return true;
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(t[0] * R(0, j) + t[1] * R(1, j) + t[2] * R(2, j)) >
+        ha[0] * Ra(0, j) + ha[1] * Ra(1, j) + ha[2] * Ra(2, j) + hb[j] + kMargin)
+      return true;
+  // Axes a_i x b_j.
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double distance = std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j));
+      const double ra = ha[i1] * Ra(i2, j) + ha[i2] * Ra(i1, j);
+      const double rb = hb[j1] * Ra(i, j2) + hb[j2] * Ra(i, j1);
+      if (distance > ra + rb + kMargin) return true;
+    }
+  }
+  return false;
 }
 
 fcl::Transform3d to_fcl(const Pose& pose) {
@@ -123,7 +213,9 @@ struct CollisionWorld::Data {
   std::vector<std::pair<int, int>> moving_pairs;     // moving x moving
   std::vector<std::pair<int, int>> body_pairs;       // moving x body
   std::vector<int> held_vs_moving;                   // moving elements the held object is checked against
-  fcl::AABBd body_bounds;                            // union of the static body's boxes
+  std::vector<Bound> object_bound;                   // per scene object
+  std::vector<Bound> body_bound;                     // per static body element
+  Bound body_bounds;                                 // its lo and hi: the union of the static body's boxes
   std::vector<std::vector<int>> body_partners;       // per moving element, the body elements to check
   std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;
 
@@ -148,6 +240,7 @@ struct CollisionWorld::Data {
       throw InputError(source, field, error.what());
     }
     element.geometry = make_fcl_geometry(shape, element.mesh.get());
+    set_local_bounds(element);
     return element;
   }
 };
@@ -156,6 +249,14 @@ struct CollisionWorkspace::Impl {
   std::vector<Pose> frames;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> moving;
   std::unique_ptr<fcl::CollisionObjectd> held;
+  // Configuration queries: world poses and bounds of the moving elements and the held object;
+  // the FCL objects get their transforms only when a pair reaches the narrow phase.
+  std::vector<Pose> poses;
+  std::vector<Bound> bounds;
+  std::vector<char> placed;
+  Pose held_pose = Pose::Identity();
+  Bound held_bound;
+  bool held_placed = false;
 };
 
 CollisionWorkspace::CollisionWorkspace(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -283,9 +384,15 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   }
   d.body_partners.assign(d.moving.size(), {});
   for (const auto& [i, j] : d.body_pairs) d.body_partners[static_cast<std::size_t>(i)].push_back(j);
-  for (std::size_t b = 0; b < d.body_fcl.size(); ++b) {
-    if (b == 0) d.body_bounds = d.body_fcl[b]->getAABB();
-    else d.body_bounds += d.body_fcl[b]->getAABB();
+  for (std::size_t i = 0; i < d.objects.size(); ++i) {
+    d.object_bound.emplace_back();
+    place(d.objects[i], scene_.objects[i].pose, d.object_bound.back());
+  }
+  for (std::size_t b = 0; b < d.body.size(); ++b) {
+    d.body_bound.emplace_back();
+    place(d.body[b], d.body[b].offset, d.body_bound.back());
+    d.body_bounds.lo = b == 0 ? d.body_bound[b].lo : d.body_bounds.lo.cwiseMin(d.body_bound[b].lo);
+    d.body_bounds.hi = b == 0 ? d.body_bound[b].hi : d.body_bounds.hi.cwiseMax(d.body_bound[b].hi);
   }
 }
 
@@ -304,6 +411,9 @@ CollisionWorkspace CollisionWorld::make_workspace() const {
   auto impl = std::make_unique<CollisionWorkspace::Impl>();
   for (const Element& element : data_->moving) impl->moving.push_back(own(element));
   impl->held = own(data_->held);
+  impl->poses.resize(data_->moving.size(), Pose::Identity());
+  impl->bounds.resize(data_->moving.size());
+  impl->placed.resize(data_->moving.size(), 0);
   return CollisionWorkspace(std::move(impl));
 }
 
@@ -344,45 +454,67 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   const double tol = options_.contact_tolerance;
   bool hit = false;
   auto done = [&] { return hit && contacts == nullptr; };
-  auto probe_scene = [&](fcl::CollisionObjectd& object, const Element& element) {
-    SceneQuery query{&element, tol, contacts};
-    d.object_manager->collide(&object, &query, scene_callback);
-    hit = hit || query.hit;
+
+  // Bounds first; an FCL object gets its transform only when one of its pairs needs FCL.
+  for (std::size_t m = 0; m < d.moving.size(); ++m) {
+    ws.poses[m] = ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset;
+    place(d.moving[m], ws.poses[m], ws.bounds[m]);
+    ws.placed[m] = 0;
+  }
+  ws.held_pose = held_pose(ws.frames.back());
+  place(d.held, ws.held_pose, ws.held_bound);
+  ws.held_placed = false;
+  auto moving_fcl = [&](std::size_t m) -> const fcl::CollisionObjectd& {
+    if (!ws.placed[m]) {
+      ws.moving[m]->setTransform(to_fcl(ws.poses[m]));
+      ws.placed[m] = 1;
+    }
+    return *ws.moving[m];
   };
-  auto pair = [&](const fcl::CollisionObjectd& a, const Element& ea, const fcl::CollisionObjectd& b, const Element& eb) {
-    if (!overlap(a.getAABB(), b.getAABB())) return;
-    const double depth = penetration(a, b, ea.is_mesh() || eb.is_mesh());
+  auto held_fcl = [&]() -> const fcl::CollisionObjectd& {
+    if (!ws.held_placed) {
+      ws.held->setTransform(to_fcl(ws.held_pose));
+      ws.held_placed = true;
+    }
+    return *ws.held;
+  };
+  // The bounds decide most pairs; FCL's narrow phase runs only for those they cannot.
+  auto pair = [&](const Bound& ba, const Element& ea, const Bound& bb, const Element& eb, auto&& fcl_a, auto&& fcl_b) {
+    if (!overlap(ba, bb) || apart(ba, bb)) return;
+    const double depth = penetration(fcl_a(), fcl_b(), ea.is_mesh() || eb.is_mesh());
     if (depth > tol) {
       hit = true;
       if (contacts) contacts->push_back({ea.name, eb.name, depth});
     }
   };
+  auto moving_object = [&](std::size_t m) { return [&, m]() -> const fcl::CollisionObjectd& { return moving_fcl(m); }; };
+  auto fixed = [](const fcl::CollisionObjectd& object) { return [&object]() -> const fcl::CollisionObjectd& { return object; }; };
 
-  for (std::size_t m = 0; m < d.moving.size(); ++m) {
-    ws.moving[m]->setTransform(to_fcl(ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset));
-    ws.moving[m]->computeAABB();
-  }
-  ws.held->setTransform(to_fcl(held_pose(ws.frames.back())));
-  ws.held->computeAABB();
-
-  if (!done()) probe_scene(*ws.held, d.held);
-  for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) probe_scene(*ws.moving[m], d.moving[m]);
-  if (!d.body.empty() && overlap(ws.held->getAABB(), d.body_bounds))
-    for (std::size_t b = 0; b < d.body.size() && !done(); ++b) pair(*ws.held, d.held, *d.body_fcl[b], d.body[b]);
+  // The held object, then each moving element, against the scene objects.
+  for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
+    pair(ws.held_bound, d.held, d.object_bound[i], d.objects[i], held_fcl, fixed(*d.object_fcl[i]));
+  for (std::size_t m = 0; m < d.moving.size() && !done(); ++m)
+    for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
+      pair(ws.bounds[m], d.moving[m], d.object_bound[i], d.objects[i], moving_object(m), fixed(*d.object_fcl[i]));
+  if (!d.body.empty() && overlap(ws.held_bound, d.body_bounds))
+    for (std::size_t b = 0; b < d.body.size() && !done(); ++b)
+      pair(ws.held_bound, d.held, d.body_bound[b], d.body[b], held_fcl, fixed(*d.body_fcl[b]));
   for (const int m : d.held_vs_moving) {
     if (done()) break;
-    pair(*ws.held, d.held, *ws.moving[static_cast<std::size_t>(m)], d.moving[static_cast<std::size_t>(m)]);
+    const auto k = static_cast<std::size_t>(m);
+    pair(ws.held_bound, d.held, ws.bounds[k], d.moving[k], held_fcl, moving_object(k));
   }
   for (const auto& [i, j] : d.moving_pairs) {
     if (done()) break;
-    pair(*ws.moving[static_cast<std::size_t>(i)], d.moving[static_cast<std::size_t>(i)], *ws.moving[static_cast<std::size_t>(j)],
-         d.moving[static_cast<std::size_t>(j)]);
+    const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+    pair(ws.bounds[a], d.moving[a], ws.bounds[b], d.moving[b], moving_object(a), moving_object(b));
   }
   for (std::size_t i = 0; i < d.moving.size() && !done(); ++i) {
-    if (d.body_partners[i].empty() || !overlap(ws.moving[i]->getAABB(), d.body_bounds)) continue;
+    if (d.body_partners[i].empty() || !overlap(ws.bounds[i], d.body_bounds)) continue;
     for (const int j : d.body_partners[i]) {
       if (done()) break;
-      pair(*ws.moving[i], d.moving[i], *d.body_fcl[static_cast<std::size_t>(j)], d.body[static_cast<std::size_t>(j)]);
+      const auto b = static_cast<std::size_t>(j);
+      pair(ws.bounds[i], d.moving[i], d.body_bound[b], d.body[b], moving_object(i), fixed(*d.body_fcl[b]));
     }
   }
   return hit;
