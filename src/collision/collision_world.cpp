@@ -447,10 +447,11 @@ bool scene_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* da
 
 }  // namespace
 
-bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts) const {
+bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts,
+                           bool frames_ready) const {
   const Data& d = *data_;
   auto& ws = *workspace.impl_;
-  robot_.forward_kinematics(q, ws.frames);
+  if (!frames_ready) robot_.forward_kinematics(q, ws.frames);
   const double tol = options_.contact_tolerance;
   bool hit = false;
   auto done = [&] { return hit && contacts == nullptr; };
@@ -522,6 +523,15 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
 
 bool CollisionWorld::is_valid(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
   return robot_.within_limits(q) && !check(q, workspace, nullptr);
+}
+
+const std::vector<Pose>& CollisionWorld::compute_frames(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
+  robot_.forward_kinematics(q, workspace.impl_->frames);
+  return workspace.impl_->frames;
+}
+
+bool CollisionWorld::is_valid_with_frames(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
+  return robot_.within_limits(q) && !check(q, workspace, nullptr, true);
 }
 
 std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {

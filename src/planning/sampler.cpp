@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <sstream>
 
 #include <ompl/base/ScopedState.h>
@@ -97,21 +98,19 @@ class ArmValidityChecker : public ob::StateValidityChecker {
     ++checks;
     const auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
     for (Eigen::Index j = 0; j < q_.size(); ++j) q_[j] = values[j];
-    // The band first: forward kinematics alone is much cheaper than the collision tests.
-    if (band_) {
-      world_.robot().forward_kinematics(q_, band_frames_);
-      if (world_.held_pose(band_frames_.back()).linear().col(2).dot(band_->up) < cos_limit_) return false;
+    // The band and the virtual spheres first: they need the frames alone, which is much
+    // cheaper than the collision tests (the verdict is the same in any order).
+    const auto& frames = world_.compute_frames(q_, workspace_);
+    if (band_ && world_.held_pose(frames.back()).linear().col(2).dot(band_->up) < cos_limit_) return false;
+    if (!spheres_.empty()) {
+      const RobotModel& robot = world_.robot();
+      const Eigen::Vector3d points[] = {world_.held_pose(frames.back()).translation(), frames.back().translation(),
+                                        frames[robot.wrist_frame()].translation(), frames[robot.elbow_frame()].translation()};
+      for (const VirtualSphere& sphere : spheres_)
+        for (const auto& p : points)
+          if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return false;
     }
-    if (!world_.is_valid(q_, workspace_)) return false;
-    if (spheres_.empty()) return true;
-    const auto& frames = workspace_.frames();
-    const RobotModel& robot = world_.robot();
-    const Eigen::Vector3d points[] = {world_.held_pose(frames.back()).translation(), frames.back().translation(),
-                                      frames[robot.wrist_frame()].translation(), frames[robot.elbow_frame()].translation()};
-    for (const VirtualSphere& sphere : spheres_)
-      for (const auto& p : points)
-        if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return false;
-    return true;
+    return world_.is_valid_with_frames(q_, workspace_);
   }
 
   mutable std::size_t checks = 0;
@@ -123,7 +122,6 @@ class ArmValidityChecker : public ob::StateValidityChecker {
   double cos_limit_;
   mutable CollisionWorkspace workspace_;
   mutable Eigen::VectorXd q_;
-  mutable std::vector<Pose> band_frames_;
 };
 
 /// OMPL's uniform sampler with its own seed (OMPL seeds every RNG from one global sequence,
@@ -292,7 +290,7 @@ struct AttemptSpec {
 };
 
 Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, const std::vector<Eigen::VectorXd>& goals,
-                    const std::vector<Trajectory>& accepted, const SamplerOptions& options, const AttemptSpec& spec,
+                    std::span<const Trajectory> accepted, const SamplerOptions& options, const AttemptSpec& spec,
                     Clock::time_point run_deadline) {
   Rng rng(spec.seed);
   const DiversityOptions& div = options.diversity;
@@ -660,6 +658,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
   tbb::task_arena arena(static_cast<int>(threads));
   std::vector<Trajectory> accepted;
+  accepted.reserve(options.count);
   if (progress) progress(0, options.count);
   while (accepted.size() < options.count && report.attempts < max_attempts) {
     if (Clock::now() > run_deadline) {
@@ -668,32 +667,44 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
     }
     const std::size_t first = report.attempts;
     const std::size_t n = std::min(round_size, max_attempts - first);
-    std::vector<Attempt> results(n);
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
-        AttemptSpec spec;
-        spec.seed = derive_seed(options.seed, first + k);
-        spec.planner = options.planner;
-        spec.level = options.diversity.level && is_level_attempt(first + k, options.diversity.level_fraction);
-        results[k] = run_attempt(world, start, goals, accepted, options, spec, run_deadline);
+    // Every attempt of the round sees the trajectories accepted before the round. The round
+    // runs in waves of at most as many attempts as are still wanted, so that the attempts
+    // after the count is reached are not run; a wave's results are the same as in a whole
+    // round (the waves depend on the count alone, not on the thread count).
+    const std::size_t visible = accepted.size();
+    std::size_t next = 0;
+    while (next < n && accepted.size() < options.count) {
+      const std::size_t wave = std::min(n - next, options.count - accepted.size());
+      std::vector<Attempt> results(wave);
+      const std::span<const Trajectory> earlier(accepted.data(), visible);
+      arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, wave, [&](std::size_t k) {
+          const std::size_t index = first + next + k;
+          AttemptSpec spec;
+          spec.seed = derive_seed(options.seed, index);
+          spec.planner = options.planner;
+          spec.level = options.diversity.level && is_level_attempt(index, options.diversity.level_fraction);
+          results[k] = run_attempt(world, start, goals, earlier, options, spec, run_deadline);
+        });
       });
-    });
-    report.attempts += n;
-    for (std::size_t k = 0; k < n; ++k) {
-      Attempt& attempt = results[k];
-      if (!tally(report, attempt) || accepted.size() >= options.count) continue;
-      bool distinct = true;
-      for (const Trajectory& other : accepted)
-        distinct = distinct && object_path_distance(attempt.trajectory, other) >= options.diversity.min_separation;
-      if (!distinct) {
-        ++report.duplicates;
-        continue;
+      next += wave;
+      report.attempts += wave;
+      for (std::size_t k = 0; k < wave; ++k) {
+        Attempt& attempt = results[k];
+        if (!tally(report, attempt)) continue;
+        bool distinct = true;
+        for (const Trajectory& other : accepted)
+          distinct = distinct && object_path_distance(attempt.trajectory, other) >= options.diversity.min_separation;
+        if (!distinct) {
+          ++report.duplicates;
+          continue;
+        }
+        std::ostringstream id;
+        id << "c" << (accepted.size() < 10 ? "0" : "") << accepted.size();
+        attempt.trajectory.id = id.str();
+        accepted.push_back(std::move(attempt.trajectory));
+        if (progress) progress(accepted.size(), options.count);
       }
-      std::ostringstream id;
-      id << "c" << (accepted.size() < 10 ? "0" : "") << accepted.size();
-      attempt.trajectory.id = id.str();
-      accepted.push_back(std::move(attempt.trajectory));
-      if (progress) progress(accepted.size(), options.count);
     }
   }
   report.trajectories = std::move(accepted);

@@ -104,6 +104,11 @@ class CollisionWorld {
 
   /// True when `q` is within limits and nothing is in contact deeper than the tolerance.
   bool is_valid(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
+  /// Forward kinematics of `q` into the workspace: its chain frames, as is_valid computes them.
+  const std::vector<Pose>& compute_frames(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
+  /// is_valid(q) when the workspace already holds the frames of `q` (compute_frames(q) was the
+  /// last configuration query): tests on the frames alone can run before the collision tests.
+  bool is_valid_with_frames(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
   /// Every contact at `q` (empty when valid), for reporting.
   std::vector<Contact> contacts(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
   /// Contacts of the static robot body (links off the arm chain) with the scene objects.
@@ -135,7 +140,9 @@ class CollisionWorld {
  private:
   struct Data;
   /// True on contact; fills `contacts` with all of them when given, else stops at the first.
-  bool check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts) const;
+  /// `frames_ready`: the workspace's frames are already those of `q`.
+  bool check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts,
+             bool frames_ready = false) const;
   Scene scene_;
   RobotModel robot_;
   CollisionOptions options_;
