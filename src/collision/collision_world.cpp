@@ -481,7 +481,7 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   };
   // The bounds decide most pairs; FCL's narrow phase runs only for those they cannot.
   auto pair = [&](const Bound& ba, const Element& ea, const Bound& bb, const Element& eb, auto&& fcl_a, auto&& fcl_b) {
-    if (!overlap(ba, bb) || apart(ba, bb)) return;
+    if (!overlap(ba, bb) || (options_.bounding_volume_tests && apart(ba, bb))) return;
     const double depth = penetration(fcl_a(), fcl_b(), ea.is_mesh() || eb.is_mesh());
     if (depth > tol) {
       hit = true;

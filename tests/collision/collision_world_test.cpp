@@ -139,6 +139,56 @@ TEST(CollisionWorld, HeldObjectAgainstTheArm) {
   EXPECT_TRUE(holding.is_valid(Eigen::Vector3d(0, 0, 0), ws2));
 }
 
+// The bounding-box and sphere tests before FCL must not change a verdict: every contact
+// (pair and depth) matches FCL deciding every pair whose axis-aligned bounds overlap, at random
+// configurations and at configurations along random motions (many of them near contact).
+void expect_bounds_change_no_verdict(const Scene& scene, int motions = 150) {
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld fast(scene, robot);
+  CollisionOptions reference_options;
+  reference_options.bounding_volume_tests = false;
+  const CollisionWorld reference(scene, robot, reference_options);
+  auto fast_ws = fast.make_workspace();
+  auto reference_ws = reference.make_workspace();
+  Rng rng(11);
+  int valid = 0, invalid = 0;
+  for (int motion = 0; motion < motions; ++motion) {
+    const Eigen::VectorXd a = robot.random_configuration(rng), b = robot.random_configuration(rng);
+    for (int k = 0; k <= 20; ++k) {
+      const Eigen::VectorXd q = a + (k / 20.0) * (b - a);
+      const bool ok = fast.is_valid(q, fast_ws);
+      ASSERT_EQ(ok, reference.is_valid(q, reference_ws)) << "motion " << motion << " step " << k;
+      (ok ? valid : invalid) += 1;
+      const auto found = fast.contacts(q, fast_ws);
+      const auto expected = reference.contacts(q, reference_ws);
+      ASSERT_EQ(found.size(), expected.size()) << "motion " << motion << " step " << k;
+      for (std::size_t i = 0; i < found.size(); ++i) {
+        EXPECT_EQ(found[i].first, expected[i].first);
+        EXPECT_EQ(found[i].second, expected[i].second);
+        EXPECT_DOUBLE_EQ(found[i].depth, expected[i].depth);
+      }
+    }
+  }
+  // Both verdicts occur often.
+  EXPECT_GT(valid, 2 * motions);
+  EXPECT_GT(invalid, 2 * motions);
+}
+
+TEST(CollisionWorld, BoundingVolumeTestsChangeNoVerdictPr2) { expect_bounds_change_no_verdict(default_scene()); }
+
+TEST(CollisionWorld, BoundingVolumeTestsChangeNoVerdictBaxter) {
+  expect_bounds_change_no_verdict(builtin_scene("baxter-checkout"));
+}
+
+TEST(CollisionWorld, BoundingVolumeTestsChangeNoVerdictVendorMeshes) {
+  const auto dir = testing::vendor_robots_dir();
+  if (!dir) GTEST_SKIP() << "vendor URDFs not found";
+  Scene scene = default_scene();
+  scene.robot.model = (*dir / "pr2" / "pr2.urdf").string();
+  scene.robot.urdf_path = scene.robot.model;
+  expect_bounds_change_no_verdict(scene, 40);
+}
+
 TEST(TaskCheck, StartInCollisionIsBadInput) {
   Scene scene = folding_scene();
   scene.robot.start = std::vector<double>{0, 2.6, 2.6};

@@ -26,6 +26,10 @@ struct CollisionOptions {
   /// configuration (clamped into the limits), are excluded from self-collision.
   int always_colliding_samples = 20;
   std::uint64_t seed = 7;
+  /// Configuration queries test each pair's oriented bounding boxes and bounding spheres
+  /// before FCL's narrow phase and skip the pairs they separate. false: FCL decides every pair
+  /// whose axis-aligned bounds overlap (the same verdicts, slower; the tests' reference).
+  bool bounding_volume_tests = true;
 };
 
 /// Two things in contact deeper than the tolerance. Names are scene object names, robot
