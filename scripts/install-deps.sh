@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every build and test dependency of coactive from Debian 12's packages.
+# Installs every build and test dependency of coactive from Debian 12's packages (chromium runs
+# the browser interface's end-to-end test).
 # Idempotent: packages already installed are left alone; nothing is done when all are present.
 set -euo pipefail
 
@@ -11,7 +12,13 @@ packages=(
   libompl-dev libdlib-dev libtbb-dev libsqlite3-dev
   libcli11-dev libcpp-httplib-dev libkissfft-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  chromium
 )
+# node and npm build the browser interface; any installation of them will do (Debian's
+# packages are installed only when the commands are missing).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for package in "${packages[@]}"; do

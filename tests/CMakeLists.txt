@@ -36,3 +36,18 @@ coactive_test(suites_test suites/suite_test.cpp)
 coactive_test(server_test server/server_test.cpp)
 target_link_libraries(server_test PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3)
 add_dependencies(server_test coactive_cli)
+
+# The browser interface's end-to-end test (web/tests/e2e.mjs): a headless Chromium drives the
+# interface served by `coactive serve`. It skips (exit 77) when node, Chromium, playwright-core
+# or the built interface (scripts/build-web.sh) is missing.
+find_program(COACTIVE_NODE node)
+set(COACTIVE_CHROMIUM "/usr/bin/chromium" CACHE FILEPATH "Chromium used by the browser test")
+if(COACTIVE_NODE)
+  add_test(NAME web_e2e
+           COMMAND ${COACTIVE_NODE} ${PROJECT_SOURCE_DIR}/web/tests/e2e.mjs
+                   --coactive $<TARGET_FILE:coactive_cli> --chromium ${COACTIVE_CHROMIUM}
+                   --screenshot ${CMAKE_BINARY_DIR}/ui.png)
+else()
+  add_test(NAME web_e2e COMMAND sh -c "echo 'SKIPPED: node not found'; exit 77")
+endif()
+set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS browser)

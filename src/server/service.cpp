@@ -14,6 +14,7 @@
 #include "coactive/collision/task_check.h"
 #include "coactive/core/error.h"
 #include "coactive/core/json_input.h"
+#include "coactive/core/pose.h"
 #include "coactive/core/random.h"
 #include "coactive/core/resources.h"
 #include "coactive/core/scene.h"
@@ -906,6 +907,8 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     response.body["session"] = id;
     response.body["scene_json"] = task.scene_json;
     response.body["joint_names"] = task.robot->joint_names();
+    response.body["locked_joints"] = task.robot->locked_joints();
+    response.body["base_pose"] = pose_to_json(task.robot->base_pose());
     response.body["model_version"] = s.learner->updates();
     response.body["ranking"] = ranking_json(t);
     if (query.count("trajectories") && query.at("trajectories") != "0")

@@ -330,6 +330,10 @@ TEST(ServerApi, SceneJsonTasksAndTheirRobot) {
   // The stored scene is the one given: the task's scene JSON reads back to the same name.
   const auto task = server.call("GET", "/api/sessions/" + r.second["id"].get<std::string>() + "/tasks/0").second;
   EXPECT_EQ(task["scene_json"]["name"], "test-scene");
+  // What a browser needs to draw the robot: the off-chain joints' values and the base pose.
+  EXPECT_TRUE(task["locked_joints"].contains("torso_lift_joint")) << task["locked_joints"].dump();
+  EXPECT_EQ(task["base_pose"]["position"].size(), 3u);
+  EXPECT_EQ(task["joint_names"].size(), 7u);
   EXPECT_EQ(server.store().count("candidates"), 2);
 }
 

@@ -1,0 +1,55 @@
+// The server's JSON API (docs/api.md). Every failure becomes an ApiError carrying the
+// server's status and message, so the interface can show it.
+
+export class ApiError extends Error {
+  constructor(status, message, field) {
+    super(message);
+    this.status = status;
+    this.field = field;
+  }
+}
+
+async function request(method, path, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = JSON.stringify(body);
+  }
+  let response;
+  try {
+    response = await fetch(path, init);
+  } catch (error) {
+    throw new ApiError(0, `the server cannot be reached (${error.message})`);
+  }
+  const text = await response.text();
+  let data = null;
+  try {
+    data = text ? JSON.parse(text) : null;
+  } catch {
+    data = null;
+  }
+  if (!response.ok) {
+    const error = data && data.error ? data.error : {};
+    throw new ApiError(response.status, error.message || `${method} ${path}: HTTP ${response.status}`, error.field);
+  }
+  return data;
+}
+
+const session = (id) => `/api/sessions/${encodeURIComponent(id)}`;
+const task = (id, t) => `${session(id)}/tasks/${t}`;
+
+export const api = {
+  sessions: () => request('GET', '/api/sessions'),
+  scenes: () => request('GET', '/api/scenes'),
+  createSession: (body) => request('POST', '/api/sessions', body),
+  session: (id) => request('GET', session(id)),
+  events: (id) => request('GET', `${session(id)}/events`),
+  task: (id, t, withTrajectories) => request('GET', task(id, t) + (withTrajectories ? '?trajectories=1' : '')),
+  trajectory: (id, t, trajectory) => request('GET', `${task(id, t)}/trajectories/${encodeURIComponent(trajectory)}`),
+  rerank: (id, t, chosen) => request('POST', `${task(id, t)}/rerank`, { chosen }),
+  waypoint: (id, t, body) => request('POST', `${task(id, t)}/waypoint`, body),
+  satisfied: (id, t, score) => request('POST', `${task(id, t)}/satisfied`, { score }),
+  undo: (id) => request('POST', `${session(id)}/undo`, {}),
+  robotUrl: (id, t) => `${session(id)}/robot.urdf?task=${t}`,
+  meshBase: (id) => `${session(id)}/meshes`,
+};

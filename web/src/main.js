@@ -1,0 +1,395 @@
+// The coactive teaching interface: pick or create a session, look at the top three candidate
+// trajectories of its current task, and improve on the top one by preferring another or by
+// dragging one of its waypoints. Every answer of the server updates the ranking at once.
+import { api, ApiError } from './api.js';
+import { View, RANK_COLOURS, attributeColour } from './view.js';
+
+const $ = (id) => document.getElementById(id);
+const TOP = 3;
+
+const state = {
+  sessionId: null,
+  session: null,
+  task: null, // index of the task shown
+  taskDoc: null, // GET .../tasks/{t}: summary, scene_json, joint_names, locked_joints, base_pose
+  trajectories: new Map(), // id -> trajectory
+  ranking: [],
+  taskStart: null, // seconds since the epoch
+  busy: false,
+  lastError: null,
+};
+
+const view = new View($('view'), {
+  onCorrection: (correction) => submitCorrection(correction),
+  onPick: (candidate, index) => {
+    if (candidate === topId() && index > 0 && index < waypointCount() - 1) {
+      $('waypoint-index').value = index;
+      placeGizmo();
+    } else {
+      selectCandidate(candidate);
+    }
+  },
+});
+
+// ---------------------------------------------------------------------------------------------
+// Feedback on errors and long requests.
+
+function showError(error) {
+  state.lastError = error.message;
+  $('error-text').textContent = error instanceof ApiError && error.status ? `${error.message} (HTTP ${error.status})` : error.message;
+  $('error').hidden = false;
+  console.error(error);
+}
+
+function clearError() {
+  $('error').hidden = true;
+  state.lastError = null;
+}
+
+$('error-close').addEventListener('click', clearError);
+
+/// Runs `work` with the spinner shown and the feedback buttons disabled; errors go to the banner.
+async function busy(text, work) {
+  if (state.busy) return undefined;
+  state.busy = true;
+  $('busy-text').textContent = text;
+  $('busy').hidden = false;
+  document.body.classList.add('busy');
+  setButtonsEnabled(false);
+  try {
+    return await work();
+  } catch (error) {
+    showError(error);
+    return undefined;
+  } finally {
+    state.busy = false;
+    $('busy').hidden = true;
+    document.body.classList.remove('busy');
+    setButtonsEnabled(true);
+  }
+}
+
+function setButtonsEnabled(enabled) {
+  const open = state.taskDoc && state.taskDoc.status === 'current';
+  for (const button of document.querySelectorAll('#candidates button.prefer')) button.disabled = !enabled || !open;
+  $('satisfied').disabled = !enabled || !open;
+  $('undo').disabled = !enabled || !(state.session && state.session.can_undo);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sessions.
+
+async function loadSessions() {
+  const { sessions } = await api.sessions();
+  const select = $('session-select');
+  select.innerHTML = '';
+  for (const s of sessions) {
+    const option = document.createElement('option');
+    option.value = s.id;
+    option.textContent = `${s.id}: ${s.user}, task ${Math.min(s.current_task + 1, s.tasks)} of ${s.tasks}${s.complete ? ' (done)' : ''}, ${s.events} events`;
+    select.appendChild(option);
+  }
+  return sessions;
+}
+
+async function loadScenes() {
+  const { scenes, suites } = await api.scenes();
+  const select = $('new-task');
+  select.innerHTML = '';
+  const group = (name) => {
+    const g = document.createElement('optgroup');
+    g.label = name;
+    select.appendChild(g);
+    return g;
+  };
+  const builtin = group('Built-in scenes');
+  for (const scene of scenes) {
+    const option = new Option(scene, JSON.stringify(scene));
+    builtin.appendChild(option);
+  }
+  for (const suite of suites) {
+    const g = group(`Suite ${suite.name} (${suite.robot})`);
+    for (const task of suite.tasks) g.appendChild(new Option(`${task.id}: ${task.activity}`, JSON.stringify({ suite: suite.name, task: task.id })));
+  }
+}
+
+$('session-select').addEventListener('change', () => openSession($('session-select').value));
+
+$('new-session-form').addEventListener('submit', (event) => {
+  event.preventDefault();
+  busy('Sampling candidate trajectories…', async () => {
+    const created = await api.createSession({
+      user: $('new-user').value.trim() || 'guest',
+      candidates: Number($('new-candidates').value) || 30,
+      tasks: [JSON.parse($('new-task').value)],
+    });
+    await loadSessions();
+    $('new-session').open = false;
+    await openSessionNow(created.id);
+  });
+});
+
+function openSession(id) {
+  return busy('Loading…', () => openSessionNow(id));
+}
+
+async function openSessionNow(id) {
+  clearError();
+  state.sessionId = id;
+  $('session-select').value = id;
+  const url = new URL(window.location.href);
+  url.searchParams.set('session', id);
+  window.history.replaceState(null, '', url);
+  state.trajectories.clear();
+  await refresh();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The task and its candidates.
+
+/// Reloads the session and its current task (or its last task once every task is done).
+async function refresh() {
+  const id = state.sessionId;
+  state.session = await api.session(id);
+  const tasks = state.session.tasks;
+  const t = state.session.complete ? tasks.length - 1 : state.session.current_task;
+  if (state.task !== t) state.trajectories.clear();
+  state.task = t;
+  const doc = await api.task(id, t, true);
+  for (const trajectory of doc.trajectories) state.trajectories.set(trajectory.id, trajectory);
+  delete doc.trajectories;
+  state.taskDoc = doc;
+  state.taskStart = await taskStart(id, t);
+  view.setScene(doc.scene_json);
+  renderLegend(doc.scene_json);
+  renderTask();
+  await view.loadRobot(api.robotUrl(id, t), api.meshBase(id), doc.locked_joints, doc.base_pose);
+  await applyRanking(doc.ranking);
+}
+
+/// When task t became current: the session's creation, or the satisfaction of task t-1.
+async function taskStart(id, t) {
+  if (t === 0) return state.session.created;
+  const { events } = await api.events(id);
+  const undone = new Set(events.filter((e) => e.kind === 'undo').map((e) => e.data.undoes));
+  const satisfied = events.filter((e) => e.kind === 'satisfied' && e.task === t - 1 && !undone.has(e.seq));
+  return satisfied.length ? satisfied.at(-1).created : state.session.created;
+}
+
+function renderTask() {
+  const doc = state.taskDoc;
+  const scene = doc.scene_json;
+  const total = state.session.tasks.length;
+  $('task-title').textContent = `Task ${state.task + 1} of ${total}: ${scene.name}`;
+  $('task-description').textContent = scene.description || `Move the ${scene.manipulated.name} to its goal (green outline).`;
+  $('count-rerank').textContent = doc.rerank_feedbacks;
+  $('count-waypoint').textContent = doc.waypoint_feedbacks;
+  $('model-version').textContent = state.session.model_version;
+  let done = document.getElementById('complete');
+  if (state.session.complete) {
+    if (!done) {
+      done = document.createElement('p');
+      done.id = 'complete';
+      done.className = 'complete';
+      $('task').appendChild(done);
+    }
+    done.textContent = `Every task of this session is done (self score ${doc.self_score}). Undo reopens the last one.`;
+  } else if (done) {
+    done.remove();
+  }
+}
+
+function renderLegend(scene) {
+  const names = new Set();
+  for (const object of [...(scene.objects || []), scene.manipulated]) for (const a of object.attributes || []) names.add(a);
+  $('legend').innerHTML = '';
+  for (const name of names) {
+    const li = document.createElement('li');
+    li.innerHTML = `<span class="swatch"></span>${name}`;
+    li.firstChild.style.background = attributeColour(name);
+    $('legend').appendChild(li);
+  }
+  if (!names.size) $('legend').innerHTML = '<li>none in this scene</li>';
+}
+
+const topId = () => (state.ranking[0] ? state.ranking[0].id : null);
+const waypointCount = () => (topId() ? state.trajectories.get(topId()).waypoints.length : 0);
+
+/// Shows a new ranking: fetches the top candidates not yet known, redraws list and paths.
+async function applyRanking(ranking) {
+  state.ranking = ranking;
+  const top = ranking.slice(0, TOP);
+  for (const entry of top)
+    if (!state.trajectories.has(entry.id)) state.trajectories.set(entry.id, await api.trajectory(state.sessionId, state.task, entry.id));
+  view.setCandidates(
+    top.map((entry) => ({ id: entry.id, trajectory: state.trajectories.get(entry.id) })),
+    state.taskDoc.joint_names,
+  );
+  renderCandidates();
+  const n = waypointCount();
+  const input = $('waypoint-index');
+  input.max = Math.max(1, n - 2);
+  if (!Number(input.value) || Number(input.value) > n - 2 || Number(input.value) < 1) input.value = Math.floor(n / 2);
+  placeGizmo();
+  setButtonsEnabled(!state.busy);
+}
+
+function renderCandidates() {
+  const list = $('candidates');
+  list.innerHTML = '';
+  state.ranking.slice(0, TOP).forEach((entry, i) => {
+    const li = document.createElement('li');
+    li.dataset.id = entry.id;
+    li.dataset.rank = entry.rank;
+    if (entry.id === view.selected) li.classList.add('selected');
+    const swatch = document.createElement('span');
+    swatch.className = 'swatch';
+    swatch.style.background = RANK_COLOURS[i];
+    const what = document.createElement('span');
+    what.className = 'what';
+    what.innerHTML = `<strong>#${entry.rank}</strong> ${entry.id}${entry.corrected ? ' (corrected)' : ''}<br>`;
+    const score = document.createElement('span');
+    score.className = 'score';
+    score.textContent = `score ${entry.score.toFixed(3)}`;
+    what.appendChild(score);
+    const button = document.createElement('button');
+    button.className = 'prefer';
+    if (i === 0) {
+      button.textContent = 'top';
+      button.disabled = true;
+      button.classList.remove('prefer');
+    } else {
+      button.textContent = 'Prefer this';
+      button.addEventListener('click', (event) => {
+        event.stopPropagation();
+        submitRerank(entry.id);
+      });
+    }
+    li.append(swatch, what, button);
+    li.addEventListener('click', () => selectCandidate(entry.id));
+    list.appendChild(li);
+  });
+  const total = document.createElement('li');
+  total.className = 'hint';
+  total.style.cursor = 'default';
+  total.textContent = `${state.taskDoc.candidates} candidates in all`;
+  list.appendChild(total);
+}
+
+function selectCandidate(id) {
+  view.select(id);
+  for (const li of document.querySelectorAll('#candidates li')) li.classList.toggle('selected', li.dataset.id === id);
+}
+
+function placeGizmo() {
+  const open = state.taskDoc && state.taskDoc.status === 'current';
+  view.setGizmo(open ? topId() : null, Number($('waypoint-index').value));
+}
+
+$('waypoint-index').addEventListener('change', placeGizmo);
+$('play').addEventListener('click', () => {
+  view.setPlaying(!view.playing);
+  $('play').textContent = view.playing ? 'Pause' : 'Play';
+});
+window.addEventListener('keydown', (event) => {
+  if (event.target.tagName === 'INPUT') return;
+  if (event.key === 'r') view.setGizmoMode('rotate');
+  if (event.key === 't') view.setGizmoMode('translate');
+});
+
+// ---------------------------------------------------------------------------------------------
+// Feedback.
+
+async function afterFeedback(answer) {
+  clearError();
+  await loadSessions();
+  $('session-select').value = state.sessionId;
+  state.session = await api.session(state.sessionId);
+  Object.assign(state.taskDoc, await api.task(state.sessionId, state.task, false));
+  renderTask();
+  await applyRanking(answer.ranking);
+}
+
+function submitRerank(chosen) {
+  return busy('Re-ranking…', async () => {
+    const answer = await api.rerank(state.sessionId, state.task, chosen);
+    await afterFeedback(answer);
+  });
+}
+
+function submitCorrection(correction) {
+  return busy('Re-planning through the corrected waypoint…', async () => {
+    try {
+      const answer = await api.waypoint(state.sessionId, state.task, correction);
+      state.trajectories.set(answer.trajectory.id, answer.trajectory);
+      await afterFeedback(answer);
+    } catch (error) {
+      view.resetGizmo();
+      throw error;
+    }
+  });
+}
+
+$('satisfied').addEventListener('click', () =>
+  busy('Saving…', async () => {
+    await api.satisfied(state.sessionId, state.task, Number($('self-score').value));
+    await loadSessions();
+    $('session-select').value = state.sessionId;
+    await refresh();
+  }),
+);
+
+$('undo').addEventListener('click', () =>
+  busy('Undoing…', async () => {
+    await api.undo(state.sessionId);
+    await loadSessions();
+    $('session-select').value = state.sessionId;
+    await refresh();
+  }),
+);
+
+setInterval(() => {
+  if (state.taskStart === null) return;
+  const seconds = Math.max(0, Math.floor(Date.now() / 1000 - state.taskStart));
+  $('elapsed').textContent = `${Math.floor(seconds / 60)}:${String(seconds % 60).padStart(2, '0')}`;
+}, 500);
+
+// ---------------------------------------------------------------------------------------------
+// A small hook for the browser test and for scripting the interface from the console.
+
+window.coactive = {
+  ready: false,
+  state,
+  ranking: () => state.ranking.map((entry) => entry.id),
+  lastError: () => state.lastError,
+  busy: () => state.busy,
+  /// Client coordinates of the gizmo's handle, after putting it on waypoint i when given.
+  waypointScreenPosition(i) {
+    if (i !== undefined && i !== Number($('waypoint-index').value)) {
+      $('waypoint-index').value = i;
+      placeGizmo();
+    }
+    view.camera.updateMatrixWorld();
+    return view.screenPosition();
+  },
+  setPlaying: (playing) => view.setPlaying(playing),
+};
+
+async function start() {
+  try {
+    const [sessions] = await Promise.all([loadSessions(), loadScenes()]);
+    const wanted = new URL(window.location.href).searchParams.get('session');
+    const chosen = sessions.find((s) => s.id === wanted) || [...sessions].reverse().find((s) => !s.complete) || sessions.at(-1);
+    if (chosen) await openSessionNow(chosen.id);
+    else {
+      $('task-title').textContent = 'No session yet';
+      $('task-description').textContent = 'Create one with “New session”.';
+      $('new-session').open = true;
+    }
+    window.coactive.ready = true;
+  } catch (error) {
+    showError(error);
+  }
+}
+
+start();

@@ -1,0 +1,422 @@
+// The 3D view: the task's scene, the robot, the top candidates' object paths with numbered
+// waypoints, the arm animated along the selected candidate, and the waypoint gizmo.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
+import { CSS2DRenderer, CSS2DObject } from 'three/examples/jsm/renderers/CSS2DRenderer.js';
+import URDFLoader from 'urdf-loader';
+
+/// Colours of the ranks 1, 2, 3.
+export const RANK_COLOURS = ['#e91e63', '#3949ab', '#00897b'];
+
+const ATTRIBUTE_COLOURS = {
+  heavy: '#8d6e63',
+  fragile: '#ba68c8',
+  sharp: '#e53935',
+  hot: '#ff8f00',
+  liquid: '#4fc3f7',
+  electronic: '#fdd835',
+  human: '#81c784',
+};
+const PLAIN_COLOUR = '#b0bec5';
+const SURFACE_COLOUR = '#d7ccc8';
+
+/// The colour of an attribute; attributes of a scene's own vocabulary get a stable hue.
+export function attributeColour(name) {
+  if (ATTRIBUTE_COLOURS[name]) return ATTRIBUTE_COLOURS[name];
+  let hash = 0;
+  for (const c of name) hash = (hash * 31 + c.charCodeAt(0)) >>> 0;
+  return `hsl(${hash % 360}, 60%, 60%)`;
+}
+
+function objectColour(object) {
+  const attributes = object.attributes || [];
+  if (attributes.length) return attributeColour(attributes[0]);
+  return object.surface ? SURFACE_COLOUR : PLAIN_COLOUR;
+}
+
+const toVector = (p) => new THREE.Vector3(p[0], p[1], p[2]);
+const toQuaternion = (q) => (q ? new THREE.Quaternion(q[0], q[1], q[2], q[3]).normalize() : new THREE.Quaternion());
+
+function applyPose(object, pose) {
+  object.position.copy(toVector(pose.position));
+  object.quaternion.copy(toQuaternion(pose.orientation));
+}
+
+/// A mesh for a scene shape; cylinders have their axis along local z as in the scene format.
+function shapeMesh(shape, material) {
+  let geometry;
+  switch (shape.type) {
+    case 'box':
+      geometry = new THREE.BoxGeometry(shape.size[0], shape.size[1], shape.size[2]);
+      break;
+    case 'cylinder':
+      geometry = new THREE.CylinderGeometry(shape.radius, shape.radius, shape.length, 32);
+      geometry.rotateX(Math.PI / 2);
+      break;
+    case 'sphere':
+      geometry = new THREE.SphereGeometry(shape.radius, 24, 16);
+      break;
+    default: {
+      // Scene meshes are not served to the browser: a marker stands for them.
+      const marker = new THREE.Mesh(new THREE.IcosahedronGeometry(0.05, 1), material);
+      marker.material = material.clone();
+      marker.material.wireframe = true;
+      return marker;
+    }
+  }
+  return new THREE.Mesh(geometry, material);
+}
+
+function shapeHeight(shape) {
+  if (shape.type === 'box') return shape.size[2];
+  if (shape.type === 'cylinder') return shape.length;
+  if (shape.type === 'sphere') return 2 * shape.radius;
+  return 0.1;
+}
+
+function label(text, className = 'label') {
+  const div = document.createElement('div');
+  div.className = className;
+  div.textContent = text;
+  return new CSS2DObject(div);
+}
+
+function disposeTree(root) {
+  root.traverse((node) => {
+    if (node.geometry) node.geometry.dispose();
+    if (node.material) (Array.isArray(node.material) ? node.material : [node.material]).forEach((m) => m.dispose());
+    if (node.isCSS2DObject) node.element.remove();
+  });
+}
+
+function clearGroup(group) {
+  for (const child of [...group.children]) {
+    group.remove(child);
+    disposeTree(child);
+  }
+}
+
+export class View {
+  constructor(container, { onCorrection, onPick }) {
+    this.container = container;
+    this.onCorrection = onCorrection;
+    this.onPick = onPick;
+
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio);
+    container.appendChild(this.renderer.domElement);
+    this.labels = new CSS2DRenderer();
+    this.labels.domElement.style.position = 'absolute';
+    this.labels.domElement.style.top = '0';
+    this.labels.domElement.style.pointerEvents = 'none';
+    container.appendChild(this.labels.domElement);
+
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color('#e8ecef');
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.02, 50);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(0.35, -2.1, 2.3);
+    this.scene.add(new THREE.HemisphereLight('#ffffff', '#8d8d8d', 2.2));
+    const sun = new THREE.DirectionalLight('#ffffff', 1.6);
+    sun.position.set(1, -2, 4);
+    this.scene.add(sun);
+    const grid = new THREE.GridHelper(4, 20, '#9aa4ab', '#c4cbd0');
+    grid.rotateX(Math.PI / 2);
+    this.scene.add(grid);
+
+    this.sceneGroup = new THREE.Group();
+    this.pathGroup = new THREE.Group();
+    this.ghostGroup = new THREE.Group();
+    this.scene.add(this.sceneGroup, this.pathGroup, this.ghostGroup);
+
+    this.orbit = new OrbitControls(this.camera, this.renderer.domElement);
+    this.orbit.target.set(0.7, 0, 0.8);
+    this.orbit.update();
+
+    // The gizmo moves a handle standing for the tool frame of the chosen waypoint; a ghost of
+    // the held object rides on it.
+    this.handle = new THREE.Object3D();
+    this.scene.add(this.handle);
+    this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
+    this.gizmo.setSize(0.9);
+    this.gizmo.addEventListener('dragging-changed', (event) => {
+      this.orbit.enabled = !event.value;
+      if (!event.value) this.releaseGizmo();
+    });
+    this.scene.add(this.gizmo.getHelper());
+
+    this.robot = null;
+    this.robotUrl = null;
+    this.heldObject = null;
+    this.jointNames = [];
+    this.candidates = []; // [{id, trajectory, colour}]
+    this.selected = null;
+    this.playing = true;
+    this.clock = new THREE.Clock();
+    this.time = 0;
+    this.gizmoTarget = null; // {trajectory, index, start: Vector3}
+
+    this.raycaster = new THREE.Raycaster();
+    this.raycaster.params.Points.threshold = 0.02;
+    let down = null;
+    this.renderer.domElement.addEventListener('pointerdown', (e) => (down = [e.clientX, e.clientY]));
+    this.renderer.domElement.addEventListener('pointerup', (e) => {
+      if (down && Math.hypot(e.clientX - down[0], e.clientY - down[1]) < 4 && !this.gizmo.dragging) this.pick(e);
+      down = null;
+    });
+
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+    this.renderer.setAnimationLoop(() => this.frame());
+  }
+
+  resize() {
+    const { clientWidth: w, clientHeight: h } = this.container;
+    if (!w || !h) return;
+    this.renderer.setSize(w, h);
+    this.labels.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  /// The environment objects (coloured by attribute, labelled) and the held object.
+  setScene(sceneJson) {
+    clearGroup(this.sceneGroup);
+    for (const object of sceneJson.objects || []) {
+      const material = new THREE.MeshStandardMaterial({
+        color: objectColour(object),
+        roughness: 0.8,
+        transparent: true,
+        opacity: object.attributes && object.attributes.includes('human') ? 0.6 : 0.92,
+      });
+      const mesh = shapeMesh(object.shape, material);
+      applyPose(mesh, object.pose);
+      mesh.name = object.name;
+      if (!object.surface) {
+        const tag = label(object.name + (object.attributes && object.attributes.length ? ` (${object.attributes.join(', ')})` : ''));
+        tag.position.set(0, 0, shapeHeight(object.shape) / 2 + 0.04);
+        mesh.add(tag);
+      }
+      this.sceneGroup.add(mesh);
+    }
+    const held = sceneJson.manipulated;
+    this.heldShape = held.shape;
+    this.heldColour = (held.attributes || []).length ? attributeColour(held.attributes[0]) : PLAIN_COLOUR;
+    this.heldObject = shapeMesh(held.shape, new THREE.MeshStandardMaterial({ color: this.heldColour, roughness: 0.5 }));
+    const tag = label(held.name + ((held.attributes || []).length ? ` (${held.attributes.join(', ')})` : '') + ' — held');
+    tag.position.set(0, 0, shapeHeight(held.shape) / 2 + 0.04);
+    this.heldObject.add(tag);
+    this.sceneGroup.add(this.heldObject);
+    // The goal pose, as an outline.
+    const goal = shapeMesh(held.shape, new THREE.MeshBasicMaterial({ color: '#2e7d32', wireframe: true }));
+    applyPose(goal, held.goal);
+    this.sceneGroup.add(goal);
+    const table = (sceneJson.objects || []).find((o) => o.name === sceneJson.table);
+    if (table) {
+      this.orbit.target.copy(toVector(table.pose.position)).add(new THREE.Vector3(0, 0, shapeHeight(table.shape) / 2));
+      this.orbit.update();
+    }
+  }
+
+  /// Loads the robot's URDF (meshes through the server's mesh route) unless it is loaded.
+  loadRobot(url, meshBase, lockedJoints, basePose) {
+    const configure = (robot) => {
+      applyPose(robot, basePose || { position: [0, 0, 0] });
+      for (const [name, value] of Object.entries(lockedJoints || {})) if (robot.joints[name]) robot.setJointValue(name, value);
+    };
+    if (this.robotUrl === url && this.robot) {
+      configure(this.robot);
+      return Promise.resolve(this.robot);
+    }
+    if (this.robot) {
+      this.scene.remove(this.robot);
+      disposeTree(this.robot);
+      this.robot = null;
+    }
+    this.robotUrl = url;
+    const loader = new URDFLoader();
+    loader.packages = (pkg) => `${meshBase}/${pkg}`;
+    // Collision geometry too: it is drawn when the URDF has no visual elements (the built-in
+    // models have collision shapes only).
+    loader.parseCollision = true;
+    return new Promise((resolve, reject) => {
+      loader.load(
+        url,
+        (robot) => {
+          if (this.robotUrl !== url) return resolve(null);
+          let visuals = 0;
+          robot.traverse((node) => {
+            if (node.isURDFVisual) ++visuals;
+          });
+          const material = new THREE.MeshStandardMaterial({ color: '#c9ced3', roughness: 0.6, metalness: 0.1 });
+          robot.traverse((node) => {
+            if (node.isURDFCollider) {
+              node.visible = visuals === 0;
+              node.traverse((child) => {
+                if (child.isMesh) child.material = material;
+              });
+            }
+          });
+          configure(robot);
+          this.robot = robot;
+          this.scene.add(robot);
+          resolve(robot);
+        },
+        undefined,
+        (error) => reject(new Error(`the robot model ${url} cannot be loaded: ${error.message || error}`)),
+      );
+    });
+  }
+
+  /// The candidates to draw, best first: [{id, trajectory}] (at most three).
+  setCandidates(candidates, jointNames) {
+    this.jointNames = jointNames;
+    this.candidates = candidates.map((c, i) => ({ ...c, colour: RANK_COLOURS[i % RANK_COLOURS.length] }));
+    clearGroup(this.pathGroup);
+    this.candidates.forEach((candidate, rank) => {
+      const points = candidate.trajectory.waypoints.map((w) => toVector(w.object.position));
+      const colour = new THREE.Color(candidate.colour);
+      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points), new THREE.LineBasicMaterial({ color: colour }));
+      const dots = new THREE.Points(
+        new THREE.BufferGeometry().setFromPoints(points),
+        new THREE.PointsMaterial({ color: colour, size: rank === 0 ? 9 : 6, sizeAttenuation: false }),
+      );
+      dots.userData = { candidate: candidate.id, rank };
+      this.pathGroup.add(line, dots);
+      // Waypoint numbers: the first, every fifth and the last.
+      points.forEach((p, i) => {
+        if (i % 5 && i !== points.length - 1) return;
+        const tag = label(String(i), 'label waypoint');
+        tag.element.style.color = candidate.colour;
+        tag.position.copy(p).add(new THREE.Vector3(0, 0, 0.02 + 0.015 * rank));
+        this.pathGroup.add(tag);
+      });
+    });
+    const ids = this.candidates.map((c) => c.id);
+    if (!ids.includes(this.selected)) this.selected = ids[0] || null;
+    this.select(this.selected);
+  }
+
+  /// The candidate the arm is animated along; ghosts of the held object at its numbered waypoints.
+  select(id) {
+    this.selected = id;
+    this.time = 0;
+    clearGroup(this.ghostGroup);
+    const candidate = this.candidates.find((c) => c.id === id);
+    if (!candidate) return;
+    const waypoints = candidate.trajectory.waypoints;
+    waypoints.forEach((w, i) => {
+      if (i % 5 && i !== waypoints.length - 1) return;
+      const ghost = shapeMesh(
+        this.heldShape,
+        new THREE.MeshStandardMaterial({ color: candidate.colour, transparent: true, opacity: 0.25, depthWrite: false }),
+      );
+      applyPose(ghost, w.object);
+      this.ghostGroup.add(ghost);
+    });
+    this.pose(candidate.trajectory, 0);
+  }
+
+  setPlaying(playing) {
+    this.playing = playing;
+  }
+
+  /// Puts the arm and the held object at time `time` of `trajectory` (joint values and object
+  /// pose interpolated between waypoints).
+  pose(trajectory, time) {
+    const w = trajectory.waypoints;
+    let i = 0;
+    while (i < w.length - 2 && w[i + 1].t < time) ++i;
+    const span = Math.max(1e-9, w[i + 1].t - w[i].t);
+    const f = Math.min(1, Math.max(0, (time - w[i].t) / span));
+    if (this.robot) {
+      this.jointNames.forEach((name, j) => {
+        if (this.robot.joints[name]) this.robot.setJointValue(name, w[i].q[j] + f * (w[i + 1].q[j] - w[i].q[j]));
+      });
+    }
+    if (this.heldObject) {
+      this.heldObject.position.copy(toVector(w[i].object.position).lerp(toVector(w[i + 1].object.position), f));
+      this.heldObject.quaternion.copy(toQuaternion(w[i].object.orientation).slerp(toQuaternion(w[i + 1].object.orientation), f));
+    }
+  }
+
+  /// Puts the gizmo on waypoint `index` of `trajectory` (the top candidate).
+  setGizmo(candidateId, index) {
+    const candidate = this.candidates.find((c) => c.id === candidateId);
+    if (!candidate) {
+      this.gizmo.detach();
+      this.gizmoTarget = null;
+      return;
+    }
+    const waypoint = candidate.trajectory.waypoints[index];
+    applyPose(this.handle, waypoint.tool);
+    this.handle.updateMatrixWorld(true);
+    clearGroup(this.handle);
+    // The held object rides on the tool frame: object = tool * (tool^-1 * object).
+    const tool = new THREE.Matrix4().compose(toVector(waypoint.tool.position), toQuaternion(waypoint.tool.orientation), new THREE.Vector3(1, 1, 1));
+    const object = new THREE.Matrix4().compose(toVector(waypoint.object.position), toQuaternion(waypoint.object.orientation), new THREE.Vector3(1, 1, 1));
+    const relative = tool.clone().invert().multiply(object);
+    const ghost = shapeMesh(this.heldShape, new THREE.MeshStandardMaterial({ color: '#ff6f00', transparent: true, opacity: 0.6 }));
+    relative.decompose(ghost.position, ghost.quaternion, ghost.scale);
+    const tag = label(`waypoint ${index}`, 'label waypoint');
+    tag.element.style.color = '#e65100';
+    tag.position.set(0, 0, 0.09);
+    ghost.add(tag);
+    this.handle.add(ghost);
+    this.gizmo.attach(this.handle);
+    this.gizmoTarget = { trajectory: candidateId, index, start: this.handle.position.clone(), startQuaternion: this.handle.quaternion.clone() };
+  }
+
+  setGizmoMode(mode) {
+    this.gizmo.setMode(mode);
+  }
+
+  resetGizmo() {
+    if (!this.gizmoTarget) return;
+    this.handle.position.copy(this.gizmoTarget.start);
+    this.handle.quaternion.copy(this.gizmoTarget.startQuaternion);
+  }
+
+  releaseGizmo() {
+    const target = this.gizmoTarget;
+    if (!target) return;
+    const moved = this.handle.position.distanceTo(target.start) > 1e-4 || this.handle.quaternion.angleTo(target.startQuaternion) > 1e-4;
+    if (!moved) return;
+    const q = this.handle.quaternion;
+    this.onCorrection({
+      trajectory: target.trajectory,
+      index: target.index,
+      tool: { position: this.handle.position.toArray(), orientation: [q.x, q.y, q.z, q.w] },
+    });
+  }
+
+  /// A click on a waypoint dot of a path: selects that candidate, or moves the gizmo there.
+  pick(event) {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const pointer = new THREE.Vector2(((event.clientX - rect.left) / rect.width) * 2 - 1, -((event.clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(pointer, this.camera);
+    const hits = this.raycaster.intersectObjects(this.pathGroup.children.filter((c) => c.isPoints));
+    if (hits.length) this.onPick(hits[0].object.userData.candidate, hits[0].index);
+  }
+
+  /// Screen position (client coordinates) of a world point, or of the gizmo's handle.
+  screenPosition(point = this.handle.position) {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const p = point.clone().project(this.camera);
+    return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
+  }
+
+  frame() {
+    const dt = this.clock.getDelta();
+    const candidate = this.candidates.find((c) => c.id === this.selected);
+    if (candidate && this.playing && !this.gizmo.dragging) {
+      const duration = candidate.trajectory.waypoints.at(-1).t;
+      this.time += dt;
+      if (this.time > duration + 1.0) this.time = 0;
+      this.pose(candidate.trajectory, Math.min(this.time, duration));
+    }
+    this.renderer.render(this.scene, this.camera);
+    this.labels.render(this.scene, this.camera);
+  }
+}
