@@ -141,6 +141,7 @@ async function openSessionNow(id) {
   url.searchParams.set('session', id);
   window.history.replaceState(null, '', url);
   state.trajectories.clear();
+  state.task = null;
   await refresh();
 }
 
@@ -153,7 +154,10 @@ async function refresh() {
   state.session = await api.session(id);
   const tasks = state.session.tasks;
   const t = state.session.complete ? tasks.length - 1 : state.session.current_task;
-  if (state.task !== t) state.trajectories.clear();
+  if (state.task !== t) {
+    state.trajectories.clear();
+    $('waypoint-index').value = '';
+  }
   state.task = t;
   const doc = await api.task(id, t, true);
   for (const trajectory of doc.trajectories) state.trajectories.set(trajectory.id, trajectory);
