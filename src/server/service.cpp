@@ -118,6 +118,27 @@ long long integer_field(const JsonField& field, long long lo, long long hi) {
   return static_cast<long long>(d);
 }
 
+/// The URDF text with every filename="<relative path>" (no URI scheme, not absolute) turned
+/// into filename="files/<relative path>".
+std::string relative_meshes_to_files_route(const std::string& urdf) {
+  std::string out;
+  const std::string key = "filename=\"";
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t found = urdf.find(key, at);
+    if (found == std::string::npos) break;
+    const std::size_t start = found + key.size();
+    const std::size_t end = urdf.find('"', start);
+    if (end == std::string::npos) break;
+    const std::string value = urdf.substr(start, end - start);
+    out += urdf.substr(at, start - at);
+    const bool relative = !value.empty() && value.find("://") == std::string::npos && value.front() != '/';
+    out += relative ? "files/" + value : value;
+    at = end;
+  }
+  return out + urdf.substr(at);
+}
+
 std::string read_file_bytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -575,7 +596,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
                        "GET /api/sessions/{id}", "GET /api/sessions/{id}/events", "GET /api/sessions/{id}/model",
                        "GET /api/sessions/{id}/model/export", "GET /api/sessions/{id}/replay",
                        "POST /api/sessions/{id}/undo", "GET /api/sessions/{id}/robot.urdf",
-                       "GET /api/sessions/{id}/meshes/{package}/{path}", "GET /api/sessions/{id}/tasks",
+                       "GET /api/sessions/{id}/meshes/{package}/{path}", "GET /api/sessions/{id}/files/{path}", "GET /api/sessions/{id}/tasks",
                        "GET /api/sessions/{id}/tasks/{t}", "GET /api/sessions/{id}/tasks/{t}/ranking",
                        "GET /api/sessions/{id}/tasks/{t}/trajectories",
                        "GET /api/sessions/{id}/tasks/{t}/trajectories/{trajectory}",
@@ -852,10 +873,36 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       if (!text) throw ApiError(404, "no URDF for robot " + robot.model);
       response.raw = std::string(*text);
     } else {
-      response.raw = read_file_bytes(robot.urdf_path);
+      // Mesh files named by a path relative to the URDF are served by the files route: the
+      // served text names them files/<path>, which a browser resolves against this URL.
+      response.raw = relative_meshes_to_files_route(read_file_bytes(robot.urdf_path));
     }
     response.content_type = "application/xml";
     return response;
+  }
+  if (n >= 5 && what == "files") {
+    allow("GET");
+    std::string rest;
+    for (std::size_t i = 4; i < n; ++i) {
+      if (parts[i] == ".." || parts[i] == "." || parts[i].empty())
+        throw ApiError(400, "a file path may not contain empty, . or .. segments", "path");
+      rest += (rest.empty() ? "" : "/") + parts[i];
+    }
+    for (const auto& task : s.tasks) {
+      const RobotSpec& robot = task->scene.robot;
+      if (robot.urdf_path.empty()) continue;
+      const std::string urdf = read_file_bytes(robot.urdf_path);
+      if (urdf.find("filename=\"" + rest + "\"") == std::string::npos) continue;
+      const auto path = std::filesystem::path(robot.urdf_path).parent_path() / rest;
+      if (!std::filesystem::is_regular_file(path)) throw ApiError(404, rest + " is not found next to the URDF", "path");
+      response.raw = read_file_bytes(path);
+      const std::string ext = path.extension().string();
+      response.content_type = ext == ".stl" || ext == ".STL" ? "model/stl"
+                              : ext == ".dae"                ? "model/vnd.collada+xml"
+                                                             : "application/octet-stream";
+      return response;
+    }
+    throw ApiError(404, "the session's URDFs name no file " + rest, "path");
   }
   if (n >= 6 && what == "meshes") {
     allow("GET");

@@ -17,6 +17,7 @@
 #include "coactive/collision/collision_world.h"
 #include "coactive/core/json_input.h"
 #include "coactive/core/random.h"
+#include "coactive/core/resources.h"
 #include "coactive/core/scene.h"
 #include "coactive/features/features.h"
 #include "coactive/learning/learner.h"
@@ -335,6 +336,55 @@ TEST(ServerApi, SceneJsonTasksAndTheirRobot) {
   EXPECT_EQ(task["base_pose"]["position"].size(), 3u);
   EXPECT_EQ(task["joint_names"].size(), 7u);
   EXPECT_EQ(server.store().count("candidates"), 2);
+}
+
+TEST(ServerApi, MeshesOfAUrdfFileAreServed) {
+  testing::TempDir dir;
+  // The built-in PR2 written to a file, with two visual meshes: one by package URI, one by a
+  // path relative to the URDF.
+  std::string urdf(*embedded_resource("robots/pr2.urdf"));
+  const std::string link = "<link name=\"base_link\">";
+  const auto at = urdf.find(link);
+  ASSERT_NE(at, std::string::npos);
+  urdf.insert(at + link.size(),
+              "<visual><geometry><mesh filename=\"package://shells/meshes/base.stl\"/></geometry></visual>"
+              "<visual><geometry><mesh filename=\"meshes/deck.stl\"/></geometry></visual>");
+  const auto urdf_path = dir.write("robot/pr2-with-meshes.urdf", urdf);
+  dir.write("robot/shells/meshes/base.stl", "solid base\nendsolid base\n");
+  dir.write("robot/meshes/deck.stl", "solid deck\nendsolid deck\n");
+  json scene = testing::minimal_scene();
+  scene["robot"] = {{"model", urdf_path.string()},
+                    {"arm", "right"},
+                    {"chain", {{"base", "torso_lift_link"}, {"tip", "r_gripper_tool_frame"}}},
+                    {"locked_joints", {{"torso_lift_joint", 0.2}, {"l_shoulder_pan_joint", 0.06024},
+                                       {"l_shoulder_lift_joint", 1.248526}, {"l_upper_arm_roll_joint", 1.78907},
+                                       {"l_elbow_flex_joint", -1.683386}, {"l_forearm_roll_joint", -1.7343417},
+                                       {"l_wrist_flex_joint", -0.0962141}, {"l_wrist_roll_joint", -0.0864407}}},
+                    {"start", {-0.898, -0.46, -2.265, -1.877, 2.783, -0.96, -0.591}}};
+  Running server(dir.path() / "meshes.db");
+  auto r = server.post("/api/sessions", {{"user", "gina"}, {"candidates", 4}, {"tasks", {{{"scene", scene}}}}});
+  ASSERT_EQ(r.first, 201) << r.second.dump();
+  const std::string id = r.second["id"];
+  auto served = server.client().Get(("/api/sessions/" + id + "/robot.urdf").c_str());
+  ASSERT_TRUE(served);
+  ASSERT_EQ(served->status, 200);
+  // The relative path is rewritten to the files route; the package URI is left for the
+  // meshes route.
+  EXPECT_NE(served->body.find("filename=\"files/meshes/deck.stl\""), std::string::npos);
+  EXPECT_NE(served->body.find("filename=\"package://shells/meshes/base.stl\""), std::string::npos);
+  auto deck = server.client().Get(("/api/sessions/" + id + "/files/meshes/deck.stl").c_str());
+  ASSERT_TRUE(deck);
+  EXPECT_EQ(deck->status, 200);
+  EXPECT_EQ(deck->body, "solid deck\nendsolid deck\n");
+  EXPECT_EQ(deck->get_header_value("Content-Type"), "model/stl");
+  auto base = server.client().Get(("/api/sessions/" + id + "/meshes/shells/meshes/base.stl").c_str());
+  ASSERT_TRUE(base);
+  EXPECT_EQ(base->status, 200);
+  EXPECT_EQ(base->body, "solid base\nendsolid base\n");
+  // Only files the URDF names, and no way out of its folder.
+  expect_error(server.call("GET", "/api/sessions/" + id + "/files/meshes/other.stl"), 404, "path");
+  expect_error(server.call("GET", "/api/sessions/" + id + "/files/../meshes.db"), 400, "path");
+  expect_error(server.call("GET", "/api/sessions/" + id + "/meshes/shells/../base.stl"), 400, "path");
 }
 
 TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
