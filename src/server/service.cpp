@@ -144,6 +144,26 @@ std::string read_file_bytes(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+/// Joins URL path segments parts[first..] with '/', refusing empty, "." and ".." segments.
+std::string joined_file_path(const std::vector<std::string>& parts, std::size_t first) {
+  std::string rest;
+  for (std::size_t i = first; i < parts.size(); ++i) {
+    if (parts[i] == ".." || parts[i] == "." || parts[i].empty())
+      throw ApiError(400, "a file path may not contain empty, . or .. segments", "path");
+    rest += (rest.empty() ? "" : "/") + parts[i];
+  }
+  return rest;
+}
+
+/// The bytes of a mesh file and their content type.
+void set_file_body(const std::filesystem::path& path, std::string& raw, std::string& content_type) {
+  raw = read_file_bytes(path);
+  const std::string ext = path.extension().string();
+  content_type = ext == ".stl" || ext == ".STL" ? "model/stl"
+                 : ext == ".dae"                ? "model/vnd.collada+xml"
+                                                : "application/octet-stream";
+}
+
 double mean_of(const std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   double s = 0;
@@ -882,12 +902,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
   }
   if (n >= 5 && what == "files") {
     allow("GET");
-    std::string rest;
-    for (std::size_t i = 4; i < n; ++i) {
-      if (parts[i] == ".." || parts[i] == "." || parts[i].empty())
-        throw ApiError(400, "a file path may not contain empty, . or .. segments", "path");
-      rest += (rest.empty() ? "" : "/") + parts[i];
-    }
+    const std::string rest = joined_file_path(parts, 4);
     for (const auto& task : s.tasks) {
       const RobotSpec& robot = task->scene.robot;
       if (robot.urdf_path.empty()) continue;
@@ -895,22 +910,14 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       if (urdf.find("filename=\"" + rest + "\"") == std::string::npos) continue;
       const auto path = std::filesystem::path(robot.urdf_path).parent_path() / rest;
       if (!std::filesystem::is_regular_file(path)) throw ApiError(404, rest + " is not found next to the URDF", "path");
-      response.raw = read_file_bytes(path);
-      const std::string ext = path.extension().string();
-      response.content_type = ext == ".stl" || ext == ".STL" ? "model/stl"
-                              : ext == ".dae"                ? "model/vnd.collada+xml"
-                                                             : "application/octet-stream";
+      set_file_body(path, response.raw, response.content_type);
       return response;
     }
     throw ApiError(404, "the session's URDFs name no file " + rest, "path");
   }
   if (n >= 6 && what == "meshes") {
     allow("GET");
-    std::string rest;
-    for (std::size_t i = 5; i < n; ++i) {
-      if (parts[i] == ".." || parts[i] == ".") throw ApiError(400, "a mesh path may not contain . or ..", "path");
-      rest += (rest.empty() ? "" : "/") + parts[i];
-    }
+    const std::string rest = joined_file_path(parts, 5);
     const std::string uri = "package://" + parts[4] + "/" + rest;
     for (const auto& task : s.tasks) {
       const RobotSpec& robot = task->scene.robot;
@@ -927,11 +934,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       candidates.push_back(urdf_dir / rest);
       for (const auto& path : candidates)
         if (std::filesystem::is_regular_file(path)) {
-          response.raw = read_file_bytes(path);
-          const std::string ext = path.extension().string();
-          response.content_type = ext == ".stl" || ext == ".STL" ? "model/stl"
-                                  : ext == ".dae"                ? "model/vnd.collada+xml"
-                                                                 : "application/octet-stream";
+          set_file_body(path, response.raw, response.content_type);
           return response;
         }
       throw ApiError(404, uri + " is not found in the package paths", "path");
