@@ -105,9 +105,9 @@ std::map<std::string, Environment> household_environments() {
        {{"torso_lift_joint", 0.30}},
        [](SceneBuilder& b) {
          b.stand(box_item("cabinet", 0.5, 1.3, 0.80), 0.75, 0.15, true);
-         b.require(box_item("shelf_side_right", 0.40, 0.02, 0.36), "cabinet", 0.80, -0.22, true);
-         b.require(box_item("shelf_side_left", 0.40, 0.02, 0.36), "cabinet", 0.80, 0.75, true);
-         b.add_at(box_item("shelf_board", 0.40, 0.99, 0.02), Eigen::Vector3d(0.80, 0.265, 0.80 + 0.36 + 0.01), true);
+         b.require(box_item("shelf_side_right", 0.40, 0.02, 0.46), "cabinet", 0.80, -0.22, true);
+         b.require(box_item("shelf_side_left", 0.40, 0.02, 0.46), "cabinet", 0.80, 0.75, true);
+         b.add_at(box_item("shelf_board", 0.40, 0.99, 0.02), Eigen::Vector3d(0.80, 0.265, 0.80 + 0.46 + 0.01), true);
        },
        "cabinet",
        "cabinet",

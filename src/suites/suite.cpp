@@ -129,11 +129,11 @@ Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan
       break;
     }
     case Activity::kInsertGap: {
-      // Neighbours 2.5 cm to either side; for objects deeper than the fingers they stand back so
+      // Neighbours 4 cm to either side; for objects deeper than the fingers they stand back so
       // that their front is 2 cm behind the fingertips (the object's back half slides in).
       const Item& neighbour = rig.catalogue.at(task.target);
       const Eigen::Vector3d neighbour_half = half_extents(neighbour.shape);
-      const double offset = half.y() + 0.025 + neighbour_half.y();
+      const double offset = half.y() + 0.04 + neighbour_half.y();
       const double x = half.x() > 0.04 ? slot.x() + 0.02 + neighbour_half.x() : slot.x();
       builder.require(rename(neighbour, "left_" + neighbour.name), environment.goal_support, x, slot.y() + offset);
       builder.require(rename(neighbour, "right_" + neighbour.name), environment.goal_support, x, slot.y() - offset);
