@@ -192,6 +192,11 @@ int main(int argc, char** argv) {
   eval->add_option("--setting", eval_options.setting, "untrained or pretrained")
       ->check(CLI::IsMember({"untrained", "pretrained"}))
       ->capture_default_str();
+  eval->add_option("--protocol", eval_options.protocol,
+                   "online: feedback and nDCG on each test scenario (the paper's); held-out: feedback on the "
+                   "training scenarios, nDCG on the test ones")
+      ->check(CLI::IsMember({"online", "held-out"}))
+      ->capture_default_str();
   eval->add_option("--iterations", eval_options.iterations, "Feedbacks per task")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -242,6 +247,9 @@ int main(int argc, char** argv) {
   // The paper's experiments: the eval options plus where the results go.
   auto add_experiment_options = [&](CLI::App& command, cli::ExperimentCommandOptions& o) {
     command.add_option("--dataset", o.datasets, "Dataset directory (holding suite.json); report: repeatable")->required();
+    command.add_option("--protocol", o.eval.protocol, "online (the paper's) or held-out (docs/protocol.md)")
+        ->check(CLI::IsMember({"online", "held-out"}))
+        ->capture_default_str();
     command.add_option("--iterations", o.eval.iterations, "Feedbacks per task")
         ->check(CLI::Range(1, 100000))
         ->capture_default_str();

@@ -273,10 +273,135 @@ struct Run {
   std::size_t alpha_samples = 0;
 };
 
+/// The curves of one task: per iteration, nDCG@1 and @3 averaged over its test scenarios,
+/// the same per split, and the running average regret.
+struct TaskCurves {
+  std::vector<double> ndcg1, ndcg3, regret;
+  std::map<std::string, std::tuple<std::vector<double>, std::vector<double>, std::size_t>> by_split;
+};
+
+/// A fresh learner for task t (Oracle-svm is trained on the task's training labels, and in
+/// the pretrained setting on every task's; it never learns from feedback).
+std::unique_ptr<Learner> fresh_learner(const Shared& shared, std::size_t t, double c) {
+  const EvalOptions& options = shared.options;
+  if (options.learner == "oracle-svm") {
+    std::vector<LabelledSet> labelled;
+    for (std::size_t other = 0; other < shared.dataset.tasks.size(); ++other)
+      if (other == t || options.setting == "pretrained")
+        for (const Prepared& s : shared.train[other]) labelled.push_back({*s.phi, s.judgement});
+    return std::make_unique<OracleSvm>(labelled);
+  }
+  return make_learner(options.learner, shared.scaling.names.size(), c);
+}
+
+/// The pre-training loop: `iterations` coactive rounds on the training scenarios (in turn) of
+/// every task but `excluded` (none when it is out of range), in task order.
+void pretrain_loop(Learner& learner, Shared& shared, std::uint64_t seed, std::size_t excluded, Rng& rng) {
+  const EvalOptions& options = shared.options;
+  const std::size_t tasks = shared.dataset.tasks.size();
+  const std::size_t blocks = excluded < tasks ? tasks - 1 : tasks;
+  const std::size_t retrains = std::max<std::size_t>(1, options.mmp_pretrain_retrains);
+  auto* mmp = dynamic_cast<MaxMarginPlanning*>(&learner);
+  if (mmp) mmp->set_deferred(true);
+  std::size_t block = 0;
+  for (std::size_t other = 0; other < tasks; ++other) {
+    if (other == excluded) continue;
+    for (std::size_t i = 0; i < options.iterations; ++i)
+      coactive_round(learner, shared.train[other][i % shared.train[other].size()], shared,
+                     derive_seed(derive_seed(seed ^ 0x9a11ULL, other), i), rng);
+    ++block;
+    // MMP-online retrains at `retrains` evenly spaced points of the loop.
+    if (mmp && (block * retrains / blocks != (block - 1) * retrains / blocks || block == blocks)) {
+      mmp->set_deferred(false);
+      if (block < blocks) mmp->set_deferred(true);
+    }
+  }
+  if (mmp) mmp->set_deferred(false);
+}
+
+void add_round(Run& run, const RoundOutcome& round) {
+  run.result.feedbacks += round.feedback ? 1 : 0;
+  run.result.corrections_failed += round.replan_failed ? 1 : 0;
+  if (round.alpha) {
+    run.alpha_sum += *round.alpha;
+    ++run.alpha_samples;
+  }
+}
+
+void add_split_point(TaskCurves& curves, const std::string& split, std::size_t i, std::size_t T, double n1, double n3) {
+  auto& [c1, c3, count] = curves.by_split[split];
+  if (c1.empty()) c1.assign(T, 0.0), c3.assign(T, 0.0);
+  c1[i] += n1;
+  c3[i] += n3;
+  if (i == 0) ++count;
+}
+
+/// Held-out protocol for task t: feedback on its training scenarios, nDCG on its test ones.
+TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, Run& run) {
+  const EvalOptions& options = shared.options;
+  const std::size_t T = options.iterations;
+  TaskCurves curves;
+  curves.ndcg1.assign(T, 0.0);
+  curves.ndcg3.assign(T, 0.0);
+  curves.regret.assign(T, 0.0);
+  Rng rng(derive_seed(seed, t));
+  std::unique_ptr<Learner> learner = fresh_learner(shared, t, c);
+  if (options.setting == "pretrained" && options.learner != "oracle-svm") pretrain_loop(*learner, shared, seed, t, rng);
+  double regret_sum = 0.0;
+  const auto scenarios = static_cast<double>(shared.test[t].size());
+  for (std::size_t i = 0; i < T; ++i) {
+    const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
+                                              derive_seed(derive_seed(seed ^ 0x5eedULL, t), i), rng);
+    add_round(run, round);
+    regret_sum += round.regret;
+    curves.regret[i] = regret_sum / static_cast<double>(i + 1);
+    for (const Prepared& s : shared.test[t]) {
+      const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(seed, t), i));
+      const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
+      curves.ndcg1[i] += a / scenarios;
+      curves.ndcg3[i] += b / scenarios;
+      add_split_point(curves, s.scenario->split, i, T, a, b);
+    }
+  }
+  return curves;
+}
+
+/// Online protocol for task t: each test scenario is a new task; the learner (a copy of
+/// `pretrained` when given) learns on it from the user's feedback, and nDCG is measured on it.
+TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained,
+                       Run& run) {
+  const EvalOptions& options = shared.options;
+  const std::size_t T = options.iterations;
+  TaskCurves curves;
+  curves.ndcg1.assign(T, 0.0);
+  curves.ndcg3.assign(T, 0.0);
+  curves.regret.assign(T, 0.0);
+  const auto scenarios = static_cast<double>(shared.test[t].size());
+  for (std::size_t j = 0; j < shared.test[t].size(); ++j) {
+    const Prepared& s = shared.test[t][j];
+    const std::uint64_t episode = derive_seed(derive_seed(seed, t), j);
+    Rng rng(episode);
+    std::unique_ptr<Learner> learner = pretrained ? pretrained->clone() : fresh_learner(shared, t, c);
+    double regret_sum = 0.0;
+    for (std::size_t i = 0; i < T; ++i) {
+      const RoundOutcome round =
+          coactive_round(*learner, s, shared, derive_seed(episode ^ 0x5eedULL, i), rng);
+      add_round(run, round);
+      regret_sum += round.regret;
+      curves.regret[i] += regret_sum / static_cast<double>(i + 1) / scenarios;
+      const auto order = rank_by_score(learner->score(s.set), derive_seed(episode, i));
+      const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
+      curves.ndcg1[i] += a / scenarios;
+      curves.ndcg3[i] += b / scenarios;
+      add_split_point(curves, s.scenario->split, i, T, a, b);
+    }
+  }
+  return curves;
+}
+
 Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function<void()>& task_done) {
   const Dataset& dataset = shared.dataset;
   const EvalOptions& options = shared.options;
-  const std::size_t dims = shared.scaling.names.size();
   const std::size_t T = options.iterations;
   Run run;
   EvalResult& result = run.result;
@@ -290,81 +415,39 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   for (const auto& test : shared.test) active += test.empty() ? 0 : 1;
   result.tasks = active;
   const auto tasks = static_cast<double>(active);
+  const bool online = options.protocol == "online";
+  // Online and pretrained: one pre-training on every task's training scenarios, copied for
+  // every test scenario (Oracle-svm is trained per task instead).
+  std::unique_ptr<Learner> pretrained;
+  if (online && options.setting == "pretrained" && options.learner != "oracle-svm") {
+    pretrained = fresh_learner(shared, 0, c);
+    Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
+    pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
+  }
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
     if (shared.test[t].empty()) {
       if (task_done) task_done();
       continue;
     }
-    Rng rng(derive_seed(seed, t));
-    std::unique_ptr<Learner> learner;
-    if (options.learner == "oracle-svm") {
-      // Trained on the expert labels of the task's training scenarios (and, pretrained, of
-      // every task's); it never learns from feedback.
-      std::vector<LabelledSet> labelled;
-      for (std::size_t other = 0; other < dataset.tasks.size(); ++other)
-        if (other == t || options.setting == "pretrained")
-          for (const Prepared& s : shared.train[other]) labelled.push_back({*s.phi, s.judgement});
-      learner = std::make_unique<OracleSvm>(labelled);
-    } else {
-      learner = make_learner(options.learner, dims, c);
-    }
-    auto* mmp = dynamic_cast<MaxMarginPlanning*>(learner.get());
-    if (options.setting == "pretrained" && options.learner != "oracle-svm") {
-      const std::size_t others = dataset.tasks.size() - 1;
-      const std::size_t retrains = std::max<std::size_t>(1, options.mmp_pretrain_retrains);
-      if (mmp) mmp->set_deferred(true);
-      std::size_t block = 0;
-      for (std::size_t other = 0; other < dataset.tasks.size(); ++other) {
-        if (other == t) continue;
-        for (std::size_t i = 0; i < T; ++i)
-          coactive_round(*learner, shared.train[other][i % shared.train[other].size()], shared,
-                         derive_seed(derive_seed(seed ^ 0x9a11ULL, other), i), rng);
-        ++block;
-        // Retrain at `retrains` evenly spaced points of the pre-training loop.
-        if (mmp && (block * retrains / others != (block - 1) * retrains / others || block == others)) {
-          mmp->set_deferred(false);
-          if (block < others) mmp->set_deferred(true);
-        }
-      }
-      if (mmp) mmp->set_deferred(false);
-    }
-    double regret_sum = 0.0, n1_sum = 0.0, n3_sum = 0.0;
+    const TaskCurves curves =
+        online ? online_task(shared, t, seed, c, pretrained.get(), run) : held_out_task(shared, t, seed, c, run);
+    double n1_sum = 0.0, n3_sum = 0.0;
     for (std::size_t i = 0; i < T; ++i) {
-      const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
-                                                derive_seed(derive_seed(seed ^ 0x5eedULL, t), i), rng);
-      regret_sum += round.regret;
-      result.feedbacks += round.feedback ? 1 : 0;
-      result.corrections_failed += round.replan_failed ? 1 : 0;
-      if (round.alpha) {
-        run.alpha_sum += *round.alpha;
-        ++run.alpha_samples;
+      result.ndcg1[i] += curves.ndcg1[i] / tasks;
+      result.ndcg3[i] += curves.ndcg3[i] / tasks;
+      result.regret[i] += curves.regret[i] / tasks;
+      n1_sum += curves.ndcg1[i];
+      n3_sum += curves.ndcg3[i];
+    }
+    for (const auto& [split, sums] : curves.by_split) {
+      const auto& [c1, c3, count] = sums;
+      auto& split_curves = split_task_sums[split];
+      if (split_curves.ndcg1.empty()) split_curves.ndcg1.assign(T, 0.0), split_curves.ndcg3.assign(T, 0.0);
+      for (std::size_t i = 0; i < T; ++i) {
+        split_curves.ndcg1[i] += c1[i] / static_cast<double>(count);
+        split_curves.ndcg3[i] += c3[i] / static_cast<double>(count);
       }
-      double n1 = 0.0, n3 = 0.0;
-      std::map<std::string, std::tuple<double, double, std::size_t>> split_sums;
-      for (const Prepared& s : shared.test[t]) {
-        const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(seed, t), i));
-        const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
-        n1 += a;
-        n3 += b;
-        auto& [s1, s3, count] = split_sums[s.scenario->split];
-        s1 += a;
-        s3 += b;
-        ++count;
-      }
-      for (const auto& [split, sums] : split_sums) {
-        auto& curves = split_task_sums[split];
-        if (curves.ndcg1.empty()) curves.ndcg1.assign(T, 0.0), curves.ndcg3.assign(T, 0.0);
-        curves.ndcg1[i] += std::get<0>(sums) / static_cast<double>(std::get<2>(sums));
-        curves.ndcg3[i] += std::get<1>(sums) / static_cast<double>(std::get<2>(sums));
-        if (i == 0) ++curves.tasks;
-      }
-      n1 /= static_cast<double>(shared.test[t].size());
-      n3 /= static_cast<double>(shared.test[t].size());
-      result.ndcg1[i] += n1 / tasks;
-      result.ndcg3[i] += n3 / tasks;
-      result.regret[i] += regret_sum / static_cast<double>(i + 1) / tasks;
-      n1_sum += n1;
-      n3_sum += n3;
+      ++split_curves.tasks;
     }
     auto& sum = category_sum[dataset.tasks[t].category];
     sum.first += n1_sum / static_cast<double>(T);
@@ -482,6 +565,8 @@ RegretReference regret_reference(const Shared& shared, const Run& run, std::size
 void check_options(const Dataset& dataset, const EvalOptions& options) {
   if (options.setting != "untrained" && options.setting != "pretrained")
     throw InputError("", "--setting", "expected untrained or pretrained, got '" + options.setting + "'");
+  if (options.protocol != "online" && options.protocol != "held-out")
+    throw InputError("", "--protocol", "expected online or held-out, got '" + options.protocol + "'");
   if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
   if (options.seeds == 0) throw InputError("", "--seeds", "must be at least 1");
   check_learner_name(options.learner);

@@ -196,7 +196,8 @@ std::string context_line(const Dataset& dataset, const EvalOptions& base) {
   std::ostringstream s;
   s << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
     << " feedbacks per task, seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
-    << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels")) << ".\n\n";
+    << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels")) << ", protocol: " << base.protocol
+    << ".\n\n";
   return s.str();
 }
 
@@ -279,26 +280,30 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, Run
       md << " |\n";
     }
   }
-  // The target: untrained TPP above every baseline in every category.
+  // The target: untrained TPP above every untrained baseline in every category.
   {
     const nlohmann::json* tpp = nullptr;
     for (const auto& runj : out.data["runs"])
       if (runj["label"] == "TPP (untrained)") tpp = &runj;
-    std::vector<std::string> behind;
-    for (const auto& runj : out.data["runs"]) {
-      const std::string label = runj["label"].get<std::string>();
-      if (!tpp || label.rfind("TPP", 0) == 0 || label.find("pre-trained") != std::string::npos) continue;
-      for (const auto& [category, means] : runj["by_category"].items())
-        if ((*tpp)["by_category"].contains(category) &&
-            (*tpp)["by_category"][category]["mean_ndcg1"].get<double>() <= means["mean_ndcg1"].get<double>())
-          behind.push_back(label + " in " + category);
+    for (const char* metric : {"mean_ndcg1", "mean_ndcg3"}) {
+      std::vector<std::string> behind;
+      for (const auto& runj : out.data["runs"]) {
+        const std::string label = runj["label"].get<std::string>();
+        if (!tpp || label.rfind("TPP", 0) == 0 || label.find("pre-trained") != std::string::npos) continue;
+        for (const auto& [category, means] : runj["by_category"].items())
+          if ((*tpp)["by_category"].contains(category)) {
+            const double ours = (*tpp)["by_category"][category][metric].get<double>(), theirs = means[metric].get<double>();
+            if (ours <= theirs) behind.push_back(label + " in " + category + " (" + number(ours) + " vs " + number(theirs) + ")");
+          }
+      }
+      md << "\nUntrained TPP above every untrained baseline in every category ("
+         << (std::string(metric) == "mean_ndcg1" ? "nDCG@1" : "nDCG@3") << "): "
+         << (behind.empty() ? std::string("yes") : "no; at or below " + [&] {
+              std::string list;
+              for (const auto& b : behind) list += (list.empty() ? "" : ", ") + b;
+              return list;
+            }()) << ".\n";
     }
-    md << "\nUntrained TPP above every untrained baseline in every category (nDCG@1): "
-       << (behind.empty() ? std::string("yes") : "no; at or below " + [&] {
-            std::string list;
-            for (const auto& b : behind) list += (list.empty() ? "" : ", ") + b;
-            return list;
-          }()) << ".\n";
   }
   md << "\nMMP-online's C was picked in hindsight (best mean nDCG@3):";
   for (const auto& runj : out.data["runs"])

@@ -2,6 +2,7 @@
 #include "coactive/learning/mmp.h"
 
 #include <stdexcept>
+#include <unordered_map>
 
 #include <dlib/svm.h>
 
@@ -26,7 +27,7 @@ class MarginProblem : public dlib::structural_svm_problem<DlibVector> {
     const Eigen::Map<const Eigen::VectorXd> w(current.begin(), current.size());
     const Eigen::Index presented = s.candidates ? s.candidates->rows() : 0;
     Eigen::VectorXd value(presented + 2);
-    if (presented > 0) value.head(presented) = *s.candidates * w;
+    if (presented > 0) value.head(presented) = candidate_scores(*s.candidates, w);
     value[presented] = s.top.dot(w);
     value[presented + 1] = s.truth.dot(w);
     value += s.loss;
@@ -40,6 +41,17 @@ class MarginProblem : public dlib::structural_svm_problem<DlibVector> {
   }
 
  private:
+  /// candidates * w, computed once per candidate matrix and w: the events of one scenario
+  /// share their candidate matrix, and dlib asks for every sample under the same w in turn.
+  const Eigen::VectorXd& candidate_scores(const Eigen::MatrixXd& candidates, const Eigen::Map<const Eigen::VectorXd>& w) const {
+    if (cached_w_.size() != w.size() || cached_w_ != w) {
+      cached_w_ = w;
+      scores_.clear();
+    }
+    auto [at, inserted] = scores_.try_emplace(&candidates);
+    if (inserted) at->second = candidates * w;
+    return at->second;
+  }
   static DlibVector to_dlib(const Eigen::VectorXd& v) {
     DlibVector out(v.size());
     for (Eigen::Index j = 0; j < v.size(); ++j) out(j) = v[j];
@@ -47,6 +59,8 @@ class MarginProblem : public dlib::structural_svm_problem<DlibVector> {
   }
   const std::vector<Sample>& samples_;
   long dimensions_;
+  mutable Eigen::VectorXd cached_w_;
+  mutable std::unordered_map<const Eigen::MatrixXd*, Eigen::VectorXd> scores_;
 };
 
 }  // namespace

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "coactive/eval/experiments.h"
+#include "coactive/features/features.h"
+#include "coactive/learning/metrics.h"
+#include "coactive/learning/mmp.h"
 #include "coactive/suites/expert_user.h"
 #include "synthetic_suite.h"
 #include "test_support.h"
@@ -72,6 +75,81 @@ TEST_F(SyntheticSuite, RunsEndToEndDeterministically) {
   const EvalResult geometric = run_evaluation(dataset, options);
   // The Geometric ranking never learns: its nDCG is the same at every iteration.
   EXPECT_EQ(geometric.ndcg3.front(), geometric.ndcg3.back());
+}
+
+TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 3;
+  options.feedback = FeedbackModel::kClickOneFromFive;
+  const EvalResult r = run_evaluation(dataset, options);
+  // The protocol of docs/protocol.md, by hand: one scaling fitted on the training candidates;
+  // on every test scenario a fresh TPP ranks (presentation seed), takes the best of its top
+  // five as feedback and is measured on the same scenario (measurement seed).
+  std::vector<std::string> names;
+  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
+  Eigen::MatrixXd fitting(0, static_cast<Eigen::Index>(names.size()));
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios)
+      if (s.role == "train") {
+        fitting.conservativeResize(fitting.rows() + s.raw_features.rows(), Eigen::NoChange);
+        fitting.bottomRows(s.raw_features.rows()) = s.raw_features;
+      }
+  const FeatureScaling scaling = FeatureScaling::fit(fitting, names);
+  std::vector<double> ndcg1(3, 0.0), ndcg3(3, 0.0);
+  std::size_t feedbacks = 0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    std::vector<const Scenario*> tests;
+    for (const Scenario& s : dataset.tasks[t].scenarios)
+      if (s.role == "test") tests.push_back(&s);
+    for (std::size_t j = 0; j < tests.size(); ++j) {
+      const Scenario& s = *tests[j];
+      const CandidateSet set{"", scaling.apply_rows(s.raw_features), &s.trajectories, &s.scene, s.world.get()};
+      const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), j);
+      TrajectoryPreferencePerceptron tpp(names.size());
+      for (std::size_t i = 0; i < 3; ++i) {
+        const auto presented = rank_by_score(tpp.score(set), derive_seed(episode ^ 0x5eedULL, i));
+        std::size_t best = presented[0];
+        for (std::size_t k = 1; k < 5; ++k)
+          if (s.labels[presented[k]] > s.labels[best]) best = presented[k];
+        if (best != presented[0]) {
+          tpp.update({"", set.phi.row(static_cast<Eigen::Index>(presented[0])).transpose(),
+                      set.phi.row(static_cast<Eigen::Index>(best)).transpose(), "click-one-from-5", nullptr});
+          ++feedbacks;
+        }
+        const auto measured = rank_by_score(tpp.score(set), derive_seed(episode, i));
+        ndcg1[i] += ndcg_at_k(measured, s.labels, 1) / static_cast<double>(tests.size() * dataset.tasks.size());
+        ndcg3[i] += ndcg_at_k(measured, s.labels, 3) / static_cast<double>(tests.size() * dataset.tasks.size());
+      }
+    }
+  }
+  EXPECT_EQ(r.feedbacks, feedbacks);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(r.ndcg1[i], ndcg1[i], 1e-12) << i;
+    EXPECT_NEAR(r.ndcg3[i], ndcg3[i], 1e-12) << i;
+  }
+  // The held-out protocol measures other scenarios than it learns on: other numbers.
+  options.protocol = "held-out";
+  const EvalResult held_out = run_evaluation(dataset, options);
+  EXPECT_EQ(held_out.ndcg3.size(), 3u);
+  EXPECT_NE(held_out.ndcg3, r.ndcg3);
+  options.protocol = "offline";
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--protocol: expected online or held-out, got 'offline'");
+}
+
+TEST(Learners, CloneLearnsOnIndependently) {
+  TrajectoryPreferencePerceptron tpp(2);
+  tpp.update({"", Eigen::Vector2d(0, 1), Eigen::Vector2d(1, 0), "click-one-to-replace-top", nullptr});
+  const std::unique_ptr<Learner> copy = tpp.clone();
+  copy->update({"", Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 3), "click-one-to-replace-top", nullptr});
+  EXPECT_EQ(tpp.weights(), Eigen::Vector2d(1, -1));
+  EXPECT_EQ(dynamic_cast<const TrajectoryPreferencePerceptron&>(*copy).weights(), Eigen::Vector2d(1, 2));
+  MaxMarginPlanning mmp(2, 1.0);
+  mmp.update({"", Eigen::Vector2d(0, 1), Eigen::Vector2d(1, 0), "click-one-to-replace-top", nullptr});
+  const std::unique_ptr<Learner> mmp_copy = mmp.clone();
+  EXPECT_EQ(dynamic_cast<const MaxMarginPlanning&>(*mmp_copy).weights(), mmp.weights());
+  EXPECT_EQ(dynamic_cast<const MaxMarginPlanning&>(*mmp_copy).samples(), 1u);
 }
 
 TEST_F(SyntheticSuite, MmpOnlinePicksItsCInHindsight) {

@@ -62,6 +62,11 @@ struct EvalOptions {
   std::string learner = "tpp";  ///< tpp, mmp-online, oracle-svm, manual or geometric
   FeedbackModel feedback = FeedbackModel::kClickOneToReplaceTop;
   std::string setting = "untrained";  ///< "untrained" or "pretrained"
+  /// Where feedback is given and nDCG measured (docs/protocol.md):
+  /// "online" (the paper's): every test scenario is a new task on which the learner takes the
+  /// user's feedback, and nDCG is that of its ranking of the same scenario after each feedback;
+  /// "held-out": feedback on the task's training scenarios, nDCG on its test scenarios.
+  std::string protocol = "online";
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
   std::size_t seeds = 1;  ///< runs with seeds seed, seed + 1, ...; the results are averaged
@@ -136,10 +141,13 @@ struct EvalResult {
 std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
                                                           FeatureScaling& scaling);
 
-/// Runs the protocol: per task, the learner starts at w = 0 (untrained) or from the coactive
-/// loop on the other tasks' training scenarios (pretrained); each iteration presents the
-/// ranking of a training scenario (in turn), takes the user's feedback and updates; nDCG@1 and
-/// @3 are measured on the task's test scenarios after every iteration.
+/// Runs the protocol (docs/protocol.md). Online: on every test scenario of every task the
+/// learner starts at w = 0 (untrained) or from the coactive loop on every task's training
+/// scenarios (pretrained); each iteration presents its ranking of that scenario, takes the
+/// user's feedback and updates, and nDCG@1 and @3 of its new ranking of the scenario are
+/// measured. Held-out: per task, the learner starts at w = 0 or from the loop on the other
+/// tasks' training scenarios, iterations present the task's training scenarios in turn, and
+/// nDCG is measured on the task's test scenarios.
 /// @pre featurize_dataset(dataset) was called
 /// @throws InputError for an unknown learner, setting, split or C grid, and for a user that
 ///         cannot score the dataset's candidates or answers badly

@@ -59,6 +59,8 @@ class Learner {
   }
   /// The model's parameters, for saving (see save_model).
   virtual nlohmann::json parameters() const = 0;
+  /// An independent copy with the same state (it learns on from where this one is).
+  virtual std::unique_ptr<Learner> clone() const = 0;
 };
 
 /// The Trajectory Preference Perceptron (paper, Algorithm 1): w starts at 0 and after each
@@ -68,6 +70,7 @@ class TrajectoryPreferencePerceptron : public Learner {
  public:
   explicit TrajectoryPreferencePerceptron(std::size_t dimensions);
   std::string name() const override { return "tpp"; }
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<TrajectoryPreferencePerceptron>(*this); }
   Eigen::VectorXd score(const CandidateSet& candidates) const override;
   void update(const FeedbackEvent& event) override;
   nlohmann::json parameters() const override;
@@ -85,6 +88,7 @@ class TrajectoryPreferencePerceptron : public Learner {
 class GeometricRanker : public Learner {
  public:
   std::string name() const override { return "geometric"; }
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<GeometricRanker>(*this); }
   Eigen::VectorXd score(const CandidateSet& candidates) const override;
   void update(const FeedbackEvent&) override {}
   nlohmann::json parameters() const override { return nlohmann::json::object(); }
@@ -96,6 +100,7 @@ class GeometricRanker : public Learner {
 class ManualRanker : public Learner {
  public:
   std::string name() const override { return "manual"; }
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<ManualRanker>(*this); }
   /// @pre candidates.scene and candidates.trajectories are set
   Eigen::VectorXd score(const CandidateSet& candidates) const override;
   void update(const FeedbackEvent&) override {}

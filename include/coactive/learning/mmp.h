@@ -24,6 +24,7 @@ class MaxMarginPlanning : public Learner {
   /// @param epsilon the solver's stopping tolerance on the risk
   MaxMarginPlanning(std::size_t dimensions, double c, double epsilon = 1e-3);
   std::string name() const override { return "mmp-online"; }
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<MaxMarginPlanning>(*this); }
   Eigen::VectorXd score(const CandidateSet& candidates) const override { return candidates.phi * w_; }
   /// Adds the event to the training set and retrains.
   void update(const FeedbackEvent& event) override;

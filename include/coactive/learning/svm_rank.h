@@ -23,6 +23,7 @@ class OracleSvm : public Learner {
   /// @param c the SVM's regularisation constant (dlib's C)
   OracleSvm(const std::vector<LabelledSet>& training, double c = 1.0);
   std::string name() const override { return "oracle-svm"; }
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<OracleSvm>(*this); }
   Eigen::VectorXd score(const CandidateSet& candidates) const override { return candidates.phi * w_; }
   void update(const FeedbackEvent&) override {}
   nlohmann::json parameters() const override;
