@@ -1,12 +1,14 @@
 #include "coactive/server/service.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <variant>
 
 #include <Eigen/Core>
 
@@ -155,13 +157,47 @@ std::string joined_file_path(const std::vector<std::string>& parts, std::size_t 
   return rest;
 }
 
+/// The extension of a mesh file in lower case, without the dot ("stl", "dae", ...; empty
+/// without one).
+std::string mesh_format(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
 /// The bytes of a mesh file and their content type.
 void set_file_body(const std::filesystem::path& path, std::string& raw, std::string& content_type) {
   raw = read_file_bytes(path);
-  const std::string ext = path.extension().string();
-  content_type = ext == ".stl" || ext == ".STL" ? "model/stl"
-                 : ext == ".dae"                ? "model/vnd.collada+xml"
-                                                : "application/octet-stream";
+  const std::string format = mesh_format(path);
+  content_type = format == "stl"   ? "model/stl"
+                 : format == "dae" ? "model/vnd.collada+xml"
+                 : format == "obj" ? "model/obj"
+                                   : "application/octet-stream";
+}
+
+/// The key naming a scene object in the scene mesh route: its index in the scene's objects,
+/// or "manipulated" for the carried object.
+constexpr const char* kManipulatedKey = "manipulated";
+
+/// The object of `scene` that a scene mesh route's key names: how messages call it and its
+/// shape (404, field "object", for a key naming no object).
+std::pair<std::string, const Shape*> scene_object_by_key(const Scene& scene, const std::string& key,
+                                                         const std::string& task) {
+  if (key == kManipulatedKey)
+    return {"the carried object (" + scene.manipulated.name + ")", &scene.manipulated.shape};
+  if (!key.empty() && key.size() <= 6 && key.find_first_not_of("0123456789") == std::string::npos) {
+    const std::size_t i = std::stoul(key);
+    if (i < scene.objects.size())
+      return {"object " + key + " (" + scene.objects[i].name + ")", &scene.objects[i].shape};
+  }
+  const std::string objects = scene.objects.empty() ? std::string("the scene has no objects")
+                                                    : "its objects are 0.." + std::to_string(scene.objects.size() - 1);
+  throw ApiError(404,
+                 "no object '" + key + "' in task " + task + " (" + objects + ", and " + kManipulatedKey +
+                     " names the carried object)",
+                 "object");
 }
 
 double mean_of(const std::vector<double>& v) {
@@ -620,6 +656,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
                        "GET /api/sessions/{id}/tasks/{t}", "GET /api/sessions/{id}/tasks/{t}/ranking",
                        "GET /api/sessions/{id}/tasks/{t}/trajectories",
                        "GET /api/sessions/{id}/tasks/{t}/trajectories/{trajectory}",
+                       "GET /api/sessions/{id}/tasks/{t}/meshes/{object}",
                        "POST /api/sessions/{id}/tasks/{t}/rerank", "POST /api/sessions/{id}/tasks/{t}/waypoint",
                        "POST /api/sessions/{id}/tasks/{t}/satisfied", "POST /api/sessions/{id}/tasks/{t}/cross",
                        "GET /api/study", "GET /api/study.csv", "GET /api/study/table"}}};
@@ -961,6 +998,17 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     response.body["base_pose"] = pose_to_json(task.robot->base_pose());
     response.body["model_version"] = s.learner->updates();
     response.body["ranking"] = ranking_json(t);
+    // Where a browser fetches the scene's mesh files: {object name: {"url", "format"}}.
+    nlohmann::json meshes = nlohmann::json::object();
+    auto add_mesh = [&](const std::string& name, const Shape& shape, const std::string& key) {
+      if (const auto* mesh = std::get_if<Mesh>(&shape))
+        meshes[name] = {{"url", "/api/sessions/" + id + "/tasks/" + std::to_string(t) + "/meshes/" + key},
+                        {"format", mesh_format(mesh->resolved_path)}};
+    };
+    for (std::size_t i = 0; i < task.scene.objects.size(); ++i)
+      add_mesh(task.scene.objects[i].name, task.scene.objects[i].shape, std::to_string(i));
+    add_mesh(task.scene.manipulated.name, task.scene.manipulated.shape, kManipulatedKey);
+    response.body["scene_meshes"] = meshes;
     if (query.count("trajectories") && query.at("trajectories") != "0")
       response.body["trajectories"] =
           trajectory_set_to_json(task.scene.name, *task.robot, task.trajectories, nlohmann::json::object())["trajectories"];
@@ -971,6 +1019,20 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     allow("GET");
     response.body = {{"session", id}, {"task", t}, {"status", s.status(t)}, {"model_version", s.learner->updates()},
                      {"ranking", ranking_json(t)}};
+    return response;
+  }
+  if (action == "meshes" && n == 7) {
+    allow("GET");
+    // The file is the one the task's scene names (resolved when the scene was read), never a
+    // path taken from the request.
+    const auto [object, shape] = scene_object_by_key(task.scene, parts[6], std::to_string(t));
+    const auto* mesh = std::get_if<Mesh>(shape);
+    if (!mesh)
+      throw ApiError(404, object + " of task " + std::to_string(t) + " is a " + shape_type_name(*shape) + ", not a mesh",
+                     "object");
+    if (!std::filesystem::is_regular_file(mesh->resolved_path))
+      throw ApiError(404, "the mesh file of " + object + " is no longer found", "object");
+    set_file_body(mesh->resolved_path, response.raw, response.content_type);
     return response;
   }
   if (action == "trajectories" && (n == 6 || n == 7)) {

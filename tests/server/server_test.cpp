@@ -4,11 +4,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include <sqlite3.h>
 #include <gtest/gtest.h>
@@ -385,6 +387,89 @@ TEST(ServerApi, MeshesOfAUrdfFileAreServed) {
   expect_error(server.call("GET", "/api/sessions/" + id + "/files/meshes/other.stl"), 404, "path");
   expect_error(server.call("GET", "/api/sessions/" + id + "/files/../meshes.db"), 400, "path");
   expect_error(server.call("GET", "/api/sessions/" + id + "/meshes/shells/../base.stl"), 400, "path");
+}
+
+/// An ASCII STL of a box centred on the origin with full edge lengths (x, y, z).
+std::string box_stl(const std::string& name, double x, double y, double z) {
+  const double h[3] = {x / 2, y / 2, z / 2};
+  auto corner = [&](int i) {
+    return std::to_string((i & 1 ? 1 : -1) * h[0]) + " " + std::to_string((i & 2 ? 1 : -1) * h[1]) + " " +
+           std::to_string((i & 4 ? 1 : -1) * h[2]);
+  };
+  // Two triangles per face, corners numbered by their bits (x: 1, y: 2, z: 4).
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  std::string text = "solid " + name + "\n";
+  for (const auto& f : faces)
+    for (const auto& tri : {std::array<int, 3>{f[0], f[1], f[2]}, std::array<int, 3>{f[0], f[2], f[3]}}) {
+      text += "facet normal 0 0 0\nouter loop\n";
+      for (int c : tri) text += "vertex " + corner(c) + "\n";
+      text += "endloop\nendfacet\n";
+    }
+  return text + "endsolid " + name + "\n";
+}
+
+TEST(ServerApi, SceneMeshesAreServed) {
+  testing::TempDir dir;
+  // A scene with two mesh objects (STL and OBJ) and a carried object given as a mesh.
+  const std::string bowl = box_stl("bowl", 0.12, 0.12, 0.06), cup = box_stl("cup", 0.08, 0.08, 0.12);
+  const std::string coaster =
+      "o coaster\nv -0.05 -0.05 0\nv 0.05 -0.05 0\nv 0.05 0.05 0\nv -0.05 0.05 0\nv 0 0 0.01\n"
+      "f 1 3 2\nf 1 4 3\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n";
+  const auto bowl_path = dir.write("scene/meshes/bowl.stl", bowl);
+  const auto cup_path = dir.write("scene/meshes/cup.STL", cup);
+  const auto coaster_path = dir.write("scene/meshes/coaster.obj", coaster);
+  json scene = testing::minimal_scene();
+  scene["objects"].push_back({{"name", "bowl"},
+                              {"shape", {{"type", "mesh"}, {"file", bowl_path.string()}, {"scale", {1.5, 1, 1}}}},
+                              {"pose", {{"position", {1.1, 0.5, 0.781}}}},
+                              {"attributes", {"fragile"}}});
+  scene["objects"].push_back({{"name", "coaster"},
+                              {"shape", {{"type", "mesh"}, {"file", "file://" + coaster_path.string()}}},
+                              {"pose", {{"position", {1.1, -0.5, 0.751}}}}});
+  scene["manipulated"]["shape"] = {{"type", "mesh"}, {"file", cup_path.string()}};
+  Running server(dir.path() / "scene-meshes.db");
+  auto r = server.post("/api/sessions", {{"user", "hana"}, {"candidates", 4}, {"tasks", {{{"scene", scene}}}}});
+  ASSERT_EQ(r.first, 201) << r.second.dump();
+  const std::string id = r.second["id"];
+  const std::string base = "/api/sessions/" + id + "/tasks/0/meshes/";
+
+  // The task document says where each mesh is; objects of other shapes are not listed.
+  const auto task = server.call("GET", "/api/sessions/" + id + "/tasks/0");
+  ASSERT_EQ(task.first, 200);
+  EXPECT_EQ(task.second["scene_meshes"], (json{{"bowl", {{"url", base + "2"}, {"format", "stl"}}},
+                                               {"coaster", {{"url", base + "3"}, {"format", "obj"}}},
+                                               {"cup", {{"url", base + "manipulated"}, {"format", "stl"}}}}));
+  EXPECT_EQ(task.second["scene_json"]["objects"][2]["shape"]["scale"], (json{1.5, 1.0, 1.0}));
+
+  // Each route answers the bytes of the file the scene names.
+  const std::vector<std::tuple<std::string, std::string, std::string>> files = {
+      {"2", bowl, "model/stl"}, {"3", coaster, "model/obj"}, {"manipulated", cup, "model/stl"}};
+  for (const auto& [key, bytes, type] : files) {
+    auto got = server.client().Get((base + key).c_str());
+    ASSERT_TRUE(got);
+    EXPECT_EQ(got->status, 200) << key << ": " << got->body;
+    EXPECT_EQ(got->body, bytes) << key;
+    EXPECT_EQ(got->get_header_value("Content-Type"), type) << key;
+  }
+
+  // Objects that are not meshes, keys that name no object, unknown sessions and tasks.
+  auto r0 = server.call("GET", base + "0");
+  expect_error(r0, 404, "object");
+  EXPECT_NE(r0.second["error"]["message"].get<std::string>().find("table"), std::string::npos) << r0.second.dump();
+  EXPECT_NE(r0.second["error"]["message"].get<std::string>().find("is a box, not a mesh"), std::string::npos);
+  expect_error(server.call("GET", base + "1"), 404, "object");  // the laptop, a box
+  for (const std::string key : {"4", "99999999", "-1", "bowl", "..", "%2e%2e"})
+    expect_error(server.call("GET", base + key), 404, "object");
+  expect_error(server.call("GET", base + "../../../scene-meshes.db"), 404);
+  expect_error(server.call("GET", "/api/sessions/s99/tasks/0/meshes/2"), 404, "session");
+  expect_error(server.call("GET", "/api/sessions/" + id + "/tasks/1/meshes/2"), 404, "task");
+  expect_error(server.call("POST", base + "2", "{}"), 405);
+
+  // A mesh file removed after the session was created.
+  std::filesystem::remove(coaster_path);
+  expect_error(server.call("GET", base + "3"), 404, "object");
+  const auto routes = server.call("GET", "/api").second["routes"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(routes.begin(), routes.end(), "GET /api/sessions/{id}/tasks/{t}/meshes/{object}"), routes.end());
 }
 
 TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
