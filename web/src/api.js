@@ -9,7 +9,9 @@ export class ApiError extends Error {
   }
 }
 
-async function request(method, path, body) {
+/// Sends a request; resolves with the JSON answer, or with its bytes (an ArrayBuffer) when
+/// `binary` is set. An error answer is thrown as an ApiError with the server's message.
+async function request(method, path, body, binary = false) {
   const init = { method, headers: {} };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
@@ -21,6 +23,7 @@ async function request(method, path, body) {
   } catch (error) {
     throw new ApiError(0, `the server cannot be reached (${error.message})`);
   }
+  if (binary && response.ok) return response.arrayBuffer();
   const text = await response.text();
   let data = null;
   try {
@@ -52,4 +55,6 @@ export const api = {
   undo: (id) => request('POST', `${session(id)}/undo`, {}),
   robotUrl: (id, t) => `${session(id)}/robot.urdf?task=${t}`,
   meshBase: (id) => `${session(id)}/meshes`,
+  /// The bytes of a file the server names, such as a scene mesh of a task's scene_meshes.
+  bytes: (url) => request('GET', url, undefined, true),
 };

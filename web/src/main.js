@@ -20,6 +20,8 @@ const state = {
 };
 
 const view = new View($('view'), {
+  fetchBytes: api.bytes,
+  onError: (error) => showError(error),
   onCorrection: (correction) => submitCorrection(correction),
   onPick: (candidate, index) => {
     if (candidate === topId() && index > 0 && index < waypointCount() - 1) {
@@ -164,7 +166,7 @@ async function refresh() {
   delete doc.trajectories;
   state.taskDoc = doc;
   state.taskStart = await taskStart(id, t);
-  view.setScene(doc.scene_json);
+  view.setScene(doc.scene_json, doc.scene_meshes);
   renderLegend(doc.scene_json);
   renderTask();
   await view.loadRobot(api.robotUrl(id, t), api.meshBase(id), doc.locked_joints, doc.base_pose);
@@ -377,6 +379,8 @@ window.coactive = {
     return view.screenPosition();
   },
   setPlaying: (playing) => view.setPlaying(playing),
+  /// The task's objects and the held object as drawn: [{name, type, held, drawn, min, max}].
+  sceneObjects: () => view.describeScene(),
 };
 
 async function start() {

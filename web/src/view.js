@@ -4,6 +4,10 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 import { CSS2DRenderer, CSS2DObject } from 'three/examples/jsm/renderers/CSS2DRenderer.js';
+import { ColladaLoader } from 'three/examples/jsm/loaders/ColladaLoader.js';
+import { OBJLoader } from 'three/examples/jsm/loaders/OBJLoader.js';
+import { PLYLoader } from 'three/examples/jsm/loaders/PLYLoader.js';
+import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import URDFLoader from 'urdf-loader';
 
 /// Colours of the ranks 1, 2, 3.
@@ -43,7 +47,37 @@ function applyPose(object, pose) {
   object.quaternion.copy(toQuaternion(pose.orientation));
 }
 
-/// A mesh for a scene shape; cylinders have their axis along local z as in the scene format.
+/// A mesh of a loaded geometry; with `flat`, normals from the triangles (STL files often
+/// carry zero normals). Geometries without normals get them in View.meshTemplate.
+function withNormals(geometry, flat = false) {
+  if (flat) geometry.computeVertexNormals();
+  return new THREE.Mesh(geometry);
+}
+
+/// The mesh formats the browser draws: each turns the file's bytes into an object in the
+/// file's own frame, as the server's collision geometry reads the file (so COLLADA's up axis
+/// is ignored and its unit kept).
+export const MESH_FORMATS = {
+  stl: (bytes) => withNormals(new STLLoader().parse(bytes), true),
+  ply: (bytes) => withNormals(new PLYLoader().parse(bytes)),
+  obj: (bytes) => new OBJLoader().parse(new TextDecoder().decode(bytes)),
+  dae: (bytes) => {
+    const collada = new ColladaLoader().parse(new TextDecoder().decode(bytes), '');
+    if (!collada) throw new Error('not a COLLADA document');
+    collada.scene.rotation.set(0, 0, 0);
+    return collada.scene;
+  },
+};
+
+/// The wireframe marker standing for a mesh that is not drawn (yet).
+function meshMarker(material) {
+  const marker = new THREE.Mesh(new THREE.IcosahedronGeometry(0.05, 1), material.clone());
+  marker.material.wireframe = true;
+  return marker;
+}
+
+/// A mesh for a box, cylinder or sphere; cylinders have their axis along local z as in the
+/// scene format. Mesh shapes are drawn by View.shapeObject.
 function shapeMesh(shape, material) {
   let geometry;
   switch (shape.type) {
@@ -57,13 +91,8 @@ function shapeMesh(shape, material) {
     case 'sphere':
       geometry = new THREE.SphereGeometry(shape.radius, 24, 16);
       break;
-    default: {
-      // Scene meshes are not served to the browser: a marker stands for them.
-      const marker = new THREE.Mesh(new THREE.IcosahedronGeometry(0.05, 1), material);
-      marker.material = material.clone();
-      marker.material.wireframe = true;
-      return marker;
-    }
+    default:
+      return meshMarker(material);
   }
   return new THREE.Mesh(geometry, material);
 }
@@ -84,7 +113,8 @@ function label(text, className = 'label') {
 
 function disposeTree(root) {
   root.traverse((node) => {
-    if (node.geometry) node.geometry.dispose();
+    // Loaded mesh files are shared by every copy drawn (View.meshTemplates).
+    if (node.geometry && !node.userData.sharedGeometry) node.geometry.dispose();
     if (node.material) (Array.isArray(node.material) ? node.material : [node.material]).forEach((m) => m.dispose());
     if (node.isCSS2DObject) node.element.remove();
   });
@@ -98,10 +128,16 @@ function clearGroup(group) {
 }
 
 export class View {
-  constructor(container, { onCorrection, onPick }) {
+  /// `fetchBytes(url)` resolves with a file's bytes (scene meshes); `onError(error)` reports
+  /// a mesh that cannot be drawn.
+  constructor(container, { onCorrection, onPick, onError, fetchBytes }) {
     this.container = container;
     this.onCorrection = onCorrection;
     this.onPick = onPick;
+    this.onError = onError;
+    this.fetchBytes = fetchBytes;
+    this.meshTemplates = new Map(); // url -> Promise of the parsed file
+    this.meshSources = {}; // object name -> {url, format} (the task's scene_meshes)
 
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(window.devicePixelRatio);
@@ -180,9 +216,130 @@ export class View {
     this.camera.updateProjectionMatrix();
   }
 
-  /// The environment objects (coloured by attribute, labelled) and the held object.
-  setScene(sceneJson) {
+  /// The parsed mesh file at `source.url`, loaded once and shared by every copy drawn.
+  meshTemplate(source, name) {
+    let template = this.meshTemplates.get(source.url);
+    if (!template) {
+      template = this.fetchBytes(source.url)
+        .then((bytes) => {
+          const object = MESH_FORMATS[source.format](bytes);
+          let triangles = 0;
+          object.traverse((node) => {
+            if (!node.geometry) return;
+            node.userData.sharedGeometry = true;
+            if (node.isMesh) {
+              const g = node.geometry;
+              if (!g.attributes.normal) g.computeVertexNormals(); // COLLADA files may have none
+              triangles += (g.index ? g.index.count : g.attributes.position.count) / 3;
+            }
+          });
+          if (!triangles) throw new Error('the file holds no triangles');
+          return object;
+        })
+        .catch((error) => {
+          this.meshTemplates.delete(source.url); // a later scene load tries again
+          const status = error.status ? ` (HTTP ${error.status})` : '';
+          this.onError(new Error(`the mesh of ${name} (${source.url}) cannot be drawn: ${error.message}${status}`));
+          return null;
+        });
+      this.meshTemplates.set(source.url, template);
+    }
+    return template;
+  }
+
+  /// What draws a scene shape: for a box, cylinder or sphere its mesh; for a mesh shape a group
+  /// that holds a marker until the mesh file is loaded, then the file's meshes at the shape's
+  /// scale. `userData.drawn` says which ("box", ..., "mesh", "marker" or "loading"),
+  /// `userData.ready` resolves with the drawn mesh's bounds in the object's frame (null when
+  /// the marker stays) and `userData.note` says why a marker stays.
+  shapeObject(shape, material, name) {
+    if (shape.type !== 'mesh') {
+      const mesh = shapeMesh(shape, material);
+      mesh.userData.drawn = shape.type;
+      return mesh;
+    }
+    const group = new THREE.Group();
+    const marker = meshMarker(material);
+    group.add(marker);
+    const source = this.meshSources[name];
+    if (!source || !MESH_FORMATS[source.format]) {
+      const format = source ? source.format || 'extension-less' : 'unserved';
+      group.userData = { drawn: 'marker', note: `${format} mesh, shown as a marker`, ready: Promise.resolve(null) };
+      return group;
+    }
+    group.userData.drawn = 'loading';
+    // Mesh files do not always wind their triangles consistently.
+    material.side = THREE.DoubleSide;
+    group.userData.ready = this.meshTemplate(source, name).then((template) => {
+      if (!template) {
+        group.userData.drawn = 'marker';
+        group.userData.note = 'mesh not loaded, shown as a marker';
+        return null;
+      }
+      const scaled = new THREE.Group();
+      scaled.scale.fromArray(shape.scale || [1, 1, 1]);
+      scaled.add(template.clone());
+      scaled.traverse((node) => {
+        if (node.isMesh) node.material = material;
+      });
+      scaled.updateMatrixWorld(true);
+      const bounds = new THREE.Box3().setFromObject(scaled);
+      group.remove(marker);
+      disposeTree(marker);
+      group.add(scaled);
+      group.userData.drawn = 'mesh';
+      return bounds;
+    });
+    return group;
+  }
+
+  /// Puts an object's label above it: above the shape, or above the loaded mesh's bounds.
+  placeLabel(object, tag, shape) {
+    tag.position.set(0, 0, shapeHeight(shape) / 2 + 0.04);
+    const base = tag.element.textContent;
+    if (object.userData.note) tag.element.textContent = `${base} — ${object.userData.note}`;
+    if (object.userData.ready)
+      object.userData.ready.then((bounds) => {
+        if (bounds) tag.position.set(0, 0, bounds.max.z + 0.04);
+        else if (object.userData.note) tag.element.textContent = `${base} — ${object.userData.note}`;
+      });
+  }
+
+  /// The drawn scene objects and the held object, for tests: name, shape type, what draws it
+  /// (see shapeObject) and its world bounds (min and max corners, labels left out).
+  describeScene() {
+    return this.sceneGroup.children
+      .filter((child) => child.userData.sceneObject)
+      .map((child) => {
+        child.updateMatrixWorld(true);
+        const bounds = new THREE.Box3().setFromObject(child);
+        return {
+          name: child.userData.sceneObject,
+          type: child.userData.shapeType,
+          held: child === this.heldObject,
+          drawn: child.userData.drawn,
+          min: bounds.min.toArray(),
+          max: bounds.max.toArray(),
+        };
+      });
+  }
+
+  /// The environment objects (coloured by attribute, labelled) and the held object. `meshes`
+  /// maps object names to their mesh files ({url, format}, the task's scene_meshes).
+  setScene(sceneJson, meshes = {}) {
     clearGroup(this.sceneGroup);
+    this.meshSources = meshes;
+    const wanted = new Set(Object.values(meshes).map((source) => source.url));
+    for (const url of [...this.meshTemplates.keys()]) {
+      if (wanted.has(url)) continue;
+      this.meshTemplates.get(url).then((template) => {
+        if (!template) return;
+        template.traverse((node) => {
+          if (node.geometry) node.geometry.dispose();
+        });
+      });
+      this.meshTemplates.delete(url);
+    }
     for (const object of sceneJson.objects || []) {
       const material = new THREE.MeshStandardMaterial({
         color: objectColour(object),
@@ -190,26 +347,31 @@ export class View {
         transparent: true,
         opacity: object.attributes && object.attributes.includes('human') ? 0.6 : 0.92,
       });
-      const mesh = shapeMesh(object.shape, material);
+      const mesh = this.shapeObject(object.shape, material, object.name);
       applyPose(mesh, object.pose);
       mesh.name = object.name;
+      mesh.userData.sceneObject = object.name;
+      mesh.userData.shapeType = object.shape.type;
       if (!object.surface) {
         const tag = label(object.name + (object.attributes && object.attributes.length ? ` (${object.attributes.join(', ')})` : ''));
-        tag.position.set(0, 0, shapeHeight(object.shape) / 2 + 0.04);
         mesh.add(tag);
+        this.placeLabel(mesh, tag, object.shape);
       }
       this.sceneGroup.add(mesh);
     }
     const held = sceneJson.manipulated;
     this.heldShape = held.shape;
+    this.heldName = held.name;
     this.heldColour = (held.attributes || []).length ? attributeColour(held.attributes[0]) : PLAIN_COLOUR;
-    this.heldObject = shapeMesh(held.shape, new THREE.MeshStandardMaterial({ color: this.heldColour, roughness: 0.5 }));
+    this.heldObject = this.shapeObject(held.shape, new THREE.MeshStandardMaterial({ color: this.heldColour, roughness: 0.5 }), held.name);
+    this.heldObject.userData.sceneObject = held.name;
+    this.heldObject.userData.shapeType = held.shape.type;
     const tag = label(held.name + ((held.attributes || []).length ? ` (${held.attributes.join(', ')})` : '') + ' — held');
-    tag.position.set(0, 0, shapeHeight(held.shape) / 2 + 0.04);
     this.heldObject.add(tag);
+    this.placeLabel(this.heldObject, tag, held.shape);
     this.sceneGroup.add(this.heldObject);
     // The goal pose, as an outline.
-    const goal = shapeMesh(held.shape, new THREE.MeshBasicMaterial({ color: '#2e7d32', wireframe: true }));
+    const goal = this.shapeObject(held.shape, new THREE.MeshBasicMaterial({ color: '#2e7d32', wireframe: true }), held.name);
     applyPose(goal, held.goal);
     this.sceneGroup.add(goal);
     const table = (sceneJson.objects || []).find((o) => o.name === sceneJson.table);
@@ -308,9 +470,10 @@ export class View {
     const waypoints = candidate.trajectory.waypoints;
     waypoints.forEach((w, i) => {
       if (i % 5 && i !== waypoints.length - 1) return;
-      const ghost = shapeMesh(
+      const ghost = this.shapeObject(
         this.heldShape,
         new THREE.MeshStandardMaterial({ color: candidate.colour, transparent: true, opacity: 0.25, depthWrite: false }),
+        this.heldName,
       );
       applyPose(ghost, w.object);
       this.ghostGroup.add(ghost);
@@ -357,7 +520,11 @@ export class View {
     const tool = new THREE.Matrix4().compose(toVector(waypoint.tool.position), toQuaternion(waypoint.tool.orientation), new THREE.Vector3(1, 1, 1));
     const object = new THREE.Matrix4().compose(toVector(waypoint.object.position), toQuaternion(waypoint.object.orientation), new THREE.Vector3(1, 1, 1));
     const relative = tool.clone().invert().multiply(object);
-    const ghost = shapeMesh(this.heldShape, new THREE.MeshStandardMaterial({ color: '#ff6f00', transparent: true, opacity: 0.6 }));
+    const ghost = this.shapeObject(
+      this.heldShape,
+      new THREE.MeshStandardMaterial({ color: '#ff6f00', transparent: true, opacity: 0.6 }),
+      this.heldName,
+    );
     relative.decompose(ghost.position, ghost.quaternion, ghost.scale);
     const tag = label(`waypoint ${index}`, 'label waypoint');
     tag.element.style.color = '#e65100';

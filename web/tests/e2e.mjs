@@ -2,13 +2,15 @@
 //
 //   node web/tests/e2e.mjs [--coactive build/coactive] [--screenshot ui.png] [--chromium /usr/bin/chromium]
 //
-// Starts `coactive serve --port 0 --json` on a scratch database, opens the interface, waits for
-// the three top candidates, prefers the second one (the ranking must change and the re-rank
-// event be stored), drags the waypoint gizmo of the top trajectory (a waypoint event must be
-// stored, or the re-plan failure be shown in the error banner) and saves a screenshot.
+// Starts `coactive serve --port 0 --json` on a scratch database and creates a session on the
+// default scene plus a fruit bowl given as an STL mesh, opens the interface, checks that the
+// bowl is drawn from its mesh file (not as a marker) at its pose and scale, waits for the three
+// top candidates, prefers the second one (the ranking must change and the re-rank event be
+// stored), drags the waypoint gizmo of the top trajectory (a waypoint event must be stored, or
+// the re-plan failure be shown in the error banner) and saves a screenshot.
 // Exits 77 (skipped) when Chromium, playwright-core or the built interface is missing.
 import { spawn } from 'node:child_process';
-import { existsSync, mkdtempSync, rmSync, mkdirSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -65,7 +67,7 @@ async function until(what, seconds, probe) {
 function startServer(db) {
   const server = spawn(
     coactive,
-    ['serve', '--port', '0', '--json', '--db', db, '--web', dist, '--candidates', '12', '--synchronous', 'normal'],
+    ['serve', '--port', '0', '--json', '--db', db, '--web', dist, '--no-default-session', '--synchronous', 'normal'],
     { stdio: ['ignore', 'pipe', 'pipe'] },
   );
   server.stderr.on('data', (chunk) => process.stderr.write(`[server] ${chunk}`));
@@ -90,6 +92,46 @@ async function getJson(url) {
   return response.json();
 }
 
+async function postJson(url, body) {
+  const response = await fetch(url, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
+  const answer = await response.json();
+  check(response.ok, `POST ${url}: HTTP ${response.status}: ${JSON.stringify(answer)}`);
+  return answer;
+}
+
+/// An ASCII STL of a box centred on the origin with full edge lengths `size`.
+function boxStl(name, size) {
+  const corner = (i) => [0, 1, 2].map((axis) => ((i >> axis) & 1 ? 0.5 : -0.5) * size[axis]).join(' ');
+  // Two triangles per face, corners numbered by their bits (x: 1, y: 2, z: 4).
+  const faces = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+  const facets = faces.flatMap((f) => [[f[0], f[1], f[2]], [f[0], f[2], f[3]]]);
+  const body = facets.map((t) => `facet normal 0 0 0\nouter loop\n${t.map((c) => `vertex ${corner(c)}\n`).join('')}endloop\nendfacet\n`);
+  return `solid ${name}\n${body.join('')}endsolid ${name}\n`;
+}
+
+/// Clicks "Prefer this" on the second candidate; resolves with the new ranking once shown.
+async function preferSecond(page, before) {
+  await page.locator('#candidates li[data-id] >> nth=1').locator('button.prefer').click();
+  const after = await page.waitForFunction(
+    (old) => {
+      const now = window.coactive.ranking();
+      return !window.coactive.busy() && now.join() !== old.join() && now;
+    },
+    before,
+    { timeout: 20000 },
+  );
+  return after.jsonValue();
+}
+
+/// Drags the gizmo from its handle by (dx, dy) pixels, in small steps, and releases it.
+async function dragGizmo(page, at, dx, dy) {
+  await page.mouse.move(at.x, at.y);
+  await page.mouse.down();
+  await page.mouse.move(at.x + dx / 2, at.y + dy / 2, { steps: 6 });
+  await page.mouse.move(at.x + dx, at.y + dy, { steps: 6 });
+  await page.mouse.up();
+}
+
 const scratch = mkdtempSync(join(tmpdir(), 'coactive-e2e-'));
 const { server, url: urlPromise } = startServer(join(scratch, 'e2e.db'));
 let browser;
@@ -97,6 +139,21 @@ let failed = false;
 try {
   const url = await urlPromise;
   log(`server at ${url}`);
+
+  // The session: the default scene with a fruit bowl on the table's far corner, given as an
+  // STL mesh drawn 1.5 times longer along x than the file.
+  const bowlFile = join(scratch, 'fruit-bowl.stl');
+  writeFileSync(bowlFile, boxStl('fruit_bowl', [0.12, 0.12, 0.06]));
+  const scene = JSON.parse(readFileSync(join(webRoot, '..', 'scenes', 'default.json'), 'utf8'));
+  const bowlPosition = [1.1, 0.55, 0.781];
+  scene.objects.push({
+    name: 'fruit_bowl',
+    shape: { type: 'mesh', file: bowlFile, scale: [1.5, 1, 1] },
+    pose: { position: bowlPosition, orientation: [0, 0, 0, 1] },
+    attributes: ['fragile'],
+  });
+  const created = await postJson(`${url}/api/sessions`, { user: 'e2e', candidates: 12, scene });
+  log(`session ${created.id} created`);
   browser = await chromium.launch({
     executablePath: chromiumPath,
     headless: true,
@@ -117,22 +174,29 @@ try {
   await page.waitForSelector('#candidates li[data-id] >> nth=2');
   check((await page.locator('#candidates li[data-id]').count()) === 3, 'three candidates are listed');
   const sessionId = await page.evaluate(() => window.coactive.state.sessionId);
+  check(sessionId === created.id, `the interface opened the session (${sessionId})`);
   const before = await page.evaluate(() => window.coactive.ranking());
   log(`session ${sessionId}, top three ${before.slice(0, 3).join(', ')}`);
+
+  // The bowl is drawn from its mesh file, at its pose and scale; no object is a marker.
+  await page.waitForFunction(() => window.coactive.sceneObjects().every((o) => o.drawn !== 'loading'), null, { timeout: 20000 });
+  const drawn = await page.evaluate(() => window.coactive.sceneObjects());
+  const bowl = drawn.find((o) => o.name === 'fruit_bowl');
+  check(bowl && bowl.type === 'mesh' && bowl.drawn === 'mesh', `the bowl is drawn as a mesh (${JSON.stringify(bowl)})`);
+  const markers = drawn.filter((o) => o.drawn === 'marker').map((o) => o.name);
+  check(markers.length === 0, `no object is drawn as a marker (${markers.join(', ')})`);
+  check(drawn.length === scene.objects.length + 1, `every object and the held one are drawn (${drawn.length})`);
+  const half = [0.09, 0.06, 0.03];
+  for (let axis = 0; axis < 3; ++axis) {
+    const near = (a, b) => Math.abs(a - b) < 1e-5;
+    check(near(bowl.min[axis], bowlPosition[axis] - half[axis]) && near(bowl.max[axis], bowlPosition[axis] + half[axis]),
+      `the bowl spans ${bowlPosition[axis]} ± ${half[axis]} along axis ${axis} (${bowl.min[axis]}..${bowl.max[axis]})`);
+  }
   check(!(await page.locator('#error').isVisible()), 'no error banner on load');
 
   // Prefer the second candidate: the ranking changes and the re-rank event is stored.
   const second = before[1];
-  await page.locator('#candidates li[data-id] >> nth=1').locator('button.prefer').click();
-  const after = await page.waitForFunction(
-    (old) => {
-      const now = window.coactive.ranking();
-      return !window.coactive.busy() && now.join() !== old.join() && now;
-    },
-    before,
-    { timeout: 20000 },
-  );
-  const reranked = await after.jsonValue();
+  const reranked = await preferSecond(page, before);
   log(`after preferring ${second}: top three ${reranked.slice(0, 3).join(', ')}`);
   const shown = await page.locator('#candidates li[data-id]').evaluateAll((items) => items.map((li) => li.dataset.id));
   check(shown.join() === reranked.slice(0, 3).join(), 'the list shows the new ranking');
@@ -147,11 +211,7 @@ try {
   const index = Math.floor(n / 2);
   const at = await page.evaluate((i) => window.coactive.waypointScreenPosition(i), index);
   log(`dragging waypoint ${index} of ${top} from (${at.x.toFixed(0)}, ${at.y.toFixed(0)})`);
-  await page.mouse.move(at.x, at.y);
-  await page.mouse.down();
-  await page.mouse.move(at.x + 12, at.y - 18, { steps: 6 });
-  await page.mouse.move(at.x + 25, at.y - 35, { steps: 6 });
-  await page.mouse.up();
+  await dragGizmo(page, at, 25, -35);
   const outcome = await until('a waypoint event or an error banner', 40, async () => {
     const stored = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
     if (stored.some((e) => e.kind === 'waypoint')) return 'waypoint';
@@ -172,6 +232,7 @@ try {
     check(message.length > 0, 'the error banner names the failure');
     log(`re-plan failure shown: ${message}`);
   }
+
 
   check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
   if (screenshot) {
