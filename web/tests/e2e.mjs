@@ -7,7 +7,9 @@
 // bowl is drawn from its mesh file (not as a marker) at its pose and scale, waits for the three
 // top candidates, prefers the second one (the ranking must change and the re-rank event be
 // stored), drags the waypoint gizmo of the top trajectory (a waypoint event must be stored, or
-// the re-plan failure be shown in the error banner) and saves a screenshot.
+// the re-plan failure be shown in the error banner), drags it far out of the arm's reach (the
+// server must answer 422, the banner show its message, nothing be stored and the gizmo go
+// back), prefers a candidate again (the interface still works) and saves a screenshot.
 // Exits 77 (skipped) when Chromium, playwright-core or the built interface is missing.
 import { spawn } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, mkdirSync, writeFileSync } from 'node:fs';
@@ -231,8 +233,47 @@ try {
     const message = await page.locator('#error-text').textContent();
     check(message.length > 0, 'the error banner names the failure');
     log(`re-plan failure shown: ${message}`);
+    await page.locator('#error-close').click();
   }
 
+  // Drag the gizmo far above the table, out of the arm's reach: the server answers 422, the
+  // banner shows its message, nothing is stored, the gizmo goes back, and the interface goes on.
+  const storedBefore = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
+  const rankingBefore = await page.evaluate(() => window.coactive.ranking());
+  const farTop = rankingBefore[0];
+  const farN = await page.evaluate((id) => window.coactive.state.trajectories.get(id).waypoints.length, farTop);
+  const farIndex = Math.floor(farN / 2);
+  const from = await page.evaluate((i) => window.coactive.waypointScreenPosition(i), farIndex);
+  const answered = page.waitForResponse((r) => r.request().method() === 'POST' && r.url().endsWith(`/tasks/0/waypoint`), { timeout: 60000 });
+  log(`dragging waypoint ${farIndex} of ${farTop} 320 px up from (${from.x.toFixed(0)}, ${from.y.toFixed(0)})`);
+  await dragGizmo(page, from, 0, -320);
+  const response = await answered;
+  const sent = response.request().postDataJSON();
+  const reply = await response.json();
+  check(response.status() === 422, `the server rejects the far correction with 422 (HTTP ${response.status()}: ${JSON.stringify(reply)})`);
+  check(sent.trajectory === farTop && sent.index === farIndex && sent.tool, `the correction moves waypoint ${farIndex} of ${farTop}`);
+  log(`tool sent to ${sent.tool.position.map((v) => v.toFixed(2)).join(', ')}; server: ${reply.error.message}`);
+  await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 20000 });
+  check(await page.locator('#error').isVisible(), 'the error banner is shown');
+  const bannerText = await page.locator('#error-text').textContent();
+  check(bannerText === `${reply.error.message} (HTTP 422)`, `the banner shows the server's message (${bannerText})`);
+  check((await page.evaluate(() => window.coactive.lastError())) === reply.error.message, 'lastError() is the server message');
+  const storedAfter = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
+  check(storedAfter.length === storedBefore.length, `no event is stored by the rejected correction (${storedBefore.length} -> ${storedAfter.length})`);
+  check((await page.evaluate(() => window.coactive.ranking())).join() === rankingBefore.join(), 'the ranking is unchanged');
+  const back = await page.evaluate(() => window.coactive.waypointScreenPosition());
+  check(Math.hypot(back.x - from.x, back.y - from.y) < 0.5, `the gizmo is back on the waypoint (${back.x}, ${back.y})`);
+
+  // The interface still works: preferring the second candidate re-ranks and clears the banner.
+  const reranks = storedAfter.filter((e) => e.kind === 'rerank').length;
+  const secondAgain = rankingBefore[1];
+  const rerankedAgain = await preferSecond(page, rankingBefore);
+  log(`after preferring ${secondAgain}: top three ${rerankedAgain.slice(0, 3).join(', ')}`);
+  ({ events } = await getJson(`${url}/api/sessions/${sessionId}/events`));
+  check(events.length === storedAfter.length + 1 && events.at(-1).kind === 'rerank' && events.at(-1).chosen === secondAgain,
+    'the second re-rank event is stored');
+  check((await page.locator('#count-rerank').textContent()) === String(reranks + 1), 'the panel counts the new re-rank feedback');
+  check(!(await page.locator('#error').isVisible()), 'the banner is gone after the accepted feedback');
 
   check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
   if (screenshot) {
