@@ -1,6 +1,7 @@
 // dlib's structural SVM headers are slow to compile: they are kept to this file.
 #include "coactive/learning/mmp.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -89,9 +90,15 @@ void MaxMarginPlanning::add(const FeedbackEvent& event) {
 }
 
 void MaxMarginPlanning::retrain() {
+  if (samples_.empty()) return;
   MarginProblem<Sample> problem(samples_, w_.size());
   problem.set_c(c_);
-  problem.set_epsilon(epsilon_);
+  // The tolerance is relative to the losses' scale (which grows with the feature count): the
+  // solver stops when the risk is within epsilon times the mean largest loss of its optimum.
+  double scale = 0.0;
+  for (const Sample& sample : samples_) scale += sample.loss.maxCoeff();
+  scale /= static_cast<double>(samples_.size());
+  problem.set_epsilon(epsilon_ * std::max(scale, 1e-12));
   problem.set_max_cache_size(0);  // every oracle call is cheap: no cache, and no cache-order effects
   DlibVector w;
   dlib::oca solver;

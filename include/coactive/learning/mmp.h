@@ -21,7 +21,8 @@ namespace coactive {
 class MaxMarginPlanning : public Learner {
  public:
   /// @param c the structural SVM's regularisation constant
-  /// @param epsilon the solver's stopping tolerance on the risk
+  /// @param epsilon the solver's stopping tolerance on the risk, relative to the mean over the
+  ///        training events of their largest loss L(y_bar, y)
   MaxMarginPlanning(std::size_t dimensions, double c, double epsilon = 1e-3);
   std::string name() const override { return "mmp-online"; }
   std::unique_ptr<Learner> clone() const override { return std::make_unique<MaxMarginPlanning>(*this); }
