@@ -150,6 +150,7 @@ struct Shared {
   FeatureScaling scaling;
   std::vector<std::vector<Prepared>> train, test;  // per task
   std::mutex user_mutex;
+  bool parallel = true;  // false: the user is not thread-safe, everything runs in turn
 };
 
 std::unique_ptr<Learner> make_learner(const std::string& name, std::size_t dimensions, double c) {
@@ -278,6 +279,9 @@ struct Run {
 struct TaskCurves {
   std::vector<double> ndcg1, ndcg3, regret;
   std::map<std::string, std::tuple<std::vector<double>, std::vector<double>, std::size_t>> by_split;
+  std::size_t feedbacks = 0, corrections_failed = 0;
+  double alpha_sum = 0.0;
+  std::size_t alpha_samples = 0;
 };
 
 /// A fresh learner for task t (Oracle-svm is trained on the task's training labels, and in
@@ -319,12 +323,12 @@ void pretrain_loop(Learner& learner, Shared& shared, std::uint64_t seed, std::si
   if (mmp) mmp->set_deferred(false);
 }
 
-void add_round(Run& run, const RoundOutcome& round) {
-  run.result.feedbacks += round.feedback ? 1 : 0;
-  run.result.corrections_failed += round.replan_failed ? 1 : 0;
+void add_round(TaskCurves& curves, const RoundOutcome& round) {
+  curves.feedbacks += round.feedback ? 1 : 0;
+  curves.corrections_failed += round.replan_failed ? 1 : 0;
   if (round.alpha) {
-    run.alpha_sum += *round.alpha;
-    ++run.alpha_samples;
+    curves.alpha_sum += *round.alpha;
+    ++curves.alpha_samples;
   }
 }
 
@@ -337,7 +341,7 @@ void add_split_point(TaskCurves& curves, const std::string& split, std::size_t i
 }
 
 /// Held-out protocol for task t: feedback on its training scenarios, nDCG on its test ones.
-TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, Run& run) {
+TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
   TaskCurves curves;
@@ -352,7 +356,7 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
   for (std::size_t i = 0; i < T; ++i) {
     const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
                                               derive_seed(derive_seed(seed ^ 0x5eedULL, t), i), rng);
-    add_round(run, round);
+    add_round(curves, round);
     regret_sum += round.regret;
     curves.regret[i] = regret_sum / static_cast<double>(i + 1);
     for (const Prepared& s : shared.test[t]) {
@@ -368,8 +372,7 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
 
 /// Online protocol for task t: each test scenario is a new task; the learner (a copy of
 /// `pretrained` when given) learns on it from the user's feedback, and nDCG is measured on it.
-TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained,
-                       Run& run) {
+TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
   TaskCurves curves;
@@ -386,7 +389,7 @@ TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double
     for (std::size_t i = 0; i < T; ++i) {
       const RoundOutcome round =
           coactive_round(*learner, s, shared, derive_seed(episode ^ 0x5eedULL, i), rng);
-      add_round(run, round);
+      add_round(curves, round);
       regret_sum += round.regret;
       curves.regret[i] += regret_sum / static_cast<double>(i + 1) / scenarios;
       const auto order = rank_by_score(learner->score(s.set), derive_seed(episode, i));
@@ -424,13 +427,25 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
     pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
   }
+  // Tasks are independent: computed in parallel, added up in task order (the same bytes
+  // whatever the thread count).
+  std::vector<TaskCurves> per_task(dataset.tasks.size());
+  auto one_task = [&](std::size_t t) {
+    if (!shared.test[t].empty())
+      per_task[t] = online ? online_task(shared, t, seed, c, pretrained.get()) : held_out_task(shared, t, seed, c);
+    if (task_done) task_done();
+  };
+  if (shared.parallel)
+    tbb::parallel_for(std::size_t{0}, dataset.tasks.size(), one_task);
+  else
+    for (std::size_t t = 0; t < dataset.tasks.size(); ++t) one_task(t);
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-    if (shared.test[t].empty()) {
-      if (task_done) task_done();
-      continue;
-    }
-    const TaskCurves curves =
-        online ? online_task(shared, t, seed, c, pretrained.get(), run) : held_out_task(shared, t, seed, c, run);
+    if (shared.test[t].empty()) continue;
+    const TaskCurves& curves = per_task[t];
+    result.feedbacks += curves.feedbacks;
+    result.corrections_failed += curves.corrections_failed;
+    run.alpha_sum += curves.alpha_sum;
+    run.alpha_samples += curves.alpha_samples;
     double n1_sum = 0.0, n3_sum = 0.0;
     for (std::size_t i = 0; i < T; ++i) {
       result.ndcg1[i] += curves.ndcg1[i] / tasks;
@@ -453,7 +468,6 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     sum.first += n1_sum / static_cast<double>(T);
     sum.second += n3_sum / static_cast<double>(T);
     ++category_count[dataset.tasks[t].category];
-    if (task_done) task_done();
   }
   for (std::size_t i = 0; i < T; ++i) {
     result.mean_ndcg1 += result.ndcg1[i] / static_cast<double>(T);
@@ -619,6 +633,7 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
     runs[k] = run_single(shared, options.seed + k % options.seeds, grid[k / options.seeds], task_done);
   };
   const bool parallel = !options.user || options.user->thread_safe();
+  shared.parallel = parallel;
   if (parallel) {
     const std::size_t threads =
         options.threads > 0 ? options.threads : static_cast<std::size_t>(tbb::info::default_concurrency());

@@ -68,6 +68,12 @@ TEST_F(SyntheticSuite, RunsEndToEndDeterministically) {
   }
   EXPECT_EQ(a.by_category.size(), 2u);
   EXPECT_GT(a.feedbacks, 0u);
+  // Tasks run in parallel; one thread gives the same numbers.
+  options.threads = 1;
+  const EvalResult one_thread = run_evaluation(dataset, options);
+  EXPECT_EQ(one_thread.ndcg1, a.ndcg1);
+  EXPECT_EQ(one_thread.regret, a.regret);
+  options.threads = 0;
   options.setting = "pretrained";
   const EvalResult pre = run_evaluation(dataset, options);
   EXPECT_EQ(pre.ndcg3.size(), 12u);

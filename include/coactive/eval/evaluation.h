@@ -91,7 +91,7 @@ struct EvalOptions {
   /// (evenly spaced over the other tasks) instead of after every feedback, which would cost
   /// hours on a full suite; after pre-training it retrains after every feedback.
   std::size_t mmp_pretrain_retrains = 4;
-  std::size_t threads = 0;  ///< 0: all cores (runs of different seeds and C values in parallel)
+  std::size_t threads = 0;  ///< 0: all cores (runs of different seeds and C values, and the tasks of a run, in parallel)
   /// Called after every task of every run with (finished, total); from one thread at a time.
   std::function<void(std::size_t, std::size_t)> progress;
 };
