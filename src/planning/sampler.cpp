@@ -432,15 +432,30 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
   const std::size_t budget = options.max_checks_per_attempt;
   ArmValidityChecker& checker = *context.checker;
   bool timed_out = false;
+  // Restarts: the cost of a planner call is heavy-tailed (on the PR2 scene a few level
+  // attempts took 5,000 to 20,000 checks against a median of 500), and a fresh tree usually
+  // solves the same problem much sooner than the stuck one. The trees are discarded after
+  // `restart_checks` checks without a solution, then after twice as many, and so on, within
+  // the attempt's budget; the planner's generator and the samplers' seeds continue, so the
+  // outcome stays a function of the attempt's seed.
+  std::size_t allowance = options.restart_checks > 0 ? options.restart_checks : budget;
+  std::size_t limit = std::min(budget, allowance);
   const ob::PlannerTerminationCondition ptc([&] {
-    if (checker.checks > budget) return true;
+    if (checker.checks > limit) return true;
     if (Clock::now() > deadline) {
       timed_out = true;
       return true;
     }
     return false;
   });
-  const ob::PlannerStatus status = planner->solve(ptc);
+  ob::PlannerStatus status = planner->solve(ptc);
+  while (status != ob::PlannerStatus::EXACT_SOLUTION && !timed_out && limit < budget) {
+    planner->clear();
+    pdef->clearSolutionPaths();
+    allowance *= 2;
+    limit = std::min(budget, checker.checks + allowance);
+    status = planner->solve(ptc);
+  }
   attempt.timed_out = timed_out;
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return attempt;
 

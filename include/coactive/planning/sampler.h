@@ -55,6 +55,10 @@ struct SamplerOptions {
   double time_per_trajectory = 1.0;      ///< s, wall-clock cap of one planner call
   double time_budget = 30.0;             ///< s, wall-clock cap of the whole run
   std::size_t max_checks_per_attempt = 20000;  ///< deterministic planner budget (validity checks)
+  /// Restarts within an attempt's budget: after this many validity checks without an exact
+  /// solution the planner's trees are discarded and it starts again, the allowance doubling at
+  /// each restart (docs/planning.md). 0: a single planner call.
+  std::size_t restart_checks = 500;
   std::size_t max_attempts = 0;          ///< 0: 8 x count
   std::size_t round_size = 8;            ///< attempts planned in parallel between acceptances
   std::size_t goal_configurations = 8;   ///< distinct IK solutions of the goal
