@@ -223,6 +223,16 @@ class SeededSimplifier : public og::PathSimplifier {
 
 std::uint32_t seed32(Rng& rng) { return static_cast<std::uint32_t>(rng() >> 32) | 1u; }
 
+/// The joint space without OMPL's default projection: RRT, RRTConnect and the simplifier never
+/// use one, and setting it up samples 100 states to estimate the projection's extent (for a
+/// level attempt, 100 projections into the band), which cost more than the rest of an
+/// attempt's setup.
+class JointSpace : public ob::RealVectorStateSpace {
+ public:
+  using ob::RealVectorStateSpace::RealVectorStateSpace;
+  void registerProjections() override {}
+};
+
 /// Everything one planner call needs, owned by the thread running it.
 struct PlanningContext {
   std::shared_ptr<ob::RealVectorStateSpace> space;
@@ -237,7 +247,7 @@ PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd&
   const RobotModel& robot = world.robot();
   PlanningContext context;
   const auto dof = static_cast<unsigned int>(robot.dof());
-  context.space = std::make_shared<ob::RealVectorStateSpace>(dof);
+  context.space = std::make_shared<JointSpace>(dof);
   ob::RealVectorBounds bounds(dof);
   for (unsigned int j = 0; j < dof; ++j) {
     const ChainJoint& joint = robot.joints()[j];
@@ -245,7 +255,10 @@ PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd&
     bounds.setHigh(j, joint.continuous() ? start[j] + std::numbers::pi : joint.upper);
   }
   context.space->setBounds(bounds);
-  auto counter = std::make_shared<std::uint32_t>(0);
+  // The k-th sampler allocated (k = 1, 2, ...) has seed `seed` + 7919 k. (Numbering from 1
+  // keeps the seeds, and the outputs, of the versions that set up OMPL's default projection,
+  // which took the first sampler.)
+  auto counter = std::make_shared<std::uint32_t>(1);
   context.space->setStateSamplerAllocator([seed, counter, band, &world](const ob::StateSpace* s) -> ob::StateSamplerPtr {
     const std::uint32_t own = seed + 7919u * (*counter)++;
     if (band) return std::make_shared<LevelSampler>(s, own, world, *band);
