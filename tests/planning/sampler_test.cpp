@@ -1,5 +1,7 @@
 #include "coactive/planning/sampler.h"
 
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "coactive/collision/task_check.h"
@@ -95,19 +97,38 @@ double mean_pairwise_distance(const std::vector<Trajectory>& set) {
 }
 
 TEST(Sampler, DiversityMethodsSpreadTheCandidates) {
-  // With every diversity method off, candidates crowd around the easiest path. Methods (a) to
-  // (c) spread them; (d), level candidates, restricts the paths and is off in both sets.
+  // With every diversity method off, candidates crowd around the easiest paths. Methods (a) to
+  // (c) spread them: without the near-duplicate filter, their 30 candidates lie farther apart;
+  // with it, far fewer attempts are thrown away as near-duplicates. (d), level candidates,
+  // restricts the paths and is off in both sets. Sums over six seeds, so no one seed decides.
   const Task task(default_scene());
-  SamplerOptions diverse = fast_options(10);
-  diverse.diversity.level = false;
-  SamplerOptions plain = diverse;
-  plain.diversity.random_goal_bias = plain.diversity.random_obstacles = plain.diversity.block_waypoints = false;
-  const auto a = sample_trajectories(task.world, task.start(), diverse);
-  const auto b = sample_trajectories(task.world, task.start(), plain);
-  ASSERT_EQ(a.trajectories.size(), 10u);
-  ASSERT_EQ(b.trajectories.size(), 10u);
-  EXPECT_GT(mean_pairwise_distance(a.trajectories), 1.2 * mean_pairwise_distance(b.trajectories))
-      << mean_pairwise_distance(a.trajectories) << " vs " << mean_pairwise_distance(b.trajectories);
+  double spread_diverse = 0.0, spread_plain = 0.0;
+  std::size_t duplicates_diverse = 0, duplicates_plain = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed)
+    for (const bool filter : {false, true}) {
+      SamplerOptions diverse = fast_options(30);
+      diverse.seed = seed;
+      diverse.diversity.level = false;
+      if (!filter) diverse.diversity.min_separation = 0.0;
+      SamplerOptions plain = diverse;
+      plain.diversity.random_goal_bias = plain.diversity.random_obstacles = plain.diversity.block_waypoints = false;
+      const auto a = sample_trajectories(task.world, task.start(), diverse);
+      const auto b = sample_trajectories(task.world, task.start(), plain);
+      ASSERT_EQ(a.trajectories.size(), 30u);
+      ASSERT_EQ(b.trajectories.size(), 30u);
+      if (filter) {
+        duplicates_diverse += a.duplicates;
+        duplicates_plain += b.duplicates;
+      } else {
+        spread_diverse += mean_pairwise_distance(a.trajectories) / 6.0;
+        spread_plain += mean_pairwise_distance(b.trajectories) / 6.0;
+      }
+    }
+  std::printf("without the filter: mean pairwise distance %.4f m (diverse) vs %.4f m (plain); "
+              "with it: %zu vs %zu near-duplicates\n",
+              spread_diverse, spread_plain, duplicates_diverse, duplicates_plain);
+  EXPECT_GT(spread_diverse, 1.2 * spread_plain);
+  EXPECT_LT(2 * duplicates_diverse, duplicates_plain);
 }
 
 TEST(Sampler, GeometricBaselineIsTheShortest) {
