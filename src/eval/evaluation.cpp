@@ -332,11 +332,26 @@ void add_round(TaskCurves& curves, const RoundOutcome& round) {
   }
 }
 
-void add_split_point(TaskCurves& curves, const std::string& split, std::size_t i, std::size_t T, double n1, double n3) {
-  auto& [c1, c3, count] = curves.by_split[split];
+TaskCurves empty_curves(std::size_t T) {
+  TaskCurves curves;
+  curves.ndcg1.assign(T, 0.0);
+  curves.ndcg3.assign(T, 0.0);
+  curves.regret.assign(T, 0.0);
+  return curves;
+}
+
+/// Adds the nDCG of the learner's ranking of scenario s after iteration i, weighted by
+/// 1 / `scenarios`, to the curves (and, unweighted, to its split's).
+void measure(TaskCurves& curves, const Learner& learner, const Prepared& s, std::uint64_t tie_seed, std::size_t i,
+             std::size_t T, double scenarios) {
+  const auto order = rank_by_score(learner.score(s.set), tie_seed);
+  const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
+  curves.ndcg1[i] += a / scenarios;
+  curves.ndcg3[i] += b / scenarios;
+  auto& [c1, c3, count] = curves.by_split[s.scenario->split];
   if (c1.empty()) c1.assign(T, 0.0), c3.assign(T, 0.0);
-  c1[i] += n1;
-  c3[i] += n3;
+  c1[i] += a;
+  c3[i] += b;
   if (i == 0) ++count;
 }
 
@@ -344,10 +359,7 @@ void add_split_point(TaskCurves& curves, const std::string& split, std::size_t i
 TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
-  TaskCurves curves;
-  curves.ndcg1.assign(T, 0.0);
-  curves.ndcg3.assign(T, 0.0);
-  curves.regret.assign(T, 0.0);
+  TaskCurves curves = empty_curves(T);
   Rng rng(derive_seed(seed, t));
   std::unique_ptr<Learner> learner = fresh_learner(shared, t, c);
   if (options.setting == "pretrained" && options.learner != "oracle-svm") pretrain_loop(*learner, shared, seed, t, rng);
@@ -359,13 +371,7 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
     add_round(curves, round);
     regret_sum += round.regret;
     curves.regret[i] = regret_sum / static_cast<double>(i + 1);
-    for (const Prepared& s : shared.test[t]) {
-      const auto order = rank_by_score(learner->score(s.set), derive_seed(derive_seed(seed, t), i));
-      const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
-      curves.ndcg1[i] += a / scenarios;
-      curves.ndcg3[i] += b / scenarios;
-      add_split_point(curves, s.scenario->split, i, T, a, b);
-    }
+    for (const Prepared& s : shared.test[t]) measure(curves, *learner, s, derive_seed(derive_seed(seed, t), i), i, T, scenarios);
   }
   return curves;
 }
@@ -375,10 +381,7 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
 TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
-  TaskCurves curves;
-  curves.ndcg1.assign(T, 0.0);
-  curves.ndcg3.assign(T, 0.0);
-  curves.regret.assign(T, 0.0);
+  TaskCurves curves = empty_curves(T);
   const auto scenarios = static_cast<double>(shared.test[t].size());
   for (std::size_t j = 0; j < shared.test[t].size(); ++j) {
     const Prepared& s = shared.test[t][j];
@@ -392,11 +395,7 @@ TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double
       add_round(curves, round);
       regret_sum += round.regret;
       curves.regret[i] += regret_sum / static_cast<double>(i + 1) / scenarios;
-      const auto order = rank_by_score(learner->score(s.set), derive_seed(episode, i));
-      const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
-      curves.ndcg1[i] += a / scenarios;
-      curves.ndcg3[i] += b / scenarios;
-      add_split_point(curves, s.scenario->split, i, T, a, b);
+      measure(curves, *learner, s, derive_seed(episode, i), i, T, scenarios);
     }
   }
   return curves;
