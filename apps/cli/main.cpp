@@ -197,7 +197,8 @@ int main(int argc, char** argv) {
                    "training scenarios, nDCG on the test ones")
       ->check(CLI::IsMember({"online", "held-out"}))
       ->capture_default_str();
-  eval->add_option("--iterations", eval_options.iterations, "Feedbacks per task")
+  eval->add_option("--iterations", eval_options.iterations,
+                   "Feedback rounds per test scenario (online) or per task (held-out)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   eval->add_option("--seed", eval_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
@@ -227,7 +228,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(
           {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}))
       ->capture_default_str();
-  train->add_option("--iterations", train_options.iterations, "Feedbacks per task")
+  train->add_option("--iterations", train_options.iterations, "Feedback rounds per task")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   train->add_option("--seed", train_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
@@ -250,7 +251,8 @@ int main(int argc, char** argv) {
     command.add_option("--protocol", o.eval.protocol, "online (the paper's) or held-out (docs/protocol.md)")
         ->check(CLI::IsMember({"online", "held-out"}))
         ->capture_default_str();
-    command.add_option("--iterations", o.eval.iterations, "Feedbacks per task")
+    command.add_option("--iterations", o.eval.iterations,
+                       "Feedback rounds per test scenario (online) or per task (held-out)")
         ->check(CLI::Range(1, 100000))
         ->capture_default_str();
     command.add_option("--seed", o.eval.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();

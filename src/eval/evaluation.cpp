@@ -141,6 +141,7 @@ struct Prepared {
   std::shared_ptr<const Eigen::MatrixXd> phi;
   std::vector<double> judgement;
   double best = 0.0;
+  std::size_t test_index = 0;  ///< index among the task's test scenarios (before any split filter)
 };
 
 /// Everything the runs of one evaluation share (read-only, except the user behind its mutex).
@@ -191,10 +192,12 @@ void prepare(Shared& shared, UserModel* user) {
   shared.scaling = suite_scaling(dataset);
   shared.train.assign(dataset.tasks.size(), {});
   shared.test.assign(dataset.tasks.size(), {});
-  for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    std::size_t tests = 0;
     for (const Scenario& s : dataset.tasks[t].scenarios) {
       Prepared p;
       p.scenario = &s;
+      if (s.role == "test") p.test_index = tests++;
       auto phi = std::make_shared<const Eigen::MatrixXd>(shared.scaling.apply_rows(s.raw_features));
       p.set = CandidateSet{dataset.tasks[t].id + "/" + s.id, *phi, &s.trajectories, &s.scene, s.world.get()};
       p.phi = std::move(phi);
@@ -203,6 +206,7 @@ void prepare(Shared& shared, UserModel* user) {
       if (s.role == "test" && !shared.options.test_split.empty() && s.split != shared.options.test_split) continue;
       (s.role == "train" ? shared.train[t] : shared.test[t]).push_back(std::move(p));
     }
+  }
 }
 
 struct RoundOutcome {
@@ -377,17 +381,20 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
 }
 
 /// Online protocol for task t: each test scenario is a new task; the learner (a copy of
-/// `pretrained` when given) learns on it from the user's feedback, and nDCG is measured on it.
+/// `pretrained` when given, else of a fresh learner for the task) learns on it from the user's
+/// feedback, and nDCG is measured on it.
 TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
   TaskCurves curves = empty_curves(T);
   const auto scenarios = static_cast<double>(shared.test[t].size());
-  for (std::size_t j = 0; j < shared.test[t].size(); ++j) {
-    const Prepared& s = shared.test[t][j];
-    const std::uint64_t episode = derive_seed(derive_seed(seed, t), j);
+  std::unique_ptr<Learner> fresh;
+  if (!pretrained) fresh = fresh_learner(shared, t, c);  // Oracle-svm: trained once per task
+  const Learner& start = pretrained ? *pretrained : *fresh;
+  for (const Prepared& s : shared.test[t]) {
+    const std::uint64_t episode = derive_seed(derive_seed(seed, t), s.test_index);
     Rng rng(episode);
-    std::unique_ptr<Learner> learner = pretrained ? pretrained->clone() : fresh_learner(shared, t, c);
+    std::unique_ptr<Learner> learner = start.clone();
     double regret_sum = 0.0;
     for (std::size_t i = 0; i < T; ++i) {
       const RoundOutcome round =
@@ -418,13 +425,15 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   result.tasks = active;
   const auto tasks = static_cast<double>(active);
   const bool online = options.protocol == "online";
-  // Online and pretrained: one pre-training on every task's training scenarios, copied for
-  // every test scenario (Oracle-svm is trained per task instead).
+  // Online and pretrained: one pre-training on every task's training scenarios (Oracle-svm:
+  // one training on every task's labels), copied for every test scenario.
   std::unique_ptr<Learner> pretrained;
-  if (online && options.setting == "pretrained" && options.learner != "oracle-svm") {
-    pretrained = fresh_learner(shared, 0, c);
-    Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
-    pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
+  if (online && options.setting == "pretrained") {
+    pretrained = fresh_learner(shared, 0, c);  // Oracle-svm: trained on every task's labels
+    if (options.learner != "oracle-svm") {
+      Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
+      pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
+    }
   }
   // Tasks are independent: computed in parallel, added up in task order (the same bytes
   // whatever the thread count).

@@ -195,7 +195,7 @@ std::vector<double> iterations_axis(std::size_t n) {
 std::string context_line(const Dataset& dataset, const EvalOptions& base) {
   std::ostringstream s;
   s << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
-    << " feedbacks per task, seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
+    << " feedback rounds per " << (base.protocol == "online" ? "test scenario" : "task") << ", seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
     << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels")) << ", protocol: " << base.protocol
     << ".\n\n";
   return s.str();
@@ -458,10 +458,7 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
   return out;
 }
 
-}  // namespace
-
-ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base,
-                                RunCache* cache) {
+ExperimentOutput dispatch(const std::string& name, const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   if (name == "algorithms") return algorithms(dataset, base, cache);
   if (name == "generalization") return generalization(dataset, base, cache);
   if (name == "feedback")
@@ -478,9 +475,26 @@ ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset,
                    {"waypoint-correction", "tpp", "untrained", FeedbackModel::kWaypointCorrection},
                    {"mixed (re-rank or correction)", "tpp", "untrained", FeedbackModel::kMixed}},
                   false, cache);
-  std::string known;
-  for (const auto& n : experiment_names()) known += (known.empty() ? "" : ", ") + n;
-  throw InputError("", "experiment", "unknown experiment '" + name + "' (available: " + known + ")");
+  return {};
+}
+
+}  // namespace
+
+ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset, const EvalOptions& base,
+                                RunCache* cache) {
+  ExperimentOutput out = dispatch(name, dataset, base, cache);
+  if (out.name.empty()) {
+    std::string known;
+    for (const auto& n : experiment_names()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError("", "experiment", "unknown experiment '" + name + "' (available: " + known + ")");
+  }
+  // What every run of the experiment shared.
+  out.data["dataset"] = dataset.name;
+  out.data["protocol"] = base.protocol;
+  out.data["iterations"] = base.iterations;
+  out.data["seed"] = base.seed;
+  out.data["seeds"] = base.seeds;
+  return out;
 }
 
 }  // namespace coactive

@@ -72,7 +72,9 @@ TEST_F(SyntheticSuite, RunsEndToEndDeterministically) {
   options.threads = 1;
   const EvalResult one_thread = run_evaluation(dataset, options);
   EXPECT_EQ(one_thread.ndcg1, a.ndcg1);
+  EXPECT_EQ(one_thread.ndcg3, a.ndcg3);
   EXPECT_EQ(one_thread.regret, a.regret);
+  EXPECT_EQ(one_thread.by_split.at("same").ndcg3, a.by_split.at("same").ndcg3);
   options.threads = 0;
   options.setting = "pretrained";
   const EvalResult pre = run_evaluation(dataset, options);
@@ -84,15 +86,26 @@ TEST_F(SyntheticSuite, RunsEndToEndDeterministically) {
 }
 
 TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
+  // A second test scenario for task 0 (the training scene again, as another object, so its
+  // split is new-object): tasks then differ in their number of test scenarios.
+  auto suite = nlohmann::json::parse(testing::read_text(dir.path() / "suite.json"));
+  nlohmann::json extra = suite["tasks"][0]["scenarios"][0];
+  extra["id"] = "t0s2";
+  extra["role"] = "test";
+  extra["object"] = "glass";
+  suite["tasks"][0]["scenarios"].push_back(extra);
+  dir.write("suite.json", suite.dump());
   Dataset dataset = read_dataset(dir.path());
   featurize_dataset(dataset);
+  ASSERT_EQ(dataset.tasks[0].scenarios[2].split, "new-object");
   EvalOptions options;
   options.iterations = 3;
   options.feedback = FeedbackModel::kClickOneFromFive;
-  const EvalResult r = run_evaluation(dataset, options);
   // The protocol of docs/protocol.md, by hand: one scaling fitted on the training candidates;
-  // on every test scenario a fresh TPP ranks (presentation seed), takes the best of its top
-  // five as feedback and is measured on the same scenario (measurement seed).
+  // on every test scenario a TPP (w = 0, or the pre-training loop's w, which train_tpp
+  // computes with the same rounds) ranks (presentation seed), takes the best of its top five
+  // as feedback and is measured on the same scenario (measurement seed); means per task over
+  // its test scenarios, then over tasks.
   std::vector<std::string> names;
   for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
   Eigen::MatrixXd fitting(0, static_cast<Eigen::Index>(names.size()));
@@ -103,43 +116,65 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
         fitting.bottomRows(s.raw_features.rows()) = s.raw_features;
       }
   const FeatureScaling scaling = FeatureScaling::fit(fitting, names);
-  std::vector<double> ndcg1(3, 0.0), ndcg3(3, 0.0);
-  std::size_t feedbacks = 0;
-  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-    std::vector<const Scenario*> tests;
-    for (const Scenario& s : dataset.tasks[t].scenarios)
-      if (s.role == "test") tests.push_back(&s);
-    for (std::size_t j = 0; j < tests.size(); ++j) {
-      const Scenario& s = *tests[j];
-      const CandidateSet set{"", scaling.apply_rows(s.raw_features), &s.trajectories, &s.scene, s.world.get()};
-      const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), j);
-      TrajectoryPreferencePerceptron tpp(names.size());
-      for (std::size_t i = 0; i < 3; ++i) {
-        const auto presented = rank_by_score(tpp.score(set), derive_seed(episode ^ 0x5eedULL, i));
-        std::size_t best = presented[0];
-        for (std::size_t k = 1; k < 5; ++k)
-          if (s.labels[presented[k]] > s.labels[best]) best = presented[k];
-        if (best != presented[0]) {
-          tpp.update({"", set.phi.row(static_cast<Eigen::Index>(presented[0])).transpose(),
-                      set.phi.row(static_cast<Eigen::Index>(best)).transpose(), "click-one-from-5", nullptr});
-          ++feedbacks;
+  for (const std::string setting : {"untrained", "pretrained"}) {
+    options.setting = setting;
+    const EvalResult r = run_evaluation(dataset, options);
+    TrajectoryPreferencePerceptron start(names.size());
+    if (setting == "pretrained") {
+      FeatureScaling fitted;
+      start.set_weights(train_tpp(dataset, options, fitted)->weights());
+    }
+    std::vector<double> ndcg1(3, 0.0), ndcg3(3, 0.0), new_object(3, 0.0);
+    std::size_t feedbacks = 0;
+    for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+      std::vector<const Scenario*> tests;
+      for (const Scenario& s : dataset.tasks[t].scenarios)
+        if (s.role == "test") tests.push_back(&s);
+      const double weight = 1.0 / static_cast<double>(tests.size() * dataset.tasks.size());
+      for (std::size_t j = 0; j < tests.size(); ++j) {
+        const Scenario& s = *tests[j];
+        ASSERT_GE(s.trajectories.size(), 5u);
+        const CandidateSet set{"", scaling.apply_rows(s.raw_features), &s.trajectories, &s.scene, s.world.get()};
+        const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), j);
+        TrajectoryPreferencePerceptron tpp = start;
+        for (std::size_t i = 0; i < 3; ++i) {
+          const auto presented = rank_by_score(tpp.score(set), derive_seed(episode ^ 0x5eedULL, i));
+          std::size_t best = presented[0];
+          for (std::size_t k = 1; k < 5; ++k)
+            if (s.labels[presented[k]] > s.labels[best]) best = presented[k];
+          if (best != presented[0]) {
+            tpp.update({"", set.phi.row(static_cast<Eigen::Index>(presented[0])).transpose(),
+                        set.phi.row(static_cast<Eigen::Index>(best)).transpose(), "click-one-from-5", nullptr});
+            ++feedbacks;
+          }
+          const auto measured = rank_by_score(tpp.score(set), derive_seed(episode, i));
+          ndcg1[i] += ndcg_at_k(measured, s.labels, 1) * weight;
+          ndcg3[i] += ndcg_at_k(measured, s.labels, 3) * weight;
+          if (s.split == "new-object") new_object[i] = ndcg_at_k(measured, s.labels, 3);
         }
-        const auto measured = rank_by_score(tpp.score(set), derive_seed(episode, i));
-        ndcg1[i] += ndcg_at_k(measured, s.labels, 1) / static_cast<double>(tests.size() * dataset.tasks.size());
-        ndcg3[i] += ndcg_at_k(measured, s.labels, 3) / static_cast<double>(tests.size() * dataset.tasks.size());
       }
     }
-  }
-  EXPECT_EQ(r.feedbacks, feedbacks);
-  for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_NEAR(r.ndcg1[i], ndcg1[i], 1e-12) << i;
-    EXPECT_NEAR(r.ndcg3[i], ndcg3[i], 1e-12) << i;
+    EXPECT_EQ(r.feedbacks, feedbacks) << setting;
+    ASSERT_EQ(r.by_split.at("new-object").tasks, 1u);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_NEAR(r.ndcg1[i], ndcg1[i], 1e-12) << setting << " " << i;
+      EXPECT_NEAR(r.ndcg3[i], ndcg3[i], 1e-12) << setting << " " << i;
+      EXPECT_NEAR(r.by_split.at("new-object").ndcg3[i], new_object[i], 1e-12) << setting << " " << i;
+    }
+    // Leaving the other splits out gives that scenario the same episode and the same curve.
+    EvalOptions only = options;
+    only.test_split = "new-object";
+    const EvalResult filtered = run_evaluation(dataset, only);
+    EXPECT_EQ(filtered.tasks, 1u);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(filtered.ndcg3[i], new_object[i], 1e-12) << setting << " " << i;
   }
   // The held-out protocol measures other scenarios than it learns on: other numbers.
+  options.setting = "untrained";
+  const EvalResult online = run_evaluation(dataset, options);
   options.protocol = "held-out";
   const EvalResult held_out = run_evaluation(dataset, options);
   EXPECT_EQ(held_out.ndcg3.size(), 3u);
-  EXPECT_NE(held_out.ndcg3, r.ndcg3);
+  EXPECT_NE(held_out.ndcg3, online.ndcg3);
   options.protocol = "offline";
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--protocol: expected online or held-out, got 'offline'");
 }

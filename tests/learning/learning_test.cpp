@@ -92,6 +92,31 @@ TEST(Mmp, PretrainEqualsUpdatingOneByOne) {
   EXPECT_EQ(b.updates(), 5u);
 }
 
+TEST(Mmp, SharedCandidateMatricesGiveTheSameModel) {
+  // Events of one scenario share their candidate matrix, whose scores the solver computes once
+  // per w; the model must equal the one trained on private copies of the same matrices.
+  Rng rng(9);
+  std::vector<FeedbackEvent> shared, copied;
+  for (int scenario = 0; scenario < 2; ++scenario) {
+    auto candidates = std::make_shared<Eigen::MatrixXd>(8, 5);
+    for (Eigen::Index i = 0; i < candidates->size(); ++i) candidates->data()[i] = uniform(rng, -1, 1);
+    for (int e = 0; e < 4; ++e) {
+      FeedbackEvent event{"s" + std::to_string(scenario), candidates->row(e).transpose(),
+                          candidates->row(e + 4).transpose(), "click-one-to-replace-top", candidates};
+      shared.push_back(event);
+      event.candidates = std::make_shared<const Eigen::MatrixXd>(*candidates);
+      copied.push_back(event);
+    }
+  }
+  for (const double c : {0.1, 10.0}) {
+    MaxMarginPlanning a(5, c), b(5, c);
+    a.pretrain(shared);
+    b.pretrain(copied);
+    EXPECT_EQ(a.weights(), b.weights()) << c;
+    EXPECT_GT(a.weights().norm(), 0.0);
+  }
+}
+
 TEST(FeedbackEvents, JsonRoundTripAndBadInput) {
   Eigen::MatrixXd candidates(2, 3);
   candidates << 1, 2, 3, 4, 5, 6.5;

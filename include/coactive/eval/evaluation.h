@@ -88,8 +88,9 @@ struct EvalOptions {
     return o;
   }();
   /// In the pretrained setting MMP-online retrains this many times over its pre-training loop
-  /// (evenly spaced over the other tasks) instead of after every feedback, which would cost
-  /// hours on a full suite; after pre-training it retrains after every feedback.
+  /// (evenly spaced over its tasks: the other tasks, held-out, or every task once per run,
+  /// online) instead of after every feedback, which would cost hours on a full suite; after
+  /// pre-training it retrains after every feedback.
   std::size_t mmp_pretrain_retrains = 4;
   std::size_t threads = 0;  ///< 0: all cores (runs of different seeds and C values, and the tasks of a run, in parallel)
   /// Called after every task of every run with (finished, total); from one thread at a time.
@@ -149,7 +150,7 @@ std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset
 /// tasks' training scenarios, iterations present the task's training scenarios in turn, and
 /// nDCG is measured on the task's test scenarios.
 /// @pre featurize_dataset(dataset) was called
-/// @throws InputError for an unknown learner, setting, split or C grid, and for a user that
+/// @throws InputError for an unknown learner, setting, protocol, split or C grid, and for a user that
 ///         cannot score the dataset's candidates or answers badly
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options);
 
