@@ -863,6 +863,15 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     }
     return s.events.back();
   };
+  // An event on task t, presented with the task's current ranking (its top first).
+  auto ranked_event = [&](std::size_t t, const char* kind) {
+    EventRecord event;
+    event.task = static_cast<int>(t);
+    event.kind = kind;
+    event.ranking = s.ranking_ids(t);
+    event.top = event.ranking.front();
+    return event;
+  };
   auto require_current = [&](std::size_t t) {
     if (s.satisfied[t]) throw ApiError(409, "task " + std::to_string(t) + " is already satisfied", "task");
     if (t != s.current)
@@ -1053,11 +1062,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     const std::string chosen = request.at("chosen").as_nonempty_string();
     require_current(t);
     task.trajectory(chosen, "chosen");
-    EventRecord event;
-    event.task = static_cast<int>(t);
-    event.kind = "rerank";
-    event.ranking = s.ranking_ids(t);
-    event.top = event.ranking.front();
+    EventRecord event = ranked_event(t, "rerank");
     event.chosen = chosen;
     if (chosen == event.top)
       throw ApiError(422, "'" + chosen + "' is already the top trajectory: choose one you prefer to it, or mark the task satisfied",
@@ -1103,11 +1108,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     std::size_t number = s.waypoint_events + 1;
     while (task.index.count("w" + std::to_string(number))) ++number;
     corrected.id = "w" + std::to_string(number);
-    EventRecord event;
-    event.task = static_cast<int>(t);
-    event.kind = "waypoint";
-    event.ranking = s.ranking_ids(t);
-    event.top = event.ranking.front();
+    EventRecord event = ranked_event(t, "waypoint");
     event.chosen = corrected.id;
     event.data = {{"base", base_id},
                   {"index", k},
@@ -1129,11 +1130,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     request.allow_only({"score"});
     const int score = static_cast<int>(integer_field(request.at("score"), 1, 5));
     require_current(t);
-    EventRecord event;
-    event.task = static_cast<int>(t);
-    event.kind = "satisfied";
-    event.ranking = s.ranking_ids(t);
-    event.top = event.ranking.front();
+    EventRecord event = ranked_event(t, "satisfied");
     event.chosen = event.top;
     event.data = {{"score", score}};
     EventSideEffects effects;
