@@ -429,7 +429,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   // one training on every task's labels), copied for every test scenario.
   std::unique_ptr<Learner> pretrained;
   if (online && options.setting == "pretrained") {
-    pretrained = fresh_learner(shared, 0, c);  // Oracle-svm: trained on every task's labels
+    pretrained = fresh_learner(shared, 0, c);
     if (options.learner != "oracle-svm") {
       Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
       pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
