@@ -8,6 +8,8 @@
 
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/geometry.h"
+#include "coactive/collision/task_check.h"
+#include "coactive/planning/sampler.h"
 #include "coactive/robot/ik.h"
 #include "coactive/robot/kinematics.h"
 
@@ -141,6 +143,28 @@ void BM_IkGoal(benchmark::State& state) {
   }
 }
 
+/// The final check of sampled trajectories (seed 1, 50 waypoints): `which` = "diverse" (the
+/// sampler's 20 candidates) or "plain" (20 plain RRTConnect solves), sampled or certified.
+void BM_TrajectoryCheck(benchmark::State& state, const char* scene_name, const char* which, bool certified) {
+  const Scene scene = builtin_scene(scene_name);
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions options;
+  options.count = 20;
+  options.threads = 1;
+  const Eigen::VectorXd start = start_configuration(scene, robot);
+  const SampleReport report = std::string(which) == "plain" ? plain_rrtconnect_trajectories(world, start, options, 20)
+                                                             : sample_trajectories(world, start, options);
+  SegmentResolution resolution;
+  resolution.certified = certified;
+  std::size_t valid = 0;
+  for (auto _ : state)
+    for (const Trajectory& t : report.trajectories) valid += trajectory_is_valid(world, t, resolution) ? 1 : 0;
+  state.counters["trajectories"] = static_cast<double>(report.trajectories.size());
+  state.counters["valid_fraction"] =
+      static_cast<double>(valid) / static_cast<double>(state.iterations() * report.trajectories.size());
+}
+
 BENCHMARK_CAPTURE(BM_FkAllFrames, pr2, "pr2");
 BENCHMARK_CAPTURE(BM_KdlFkAllFrames, pr2, "pr2");
 BENCHMARK_CAPTURE(BM_FkAllFrames, baxter, "baxter");
@@ -150,6 +174,12 @@ BENCHMARK(BM_RawFclDistances);
 BENCHMARK(BM_HeldObjectClearance);
 BENCHMARK(BM_ConfigurationValidity);
 BENCHMARK(BM_IkGoal)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajectoryCheck, pr2_plain_sampled, "default", "plain", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajectoryCheck, pr2_plain_certified, "default", "plain", true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajectoryCheck, pr2_diverse_sampled, "default", "diverse", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajectoryCheck, pr2_diverse_certified, "default", "diverse", true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajectoryCheck, baxter_diverse_sampled, "baxter-checkout", "diverse", false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajectoryCheck, baxter_diverse_certified, "baxter-checkout", "diverse", true)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -284,6 +284,7 @@ SamplerOptions sampler_options(const SampleCommandOptions& options) {
   sampler.diversity.random_obstacles = !options.no_random_obstacles;
   sampler.diversity.block_waypoints = !options.no_block_waypoints;
   sampler.diversity.level = !options.no_level;
+  sampler.segment_resolution.certified = !options.sampled_segments;
   return sampler;
 }
 
@@ -300,7 +301,10 @@ nlohmann::json report_json(const SampleReport& report, const SamplerOptions& opt
           {"goal_configurations", report.goal_configurations},
           {"time_budget_hit", report.time_budget_hit},
           {"min_separation", options.diversity.min_separation},
-          {"segment_resolution", {{"joint", options.segment_resolution.joint}, {"cartesian", options.segment_resolution.cartesian}}},
+          {"segment_resolution",
+           {{"joint", options.segment_resolution.joint},
+            {"cartesian", options.segment_resolution.cartesian},
+            {"certified", options.segment_resolution.certified}}},
           {"message", report.message}};
 }
 
@@ -603,6 +607,7 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
       SamplerOptions sampler;
       sampler.count = options.count;
       sampler.seed = options.seed + r;
+      sampler.segment_resolution.certified = !options.sampled_segments;
       sampler.threads = 1;
       const SampleReport plain = plain_rrtconnect_trajectories(world, start, sampler, options.count);
       const SampleReport one = sample_trajectories(world, start, sampler);

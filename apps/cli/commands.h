@@ -45,6 +45,7 @@ struct SampleCommandOptions {
   bool no_random_obstacles = false;
   bool no_block_waypoints = false;
   bool no_level = false;
+  bool sampled_segments = false;
 };
 
 struct BenchSampleOptions {
@@ -52,6 +53,7 @@ struct BenchSampleOptions {
   std::size_t count = 50;
   std::size_t repeat = 3;
   std::uint64_t seed = 1;
+  bool sampled_segments = false;  ///< both samplers' final check sampled, not certified
 };
 
 struct FeaturesCommandOptions {

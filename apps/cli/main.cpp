@@ -107,6 +107,8 @@ int main(int argc, char** argv) {
                    "Diversity off: virtual obstacles on waypoints of earlier trajectories");
   sample->add_flag("--no-level", sample_options.no_level,
                    "Diversity off: level candidates (held object's up axis kept near its goal direction)");
+  sample->add_flag("--sampled-segments", sample_options.sampled_segments,
+                   "Final check samples every segment instead of proving stretches free (docs/planning.md)");
 
   CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
   bench->require_subcommand(1);
@@ -119,6 +121,8 @@ int main(int argc, char** argv) {
   bench_sample->add_option("--repeat", bench_sample_options.repeat, "Runs per scene (the median is reported)")
       ->capture_default_str();
   bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->check(kSeed)->capture_default_str();
+  bench_sample->add_flag("--sampled-segments", bench_sample_options.sampled_segments,
+                         "Both samplers' final check samples every segment instead of proving stretches free");
 
   cli::BenchServeOptions bench_serve_options;
   CLI::App* bench_serve = bench->add_subcommand(

@@ -1,10 +1,12 @@
 #include "coactive/collision/collision_world.h"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <set>
+#include <stdexcept>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/narrowphase/collision.h>
@@ -33,6 +35,11 @@ struct Element {
   Eigen::Vector3d box_centre = Eigen::Vector3d::Zero();
   Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
   double radius = 0.0;
+  // Cylinders and spheres: the capsule holding the shape (its axis segment in the shape's own
+  // frame and its radius), for cheap lower bounds of distances.
+  bool has_capsule = false;
+  Eigen::Vector3d capsule_a = Eigen::Vector3d::Zero(), capsule_b = Eigen::Vector3d::Zero();
+  double capsule_radius = 0.0;
   bool is_mesh() const { return mesh != nullptr; }
 };
 
@@ -66,9 +73,15 @@ void set_local_bounds(Element& element) {
   } else if (const auto* cylinder = std::get_if<Cylinder>(&element.shape)) {
     element.box_half = Eigen::Vector3d(cylinder->radius, cylinder->radius, 0.5 * cylinder->length);
     element.radius = std::hypot(cylinder->radius, 0.5 * cylinder->length);
+    element.has_capsule = true;
+    element.capsule_a = Eigen::Vector3d(0.0, 0.0, -0.5 * cylinder->length);
+    element.capsule_b = Eigen::Vector3d(0.0, 0.0, 0.5 * cylinder->length);
+    element.capsule_radius = cylinder->radius;
   } else if (const auto* sphere = std::get_if<Sphere>(&element.shape)) {
     element.box_half.setConstant(sphere->radius);
     element.radius = sphere->radius;
+    element.has_capsule = true;
+    element.capsule_radius = sphere->radius;
   }
 }
 
@@ -201,6 +214,101 @@ fcl::DistanceResultd pair_distance(const fcl::CollisionObjectd& a, const fcl::Co
 
 }  // namespace
 
+/// One pair of elements tested by a configuration query. `first` is a moving element, or -1
+/// for the held object; `second` indexes the scene objects, the static body or the moving
+/// elements, as `kind` says.
+struct CheckedPair {
+  enum class Kind : std::uint8_t { kObject, kBody, kMoving } kind = Kind::kObject;
+  int first = -1;
+  int second = 0;
+  bool boxes = false;  // both shapes are boxes
+};
+
+/// Lower bound of the distance between two bounded shapes: the largest gap between their
+/// bounding spheres or between the projections of their oriented boxes on the separating axis
+/// test's 15 axes (each axis normalised; cross products of near-parallel edges are skipped).
+/// 0 when nothing separates them.
+double bound_gap(const Bound& a, const Bound& b) {
+  const Eigen::Vector3d between = b.centre - a.centre;
+  double gap = between.norm() - a.radius - b.radius;
+  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;
+  const Eigen::Vector3d t = a.axes.transpose() * between;
+  const Eigen::Matrix3d Ra = R.cwiseAbs();
+  const Eigen::Vector3d& ha = a.half;
+  const Eigen::Vector3d& hb = b.half;
+  for (int i = 0; i < 3; ++i) gap = std::max(gap, std::abs(t[i]) - ha[i] - Ra.row(i).dot(hb));
+  for (int j = 0; j < 3; ++j) gap = std::max(gap, std::abs(t.dot(R.col(j))) - ha.dot(Ra.col(j)) - hb[j]);
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const double length = std::sqrt(std::max(0.0, 1.0 - R(i, j) * R(i, j)));  // |a_i x b_j|
+      if (length < 1e-6) continue;
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double distance = std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j));
+      const double ra = ha[i1] * Ra(i2, j) + ha[i2] * Ra(i1, j);
+      const double rb = hb[j1] * Ra(i, j2) + hb[j2] * Ra(i, j1);
+      gap = std::max(gap, (distance - ra - rb) / length);
+    }
+  }
+  // Less 1 nm of rounding in the projections.
+  return std::max(gap - 1e-9, 0.0);
+}
+
+/// Distance between the segments [p1, q1] and [p2, q2]: the closest points by the usual
+/// clamped minimisation over the two segment parameters.
+double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                        const Eigen::Vector3d& q2) {
+  constexpr double kTiny = 1e-15;
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= kTiny && e <= kTiny) return r.norm();
+  if (a <= kTiny) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kTiny) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denominator = a * e - b * b;
+      s = denominator > kTiny ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p1 + s * d1 - (p2 + t * d2)).norm();
+}
+
+/// Lower bound of the distance between two capsule-bounded shapes at their poses.
+double capsule_gap(const Element& a, const Pose& pose_a, const Element& b, const Pose& pose_b) {
+  const double axes = segment_distance(pose_a * a.capsule_a, pose_a * a.capsule_b, pose_b * b.capsule_a, pose_b * b.capsule_b);
+  return axes - a.capsule_radius - b.capsule_radius - 1e-9;
+}
+
+/// Distance between two separate objects, <= 0 when they touch or intersect. Box-box pairs
+/// also run FCL's own GJK and keep the smaller answer (FCL issue 508, as pair_distance).
+double separation(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  const fcl::DistanceRequestd request(false, false, 0.0, 0.0, 1e-8, fcl::GST_LIBCCD);
+  fcl::DistanceResultd result;
+  fcl::distance(&a, &b, request, result);
+  double distance = result.min_distance;
+  if (a.getNodeType() == fcl::GEOM_BOX && b.getNodeType() == fcl::GEOM_BOX) {
+    fcl::DistanceRequestd indep = request;
+    indep.gjk_solver_type = fcl::GST_INDEP;
+    fcl::DistanceResultd other;
+    fcl::distance(&a, &b, indep, other);
+    distance = std::min(distance, other.min_distance);
+  }
+  return distance;
+}
+
 struct CollisionWorld::Data {
   std::vector<Element> objects;  // scene objects, in scene order
   std::vector<Eigen::AlignedBox3d> object_bounds;
@@ -217,6 +325,15 @@ struct CollisionWorld::Data {
   std::vector<Bound> body_bound;                     // per static body element
   Bound body_bounds;                                 // its lo and hi: the union of the static body's boxes
   std::vector<std::vector<int>> body_partners;       // per moving element, the body elements to check
+  // Every checked pair once (the pairs check() tests), for certified segment checks, in
+  // groups of pairs that share their motion bound: row g of group_motion bounds how far the
+  // elements of group g's pairs move relative to each other per unit of each joint's step
+  // (docs/collision.md). Group g holds pairs group_begin[g] to group_begin[g + 1] - 1.
+  std::vector<CheckedPair> checked_pairs;
+  std::vector<std::size_t> group_begin;
+  Eigen::MatrixXd group_motion;
+  std::vector<std::size_t> sphere_first, sphere_second;  // per checked pair
+  Eigen::Matrix4Xd static_spheres;  // columns: centre and radius of the static partners' spheres
   std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;
 
   std::shared_ptr<const TriangleMesh> mesh_for(const Shape& shape) {
@@ -257,6 +374,32 @@ struct CollisionWorkspace::Impl {
   Pose held_pose = Pose::Identity();
   Bound held_bound;
   bool held_placed = false;
+  // Segment checks: the configurations tested on the current segment (slot 0 and 1 are its
+  // ends), with their element poses and a lower bound of each checked pair's distance.
+  struct SegmentNode {
+    Eigen::VectorXd q;
+    std::vector<Pose> poses;
+    std::vector<Bound> bounds;
+    Pose held_pose = Pose::Identity();
+    Bound held_bound;
+    Eigen::Matrix4Xd spheres;  // centre and radius: moving elements, held object, static partners
+    std::vector<double> clearance;     // per checked pair, a lower bound of its distance
+    std::vector<signed char> level;  // of that bound: -1 inherited, 0 bounding spheres, 1 boxes and capsules, 2 FCL
+    // Per group, a lower bound of the least distance of its pairs; `group_measured` when the
+    // pairs' clearances are lower bounds too (else they are unknown, at a segment end).
+    std::vector<double> group_clearance;
+    std::vector<char> group_measured;
+  };
+  std::vector<SegmentNode> nodes;
+  bool last_end_kept = false;  // nodes[1] is the end of the last segment checked, valid
+  struct Stretch {
+    std::size_t first, second;  // node slots
+    double scale;               // its share of the segment
+  };
+  std::vector<Stretch> stack;
+  std::vector<std::size_t> active;   // pairs not certified over the whole segment
+  std::vector<double> active_motion;  // their motion bounds over it
+  SegmentCheckCounters counters;
 };
 
 CollisionWorkspace::CollisionWorkspace(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -264,6 +407,7 @@ CollisionWorkspace::~CollisionWorkspace() = default;
 CollisionWorkspace::CollisionWorkspace(CollisionWorkspace&&) noexcept = default;
 CollisionWorkspace& CollisionWorkspace::operator=(CollisionWorkspace&&) noexcept = default;
 const std::vector<Pose>& CollisionWorkspace::frames() const { return impl_->frames; }
+const SegmentCheckCounters& CollisionWorkspace::segment_counters() const { return impl_->counters; }
 
 CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, const CollisionOptions& options)
     : scene_(scene), robot_(robot), options_(options), data_(std::make_unique<Data>()) {
@@ -394,6 +538,146 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     d.body_bounds.lo = b == 0 ? d.body_bound[b].lo : d.body_bounds.lo.cwiseMin(d.body_bound[b].lo);
     d.body_bounds.hi = b == 0 ? d.body_bound[b].hi : d.body_bounds.hi.cwiseMax(d.body_bound[b].hi);
   }
+
+  // The checked pairs and their motion bounds. A revolute step dq of the joint of frame i
+  // moves a point at most (its distance from the joint's axis) * |dq|, a prismatic step |dq|.
+  // For an element on frame k that distance is bounded without knowing the configuration:
+  // for i = k, the farthest corner of its box (or its bounding sphere) from the axis; for
+  // i < k, the distance from the axis of frame i+1's origin, plus the lengths of the frame
+  // origins from i+2 to k, plus the travel of the prismatic joints from i+1 to k, plus the
+  // element's extent from frame k's origin. Relative to
+  // an element on frame k0 < k, only the joints of frames k0+1..k move it.
+  const auto& frames = robot_.frames();
+  const int tool = static_cast<int>(robot_.tool_frame());
+  auto from_axis = [](const Eigen::Vector3d& point, const Eigen::Vector3d& axis) {
+    const Eigen::Vector3d u = axis.normalized();
+    return (point - point.dot(u) * u).norm();
+  };
+  // The element in the frame it follows: its bounding sphere and the corners of its box.
+  struct Extent {
+    Eigen::Vector3d centre;
+    double radius;
+    std::vector<Eigen::Vector3d> corners;
+    // Farthest point from the frame's origin, and from an axis through it.
+    double from_origin() const {
+      double corner = 0.0;
+      for (const auto& c : corners) corner = std::max(corner, c.norm());
+      return std::min(centre.norm() + radius, corner);
+    }
+    double from(const Eigen::Vector3d& axis, const std::function<double(const Eigen::Vector3d&, const Eigen::Vector3d&)>& distance) const {
+      double corner = 0.0;
+      for (const auto& c : corners) corner = std::max(corner, distance(c, axis));
+      return std::min(distance(centre, axis) + radius, corner);
+    }
+  };
+  auto extent = [](const Element& element, const Pose& offset) {
+    Extent out{offset * element.box_centre, element.radius, {}};
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d sign((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, (corner & 4) ? 1.0 : -1.0);
+      out.corners.push_back(offset * (element.box_centre + sign.cwiseProduct(element.box_half)));
+    }
+    return out;
+  };
+  // How far a prismatic joint can shift its frame's origin from where `origin` puts it.
+  auto travel = [&](int i) {
+    const ChainFrame& chain = frames[static_cast<std::size_t>(i)];
+    if (chain.joint < 0) return 0.0;
+    const ChainJoint& joint = robot_.joints()[static_cast<std::size_t>(chain.joint)];
+    if (joint.type != JointType::kPrismatic) return 0.0;
+    return std::max(std::abs(joint.lower), std::abs(joint.upper)) * chain.axis.norm();
+  };
+  auto motion_row = [&](int frame, const Extent& own, int relative_to) {
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
+    double reach = own.from_origin();  // from the origin of frame i + 1, for i < frame
+    for (int i = frame; i > relative_to; --i) {
+      const ChainFrame& chain = frames[static_cast<std::size_t>(i)];
+      if (chain.joint >= 0) {
+        const bool prismatic = robot_.joints()[static_cast<std::size_t>(chain.joint)].type == JointType::kPrismatic;
+        double arm = 0.0;
+        if (i == frame) {
+          arm = own.from(chain.axis, from_axis);
+        } else {
+          const Eigen::Vector3d next = frames[static_cast<std::size_t>(i + 1)].origin.translation();
+          arm = from_axis(next, chain.axis) + travel(i + 1) + reach;
+        }
+        row[chain.joint] += prismatic ? chain.axis.norm() : arm;
+      }
+      if (i < frame) reach += frames[static_cast<std::size_t>(i + 1)].origin.translation().norm() + travel(i + 1);
+    }
+    return row;
+  };
+  const Extent held_extent = extent(d.held, scene_.manipulated.grasp);
+  // Groups by motion bound, in order of first appearance.
+  std::map<std::vector<double>, std::size_t> group_of;
+  std::vector<Eigen::RowVectorXd> rows;
+  std::vector<std::vector<CheckedPair>> grouped;
+  auto add_pair = [&](CheckedPair::Kind kind, int first, int second, const Eigen::RowVectorXd& row) {
+    const auto [at, inserted] = group_of.try_emplace(std::vector<double>(row.data(), row.data() + row.size()), rows.size());
+    if (inserted) {
+      rows.push_back(row);
+      grouped.emplace_back();
+    }
+    grouped[at->second].push_back({kind, first, second});
+  };
+  const Eigen::RowVectorXd held_row = motion_row(tool, held_extent, 0);
+  for (std::size_t i = 0; i < d.objects.size(); ++i) add_pair(CheckedPair::Kind::kObject, -1, static_cast<int>(i), held_row);
+  for (std::size_t b = 0; b < d.body.size(); ++b) add_pair(CheckedPair::Kind::kBody, -1, static_cast<int>(b), held_row);
+  for (std::size_t m = 0; m < d.moving.size(); ++m) {
+    const Eigen::RowVectorXd row = motion_row(d.moving[m].frame, extent(d.moving[m], d.moving[m].offset), 0);
+    for (std::size_t i = 0; i < d.objects.size(); ++i)
+      add_pair(CheckedPair::Kind::kObject, static_cast<int>(m), static_cast<int>(i), row);
+    for (const int b : d.body_partners[m]) add_pair(CheckedPair::Kind::kBody, static_cast<int>(m), b, row);
+  }
+  for (const int m : d.held_vs_moving)
+    add_pair(CheckedPair::Kind::kMoving, -1, m, motion_row(tool, held_extent, d.moving[static_cast<std::size_t>(m)].frame));
+  for (const auto& [i, j] : d.moving_pairs) {
+    const Element& a = d.moving[static_cast<std::size_t>(i)];
+    const Element& b = d.moving[static_cast<std::size_t>(j)];
+    const bool b_later = b.frame >= a.frame;
+    const Element& later = b_later ? b : a;
+    add_pair(CheckedPair::Kind::kMoving, i, j,
+             motion_row(later.frame, extent(later, later.offset), b_later ? a.frame : b.frame));
+  }
+  d.group_motion.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(robot_.dof()));
+  for (std::size_t g = 0; g < rows.size(); ++g) {
+    d.group_motion.row(static_cast<Eigen::Index>(g)) = rows[g];
+    d.group_begin.push_back(d.checked_pairs.size());
+    d.checked_pairs.insert(d.checked_pairs.end(), grouped[g].begin(), grouped[g].end());
+  }
+  d.group_begin.push_back(d.checked_pairs.size());
+  // For the bounding-sphere gaps of every pair at once: the first element's slot in a node's
+  // sphere table (moving elements, then the held object) and the second's (moving elements,
+  // the held object, then the static partners' fixed spheres).
+  const std::size_t moving_count = d.moving.size();
+  std::vector<std::pair<Eigen::Vector3d, double>> statics;
+  for (CheckedPair& pair : d.checked_pairs) {
+    const Element& first = pair.first < 0 ? d.held : d.moving[static_cast<std::size_t>(pair.first)];
+    const Element* second = nullptr;
+    const Bound* fixed = nullptr;
+    switch (pair.kind) {
+      case CheckedPair::Kind::kObject:
+        second = &d.objects[static_cast<std::size_t>(pair.second)];
+        fixed = &d.object_bound[static_cast<std::size_t>(pair.second)];
+        break;
+      case CheckedPair::Kind::kBody:
+        second = &d.body[static_cast<std::size_t>(pair.second)];
+        fixed = &d.body_bound[static_cast<std::size_t>(pair.second)];
+        break;
+      case CheckedPair::Kind::kMoving: second = &d.moving[static_cast<std::size_t>(pair.second)]; break;
+    }
+    pair.boxes = !first.is_mesh() && !second->is_mesh() && std::holds_alternative<Box>(first.shape) &&
+                 std::holds_alternative<Box>(second->shape);
+    d.sphere_first.push_back(pair.first < 0 ? moving_count : static_cast<std::size_t>(pair.first));
+    if (fixed) {
+      d.sphere_second.push_back(moving_count + 1 + statics.size());
+      statics.emplace_back(fixed->centre, fixed->radius);
+    } else {
+      d.sphere_second.push_back(static_cast<std::size_t>(pair.second));
+    }
+  }
+  d.static_spheres.resize(4, static_cast<Eigen::Index>(statics.size()));
+  for (std::size_t k = 0; k < statics.size(); ++k)
+    d.static_spheres.col(static_cast<Eigen::Index>(k)) << statics[k].first, statics[k].second;
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -532,6 +816,245 @@ const std::vector<Pose>& CollisionWorld::compute_frames(const Eigen::VectorXd& q
 
 bool CollisionWorld::is_valid_with_frames(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {
   return robot_.within_limits(q) && !check(q, workspace, nullptr, true);
+}
+
+bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::VectorXd& to, double max_joint_step,
+                                      double max_relative_motion, CollisionWorkspace& workspace) const {
+  if (!(max_joint_step > 0.0) || !(max_relative_motion > 0.0))
+    throw std::invalid_argument("CollisionWorld::segment_is_valid: resolutions must be positive");
+  const Data& d = *data_;
+  auto& ws = *workspace.impl_;
+  using Node = CollisionWorkspace::Impl::SegmentNode;
+  const std::size_t pair_count = d.checked_pairs.size();
+  const std::size_t group_count = d.group_begin.size() - 1;
+  ++ws.counters.segments;
+  auto first_bound = [&](const Node& node, const CheckedPair& pair) -> const Bound& {
+    return pair.first < 0 ? node.held_bound : node.bounds[static_cast<std::size_t>(pair.first)];
+  };
+  auto second_bound = [&](const Node& node, const CheckedPair& pair) -> const Bound& {
+    switch (pair.kind) {
+      case CheckedPair::Kind::kObject: return d.object_bound[static_cast<std::size_t>(pair.second)];
+      case CheckedPair::Kind::kBody: return d.body_bound[static_cast<std::size_t>(pair.second)];
+      case CheckedPair::Kind::kMoving: break;
+    }
+    return node.bounds[static_cast<std::size_t>(pair.second)];
+  };
+  auto first_element = [&](const CheckedPair& pair) -> const Element& {
+    return pair.first < 0 ? d.held : d.moving[static_cast<std::size_t>(pair.first)];
+  };
+  auto second_element = [&](const CheckedPair& pair) -> const Element& {
+    switch (pair.kind) {
+      case CheckedPair::Kind::kObject: return d.objects[static_cast<std::size_t>(pair.second)];
+      case CheckedPair::Kind::kBody: return d.body[static_cast<std::size_t>(pair.second)];
+      case CheckedPair::Kind::kMoving: break;
+    }
+    return d.moving[static_cast<std::size_t>(pair.second)];
+  };
+  auto first_pose = [&](const Node& node, const CheckedPair& pair) -> const Pose& {
+    return pair.first < 0 ? node.held_pose : node.poses[static_cast<std::size_t>(pair.first)];
+  };
+  auto second_pose = [&](const Node& node, const CheckedPair& pair) -> const Pose& {
+    switch (pair.kind) {
+      case CheckedPair::Kind::kObject: return scene_.objects[static_cast<std::size_t>(pair.second)].pose;
+      case CheckedPair::Kind::kBody: return d.body[static_cast<std::size_t>(pair.second)].offset;
+      case CheckedPair::Kind::kMoving: break;
+    }
+    return node.poses[static_cast<std::size_t>(pair.second)];
+  };
+  // Tests q and records, when valid, its poses and bounds in `slot`, with `pairs` clearances
+  // (all checked pairs at a segment's ends, the active ones in between) not yet measured.
+  auto evaluate = [&](std::size_t slot, const Eigen::VectorXd& q, std::size_t pairs) {
+    ++ws.counters.configurations;
+    if (!is_valid(q, workspace)) return false;
+    if (ws.nodes.size() <= slot) ws.nodes.resize(slot + 1);
+    Node& node = ws.nodes[slot];
+    node.q = q;
+    node.poses = ws.poses;
+    node.bounds = ws.bounds;
+    node.held_pose = ws.held_pose;
+    node.held_bound = ws.held_bound;
+    node.clearance.assign(pairs, 0.0);
+    node.level.assign(pairs, -1);
+    node.group_clearance.assign(group_count, 0.0);
+    node.group_measured.assign(group_count, 0);
+    return true;
+  };
+  auto sphere_gap = [&](const Node& node, const CheckedPair& pair) {
+    const Bound& a = first_bound(node, pair);
+    const Bound& b = second_bound(node, pair);
+    return std::max((a.centre - b.centre).norm() - a.radius - b.radius, 0.0);
+  };
+  // The gaps between the bounding spheres of every pair at a segment end `slot`, and their
+  // least per group.
+  auto measure = [&](std::size_t slot) {
+    Node& node = ws.nodes[slot];
+    const std::size_t moving_count = d.moving.size();
+    node.spheres.resize(4, static_cast<Eigen::Index>(moving_count + 1 + d.static_spheres.cols()));
+    for (std::size_t m = 0; m <= moving_count; ++m) {
+      const Bound& bound = m < moving_count ? node.bounds[m] : node.held_bound;
+      node.spheres.col(static_cast<Eigen::Index>(m)) << bound.centre, bound.radius;
+    }
+    node.spheres.rightCols(d.static_spheres.cols()) = d.static_spheres;
+    for (std::size_t g = 0; g < group_count; ++g) {
+      double least = std::numeric_limits<double>::infinity();
+      for (std::size_t p = d.group_begin[g]; p < d.group_begin[g + 1]; ++p) {
+        const auto a = node.spheres.col(static_cast<Eigen::Index>(d.sphere_first[p]));
+        const auto b = node.spheres.col(static_cast<Eigen::Index>(d.sphere_second[p]));
+        const double gap = std::max((a.head<3>() - b.head<3>()).norm() - a[3] - b[3], 0.0);
+        node.clearance[p] = gap;
+        node.level[p] = 0;
+        least = std::min(least, gap);
+      }
+      node.group_clearance[g] = least;
+      node.group_measured[g] = 1;
+    }
+  };
+  // Raises the clearance of pair p at `node` (entry k of its arrays) by one level: the bounding
+  // spheres' gap, the oriented boxes' and capsules' gaps, then FCL's distance.
+  auto refine = [&](Node& node, std::size_t k, std::size_t p) {
+    const CheckedPair& pair = d.checked_pairs[p];
+    double& clearance = node.clearance[k];
+    signed char& level = node.level[k];
+    if (level < 0) {
+      level = 0;
+      clearance = std::max(clearance, sphere_gap(node, pair));
+      return;
+    }
+    if (level == 0) {
+      level = 1;
+      double gap = bound_gap(first_bound(node, pair), second_bound(node, pair));
+      // Two boxes that no axis of the separating axis test separates intersect: FCL's distance
+      // would be 0 too.
+      if (pair.boxes && gap <= 0.0) level = 2;
+      const Element& ea = first_element(pair);
+      const Element& eb = second_element(pair);
+      if (ea.has_capsule && eb.has_capsule) gap = std::max(gap, capsule_gap(ea, first_pose(node, pair), eb, second_pose(node, pair)));
+      clearance = std::max(clearance, gap);
+      return;
+    }
+    level = 2;
+    ++ws.counters.distance_queries;
+    fcl::CollisionObjectd* first = nullptr;
+    if (pair.first < 0) {
+      ws.held->setTransform(to_fcl(node.held_pose));
+      first = ws.held.get();
+    } else {
+      first = ws.moving[static_cast<std::size_t>(pair.first)].get();
+      first->setTransform(to_fcl(node.poses[static_cast<std::size_t>(pair.first)]));
+    }
+    const fcl::CollisionObjectd* second = nullptr;
+    switch (pair.kind) {
+      case CheckedPair::Kind::kObject: second = d.object_fcl[static_cast<std::size_t>(pair.second)].get(); break;
+      case CheckedPair::Kind::kBody: second = d.body_fcl[static_cast<std::size_t>(pair.second)].get(); break;
+      case CheckedPair::Kind::kMoving: {
+        fcl::CollisionObjectd* other = ws.moving[static_cast<std::size_t>(pair.second)].get();
+        other->setTransform(to_fcl(node.poses[static_cast<std::size_t>(pair.second)]));
+        second = other;
+        break;
+      }
+    }
+    // 1 um below FCL's answer covers its GJK tolerance.
+    constexpr double kMargin = 1e-6;
+    clearance = std::max(clearance, separation(*first, *second) - kMargin);
+  };
+  // Raises the clearances of entry k (pair p) at nodes x and y until they add up to more than
+  // `moved`; false when FCL's distances at both ends are not enough.
+  auto certify = [&](Node& x, Node& y, std::size_t kx, std::size_t ky, std::size_t p, double moved) {
+    while (x.clearance[kx] + y.clearance[ky] <= moved) {
+      const int level = std::min(x.level[kx], y.level[ky]);
+      if (level == 2) return false;
+      if (x.level[kx] == level) refine(x, kx, p);
+      if (y.level[ky] == level) refine(y, ky, p);
+    }
+    return true;
+  };
+
+  // The segment's ends: all pairs, measured group by group when needed.
+  const bool from_kept = ws.last_end_kept && ws.nodes.size() > 1 && ws.nodes[1].q.size() == from.size() &&
+                         ws.nodes[1].q == from;
+  ws.last_end_kept = false;
+  if (from_kept)
+    std::swap(ws.nodes[0], ws.nodes[1]);
+  else if (!evaluate(0, from, pair_count))
+    return false;
+  if (!evaluate(1, to, pair_count)) return false;
+
+  // Pairs certified over the whole segment are certified over every part of it (the clearances
+  // in between are at least those at the ends less the motion since): only the others, the
+  // active pairs, are followed into the halves.
+  const Eigen::VectorXd step = (ws.nodes[1].q - ws.nodes[0].q).cwiseAbs();
+  const Eigen::VectorXd motion = d.group_motion * step;
+  const double joint_step = step.size() == 0 ? 0.0 : step.maxCoeff();
+  auto& active = ws.active;        // pair indices
+  auto& active_motion = ws.active_motion;  // their motion bound over the whole segment
+  active.clear();
+  active_motion.clear();
+  for (std::size_t g = 0; g < group_count; ++g) {
+    const double moved = motion[static_cast<Eigen::Index>(g)];
+    Node& a = ws.nodes[0];
+    Node& b = ws.nodes[1];
+    // A pair moving no more than the resolutions allow needs no certificate: both ends are valid.
+    if (joint_step <= max_joint_step && moved <= max_relative_motion) continue;
+    if (a.group_clearance[g] + b.group_clearance[g] > moved) continue;
+    if (!a.group_measured[g]) measure(0);
+    if (!b.group_measured[g]) measure(1);
+    if (a.group_clearance[g] + b.group_clearance[g] > moved) continue;
+    for (std::size_t p = d.group_begin[g]; p < d.group_begin[g + 1]; ++p) {
+      if (certify(a, b, p, p, p, moved)) continue;
+      active.push_back(p);
+      active_motion.push_back(moved);
+    }
+  }
+  if (active.empty()) {
+    ws.last_end_kept = true;
+    return true;
+  }
+
+  // Halving, over the active pairs only. Slots 2 and 3 hold the ends' clearances of the active
+  // pairs; the halves' configurations go to slots 4 on.
+  const std::size_t count = active.size();
+  for (std::size_t end = 0; end < 2; ++end) {
+    if (ws.nodes.size() <= 2 + end) ws.nodes.resize(3 + end);
+    Node& full = ws.nodes[end];
+    Node& view = ws.nodes[2 + end];
+    view.q = full.q;
+    view.poses = full.poses;
+    view.bounds = full.bounds;
+    view.held_pose = full.held_pose;
+    view.held_bound = full.held_bound;
+    view.clearance.resize(count);
+    view.level.resize(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      view.clearance[k] = full.clearance[active[k]];
+      view.level[k] = full.level[active[k]];
+    }
+  }
+  std::size_t next_slot = 4;
+  ws.stack.assign(1, {2, 3, 1.0});
+  while (!ws.stack.empty()) {
+    const auto [a, b, scale] = ws.stack.back();
+    ws.stack.pop_back();
+    bool split = false;
+    const bool joint_fine = joint_step * scale <= max_joint_step;
+    for (std::size_t k = 0; k < count && !split; ++k) {
+      const double moved = scale * active_motion[k];
+      if (joint_fine && moved <= max_relative_motion) continue;  // sampled densely enough
+      split = !certify(ws.nodes[a], ws.nodes[b], k, k, active[k], moved);
+    }
+    if (!split) continue;
+    const std::size_t middle = next_slot++;
+    if (!evaluate(middle, 0.5 * (ws.nodes[a].q + ws.nodes[b].q), count)) return false;
+    // The middle inherits the larger of its neighbours' clearances less half the motion.
+    Node& m = ws.nodes[middle];
+    const Node& left = ws.nodes[a];
+    const Node& right = ws.nodes[b];
+    for (std::size_t k = 0; k < count; ++k)
+      m.clearance[k] = std::max(std::max(left.clearance[k], right.clearance[k]) - 0.5 * scale * active_motion[k], 0.0);
+    ws.stack.push_back({middle, b, 0.5 * scale});
+    ws.stack.push_back({a, middle, 0.5 * scale});
+  }
+  ws.last_end_kept = true;
+  return true;
 }
 
 std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {

@@ -639,6 +639,23 @@ const char* sample_status_name(SampleStatus status) {
 bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, const SegmentResolution& resolution,
                          std::string* why) {
   CollisionWorkspace workspace = world.make_workspace();
+  const auto& waypoints = trajectory.waypoints;
+  if (resolution.certified) {
+    auto waypoint_invalid = [&](std::size_t i) {
+      if (world.is_valid(waypoints[i].q, workspace)) return false;
+      if (why) *why = "waypoint " + std::to_string(i) + " is in collision or outside the limits";
+      return true;
+    };
+    if (waypoints.size() == 1) return !waypoint_invalid(0);
+    for (std::size_t i = 1; i < waypoints.size(); ++i) {
+      if (world.segment_is_valid(waypoints[i - 1].q, waypoints[i].q, resolution.joint, resolution.cartesian, workspace))
+        continue;
+      if (!waypoint_invalid(i - 1) && !waypoint_invalid(i) && why)
+        *why = "segment " + std::to_string(i - 1) + "-" + std::to_string(i) + " is in collision";
+      return false;
+    }
+    return true;
+  }
   // The farthest a point of the held object lies from its frame origin.
   const Eigen::AlignedBox3d held = world_bounds(world.scene().manipulated.shape, Pose::Identity());
   const double held_radius = held.isEmpty() ? 0.0 : held.min().cwiseAbs().cwiseMax(held.max().cwiseAbs()).norm();

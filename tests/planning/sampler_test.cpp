@@ -25,15 +25,17 @@ SamplerOptions fast_options(std::size_t count) {
   return options;
 }
 
-/// Independent re-check: every waypoint and every segment four times denser than the sampler's
-/// own check (0.0025 rad, 0.5 mm), plus
+/// Independent re-check: every waypoint and every segment sampled four times denser than the
+/// sampler's own check (0.0025 rad, 0.5 mm), and certified at that resolution, plus
 /// start and goal poses, against the collision world without any virtual obstacle.
 void expect_valid_output(const Task& task, const std::vector<Trajectory>& trajectories, std::size_t waypoints) {
   const Eigen::VectorXd start = task.start();
   for (const Trajectory& t : trajectories) {
     ASSERT_EQ(t.waypoints.size(), waypoints) << t.id;
     std::string why;
-    EXPECT_TRUE(trajectory_is_valid(task.world, t, SegmentResolution{0.0025, 0.0005}, &why)) << t.id << ": " << why;
+    EXPECT_TRUE(trajectory_is_valid(task.world, t, SegmentResolution{0.0025, 0.0005, false}, &why)) << t.id << ": " << why;
+    // And by the certified check at that resolution: stretches proven free, the rest sampled.
+    EXPECT_TRUE(trajectory_is_valid(task.world, t, SegmentResolution{0.0025, 0.0005, true}, &why)) << t.id << ": " << why;
     EXPECT_LT((t.waypoints.front().q - start).norm(), 1e-12) << t.id;
     const Pose& end = t.waypoints.back().object;
     EXPECT_LE((end.translation() - task.scene.manipulated.goal.translation()).norm(), 1e-3) << t.id;
@@ -58,6 +60,17 @@ TEST(Sampler, DiverseValidTrajectoriesOnTheDefaultScene) {
   for (std::size_t i = 0; i < report.trajectories.size(); ++i)
     for (std::size_t j = i + 1; j < report.trajectories.size(); ++j)
       EXPECT_GE(object_path_distance(report.trajectories[i], report.trajectories[j]), options.diversity.min_separation);
+}
+
+TEST(Sampler, SampledSegmentsGiveValidDiverseTrajectories) {
+  const Task task(builtin_scene("baxter-checkout"));
+  SamplerOptions options = fast_options(8);
+  options.segment_resolution.certified = false;
+  const SampleReport report = sample_trajectories(task.world, task.start(), options);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  expect_valid_output(task, report.trajectories, options.waypoints);
+  // The default, certified check accepts them too.
+  for (const Trajectory& t : report.trajectories) EXPECT_TRUE(trajectory_is_valid(task.world, t, SegmentResolution{}));
 }
 
 TEST(Sampler, BaxterAndRrtAndWaypointCount) {

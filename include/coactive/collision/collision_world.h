@@ -62,6 +62,13 @@ struct Clearance {
   double table = std::numeric_limits<double>::infinity();  ///< m, to the scene's table
 };
 
+/// Work done by CollisionWorld::segment_is_valid on one workspace since it was created.
+struct SegmentCheckCounters {
+  std::size_t segments = 0;
+  std::size_t configurations = 0;    ///< configurations tested for validity (segment ends included)
+  std::size_t distance_queries = 0;  ///< FCL distance queries made to certify stretches
+};
+
 class CollisionWorld;
 
 /// Per-thread scratch space for queries: FCL objects of the moving links and the held object,
@@ -73,6 +80,7 @@ class CollisionWorkspace {
   CollisionWorkspace& operator=(CollisionWorkspace&&) noexcept;
   /// Chain frames computed by the last configuration query.
   const std::vector<Pose>& frames() const;
+  const SegmentCheckCounters& segment_counters() const;
 
  private:
   friend class CollisionWorld;
@@ -113,6 +121,20 @@ class CollisionWorld {
   /// is_valid(q) when the workspace already holds the frames of `q` (compute_frames(q) was the
   /// last configuration query): tests on the frames alone can run before the collision tests.
   bool is_valid_with_frames(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
+  /// True when every configuration on the straight joint-space segment from `from` to `to`
+  /// (linear interpolation of the joint values) is valid, as is_valid judges it.
+  ///
+  /// Stretches are certified free from the clearances at their ends (docs/collision.md): for
+  /// every checked pair, the distances at the two ends must exceed together a bound of how far
+  /// the pair's elements can move relative to each other between them, computed from the joint
+  /// steps and the chain's lengths. Stretches that cannot be certified are halved until no
+  /// uncertified pair moves more than `max_relative_motion` (m) and no joint more than
+  /// `max_joint_step` (rad or m) between tested configurations, every one of which must be
+  /// valid. The end configurations of the previous call are remembered by the workspace, so
+  /// the consecutive segments of a path test their shared configuration once.
+  /// @throws std::invalid_argument unless both resolutions are positive
+  bool segment_is_valid(const Eigen::VectorXd& from, const Eigen::VectorXd& to, double max_joint_step,
+                        double max_relative_motion, CollisionWorkspace& workspace) const;
   /// Every contact at `q` (empty when valid), for reporting.
   std::vector<Contact> contacts(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const;
   /// Contacts of the static robot body (links off the arm chain) with the scene objects.

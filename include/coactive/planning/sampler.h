@@ -12,12 +12,16 @@
 
 namespace coactive {
 
-/// Spacing of the checks along a segment between two waypoints: at most `joint` (rad,
-/// max-norm over the joints) and at most `cartesian` (m) of motion of the held object, the
-/// hand, the wrist or the elbow, measured between the segment's ends (docs/planning.md).
+/// How a segment between two waypoints is checked (docs/planning.md, *Final check*).
+/// Certified (default): CollisionWorld::segment_is_valid, which proves stretches free from
+/// clearances and samples only the others, at most `joint` apart (rad, max-norm over the
+/// joints) and at most `cartesian` (m) of relative motion of every pair not proven apart.
+/// Sampled: configurations at most `joint` apart and at most `cartesian` of motion of the held
+/// object, the hand, the wrist or the elbow, measured between the segment's ends.
 struct SegmentResolution {
   double joint = 0.01;
   double cartesian = 0.002;
+  bool certified = true;
 };
 
 /// Which diversity methods of the paper (section 5.3) the sampler uses.

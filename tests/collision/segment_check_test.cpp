@@ -1,0 +1,241 @@
+// CollisionWorld::segment_is_valid: certified straight joint-space motions, against dense
+// sampling and closed-form sphere geometry.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "coactive/collision/collision_world.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+using testing::at;
+
+// One link of 1.5 m turning about z on a mount 1 m above the floor; the held ball (radius
+// 0.03) is 1.53 m from the axis, in the plane z = 1.
+constexpr const char* kSweepArm = R"(<?xml version="1.0"?>
+<robot name="sweep">
+  <link name="root"/>
+  <link name="mount"/>
+  <link name="arm"><collision><origin xyz="0.75 0 0"/><geometry><box size="1.4 0.04 0.04"/></geometry></collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="turn" type="revolute"><parent link="mount"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="arm"/><child link="tool"/><origin xyz="1.5 0 0"/></joint>
+</robot>)";
+
+constexpr double kBallRadius = 0.03;
+constexpr double kBallReach = 1.53;
+
+RobotModel sweep_robot() {
+  RobotLoadOptions options;
+  options.source = "sweep.urdf";
+  options.chain = ChainSpec{"mount", "tool"};
+  return RobotModel::from_urdf(kSweepArm, options);
+}
+
+/// A floor 0.5 m below the arm and, when `gap` is given, a sphere of radius 1 cm at angle 0.1234
+/// rad in the ball's plane, `gap` (m) beyond the ball's circle (negative: it overlaps it).
+Scene sweep_scene(std::optional<double> gap) {
+  Scene scene;
+  scene.name = "sweep";
+  scene.source = "sweep.json";
+  scene.manipulated.name = "ball";
+  scene.manipulated.shape = Sphere{kBallRadius};
+  scene.manipulated.grasp = at(0.03, 0, 0);
+  SceneObject floor;
+  floor.name = "floor";
+  floor.shape = Box{Eigen::Vector3d(4, 4, 0.5)};
+  floor.pose = at(0, 0, 0.25);
+  scene.objects.push_back(floor);
+  if (gap) {
+    SceneObject bead;
+    bead.name = "bead";
+    bead.shape = Sphere{0.01};
+    const double r = kBallReach + kBallRadius + 0.01 + *gap;
+    bead.pose = at(r * std::cos(0.1234), r * std::sin(0.1234), 1.0);
+    scene.objects.push_back(bead);
+  }
+  return scene;
+}
+
+Eigen::VectorXd turn(double angle) { return Eigen::VectorXd::Constant(1, angle); }
+
+TEST(SegmentCheck, GrazingContactBetweenFreeEndsIsFound) {
+  const RobotModel robot = sweep_robot();
+  // The ball passes the bead 0.3 mm deep (the contact tolerance is 0.1 mm): in contact over
+  // about 8 mm of its 1.2 m arc, between two ends 0.17 m clear of it.
+  const CollisionWorld world(sweep_scene(-0.0003), robot);
+  auto ws = world.make_workspace();
+  ASSERT_TRUE(world.is_valid(turn(-0.3), ws));
+  ASSERT_TRUE(world.is_valid(turn(0.5), ws));
+  EXPECT_FALSE(world.is_valid(turn(0.1234), ws));
+  EXPECT_FALSE(world.segment_is_valid(turn(-0.3), turn(0.5), 0.01, 0.002, ws));
+  EXPECT_FALSE(world.segment_is_valid(turn(0.5), turn(-0.3), 0.01, 0.002, ws));
+}
+
+TEST(SegmentCheck, NearMissIsValidAndFreeMotionIsCertifiedWithFewConfigurations) {
+  const RobotModel robot = sweep_robot();
+  // 0.5 mm clear of the bead at the closest pass.
+  const CollisionWorld world(sweep_scene(0.0005), robot);
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.segment_is_valid(turn(-0.3), turn(0.5), 0.01, 0.002, ws));
+  // With nothing near, a turn of 2 rad (the ball moves 3 m, 0.47 m above the floor) is
+  // certified after a few halvings, where checks every 2 mm of motion would test 1,500.
+  const CollisionWorld open(sweep_scene(std::nullopt), robot);
+  auto open_ws = open.make_workspace();
+  EXPECT_TRUE(open.segment_is_valid(turn(-1.0), turn(1.0), 0.01, 0.002, open_ws));
+  const SegmentCheckCounters counters = open_ws.segment_counters();
+  EXPECT_EQ(counters.segments, 1u);
+  EXPECT_GE(counters.configurations, 3u);
+  EXPECT_LE(counters.configurations, 40u);
+  // The next segment starting where this one ended tests its first configuration once.
+  EXPECT_TRUE(open.segment_is_valid(turn(1.0), turn(1.01), 0.01, 0.002, open_ws));
+  EXPECT_EQ(open_ws.segment_counters().configurations, counters.configurations + 1);
+}
+
+TEST(SegmentCheck, InvalidEndsAndLimits) {
+  const RobotModel robot = sweep_robot();
+  const CollisionWorld world(sweep_scene(-0.005), robot);
+  auto ws = world.make_workspace();
+  EXPECT_FALSE(world.segment_is_valid(turn(0.1234), turn(0.5), 0.01, 0.002, ws));  // starts in contact
+  EXPECT_FALSE(world.segment_is_valid(turn(0.5), turn(0.1234), 0.01, 0.002, ws));  // ends in contact
+  EXPECT_FALSE(world.segment_is_valid(turn(0.5), turn(3.2), 0.01, 0.002, ws));     // beyond the limit
+  EXPECT_TRUE(world.segment_is_valid(turn(0.5), turn(0.5), 0.01, 0.002, ws));      // standing still
+}
+
+/// Random motions between valid configurations (every other one of up to 1 rad per joint;
+/// every third starting where the last valid one ended, so that the workspace reuses that
+/// configuration), many of them through or near contact: a motion is valid by
+/// segment_is_valid exactly when none of `samples` evenly spaced configurations on it is in
+/// contact (self-collisions, the body, the held object and the scene).
+void expect_agreement_with_dense_sampling(const Scene& scene, const RobotModel& robot, int motions, int samples = 4000) {
+  const CollisionWorld world(scene, robot);
+  auto ws = world.make_workspace();
+  auto reference_ws = world.make_workspace();
+  Rng rng(5);
+  std::uniform_real_distribution<double> step(-1.0, 1.0);
+  int valid = 0, invalid = 0, tested = 0, continued = 0;
+  std::optional<Eigen::VectorXd> last_end;
+  while (tested < motions) {
+    const bool from_last = last_end && tested % 3 == 0;
+    const Eigen::VectorXd a = from_last ? *last_end : robot.random_configuration(rng);
+    Eigen::VectorXd b = robot.random_configuration(rng);
+    if (tested % 2 == 0)
+      for (Eigen::Index j = 0; j < b.size(); ++j) b[j] = a[j] + step(rng);
+    if (!world.is_valid(a, reference_ws) || !world.is_valid(b, reference_ws)) continue;
+    ++tested;
+    continued += from_last ? 1 : 0;
+    bool dense = true;
+    for (int k = 1; k < samples && dense; ++k) dense = world.is_valid(a + (k / double(samples)) * (b - a), reference_ws);
+    const bool certified = world.segment_is_valid(a, b, 0.01, 0.002, ws);
+    EXPECT_EQ(certified, dense) << "motion " << tested;
+    (dense ? valid : invalid) += 1;
+    if (certified) last_end = b;
+  }
+  // Both verdicts occur often.
+  EXPECT_GT(valid, motions / 5);
+  EXPECT_GT(invalid, motions / 10) << valid << " valid";
+  EXPECT_GT(continued, motions / 10);
+  // Far fewer configurations than the dense reference, with some stretches certified by FCL's
+  // distances.
+  EXPECT_LT(ws.segment_counters().configurations, static_cast<std::size_t>(motions) * 200);
+  EXPECT_GT(ws.segment_counters().distance_queries, 0u);
+}
+
+void expect_agreement_with_dense_sampling(const Scene& scene, int motions, int samples = 4000) {
+  expect_agreement_with_dense_sampling(scene, RobotModel::load(scene.robot, scene.source), motions, samples);
+}
+
+// A turning arm with a slide (prismatic, 0 to 0.6 m) and a wrist after it, among posts: the
+// slide's travel counts in the lever arm of the turn.
+constexpr const char* kSlideArm = R"(<?xml version="1.0"?>
+<robot name="slide">
+  <link name="root"/>
+  <link name="mount"><collision><geometry><box size="0.2 0.2 0.2"/></geometry></collision></link>
+  <link name="arm"><collision><origin xyz="0.3 0 0"/><geometry><box size="0.5 0.06 0.06"/></geometry></collision></link>
+  <link name="slider"><collision><origin xyz="0.3 0 0"/><geometry><box size="0.5 0.04 0.04"/></geometry></collision></link>
+  <link name="hand"><collision><origin xyz="0.1 0 0"/><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="turn" type="revolute"><parent link="mount"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="arm"/><child link="slider"/><origin xyz="0.3 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="0.6" effort="1" velocity="1"/></joint>
+  <joint name="wrist" type="revolute"><parent link="slider"/><child link="hand"/><origin xyz="0.6 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="hand"/><child link="tool"/><origin xyz="0.2 0 0"/></joint>
+</robot>)";
+
+RobotModel slide_robot() {
+  RobotLoadOptions options;
+  options.source = "slide.urdf";
+  options.chain = ChainSpec{"mount", "tool"};
+  return RobotModel::from_urdf(kSlideArm, options);
+}
+
+Scene slide_scene() {
+  Scene scene = sweep_scene(std::nullopt);
+  scene.manipulated.shape = Box{Eigen::Vector3d(0.06, 0.06, 0.1)};
+  scene.manipulated.grasp = at(0.05, 0, 0);
+  return scene;
+}
+
+TEST(SegmentCheck, SweepAtFullExtensionOfAPrismaticJoint) {
+  // Slide out (0.6 m) and wrist straight, the held box's centre is 1.75 m from the turn's
+  // axis; a bead on that circle at 0.1234 rad lies in its path when turning from -0.5 to 0.5.
+  // The ends are 0.6 to 1 m clear of it: only a lever arm that counts the slide's travel keeps
+  // the stretch from being certified.
+  const RobotModel robot = slide_robot();
+  Scene scene = slide_scene();
+  SceneObject bead;
+  bead.name = "bead";
+  bead.shape = Sphere{0.01};
+  bead.pose = at(1.75 * std::cos(0.1234), 1.75 * std::sin(0.1234), 1.0);
+  scene.objects.push_back(bead);
+  const CollisionWorld world(scene, robot);
+  auto ws = world.make_workspace();
+  const Eigen::Vector3d from(-0.5, 0.6, 0.0), to(0.5, 0.6, 0.0);
+  ASSERT_TRUE(world.is_valid(from, ws));
+  ASSERT_TRUE(world.is_valid(to, ws));
+  EXPECT_FALSE(world.is_valid(Eigen::Vector3d(0.1234, 0.6, 0.0), ws));
+  EXPECT_FALSE(world.segment_is_valid(from, to, 0.01, 0.002, ws));
+  // Slid in, the box passes 0.6 m inside the bead.
+  EXPECT_TRUE(world.segment_is_valid(Eigen::Vector3d(-0.5, 0.0, 0.0), Eigen::Vector3d(0.5, 0.0, 0.0), 0.01, 0.002, ws));
+}
+
+TEST(SegmentCheck, AgreesWithDenseSamplingWithAPrismaticJoint) {
+  const RobotModel robot = slide_robot();
+  Scene scene = slide_scene();
+  Rng rng(3);
+  std::uniform_real_distribution<double> angle(-3.14, 3.14), radius(0.5, 1.7), height(0.7, 1.3);
+  for (int k = 0; k < 8; ++k) {
+    SceneObject post;
+    post.name = "post" + std::to_string(k);
+    post.shape = k % 2 ? Shape{Cylinder{0.04, 0.3}} : Shape{Box{Eigen::Vector3d(0.08, 0.08, 0.3)}};
+    const double a = angle(rng), r = radius(rng);
+    post.pose = at(r * std::cos(a), r * std::sin(a), height(rng));
+    scene.objects.push_back(post);
+  }
+  expect_agreement_with_dense_sampling(scene, robot, 150);
+}
+
+TEST(SegmentCheck, AgreesWithDenseSamplingPr2) { expect_agreement_with_dense_sampling(default_scene(), 150); }
+
+TEST(SegmentCheck, AgreesWithDenseSamplingBaxter) {
+  expect_agreement_with_dense_sampling(builtin_scene("baxter-checkout"), 150);
+}
+
+TEST(SegmentCheck, AgreesWithDenseSamplingVendorMeshes) {
+  const auto dir = testing::vendor_robots_dir();
+  if (!dir) GTEST_SKIP() << "vendor URDFs not found";
+  Scene scene = default_scene();
+  scene.robot.model = (*dir / "pr2" / "pr2.urdf").string();
+  scene.robot.urdf_path = scene.robot.model;
+  expect_agreement_with_dense_sampling(scene, 24, 1000);
+}
+
+}  // namespace
+}  // namespace coactive
