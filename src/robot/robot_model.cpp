@@ -362,22 +362,25 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
     Pose offset;
   };
   std::map<std::string, Placement> placement;
-  std::function<void(const urdf::Link&, Placement)> place = [&](const urdf::Link& link, Placement here) {
-    placement[link.name] = here;
-    for (const auto& joint : link.child_joints) {
+  // Depth first with an explicit stack: a URDF's tree may be arbitrarily deep.
+  std::vector<std::pair<const urdf::Link*, Placement>> pending{{urdf->getRoot().get(), {-1, options.base_pose}}};
+  while (!pending.empty()) {
+    const auto [link, here] = pending.back();
+    pending.pop_back();
+    placement[link->name] = here;
+    for (const auto& joint : link->child_joints) {
       const auto child = urdf->getLink(joint->child_link_name);
       if (!child) continue;
       const auto it = chain_index.find(child->name);
       if (it != chain_index.end() && it->second > 0) {  // the chain continues through this joint
-        place(*child, {static_cast<int>(it->second), Pose::Identity()});
+        pending.push_back({child.get(), {static_cast<int>(it->second), Pose::Identity()}});
         continue;
       }
       const double value = movable(*joint) ? locked_value(*joint, 0) : 0.0;
       if (movable(*joint)) model.locked_[joint->name] = value;
-      place(*child, {here.frame, here.offset * joint_transform(*joint, value)});
+      pending.push_back({child.get(), {here.frame, here.offset * joint_transform(*joint, value)}});
     }
-  };
-  place(*urdf->getRoot(), {-1, options.base_pose});
+  }
   // Frame 0 is static; everything placed relative to it stays in world coordinates.
   model.chain_base_pose_ = placement.at(chain.base).offset;
 

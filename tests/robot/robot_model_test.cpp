@@ -162,6 +162,31 @@ TEST(RobotModel, LockedTorsoHeightMovesTheShoulders) {
   EXPECT_NEAR(high.chain_base_pose().translation().z() - low.chain_base_pose().translation().z(), 0.1, 1e-12);
 }
 
+TEST(RobotModel, DeepLinkTreeOffTheChainIsPlaced) {
+  // A tail of 60,000 links hanging from the chain's base by fixed joints, each 1 mm below the
+  // last, the deepest with a box: deeper than a recursive walk of the tree could go.
+  constexpr int kDepth = 60000;
+  std::string urdf = R"(<?xml version="1.0"?><robot name="deep"><link name="root"/><link name="a"/><link name="tool"/>
+    <joint name="j1" type="revolute"><parent link="root"/><child link="a"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <joint name="j2" type="fixed"><parent link="a"/><child link="tool"/><origin xyz="0.5 0 0"/></joint>
+    <link name="t0"/><joint name="t0_joint" type="fixed"><parent link="root"/><child link="t0"/><origin xyz="0 0 -0.001"/></joint>)";
+  for (int k = 1; k <= kDepth; ++k) {
+    urdf += "<link name=\"t" + std::to_string(k) + "\"";
+    urdf += k == kDepth ? "><collision><geometry><box size=\"0.1 0.1 0.1\"/></geometry></collision></link>" : "/>";
+    urdf += "<joint name=\"t" + std::to_string(k) + "_joint\" type=\"fixed\"><parent link=\"t" + std::to_string(k - 1) +
+            "\"/><child link=\"t" + std::to_string(k) + "\"/><origin xyz=\"0 0 -0.001\"/></joint>";
+  }
+  urdf += "</robot>";
+  RobotLoadOptions options;
+  options.source = "deep.urdf";
+  options.chain = ChainSpec{"root", "tool"};
+  const RobotModel robot = RobotModel::from_urdf(urdf, options);
+  ASSERT_EQ(robot.collisions().size(), 1u);
+  EXPECT_EQ(robot.collisions()[0].frame, -1);
+  EXPECT_NEAR(robot.collisions()[0].offset.translation().z(), -0.001 * (kDepth + 1), 1e-9);
+}
+
 // Bad input.
 TEST(RobotBadInput, UrdfSyntaxError) {
   RobotLoadOptions options = planar_options();
