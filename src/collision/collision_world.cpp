@@ -226,7 +226,8 @@ struct CheckedPair {
 
 /// Lower bound of the distance between two bounded shapes: the largest gap between their
 /// bounding spheres or between the projections of their oriented boxes on the separating axis
-/// test's 15 axes (each axis normalised; cross products of near-parallel edges are skipped).
+/// test's 15 axes (each axis normalised; cross products of edges within about 0.06 degrees of
+/// parallel are skipped).
 /// 0 when nothing separates them.
 double bound_gap(const Bound& a, const Bound& b) {
   const Eigen::Vector3d between = b.centre - a.centre;
@@ -241,8 +242,10 @@ double bound_gap(const Bound& a, const Bound& b) {
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
-      const double length = std::sqrt(std::max(0.0, 1.0 - R(i, j) * R(i, j)));  // |a_i x b_j|
-      if (length < 1e-6) continue;
+      // |a_i x b_j|, from the components the projection below uses; near-parallel edges
+      // (where rounding dominates) are skipped.
+      const double length = std::hypot(R(i1, j), R(i2, j));
+      if (length < 1e-3) continue;
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
       const double distance = std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j));
       const double ra = ha[i1] * Ra(i2, j) + ha[i2] * Ra(i1, j);
@@ -923,8 +926,9 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     if (level == 0) {
       level = 1;
       double gap = bound_gap(first_bound(node, pair), second_bound(node, pair));
-      // Two boxes that no axis of the separating axis test separates intersect: FCL's distance
-      // would be 0 too.
+      // Two boxes that no axis of the separating axis test separates by more than about 1 nm
+      // (less for the skipped near-parallel edge axes) are in contact or nearly so: FCL's
+      // distance could not certify a stretch, which is sampled instead.
       if (pair.boxes && gap <= 0.0) level = 2;
       const Element& ea = first_element(pair);
       const Element& eb = second_element(pair);
