@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -589,12 +590,53 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     if (joint.type != JointType::kPrismatic) return 0.0;
     return std::max(std::abs(joint.lower), std::abs(joint.upper)) * chain.axis.norm();
   };
-  auto motion_row = [&](int frame, const Extent& own, int relative_to) {
+  // Joints that cannot change a pair's distance are left out of its bound: a revolute joint
+  // turning a cylinder or sphere about its own symmetry axis (the occupied set stays the
+  // same), and a revolute joint turning the pair's later element about a symmetry axis of the
+  // earlier one when it is the first movable joint after it (the distance stays the same).
+  auto symmetric_about = [](const Element& element, const Pose& pose, const Eigen::Vector3d& axis) {
+    if (!element.has_capsule || element.is_mesh()) return false;
+    const Eigen::Vector3d u = axis.normalized();
+    const Eigen::Vector3d centre = pose.translation();  // primitives are centred on their frame
+    if ((centre - centre.dot(u) * u).norm() > 1e-9) return false;
+    if (std::holds_alternative<Sphere>(element.shape)) return true;
+    return (pose.linear() * Eigen::Vector3d::UnitZ()).cross(u).norm() < 1e-9;  // the cylinder's axis
+  };
+  auto revolute = [&](int i) {
+    const ChainFrame& chain = frames[static_cast<std::size_t>(i)];
+    return chain.joint >= 0 && robot_.joints()[static_cast<std::size_t>(chain.joint)].type != JointType::kPrismatic;
+  };
+  // The frame of the first movable joint at or below frame k (through fixed joints) and the
+  // pose in it of something at `pose` in frame k; 0 when there is none.
+  auto own_joint_frame = [&](int k, Pose pose) {
+    for (int i = k; i > 0; --i) {
+      if (frames[static_cast<std::size_t>(i)].joint >= 0) return std::pair<int, Pose>{i, pose};
+      pose = frames[static_cast<std::size_t>(i)].origin * pose;
+    }
+    return std::pair<int, Pose>{0, pose};
+  };
+  // The frame whose joint turns an element at `pose` on frame k about its own symmetry axis, or 0.
+  auto own_symmetric_frame = [&](const Element& element, int k, const Pose& pose) {
+    const auto [i, in_frame] = own_joint_frame(k, pose);
+    return i > 0 && revolute(i) && symmetric_about(element, in_frame, frames[static_cast<std::size_t>(i)].axis) ? i : 0;
+  };
+  // The first movable joint's frame after frame k0 if it turns everything after it about a
+  // symmetry axis of `element` (at `pose` on frame k0), or 0.
+  auto partner_symmetric_frame = [&](const Element& element, int k0, const Pose& pose) {
+    Pose to_next = Pose::Identity();  // frame k0 to the joint's frame before it moves
+    for (int i = k0 + 1; i < static_cast<int>(frames.size()); ++i) {
+      to_next = to_next * frames[static_cast<std::size_t>(i)].origin;
+      if (frames[static_cast<std::size_t>(i)].joint < 0) continue;
+      return revolute(i) && symmetric_about(element, to_next.inverse() * pose, frames[static_cast<std::size_t>(i)].axis) ? i : 0;
+    }
+    return 0;
+  };
+  auto motion_row = [&](int frame, const Extent& own, int relative_to, std::initializer_list<int> unmoving = {}) {
     Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
     double reach = own.from_origin();  // from the origin of frame i + 1, for i < frame
     for (int i = frame; i > relative_to; --i) {
       const ChainFrame& chain = frames[static_cast<std::size_t>(i)];
-      if (chain.joint >= 0) {
+      if (chain.joint >= 0 && std::find(unmoving.begin(), unmoving.end(), i) == unmoving.end()) {
         const bool prismatic = robot_.joints()[static_cast<std::size_t>(chain.joint)].type == JointType::kPrismatic;
         double arm = 0.0;
         if (i == frame) {
@@ -622,24 +664,33 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     }
     grouped[at->second].push_back({kind, first, second});
   };
-  const Eigen::RowVectorXd held_row = motion_row(tool, held_extent, 0);
+  const int held_own = own_symmetric_frame(d.held, tool, scene_.manipulated.grasp);
+  const Eigen::RowVectorXd held_row = motion_row(tool, held_extent, 0, {held_own});
   for (std::size_t i = 0; i < d.objects.size(); ++i) add_pair(CheckedPair::Kind::kObject, -1, static_cast<int>(i), held_row);
   for (std::size_t b = 0; b < d.body.size(); ++b) add_pair(CheckedPair::Kind::kBody, -1, static_cast<int>(b), held_row);
   for (std::size_t m = 0; m < d.moving.size(); ++m) {
-    const Eigen::RowVectorXd row = motion_row(d.moving[m].frame, extent(d.moving[m], d.moving[m].offset), 0);
+    const Element& element = d.moving[m];
+    const Eigen::RowVectorXd row =
+        motion_row(element.frame, extent(element, element.offset), 0, {own_symmetric_frame(element, element.frame, element.offset)});
     for (std::size_t i = 0; i < d.objects.size(); ++i)
       add_pair(CheckedPair::Kind::kObject, static_cast<int>(m), static_cast<int>(i), row);
     for (const int b : d.body_partners[m]) add_pair(CheckedPair::Kind::kBody, static_cast<int>(m), b, row);
   }
-  for (const int m : d.held_vs_moving)
-    add_pair(CheckedPair::Kind::kMoving, -1, m, motion_row(tool, held_extent, d.moving[static_cast<std::size_t>(m)].frame));
+  for (const int m : d.held_vs_moving) {
+    const Element& link = d.moving[static_cast<std::size_t>(m)];
+    add_pair(CheckedPair::Kind::kMoving, -1, m,
+             motion_row(tool, held_extent, link.frame, {held_own, partner_symmetric_frame(link, link.frame, link.offset)}));
+  }
   for (const auto& [i, j] : d.moving_pairs) {
     const Element& a = d.moving[static_cast<std::size_t>(i)];
     const Element& b = d.moving[static_cast<std::size_t>(j)];
     const bool b_later = b.frame >= a.frame;
     const Element& later = b_later ? b : a;
+    const Element& earlier = b_later ? a : b;
     add_pair(CheckedPair::Kind::kMoving, i, j,
-             motion_row(later.frame, extent(later, later.offset), b_later ? a.frame : b.frame));
+             motion_row(later.frame, extent(later, later.offset), earlier.frame,
+                        {own_symmetric_frame(later, later.frame, later.offset),
+                         partner_symmetric_frame(earlier, earlier.frame, earlier.offset)}));
   }
   d.group_motion.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(robot_.dof()));
   for (std::size_t g = 0; g < rows.size(); ++g) {
@@ -997,8 +1048,9 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     const double moved = motion[static_cast<Eigen::Index>(g)];
     Node& a = ws.nodes[0];
     Node& b = ws.nodes[1];
-    // A pair moving no more than the resolutions allow needs no certificate: both ends are valid.
-    if (joint_step <= max_joint_step && moved <= max_relative_motion) continue;
+    // A pair that cannot move relative to itself keeps the distance it has at the (valid) ends;
+    // one moving no more than the resolutions allow needs no certificate either.
+    if (moved <= 0.0 || (joint_step <= max_joint_step && moved <= max_relative_motion)) continue;
     if (a.group_clearance[g] + b.group_clearance[g] > moved) continue;
     if (!a.group_measured[g]) measure(0);
     if (!b.group_measured[g]) measure(1);

@@ -206,6 +206,45 @@ TEST(SegmentCheck, SweepAtFullExtensionOfAPrismaticJoint) {
   EXPECT_TRUE(world.segment_is_valid(Eigen::Vector3d(-0.5, 0.0, 0.0), Eigen::Vector3d(0.5, 0.0, 0.0), 0.01, 0.002, ws));
 }
 
+// A turning mount carrying a disc (radius 0.2 m, 2 cm thick, its axis the axis of joint
+// `spin`), then `spin`, then `tilt` (about x), carrying a paddle 1.5 cm off the disc's face.
+constexpr const char* kDiscArm = R"(<?xml version="1.0"?>
+<robot name="disc">
+  <link name="root"/>
+  <link name="mount"/>
+  <link name="a"><collision><origin rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.2" length="0.02"/></geometry></collision></link>
+  <link name="b"/>
+  <link name="c"><collision><origin xyz="0.1 0.03 0"/><geometry><box size="0.1 0.01 0.02"/></geometry></collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="turn" type="revolute"><parent link="mount"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="spin" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tilt" type="revolute"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="c"/><child link="tool"/><origin xyz="0.3 0 0"/></joint>
+</robot>)";
+
+TEST(SegmentCheck, JointsAboutASymmetryAxisDoNotMoveAPair) {
+  RobotLoadOptions options;
+  options.source = "disc.urdf";
+  options.chain = ChainSpec{"mount", "tool"};
+  const RobotModel robot = RobotModel::from_urdf(kDiscArm, options);
+  const CollisionWorld world(sweep_scene(std::nullopt), robot);
+  // Spinning the paddle by 2 rad about the disc's axis keeps it 1.5 cm off the disc's face: no
+  // configuration between the ends is needed (the floor and the held ball are far enough).
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.segment_is_valid(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 0), 0.01, 0.002, ws));
+  EXPECT_EQ(ws.segment_counters().configurations, 2u);
+  // Tilting it over (0 to 3 rad) takes it through the disc to the other face, clear at both
+  // ends; spinning at the same time does not hide that.
+  EXPECT_TRUE(world.is_valid(Eigen::Vector3d(0, 0, 3.0), ws));
+  EXPECT_FALSE(world.is_valid(Eigen::Vector3d(0, 0, 1.5), ws));
+  EXPECT_FALSE(world.segment_is_valid(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 3.0), 0.01, 0.002, ws));
+  EXPECT_FALSE(world.segment_is_valid(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 3.0), 0.01, 0.002, ws));
+}
+
 TEST(SegmentCheck, AgreesWithDenseSamplingWithAPrismaticJoint) {
   const RobotModel robot = slide_robot();
   Scene scene = slide_scene();
