@@ -1,7 +1,6 @@
 #include "coactive/collision/collision_world.h"
 
 #include <algorithm>
-#include <functional>
 #include <initializer_list>
 #include <map>
 #include <mutex>
@@ -225,6 +224,12 @@ struct CheckedPair {
   bool boxes = false;  // both shapes are boxes
 };
 
+/// Distance of `point` from the line through the origin along `axis`.
+double from_axis(const Eigen::Vector3d& point, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d u = axis.normalized();
+  return (point - point.dot(u) * u).norm();
+}
+
 /// Lower bound of the distance between two bounded shapes: the largest gap between their
 /// bounding spheres or between the projections of their oriented boxes on the separating axis
 /// test's 15 axes (each axis normalised; cross products of edges within about 0.06 degrees of
@@ -336,8 +341,6 @@ struct CollisionWorld::Data {
   std::vector<CheckedPair> checked_pairs;
   std::vector<std::size_t> group_begin;
   Eigen::MatrixXd group_motion;
-  std::vector<std::size_t> sphere_first, sphere_second;  // per checked pair
-  Eigen::Matrix4Xd static_spheres;  // columns: centre and radius of the static partners' spheres
   std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;
 
   std::shared_ptr<const TriangleMesh> mesh_for(const Shape& shape) {
@@ -386,7 +389,6 @@ struct CollisionWorkspace::Impl {
     std::vector<Bound> bounds;
     Pose held_pose = Pose::Identity();
     Bound held_bound;
-    Eigen::Matrix4Xd spheres;  // centre and radius: moving elements, held object, static partners
     std::vector<double> clearance;     // per checked pair, a lower bound of its distance
     std::vector<signed char> level;  // of that bound: -1 inherited, 0 bounding spheres, 1 boxes and capsules, 2 FCL
     // Per group, a lower bound of the least distance of its pairs; `group_measured` when the
@@ -553,10 +555,6 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   // an element on frame k0 < k, only the joints of frames k0+1..k move it.
   const auto& frames = robot_.frames();
   const int tool = static_cast<int>(robot_.tool_frame());
-  auto from_axis = [](const Eigen::Vector3d& point, const Eigen::Vector3d& axis) {
-    const Eigen::Vector3d u = axis.normalized();
-    return (point - point.dot(u) * u).norm();
-  };
   // The element in the frame it follows: its bounding sphere and the corners of its box.
   struct Extent {
     Eigen::Vector3d centre;
@@ -568,10 +566,10 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
       for (const auto& c : corners) corner = std::max(corner, c.norm());
       return std::min(centre.norm() + radius, corner);
     }
-    double from(const Eigen::Vector3d& axis, const std::function<double(const Eigen::Vector3d&, const Eigen::Vector3d&)>& distance) const {
+    double from(const Eigen::Vector3d& axis) const {
       double corner = 0.0;
-      for (const auto& c : corners) corner = std::max(corner, distance(c, axis));
-      return std::min(distance(centre, axis) + radius, corner);
+      for (const auto& c : corners) corner = std::max(corner, from_axis(c, axis));
+      return std::min(from_axis(centre, axis) + radius, corner);
     }
   };
   auto extent = [](const Element& element, const Pose& offset) {
@@ -596,11 +594,9 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   // earlier one when it is the first movable joint after it (the distance stays the same).
   auto symmetric_about = [](const Element& element, const Pose& pose, const Eigen::Vector3d& axis) {
     if (!element.has_capsule || element.is_mesh()) return false;
-    const Eigen::Vector3d u = axis.normalized();
-    const Eigen::Vector3d centre = pose.translation();  // primitives are centred on their frame
-    if ((centre - centre.dot(u) * u).norm() > 1e-9) return false;
+    if (from_axis(pose.translation(), axis) > 1e-9) return false;  // primitives are centred on their frame
     if (std::holds_alternative<Sphere>(element.shape)) return true;
-    return (pose.linear() * Eigen::Vector3d::UnitZ()).cross(u).norm() < 1e-9;  // the cylinder's axis
+    return (pose.linear() * Eigen::Vector3d::UnitZ()).cross(axis.normalized()).norm() < 1e-9;  // the cylinder's axis
   };
   auto revolute = [&](int i) {
     const ChainFrame& chain = frames[static_cast<std::size_t>(i)];
@@ -640,7 +636,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
         const bool prismatic = robot_.joints()[static_cast<std::size_t>(chain.joint)].type == JointType::kPrismatic;
         double arm = 0.0;
         if (i == frame) {
-          arm = own.from(chain.axis, from_axis);
+          arm = own.from(chain.axis);
         } else {
           const Eigen::Vector3d next = frames[static_cast<std::size_t>(i + 1)].origin.translation();
           arm = from_axis(next, chain.axis) + travel(i + 1) + reach;
@@ -699,39 +695,14 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     d.checked_pairs.insert(d.checked_pairs.end(), grouped[g].begin(), grouped[g].end());
   }
   d.group_begin.push_back(d.checked_pairs.size());
-  // For the bounding-sphere gaps of every pair at once: the first element's slot in a node's
-  // sphere table (moving elements, then the held object) and the second's (moving elements,
-  // the held object, then the static partners' fixed spheres).
-  const std::size_t moving_count = d.moving.size();
-  std::vector<std::pair<Eigen::Vector3d, double>> statics;
   for (CheckedPair& pair : d.checked_pairs) {
     const Element& first = pair.first < 0 ? d.held : d.moving[static_cast<std::size_t>(pair.first)];
-    const Element* second = nullptr;
-    const Bound* fixed = nullptr;
-    switch (pair.kind) {
-      case CheckedPair::Kind::kObject:
-        second = &d.objects[static_cast<std::size_t>(pair.second)];
-        fixed = &d.object_bound[static_cast<std::size_t>(pair.second)];
-        break;
-      case CheckedPair::Kind::kBody:
-        second = &d.body[static_cast<std::size_t>(pair.second)];
-        fixed = &d.body_bound[static_cast<std::size_t>(pair.second)];
-        break;
-      case CheckedPair::Kind::kMoving: second = &d.moving[static_cast<std::size_t>(pair.second)]; break;
-    }
-    pair.boxes = !first.is_mesh() && !second->is_mesh() && std::holds_alternative<Box>(first.shape) &&
-                 std::holds_alternative<Box>(second->shape);
-    d.sphere_first.push_back(pair.first < 0 ? moving_count : static_cast<std::size_t>(pair.first));
-    if (fixed) {
-      d.sphere_second.push_back(moving_count + 1 + statics.size());
-      statics.emplace_back(fixed->centre, fixed->radius);
-    } else {
-      d.sphere_second.push_back(static_cast<std::size_t>(pair.second));
-    }
+    const Element& second = pair.kind == CheckedPair::Kind::kObject ? d.objects[static_cast<std::size_t>(pair.second)]
+                            : pair.kind == CheckedPair::Kind::kBody ? d.body[static_cast<std::size_t>(pair.second)]
+                                                                     : d.moving[static_cast<std::size_t>(pair.second)];
+    pair.boxes = !first.is_mesh() && !second.is_mesh() && std::holds_alternative<Box>(first.shape) &&
+                 std::holds_alternative<Box>(second.shape);
   }
-  d.static_spheres.resize(4, static_cast<Eigen::Index>(statics.size()));
-  for (std::size_t k = 0; k < statics.size(); ++k)
-    d.static_spheres.col(static_cast<Eigen::Index>(k)) << statics[k].first, statics[k].second;
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -942,22 +913,12 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
   // least per group.
   auto measure = [&](std::size_t slot) {
     Node& node = ws.nodes[slot];
-    const std::size_t moving_count = d.moving.size();
-    node.spheres.resize(4, static_cast<Eigen::Index>(moving_count + 1 + d.static_spheres.cols()));
-    for (std::size_t m = 0; m <= moving_count; ++m) {
-      const Bound& bound = m < moving_count ? node.bounds[m] : node.held_bound;
-      node.spheres.col(static_cast<Eigen::Index>(m)) << bound.centre, bound.radius;
-    }
-    node.spheres.rightCols(d.static_spheres.cols()) = d.static_spheres;
     for (std::size_t g = 0; g < group_count; ++g) {
       double least = std::numeric_limits<double>::infinity();
       for (std::size_t p = d.group_begin[g]; p < d.group_begin[g + 1]; ++p) {
-        const auto a = node.spheres.col(static_cast<Eigen::Index>(d.sphere_first[p]));
-        const auto b = node.spheres.col(static_cast<Eigen::Index>(d.sphere_second[p]));
-        const double gap = std::max((a.head<3>() - b.head<3>()).norm() - a[3] - b[3], 0.0);
-        node.clearance[p] = gap;
+        node.clearance[p] = sphere_gap(node, d.checked_pairs[p]);
         node.level[p] = 0;
-        least = std::min(least, gap);
+        least = std::min(least, node.clearance[p]);
       }
       node.group_clearance[g] = least;
       node.group_measured[g] = 1;

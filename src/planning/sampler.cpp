@@ -639,34 +639,18 @@ const char* sample_status_name(SampleStatus status) {
 bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajectory, const SegmentResolution& resolution,
                          std::string* why) {
   CollisionWorkspace workspace = world.make_workspace();
-  const auto& waypoints = trajectory.waypoints;
-  if (resolution.certified) {
-    auto waypoint_invalid = [&](std::size_t i) {
-      if (world.is_valid(waypoints[i].q, workspace)) return false;
-      if (why) *why = "waypoint " + std::to_string(i) + " is in collision or outside the limits";
-      return true;
-    };
-    if (waypoints.size() == 1) return !waypoint_invalid(0);
-    for (std::size_t i = 1; i < waypoints.size(); ++i) {
-      if (world.segment_is_valid(waypoints[i - 1].q, waypoints[i].q, resolution.joint, resolution.cartesian, workspace))
-        continue;
-      if (!waypoint_invalid(i - 1) && !waypoint_invalid(i) && why)
-        *why = "segment " + std::to_string(i - 1) + "-" + std::to_string(i) + " is in collision";
-      return false;
-    }
+  const auto& w = trajectory.waypoints;
+  auto waypoint_invalid = [&](std::size_t i) {
+    if (world.is_valid(w[i].q, workspace)) return false;
+    if (why) *why = "waypoint " + std::to_string(i) + " is in collision or outside the limits";
     return true;
-  }
-  // The farthest a point of the held object lies from its frame origin.
+  };
+  // The farthest a point of the held object lies from its frame origin (sampled check).
   const Eigen::AlignedBox3d held = world_bounds(world.scene().manipulated.shape, Pose::Identity());
   const double held_radius = held.isEmpty() ? 0.0 : held.min().cwiseAbs().cwiseMax(held.max().cwiseAbs()).norm();
   constexpr double kHandMargin = 0.1;  // fingers and palm beyond the tool frame
-  const auto& w = trajectory.waypoints;
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    if (!world.is_valid(w[i].q, workspace)) {
-      if (why) *why = "waypoint " + std::to_string(i) + " is in collision or outside the limits";
-      return false;
-    }
-    if (i == 0) continue;
+  // Segment i-1 to i at the spacing of `resolution`, its ends already valid.
+  auto sampled_segment_free = [&](std::size_t i) {
     const Eigen::VectorXd step = w[i].q - w[i - 1].q;
     // Motion between the segment's ends of the held object (its farthest point: translation
     // plus rotation times its radius), the hand (tool frame plus 10 cm) and the wrist and elbow.
@@ -679,12 +663,24 @@ bool trajectory_is_valid(const CollisionWorld& world, const Trajectory& trajecto
                                     (b.wrist - a.wrist).norm(), (b.elbow - a.elbow).norm()});
     const int pieces = static_cast<int>(std::max(std::ceil(step.cwiseAbs().maxCoeff() / resolution.joint),
                                                  std::ceil(motion / resolution.cartesian)));
-    for (int k = 1; k < pieces; ++k) {
-      const Eigen::VectorXd q = w[i - 1].q + (static_cast<double>(k) / pieces) * step;
-      if (!world.is_valid(q, workspace)) {
-        if (why) *why = "segment " + std::to_string(i - 1) + "-" + std::to_string(i) + " is in collision";
-        return false;
-      }
+    for (int k = 1; k < pieces; ++k)
+      if (!world.is_valid(w[i - 1].q + (static_cast<double>(k) / pieces) * step, workspace)) return false;
+    return true;
+  };
+  // The certified check tests a segment's ends itself; the sampled one before its interior.
+  if (!w.empty() && (w.size() == 1 || !resolution.certified) && waypoint_invalid(0)) return false;
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    bool free = false;
+    if (resolution.certified) {
+      free = world.segment_is_valid(w[i - 1].q, w[i].q, resolution.joint, resolution.cartesian, workspace);
+      if (!free && (waypoint_invalid(i - 1) || waypoint_invalid(i))) return false;
+    } else {
+      if (waypoint_invalid(i)) return false;
+      free = sampled_segment_free(i);
+    }
+    if (!free) {
+      if (why) *why = "segment " + std::to_string(i - 1) + "-" + std::to_string(i) + " is in collision";
+      return false;
     }
   }
   return true;

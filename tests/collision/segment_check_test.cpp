@@ -29,12 +29,15 @@ constexpr const char* kSweepArm = R"(<?xml version="1.0"?>
 constexpr double kBallRadius = 0.03;
 constexpr double kBallReach = 1.53;
 
-RobotModel sweep_robot() {
+/// A test arm from its URDF, its chain from `mount` to `tool`.
+RobotModel arm(const char* urdf, const char* source) {
   RobotLoadOptions options;
-  options.source = "sweep.urdf";
+  options.source = source;
   options.chain = ChainSpec{"mount", "tool"};
-  return RobotModel::from_urdf(kSweepArm, options);
+  return RobotModel::from_urdf(urdf, options);
 }
+
+RobotModel sweep_robot() { return arm(kSweepArm, "sweep.urdf"); }
 
 /// A floor 0.5 m below the arm and, when `gap` is given, a sphere of radius 1 cm at angle 0.1234
 /// rad in the ball's plane, `gap` (m) beyond the ball's circle (negative: it overlaps it).
@@ -169,12 +172,7 @@ constexpr const char* kSlideArm = R"(<?xml version="1.0"?>
   <joint name="tool_joint" type="fixed"><parent link="hand"/><child link="tool"/><origin xyz="0.2 0 0"/></joint>
 </robot>)";
 
-RobotModel slide_robot() {
-  RobotLoadOptions options;
-  options.source = "slide.urdf";
-  options.chain = ChainSpec{"mount", "tool"};
-  return RobotModel::from_urdf(kSlideArm, options);
-}
+RobotModel slide_robot() { return arm(kSlideArm, "slide.urdf"); }
 
 Scene slide_scene() {
   Scene scene = sweep_scene(std::nullopt);
@@ -227,10 +225,7 @@ constexpr const char* kDiscArm = R"(<?xml version="1.0"?>
 </robot>)";
 
 TEST(SegmentCheck, JointsAboutASymmetryAxisDoNotMoveAPair) {
-  RobotLoadOptions options;
-  options.source = "disc.urdf";
-  options.chain = ChainSpec{"mount", "tool"};
-  const RobotModel robot = RobotModel::from_urdf(kDiscArm, options);
+  const RobotModel robot = arm(kDiscArm, "disc.urdf");
   const CollisionWorld world(sweep_scene(std::nullopt), robot);
   // Spinning the paddle by 2 rad about the disc's axis keeps it 1.5 cm off the disc's face: no
   // configuration between the ends is needed (the floor and the held ball are far enough).
