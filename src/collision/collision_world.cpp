@@ -40,6 +40,10 @@ struct Element {
   bool has_capsule = false;
   Eigen::Vector3d capsule_a = Eigen::Vector3d::Zero(), capsule_b = Eigen::Vector3d::Zero();
   double capsule_radius = 0.0;
+  // Cylinders and spheres: the exact extent of their projections (support_gap).
+  bool round = false;
+  bool sphere = false;
+  double round_radius = 0.0, round_half_length = 0.0;
   bool is_mesh() const { return mesh != nullptr; }
 };
 
@@ -77,11 +81,17 @@ void set_local_bounds(Element& element) {
     element.capsule_a = Eigen::Vector3d(0.0, 0.0, -0.5 * cylinder->length);
     element.capsule_b = Eigen::Vector3d(0.0, 0.0, 0.5 * cylinder->length);
     element.capsule_radius = cylinder->radius;
+    element.round = true;
+    element.round_radius = cylinder->radius;
+    element.round_half_length = 0.5 * cylinder->length;
   } else if (const auto* sphere = std::get_if<Sphere>(&element.shape)) {
     element.box_half.setConstant(sphere->radius);
     element.radius = sphere->radius;
     element.has_capsule = true;
     element.capsule_radius = sphere->radius;
+    element.round = true;
+    element.sphere = true;
+    element.round_radius = sphere->radius;
   }
 }
 
@@ -263,6 +273,53 @@ double bound_gap(const Bound& a, const Bound& b) {
   return std::max(gap - 1e-9, 0.0);
 }
 
+/// Half the length of the projection of a bounded shape on the unit axis `n`, about its bound's
+/// centre: exact for boxes, cylinders and spheres; a mesh's is its box's.
+double half_extent(const Element& element, const Bound& bound, const Eigen::Vector3d& n) {
+  if (!element.round) {
+    return bound.half[0] * std::abs(bound.axes.col(0).dot(n)) + bound.half[1] * std::abs(bound.axes.col(1).dot(n)) +
+           bound.half[2] * std::abs(bound.axes.col(2).dot(n));
+  }
+  if (element.sphere) return element.round_radius;
+  const double along = std::abs(bound.axes.col(2).dot(n));
+  return element.round_half_length * along + element.round_radius * std::sqrt(std::max(0.0, 1.0 - along * along));
+}
+
+/// Lower bound of the distance between two bounded shapes, at least one of them a cylinder or
+/// a sphere, with the exact extents of the round shapes (their boxes' corners overstate them):
+/// the largest gap between their projections on the cylinders' axes, the line between their
+/// centres and its components across the cylinders' axes, then the other axes of the
+/// separating axis test (the boxes' axes and their cross products). Stops at the first axis
+/// whose gap exceeds `enough`. 0 when nothing separates them.
+double support_gap(const Element& ea, const Bound& a, const Element& eb, const Bound& b,
+                   double enough = std::numeric_limits<double>::infinity()) {
+  constexpr double kRounding = 1e-9;  // of the projections
+  const Eigen::Vector3d between = b.centre - a.centre;
+  double gap = 0.0;
+  auto along = [&](const Eigen::Vector3d& n) {
+    gap = std::max(gap, std::abs(between.dot(n)) - half_extent(ea, a, n) - half_extent(eb, b, n) - kRounding);
+    return gap > enough;
+  };
+  auto along_unnormalised = [&](const Eigen::Vector3d& v, double shortest) {
+    const double length = v.norm();
+    return length > shortest && along(v / length);
+  };
+  const bool cylinder_a = ea.round && !ea.sphere, cylinder_b = eb.round && !eb.sphere;
+  if (cylinder_a && along(a.axes.col(2))) return gap;
+  if (cylinder_b && along(b.axes.col(2))) return gap;
+  if (along_unnormalised(between, 1e-6)) return gap;
+  if (cylinder_a && along_unnormalised(between - between.dot(a.axes.col(2)) * a.axes.col(2), 1e-6)) return gap;
+  if (cylinder_b && along_unnormalised(between - between.dot(b.axes.col(2)) * b.axes.col(2), 1e-6)) return gap;
+  for (int i = 0; i < 3; ++i)
+    if ((!cylinder_a || i < 2) && along(a.axes.col(i))) return gap;
+  for (int j = 0; j < 3; ++j)
+    if ((!cylinder_b || j < 2) && along(b.axes.col(j))) return gap;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (along_unnormalised(a.axes.col(i).cross(b.axes.col(j)), 1e-3)) return gap;
+  return gap;
+}
+
 /// Distance between the segments [p1, q1] and [p2, q2]: the closest points by the usual
 /// clamped minimisation over the two segment parameters.
 double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
@@ -390,7 +447,8 @@ struct CollisionWorkspace::Impl {
     Pose held_pose = Pose::Identity();
     Bound held_bound;
     std::vector<double> clearance;     // per checked pair, a lower bound of its distance
-    std::vector<signed char> level;  // of that bound: -1 inherited, 0 bounding spheres, 1 boxes and capsules, 2 FCL
+    std::vector<signed char> level;  // of that bound: -1 inherited, 0 bounding spheres, 1 boxes and capsules,
+                                     // 2 exact projections of round shapes, 3 FCL
     // Per group, a lower bound of the least distance of its pairs; `group_measured` when the
     // pairs' clearances are lower bounds too (else they are unknown, at a segment end).
     std::vector<double> group_clearance;
@@ -790,7 +848,10 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   };
   // The bounds decide most pairs; FCL's narrow phase runs only for those they cannot.
   auto pair = [&](const Bound& ba, const Element& ea, const Bound& bb, const Element& eb, auto&& fcl_a, auto&& fcl_b) {
-    if (!overlap(ba, bb) || (options_.bounding_volume_tests && apart(ba, bb))) return;
+    if (!overlap(ba, bb)) return;
+    if (options_.bounding_volume_tests &&
+        (apart(ba, bb) || ((ea.round || eb.round) && support_gap(ea, ba, eb, bb, 1e-6) > 1e-6)))
+      return;
     const double depth = penetration(fcl_a(), fcl_b(), ea.is_mesh() || eb.is_mesh());
     if (depth > tol) {
       hit = true;
@@ -925,30 +986,37 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     }
   };
   // Raises the clearance of pair p at `node` (entry k of its arrays) by one level: the bounding
-  // spheres' gap, the oriented boxes' and capsules' gaps, then FCL's distance.
+  // spheres' gap, the oriented boxes' and capsules' gaps, the exact projections of cylinders
+  // and spheres (support_gap), then FCL's distance.
   auto refine = [&](Node& node, std::size_t k, std::size_t p) {
     const CheckedPair& pair = d.checked_pairs[p];
     double& clearance = node.clearance[k];
     signed char& level = node.level[k];
+    const Element& ea = first_element(pair);
+    const Element& eb = second_element(pair);
     if (level < 0) {
       level = 0;
       clearance = std::max(clearance, sphere_gap(node, pair));
       return;
     }
     if (level == 0) {
-      level = 1;
+      // Pairs without a round shape skip level 2 (their boxes are exact or hold a mesh).
+      level = ea.round || eb.round ? 1 : 2;
       double gap = bound_gap(first_bound(node, pair), second_bound(node, pair));
       // Two boxes that no axis of the separating axis test separates by more than about 1 nm
       // (less for the skipped near-parallel edge axes) are in contact or nearly so: FCL's
       // distance could not certify a stretch, which is sampled instead.
-      if (pair.boxes && gap <= 0.0) level = 2;
-      const Element& ea = first_element(pair);
-      const Element& eb = second_element(pair);
+      if (pair.boxes && gap <= 0.0) level = 3;
       if (ea.has_capsule && eb.has_capsule) gap = std::max(gap, capsule_gap(ea, first_pose(node, pair), eb, second_pose(node, pair)));
       clearance = std::max(clearance, gap);
       return;
     }
-    level = 2;
+    if (level == 1) {
+      level = 2;
+      clearance = std::max(clearance, support_gap(ea, first_bound(node, pair), eb, second_bound(node, pair)));
+      return;
+    }
+    level = 3;
     ++ws.counters.distance_queries;
     fcl::CollisionObjectd* first = nullptr;
     if (pair.first < 0) {
@@ -978,7 +1046,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
   auto certify = [&](Node& x, Node& y, std::size_t kx, std::size_t ky, std::size_t p, double moved) {
     while (x.clearance[kx] + y.clearance[ky] <= moved) {
       const int level = std::min(x.level[kx], y.level[ky]);
-      if (level == 2) return false;
+      if (level == 3) return false;
       if (x.level[kx] == level) refine(x, kx, p);
       if (y.level[ky] == level) refine(y, ky, p);
     }

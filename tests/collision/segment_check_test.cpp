@@ -1,6 +1,7 @@
 // CollisionWorld::segment_is_valid: certified straight joint-space motions, against dense
 // sampling and closed-form sphere geometry.
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -238,6 +239,74 @@ TEST(SegmentCheck, JointsAboutASymmetryAxisDoNotMoveAPair) {
   EXPECT_FALSE(world.is_valid(Eigen::Vector3d(0, 0, 1.5), ws));
   EXPECT_FALSE(world.segment_is_valid(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 3.0), 0.01, 0.002, ws));
   EXPECT_FALSE(world.segment_is_valid(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 3.0), 0.01, 0.002, ws));
+}
+
+/// A swing arm turning about z at 1 m above the floor, its link carrying `collision` (URDF).
+RobotModel swing_arm(const std::string& collision) {
+  const std::string urdf = R"(<?xml version="1.0"?>
+<robot name="swing">
+  <link name="root"/>
+  <link name="mount"/>
+  <link name="swinging"><collision>)" + collision + R"(</collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="swing" type="revolute"><parent link="mount"/><child link="swinging"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="swinging"/><child link="tool"/><origin xyz="0.5 0 -0.2"/></joint>
+</robot>)";
+  return arm(urdf.c_str(), "swing.urdf");
+}
+
+/// A disc (radius 0.125 m, 4 cm thick, its axis along y) centred at (0.5, y, 1), and a held ball
+/// of 1 cm far from it.
+Scene disc_scene(double y) {
+  Scene scene = sweep_scene(std::nullopt);
+  scene.manipulated.shape = Sphere{0.01};
+  scene.manipulated.grasp = at(0, 0, 0);
+  SceneObject disc;
+  disc.name = "disc";
+  disc.shape = Cylinder{0.125, 0.04};
+  disc.pose = at(0.5, y, 1.0);
+  disc.pose.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  scene.objects.push_back(disc);
+  return scene;
+}
+
+/// The verdict at swing 0 is `expected`, with the bounding-volume tests and with FCL alone.
+void expect_verdict(const RobotModel& robot, const Scene& scene, bool expected) {
+  CollisionOptions reference_options;
+  reference_options.bounding_volume_tests = false;
+  const CollisionWorld fast(scene, robot), reference(scene, robot, reference_options);
+  auto fast_ws = fast.make_workspace();
+  auto reference_ws = reference.make_workspace();
+  EXPECT_EQ(fast.is_valid(turn(0.0), fast_ws), expected);
+  EXPECT_EQ(reference.is_valid(turn(0.0), reference_ws), expected);
+}
+
+TEST(SegmentCheck, ExactExtentsOfRoundShapes) {
+  // A ring (radius 0.072 m, 2.5 cm thick, its axis vertical) turned by 45 degrees about its own
+  // axis, 0.5 m from the swing's axis: the PR2's upper-arm roll ring next to its shoulder disc.
+  // It spans y in [-0.072, 0.072]; its box reaches 0.102 m at 45 degrees.
+  const RobotModel ring = swing_arm(
+      R"(<origin xyz="0.5 0 0" rpy="0 0 0.7853981633974483"/><geometry><cylinder radius="0.072" length="0.025"/></geometry>)");
+  // 13 mm clear, as on the PR2: the ring's box reaches past the disc's face, and the shapes'
+  // bounding spheres and capsules overlap; the exact projections of the two cylinders on the
+  // disc's axis are 13 mm apart. A swing of 0.005 rad moves the ring by 2.5 mm and turns it by
+  // 0.005 rad: certified from the two ends alone, without an FCL distance query.
+  const CollisionWorld world(disc_scene(0.072 + 0.013 + 0.02), ring);
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.segment_is_valid(turn(0.0), turn(0.005), 0.01, 0.002, ws));
+  EXPECT_EQ(ws.segment_counters().configurations, 2u);
+  EXPECT_EQ(ws.segment_counters().distance_queries, 0u);
+  // Contact 0.5 mm deep, and 0.5 mm clear.
+  expect_verdict(ring, disc_scene(0.072 - 0.0005 + 0.02), false);
+  expect_verdict(ring, disc_scene(0.072 + 0.0005 + 0.02), true);
+  // A ball (radius 5 cm) whose own z axis lies along the disc's: its projection on every axis,
+  // that one included, is its radius.
+  const RobotModel ball = swing_arm(
+      R"(<origin xyz="0.5 0 0" rpy="1.5707963267948966 0 0"/><geometry><sphere radius="0.05"/></geometry>)");
+  expect_verdict(ball, disc_scene(0.05 - 0.0005 + 0.02), false);
+  expect_verdict(ball, disc_scene(0.05 + 0.0005 + 0.02), true);
 }
 
 TEST(SegmentCheck, AgreesWithDenseSamplingWithAPrismaticJoint) {
