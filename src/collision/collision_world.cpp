@@ -258,14 +258,16 @@ double bound_gap(const Bound& a, const Bound& b) {
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
-      // |a_i x b_j|, from the components the projection below uses; near-parallel edges
-      // (where rounding dominates) are skipped.
-      const double length = std::hypot(R(i1, j), R(i2, j));
-      if (length < 1e-3) continue;
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
       const double distance = std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j));
       const double ra = ha[i1] * Ra(i2, j) + ha[i2] * Ra(i1, j);
       const double rb = hb[j1] * Ra(i, j2) + hb[j2] * Ra(i, j1);
+      // An axis that does not separate cannot raise the result (at least 0) above 0.
+      if (distance - ra - rb <= 0.0) continue;
+      // |a_i x b_j|, from the components the projection uses; near-parallel edges (where
+      // rounding dominates) are skipped.
+      const double length = std::hypot(R(i1, j), R(i2, j));
+      if (length < 1e-3) continue;
       gap = std::max(gap, (distance - ra - rb) / length);
     }
   }
