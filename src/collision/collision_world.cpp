@@ -906,6 +906,19 @@ bool CollisionWorld::is_valid_with_frames(const Eigen::VectorXd& q, CollisionWor
   return robot_.within_limits(q) && !check(q, workspace, nullptr, true);
 }
 
+namespace {
+
+/// Moves `from`'s contents into `to` by swapping when their sizes match, else copies.
+template <typename T>
+void take(std::vector<T>& to, std::vector<T>& from) {
+  if (to.size() == from.size())
+    std::swap(to, from);
+  else
+    to = from;
+}
+
+}  // namespace
+
 bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::VectorXd& to, double max_joint_step,
                                       double max_relative_motion, CollisionWorkspace& workspace) const {
   if (!(max_joint_step > 0.0) || !(max_relative_motion > 0.0))
@@ -957,12 +970,20 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     if (ws.nodes.size() <= slot) ws.nodes.resize(slot + 1);
     Node& node = ws.nodes[slot];
     node.q = q;
-    node.poses = ws.poses;
-    node.bounds = ws.bounds;
+    // The query's poses and bounds are taken over (the next query overwrites every entry of
+    // the workspace's vectors, so the node's old ones can go there).
+    take(node.poses, ws.poses);
+    take(node.bounds, ws.bounds);
     node.held_pose = ws.held_pose;
     node.held_bound = ws.held_bound;
-    node.clearance.assign(pairs, 0.0);
-    node.level.assign(pairs, -1);
+    if (pairs == pair_count) {
+      // A segment end: `measure` sets the clearances and levels of a group before they are read.
+      node.clearance.resize(pairs);
+      node.level.resize(pairs);
+    } else {
+      node.clearance.assign(pairs, 0.0);
+      node.level.assign(pairs, -1);
+    }
     node.group_clearance.assign(group_count, 0.0);
     node.group_measured.assign(group_count, 0);
     return true;
@@ -1105,8 +1126,14 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     Node& full = ws.nodes[end];
     Node& view = ws.nodes[2 + end];
     view.q = full.q;
-    view.poses = full.poses;
-    view.bounds = full.bounds;
+    // The start's node is not needed again (the end's is kept for the next segment).
+    if (end == 0) {
+      std::swap(view.poses, full.poses);
+      std::swap(view.bounds, full.bounds);
+    } else {
+      view.poses = full.poses;
+      view.bounds = full.bounds;
+    }
     view.held_pose = full.held_pose;
     view.held_bound = full.held_bound;
     view.clearance.resize(count);
