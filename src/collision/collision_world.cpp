@@ -283,8 +283,10 @@ double half_extent(const Element& element, const Bound& bound, const Eigen::Vect
            bound.half[2] * std::abs(bound.axes.col(2).dot(n));
   }
   if (element.sphere) return element.round_radius;
-  const double along = std::abs(bound.axes.col(2).dot(n));
-  return element.round_half_length * along + element.round_radius * std::sqrt(std::max(0.0, 1.0 - along * along));
+  // The radial term from |a x n|, not sqrt(1 - (a . n)^2): the latter loses the sine of small
+  // angles (about 1e-8 rad and below) to rounding, which would overstate the gap.
+  const Eigen::Vector3d axis = bound.axes.col(2);
+  return element.round_half_length * std::abs(axis.dot(n)) + element.round_radius * axis.cross(n).norm();
 }
 
 /// Lower bound of the distance between two bounded shapes, at least one of them a cylinder or
@@ -964,7 +966,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
   };
   // Tests q and records, when valid, its poses and bounds in `slot`, with `pairs` clearances
   // (all checked pairs at a segment's ends, the active ones in between) not yet measured.
-  auto evaluate = [&](std::size_t slot, const Eigen::VectorXd& q, std::size_t pairs) {
+  auto evaluate = [&](std::size_t slot, const Eigen::VectorXd& q, std::size_t pairs, bool segment_end) {
     ++ws.counters.configurations;
     if (!is_valid(q, workspace)) return false;
     if (ws.nodes.size() <= slot) ws.nodes.resize(slot + 1);
@@ -976,7 +978,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     take(node.bounds, ws.bounds);
     node.held_pose = ws.held_pose;
     node.held_bound = ws.held_bound;
-    if (pairs == pair_count) {
+    if (segment_end) {
       // A segment end: `measure` sets the clearances and levels of a group before they are read.
       node.clearance.resize(pairs);
       node.level.resize(pairs);
@@ -1082,9 +1084,9 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
   ws.last_end_kept = false;
   if (from_kept)
     std::swap(ws.nodes[0], ws.nodes[1]);
-  else if (!evaluate(0, from, pair_count))
+  else if (!evaluate(0, from, pair_count, true))
     return false;
-  if (!evaluate(1, to, pair_count)) return false;
+  if (!evaluate(1, to, pair_count, true)) return false;
 
   // Pairs certified over the whole segment are certified over every part of it (the clearances
   // in between are at least those at the ends less the motion since): only the others, the
@@ -1157,7 +1159,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     }
     if (!split) continue;
     const std::size_t middle = next_slot++;
-    if (!evaluate(middle, 0.5 * (ws.nodes[a].q + ws.nodes[b].q), count)) return false;
+    if (!evaluate(middle, 0.5 * (ws.nodes[a].q + ws.nodes[b].q), count, false)) return false;
     // The middle inherits the larger of its neighbours' clearances less half the motion.
     Node& m = ws.nodes[middle];
     const Node& left = ws.nodes[a];

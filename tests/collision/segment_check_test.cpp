@@ -309,6 +309,36 @@ TEST(SegmentCheck, ExactExtentsOfRoundShapes) {
   expect_verdict(ball, disc_scene(0.05 + 0.0005 + 0.02), true);
 }
 
+/// A 10 cm cube turned by 45 degrees about z at (0.5, y + 0.05 sqrt 2, 1): one of its vertical
+/// edges lies on the line x = 0.5 at `y`, facing the ring's side.
+Scene edge_scene(double y) {
+  Scene scene = disc_scene(1.0);
+  scene.objects.pop_back();
+  SceneObject cube;
+  cube.name = "cube";
+  cube.shape = Box{Eigen::Vector3d(0.1, 0.1, 0.1)};
+  cube.pose = at(0.5, y + 0.05 * std::sqrt(2.0), 1.0);
+  cube.pose.linear() = Eigen::AngleAxisd(std::numbers::pi / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  scene.objects.push_back(cube);
+  return scene;
+}
+
+TEST(SegmentCheck, ExactExtentOfACylinderOnTheLineBetweenCentres) {
+  // The ring (as above) and a cube's edge: no axis of the two boxes separates them when the
+  // edge is 13 mm from the ring (the ring's box reaches 0.102 m along y), and neither does the
+  // ring's axis; the line between the centres (along y, also its component across the ring's
+  // axis) does.
+  const RobotModel ring = swing_arm(
+      R"(<origin xyz="0.5 0 0" rpy="0 0 0.7853981633974483"/><geometry><cylinder radius="0.072" length="0.025"/></geometry>)");
+  const CollisionWorld world(edge_scene(0.072 + 0.013), ring);
+  auto ws = world.make_workspace();
+  EXPECT_TRUE(world.segment_is_valid(turn(0.0), turn(0.005), 0.01, 0.002, ws));
+  EXPECT_EQ(ws.segment_counters().configurations, 2u);
+  EXPECT_EQ(ws.segment_counters().distance_queries, 0u);
+  expect_verdict(ring, edge_scene(0.072 - 0.0005), false);
+  expect_verdict(ring, edge_scene(0.072 + 0.0005), true);
+}
+
 TEST(SegmentCheck, AgreesWithDenseSamplingWithAPrismaticJoint) {
   const RobotModel robot = slide_robot();
   Scene scene = slide_scene();
