@@ -381,6 +381,8 @@ window.coactive = {
   setPlaying: (playing) => view.setPlaying(playing),
   /// The task's objects and the held object as drawn: [{name, type, held, drawn, min, max}].
   sceneObjects: () => view.describeScene(),
+  /// The point the camera orbits: [x, y, z].
+  cameraTarget: () => view.orbit.target.toArray(),
 };
 
 async function start() {

@@ -374,11 +374,25 @@ export class View {
     const goal = this.shapeObject(held.shape, new THREE.MeshBasicMaterial({ color: '#2e7d32', wireframe: true }), held.name);
     applyPose(goal, held.goal);
     this.sceneGroup.add(goal);
-    const table = (sceneJson.objects || []).find((o) => o.name === sceneJson.table);
+    const table = this.sceneGroup.children.find((child) => sceneJson.table && child.userData.sceneObject === sceneJson.table);
     if (table) {
-      this.orbit.target.copy(toVector(table.pose.position)).add(new THREE.Vector3(0, 0, shapeHeight(table.shape) / 2));
-      this.orbit.update();
+      this.aimAtTop(table);
+      // A mesh table is measured once its file is drawn.
+      if (table.userData.drawn === 'loading')
+        table.userData.ready.then((bounds) => {
+          if (bounds && table.parent === this.sceneGroup) this.aimAtTop(table);
+        });
     }
+  }
+
+  /// Points the camera at the middle of the top of a drawn object's world bounds.
+  aimAtTop(object) {
+    object.updateMatrixWorld(true);
+    const bounds = new THREE.Box3().setFromObject(object);
+    if (bounds.isEmpty()) return;
+    const centre = bounds.getCenter(new THREE.Vector3());
+    this.orbit.target.set(centre.x, centre.y, bounds.max.z);
+    this.orbit.update();
   }
 
   /// Loads the robot's URDF (meshes through the server's mesh route) unless it is loaded.

@@ -194,6 +194,11 @@ try {
     check(near(bowl.min[axis], bowlPosition[axis] - half[axis]) && near(bowl.max[axis], bowlPosition[axis] + half[axis]),
       `the bowl spans ${bowlPosition[axis]} ± ${half[axis]} along axis ${axis} (${bowl.min[axis]}..${bowl.max[axis]})`);
   }
+  // The camera orbits the middle of the table's top, from its drawn bounds.
+  const table = scene.objects.find((o) => o.name === scene.table);
+  const tableTop = [table.pose.position[0], table.pose.position[1], table.pose.position[2] + table.shape.size[2] / 2];
+  const target = await page.evaluate(() => window.coactive.cameraTarget());
+  check(target.every((v, i) => Math.abs(v - tableTop[i]) < 1e-6), `the camera orbits the table's top ${tableTop} (${target})`);
   check(!(await page.locator('#error').isVisible()), 'no error banner on load');
 
   // Prefer the second candidate: the ranking changes and the re-rank event is stored.
