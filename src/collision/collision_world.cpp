@@ -435,7 +435,9 @@ struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> moving;
   std::unique_ptr<fcl::CollisionObjectd> held;
   // Configuration queries: world poses and bounds of the moving elements and the held object;
-  // the FCL objects get their transforms only when a pair reaches the narrow phase.
+  // the FCL objects get their transforms only when a pair reaches the narrow phase. Only
+  // `check` reads `poses` and `bounds`, after writing every entry: the segment check takes
+  // them over after each query and leaves other vectors of the same size in their place.
   std::vector<Pose> poses;
   std::vector<Bound> bounds;
   std::vector<char> placed;
@@ -443,7 +445,9 @@ struct CollisionWorkspace::Impl {
   Bound held_bound;
   bool held_placed = false;
   // Segment checks: the configurations tested on the current segment (slot 0 and 1 are its
-  // ends), with their element poses and a lower bound of each checked pair's distance.
+  // ends), with their element poses and a lower bound of each checked pair's distance. Once
+  // the halving starts, slot 0's poses and bounds have moved to slot 2 (slot 1 stays whole:
+  // it is the next segment's start).
   struct SegmentNode {
     Eigen::VectorXd q;
     std::vector<Pose> poses;
