@@ -35,15 +35,14 @@ struct Element {
   Eigen::Vector3d box_centre = Eigen::Vector3d::Zero();
   Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
   double radius = 0.0;
-  // Cylinders and spheres: the capsule holding the shape (its axis segment in the shape's own
-  // frame and its radius), for cheap lower bounds of distances.
-  bool has_capsule = false;
-  Eigen::Vector3d capsule_a = Eigen::Vector3d::Zero(), capsule_b = Eigen::Vector3d::Zero();
-  double capsule_radius = 0.0;
-  // Cylinders and spheres: the exact extent of their projections (support_gap).
+  // Cylinders and spheres (`round`): the capsule holding the shape (its axis segment in the
+  // shape's own frame, from -half_length to +half_length along z, and its radius), for cheap
+  // lower bounds of distances (capsule_gap) and the exact extent of projections (support_gap).
   bool round = false;
   bool sphere = false;
-  double round_radius = 0.0, round_half_length = 0.0;
+  double half_length = 0.0;  // 0 for a sphere
+  Eigen::Vector3d capsule_a = Eigen::Vector3d::Zero(), capsule_b = Eigen::Vector3d::Zero();
+  double capsule_radius = 0.0;
   bool is_mesh() const { return mesh != nullptr; }
 };
 
@@ -77,21 +76,17 @@ void set_local_bounds(Element& element) {
   } else if (const auto* cylinder = std::get_if<Cylinder>(&element.shape)) {
     element.box_half = Eigen::Vector3d(cylinder->radius, cylinder->radius, 0.5 * cylinder->length);
     element.radius = std::hypot(cylinder->radius, 0.5 * cylinder->length);
-    element.has_capsule = true;
-    element.capsule_a = Eigen::Vector3d(0.0, 0.0, -0.5 * cylinder->length);
-    element.capsule_b = Eigen::Vector3d(0.0, 0.0, 0.5 * cylinder->length);
-    element.capsule_radius = cylinder->radius;
     element.round = true;
-    element.round_radius = cylinder->radius;
-    element.round_half_length = 0.5 * cylinder->length;
+    element.half_length = 0.5 * cylinder->length;
+    element.capsule_a = Eigen::Vector3d(0.0, 0.0, -element.half_length);
+    element.capsule_b = Eigen::Vector3d(0.0, 0.0, element.half_length);
+    element.capsule_radius = cylinder->radius;
   } else if (const auto* sphere = std::get_if<Sphere>(&element.shape)) {
     element.box_half.setConstant(sphere->radius);
     element.radius = sphere->radius;
-    element.has_capsule = true;
-    element.capsule_radius = sphere->radius;
     element.round = true;
     element.sphere = true;
-    element.round_radius = sphere->radius;
+    element.capsule_radius = sphere->radius;
   }
 }
 
@@ -110,44 +105,6 @@ void place(const Element& element, const Pose& pose, Bound& bound) {
 inline bool overlap(const Bound& a, const Bound& b) {
   return a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] && a.lo[2] <= b.hi[2] &&
          b.lo[2] <= a.hi[2];
-}
-
-/// True when the two bounds are certainly apart: their bounding spheres, or their oriented
-/// boxes by the separating axis test (the 15 axes of two boxes), are separated by more than
-/// 1e-6 m. Then the shapes inside them cannot be in contact, and FCL is not asked. The
-/// absolute rotation terms are padded by 1e-9 so that near-parallel edges, whose cross
-/// products are nearly zero, never separate falsely.
-bool apart(const Bound& a, const Bound& b) {
-  constexpr double kMargin = 1e-6;
-  constexpr double kPad = 1e-9;
-  const Eigen::Vector3d between = b.centre - a.centre;
-  const double reach = a.radius + b.radius + kMargin;
-  if (between.squaredNorm() > reach * reach) return true;
-  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;  // b's axes in a's frame
-  const Eigen::Vector3d t = a.axes.transpose() * between;
-  Eigen::Matrix3d Ra;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) Ra(i, j) = std::abs(R(i, j)) + kPad;
-  const Eigen::Vector3d& ha = a.half;
-  const Eigen::Vector3d& hb = b.half;
-  for (int i = 0; i < 3; ++i)
-    if (std::abs(t[i]) > ha[i] + Ra(i, 0) * hb[0] + Ra(i, 1) * hb[1] + Ra(i, 2) * hb[2] + kMargin) return true;
-  for (int j = 0; j < 3; ++j)
-    if (std::abs(t[0] * R(0, j) + t[1] * R(1, j) + t[2] * R(2, j)) >
-        ha[0] * Ra(0, j) + ha[1] * Ra(1, j) + ha[2] * Ra(2, j) + hb[j] + kMargin)
-      return true;
-  // Axes a_i x b_j.
-  for (int i = 0; i < 3; ++i) {
-    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
-    for (int j = 0; j < 3; ++j) {
-      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-      const double distance = std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j));
-      const double ra = ha[i1] * Ra(i2, j) + ha[i2] * Ra(i1, j);
-      const double rb = hb[j1] * Ra(i, j2) + hb[j2] * Ra(i, j1);
-      if (distance > ra + rb + kMargin) return true;
-    }
-  }
-  return false;
 }
 
 fcl::Transform3d to_fcl(const Pose& pose) {
@@ -243,18 +200,26 @@ double from_axis(const Eigen::Vector3d& point, const Eigen::Vector3d& axis) {
 /// Lower bound of the distance between two bounded shapes: the largest gap between their
 /// bounding spheres or between the projections of their oriented boxes on the separating axis
 /// test's 15 axes (each axis normalised; cross products of edges within about 0.06 degrees of
-/// parallel are skipped).
-/// 0 when nothing separates them.
-double bound_gap(const Bound& a, const Bound& b) {
+/// parallel are skipped), less 1 nm of rounding. Stops at the first test whose gap exceeds
+/// `enough`. 0 when nothing separates them.
+double bound_gap(const Bound& a, const Bound& b, double enough = std::numeric_limits<double>::infinity()) {
+  constexpr double kRounding = 1e-9;
   const Eigen::Vector3d between = b.centre - a.centre;
-  double gap = between.norm() - a.radius - b.radius;
-  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;
+  double gap = between.norm() - a.radius - b.radius - kRounding;
+  if (gap > enough) return gap;
+  const Eigen::Matrix3d R = a.axes.transpose() * b.axes;  // b's axes in a's frame
   const Eigen::Vector3d t = a.axes.transpose() * between;
   const Eigen::Matrix3d Ra = R.cwiseAbs();
   const Eigen::Vector3d& ha = a.half;
   const Eigen::Vector3d& hb = b.half;
-  for (int i = 0; i < 3; ++i) gap = std::max(gap, std::abs(t[i]) - ha[i] - Ra.row(i).dot(hb));
-  for (int j = 0; j < 3; ++j) gap = std::max(gap, std::abs(t.dot(R.col(j))) - ha.dot(Ra.col(j)) - hb[j]);
+  auto raise = [&](double candidate) {
+    gap = std::max(gap, candidate - kRounding);
+    return gap > enough;
+  };
+  for (int i = 0; i < 3; ++i)
+    if (raise(std::abs(t[i]) - ha[i] - Ra.row(i).dot(hb))) return gap;
+  for (int j = 0; j < 3; ++j)
+    if (raise(std::abs(t.dot(R.col(j))) - ha.dot(Ra.col(j)) - hb[j])) return gap;
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
@@ -268,11 +233,17 @@ double bound_gap(const Bound& a, const Bound& b) {
       // rounding dominates) are skipped.
       const double length = std::hypot(R(i1, j), R(i2, j));
       if (length < 1e-3) continue;
-      gap = std::max(gap, (distance - ra - rb) / length);
+      if (raise((distance - ra - rb) / length)) return gap;
     }
   }
-  // Less 1 nm of rounding in the projections.
-  return std::max(gap - 1e-9, 0.0);
+  return std::max(gap, 0.0);
+}
+
+/// True when the two bounds are certainly apart: bound_gap finds them more than 1e-6 m apart.
+/// Then the shapes inside them cannot be in contact, and FCL is not asked.
+bool apart(const Bound& a, const Bound& b) {
+  constexpr double kMargin = 1e-6;
+  return bound_gap(a, b, kMargin) > kMargin;
 }
 
 /// Half the length of the projection of a bounded shape on the unit axis `n`, about its bound's
@@ -282,11 +253,11 @@ double half_extent(const Element& element, const Bound& bound, const Eigen::Vect
     return bound.half[0] * std::abs(bound.axes.col(0).dot(n)) + bound.half[1] * std::abs(bound.axes.col(1).dot(n)) +
            bound.half[2] * std::abs(bound.axes.col(2).dot(n));
   }
-  if (element.sphere) return element.round_radius;
+  if (element.sphere) return element.capsule_radius;
   // The radial term from |a x n|, not sqrt(1 - (a . n)^2): the latter loses the sine of small
   // angles (about 1e-8 rad and below) to rounding, which would overstate the gap.
   const Eigen::Vector3d axis = bound.axes.col(2);
-  return element.round_half_length * std::abs(axis.dot(n)) + element.round_radius * axis.cross(n).norm();
+  return element.half_length * std::abs(axis.dot(n)) + element.capsule_radius * axis.cross(n).norm();
 }
 
 /// Lower bound of the distance between two bounded shapes, at least one of them a cylinder or
@@ -659,7 +630,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   // same), and a revolute joint turning the pair's later element about a symmetry axis of the
   // earlier one when it is the first movable joint after it (the distance stays the same).
   auto symmetric_about = [](const Element& element, const Pose& pose, const Eigen::Vector3d& axis) {
-    if (!element.has_capsule || element.is_mesh()) return false;
+    if (!element.round || element.is_mesh()) return false;
     if (from_axis(pose.translation(), axis) > 1e-9) return false;  // primitives are centred on their frame
     if (std::holds_alternative<Sphere>(element.shape)) return true;
     return (pose.linear() * Eigen::Vector3d::UnitZ()).cross(axis.normalized()).norm() < 1e-9;  // the cylinder's axis
@@ -1036,7 +1007,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
       // (less for the skipped near-parallel edge axes) are in contact or nearly so: FCL's
       // distance could not certify a stretch, which is sampled instead.
       if (pair.boxes && gap <= 0.0) level = 3;
-      if (ea.has_capsule && eb.has_capsule) gap = std::max(gap, capsule_gap(ea, first_pose(node, pair), eb, second_pose(node, pair)));
+      if (ea.round && eb.round) gap = std::max(gap, capsule_gap(ea, first_pose(node, pair), eb, second_pose(node, pair)));
       clearance = std::max(clearance, gap);
       return;
     }
