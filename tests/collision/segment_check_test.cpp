@@ -2,6 +2,7 @@
 // sampling and closed-form sphere geometry.
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -12,20 +13,6 @@ namespace coactive {
 namespace {
 
 using testing::at;
-
-// One link of 1.5 m turning about z on a mount 1 m above the floor; the held ball (radius
-// 0.03) is 1.53 m from the axis, in the plane z = 1.
-constexpr const char* kSweepArm = R"(<?xml version="1.0"?>
-<robot name="sweep">
-  <link name="root"/>
-  <link name="mount"/>
-  <link name="arm"><collision><origin xyz="0.75 0 0"/><geometry><box size="1.4 0.04 0.04"/></geometry></collision></link>
-  <link name="tool"/>
-  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
-  <joint name="turn" type="revolute"><parent link="mount"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="tool_joint" type="fixed"><parent link="arm"/><child link="tool"/><origin xyz="1.5 0 0"/></joint>
-</robot>)";
 
 constexpr double kBallRadius = 0.03;
 constexpr double kBallReach = 1.53;
@@ -38,7 +25,27 @@ RobotModel arm(const char* urdf, const char* source) {
   return RobotModel::from_urdf(urdf, options);
 }
 
-RobotModel sweep_robot() { return arm(kSweepArm, "sweep.urdf"); }
+/// One link turning about z (joint `turn`, -3 to 3 rad) on a mount 1 m above the floor, with
+/// `collision` (URDF) and its tool frame at `tool` (xyz) in the link's frame.
+RobotModel turning_arm(const std::string& collision, const std::string& tool) {
+  const std::string urdf = R"(<?xml version="1.0"?>
+<robot name="turning">
+  <link name="root"/>
+  <link name="mount"/>
+  <link name="arm"><collision>)" + collision + R"(</collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="turn" type="revolute"><parent link="mount"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="arm"/><child link="tool"/><origin xyz=")" + tool + R"("/></joint>
+</robot>)";
+  return arm(urdf.c_str(), "turning.urdf");
+}
+
+// One link of 1.5 m; the held ball (radius 0.03) is 1.53 m from the axis, in the plane z = 1.
+RobotModel sweep_robot() {
+  return turning_arm(R"(<origin xyz="0.75 0 0"/><geometry><box size="1.4 0.04 0.04"/></geometry>)", "1.5 0 0");
+}
 
 /// A floor 0.5 m below the arm and, when `gap` is given, a sphere of radius 1 cm at angle 0.1234
 /// rad in the ball's plane, `gap` (m) beyond the ball's circle (negative: it overlaps it).
@@ -241,22 +248,6 @@ TEST(SegmentCheck, JointsAboutASymmetryAxisDoNotMoveAPair) {
   EXPECT_FALSE(world.segment_is_valid(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1, 3.0), 0.01, 0.002, ws));
 }
 
-/// A swing arm turning about z at 1 m above the floor, its link carrying `collision` (URDF).
-RobotModel swing_arm(const std::string& collision) {
-  const std::string urdf = R"(<?xml version="1.0"?>
-<robot name="swing">
-  <link name="root"/>
-  <link name="mount"/>
-  <link name="swinging"><collision>)" + collision + R"(</collision></link>
-  <link name="tool"/>
-  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
-  <joint name="swing" type="revolute"><parent link="mount"/><child link="swinging"/><axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-  <joint name="tool_joint" type="fixed"><parent link="swinging"/><child link="tool"/><origin xyz="0.5 0 -0.2"/></joint>
-</robot>)";
-  return arm(urdf.c_str(), "swing.urdf");
-}
-
 /// A disc (radius 0.125 m, 4 cm thick, its axis along y) centred at (0.5, y, 1), and a held ball
 /// of 1 cm far from it.
 Scene disc_scene(double y) {
@@ -272,7 +263,7 @@ Scene disc_scene(double y) {
   return scene;
 }
 
-/// The verdict at swing 0 is `expected`, with the bounding-volume tests and with FCL alone.
+/// The verdict at turn 0 is `expected`, with the bounding-volume tests and with FCL alone.
 void expect_verdict(const RobotModel& robot, const Scene& scene, bool expected) {
   CollisionOptions reference_options;
   reference_options.bounding_volume_tests = false;
@@ -285,14 +276,15 @@ void expect_verdict(const RobotModel& robot, const Scene& scene, bool expected) 
 
 TEST(SegmentCheck, ExactExtentsOfRoundShapes) {
   // A ring (radius 0.072 m, 2.5 cm thick, its axis vertical) turned by 45 degrees about its own
-  // axis, 0.5 m from the swing's axis: the PR2's upper-arm roll ring next to its shoulder disc.
+  // axis, 0.5 m from the turn's axis: the PR2's upper-arm roll ring next to its shoulder disc.
   // It spans y in [-0.072, 0.072]; its box reaches 0.102 m at 45 degrees.
-  const RobotModel ring = swing_arm(
-      R"(<origin xyz="0.5 0 0" rpy="0 0 0.7853981633974483"/><geometry><cylinder radius="0.072" length="0.025"/></geometry>)");
+  const RobotModel ring = turning_arm(
+      R"(<origin xyz="0.5 0 0" rpy="0 0 0.7853981633974483"/><geometry><cylinder radius="0.072" length="0.025"/></geometry>)",
+      "0.5 0 -0.2");
   // 13 mm clear, as on the PR2: the ring's box reaches past the disc's face, and the shapes'
   // bounding spheres and capsules overlap; the exact projections of the two cylinders on the
-  // disc's axis are 13 mm apart. A swing of 0.005 rad moves the ring by 2.5 mm and turns it by
-  // 0.005 rad: certified from the two ends alone, without an FCL distance query.
+  // disc's axis are 13 mm apart. A turn of 0.005 rad moves the ring's centre by 2.5 mm (its far
+  // rim by 2.9 mm): certified from the two ends alone, without an FCL distance query.
   const CollisionWorld world(disc_scene(0.072 + 0.013 + 0.02), ring);
   auto ws = world.make_workspace();
   EXPECT_TRUE(world.segment_is_valid(turn(0.0), turn(0.005), 0.01, 0.002, ws));
@@ -303,8 +295,8 @@ TEST(SegmentCheck, ExactExtentsOfRoundShapes) {
   expect_verdict(ring, disc_scene(0.072 + 0.0005 + 0.02), true);
   // A ball (radius 5 cm) whose own z axis lies along the disc's: its projection on every axis,
   // that one included, is its radius.
-  const RobotModel ball = swing_arm(
-      R"(<origin xyz="0.5 0 0" rpy="1.5707963267948966 0 0"/><geometry><sphere radius="0.05"/></geometry>)");
+  const RobotModel ball = turning_arm(
+      R"(<origin xyz="0.5 0 0" rpy="1.5707963267948966 0 0"/><geometry><sphere radius="0.05"/></geometry>)", "0.5 0 -0.2");
   expect_verdict(ball, disc_scene(0.05 - 0.0005 + 0.02), false);
   expect_verdict(ball, disc_scene(0.05 + 0.0005 + 0.02), true);
 }
@@ -328,8 +320,9 @@ TEST(SegmentCheck, ExactExtentOfACylinderOnTheLineBetweenCentres) {
   // edge is 13 mm from the ring (the ring's box reaches 0.102 m along y), and neither does the
   // ring's axis; the line between the centres (along y, also its component across the ring's
   // axis) does.
-  const RobotModel ring = swing_arm(
-      R"(<origin xyz="0.5 0 0" rpy="0 0 0.7853981633974483"/><geometry><cylinder radius="0.072" length="0.025"/></geometry>)");
+  const RobotModel ring = turning_arm(
+      R"(<origin xyz="0.5 0 0" rpy="0 0 0.7853981633974483"/><geometry><cylinder radius="0.072" length="0.025"/></geometry>)",
+      "0.5 0 -0.2");
   const CollisionWorld world(edge_scene(0.072 + 0.013), ring);
   auto ws = world.make_workspace();
   EXPECT_TRUE(world.segment_is_valid(turn(0.0), turn(0.005), 0.01, 0.002, ws));
