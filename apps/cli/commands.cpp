@@ -608,6 +608,7 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
       sampler.count = options.count;
       sampler.seed = options.seed + r;
       sampler.segment_resolution.certified = !options.sampled_segments;
+      sampler.diversity.level = !options.no_level;
       sampler.threads = 1;
       const SampleReport plain = plain_rrtconnect_trajectories(world, start, sampler, options.count);
       const SampleReport one = sample_trajectories(world, start, sampler);

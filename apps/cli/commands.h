@@ -54,6 +54,7 @@ struct BenchSampleOptions {
   std::size_t repeat = 3;
   std::uint64_t seed = 1;
   bool sampled_segments = false;  ///< both samplers' final check sampled, not certified
+  bool no_level = false;          ///< the diverse sampler without level candidates (method (d))
 };
 
 struct FeaturesCommandOptions {

@@ -123,6 +123,8 @@ int main(int argc, char** argv) {
   bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->check(kSeed)->capture_default_str();
   bench_sample->add_flag("--sampled-segments", bench_sample_options.sampled_segments,
                          "Both samplers' final check samples every segment instead of proving stretches free");
+  bench_sample->add_flag("--no-level", bench_sample_options.no_level,
+                         "The diverse sampler without level candidates (method (d)), to measure their cost");
 
   cli::BenchServeOptions bench_serve_options;
   CLI::App* bench_serve = bench->add_subcommand(

@@ -302,9 +302,19 @@ struct AttemptSpec {
   bool full_simplify = false;  // geometric baseline: shortcut to convergence, no virtual spheres
 };
 
+/// What an attempt sees of the run: the trajectories accepted before its round and, for each
+/// goal configuration, the straight joint-space path from the start with the index of the
+/// accepted trajectory it duplicates (-1 when none does).
+struct RoundView {
+  std::span<const Trajectory> accepted;
+  std::span<const Trajectory> direct;
+  std::span<const int> direct_taken;
+};
+
 Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, const std::vector<Eigen::VectorXd>& goals,
-                    std::span<const Trajectory> accepted, const SamplerOptions& options, const AttemptSpec& spec,
+                    const RoundView& view, const SamplerOptions& options, const AttemptSpec& spec,
                     Clock::time_point run_deadline) {
+  const std::span<const Trajectory> accepted = view.accepted;
   Rng rng(spec.seed);
   const DiversityOptions& div = options.diversity;
   nlohmann::json record = nlohmann::json::object();
@@ -381,6 +391,38 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
   } else if (spec.diversity) {
     for (std::size_t i = goal_order.size(); i > 1; --i) std::swap(goal_order[i - 1], goal_order[rng() % i]);
     goal_count = 1 + static_cast<std::size_t>(rng() % goals.size());
+  }
+
+  // The straight path to a goal is where smoothing ends whenever the attempt's spheres leave it
+  // open: once a trajectory near it is accepted, block it (a sphere on its object position at
+  // a waypoint in its middle 60%), or the attempt ends as that trajectory's near-duplicate.
+  if (spec.diversity && div.block_waypoints && !view.direct.empty()) {
+    nlohmann::json blocked = record.value("blocked_waypoints", nlohmann::json::array());
+    for (std::size_t i = 0; i < goal_count; ++i) {
+      const std::size_t g = goal_order[i];
+      if (view.direct_taken[g] < 0) continue;
+      const auto& waypoints = view.direct[g].waypoints;
+      auto open = [&] {
+        for (const Waypoint& w : waypoints)
+          for (const VirtualSphere& sphere : spheres)
+            for (const Eigen::Vector3d& p : {Eigen::Vector3d(w.object.translation()), Eigen::Vector3d(w.tool.translation()), w.wrist, w.elbow})
+              if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return false;
+        return true;
+      };
+      const std::size_t lo = waypoints.size() / 5, hi = std::max(lo + 1, 4 * waypoints.size() / 5);
+      for (int tries = 0; tries < 10 && open(); ++tries) {
+        const std::size_t index = lo + static_cast<std::size_t>(rng() % (hi - lo));
+        const Eigen::Vector3d c = waypoints[index].object.translation();
+        const double r = uniform(rng, div.obstacle_radius_min, div.obstacle_radius_max);
+        if (!clear_of_endpoints(c, r)) continue;
+        spheres.push_back({c, r});
+        blocked.push_back({{"trajectory", accepted[static_cast<std::size_t>(view.direct_taken[g])].id},
+                           {"straight_to_goal", g},
+                           {"waypoint", index},
+                           {"radius", r}});
+      }
+    }
+    if (!blocked.empty()) record["blocked_waypoints"] = blocked;
   }
 
   // (d) level candidates: the band is the tolerance less a 10% margin for what the planner's
@@ -700,6 +742,9 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
   tbb::task_arena arena(static_cast<int>(threads));
   std::vector<Trajectory> accepted;
   accepted.reserve(options.count);
+  std::vector<Trajectory> direct;  // per goal configuration: the straight path from the start
+  for (const Eigen::VectorXd& goal : goals)
+    direct.push_back(make_trajectory(world, {start, goal}, options.waypoints, options.timing));
   if (progress) progress(0, options.count);
   while (accepted.size() < options.count && report.attempts < max_attempts) {
     if (Clock::now() > run_deadline) {
@@ -713,11 +758,16 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
     // after the count is reached are not run; a wave's results are the same as in a whole
     // round (the waves depend on the count alone, not on the thread count).
     const std::size_t visible = accepted.size();
+    std::vector<int> round_taken(direct.size(), -1);
+    for (std::size_t g = 0; g < direct.size(); ++g)
+      for (std::size_t i = 0; i < visible && round_taken[g] < 0; ++i)
+        if (object_path_distance(direct[g], accepted[i]) < options.diversity.min_separation)
+          round_taken[g] = static_cast<int>(i);
     std::size_t next = 0;
     while (next < n && accepted.size() < options.count) {
       const std::size_t wave = std::min(n - next, options.count - accepted.size());
       std::vector<Attempt> results(wave);
-      const std::span<const Trajectory> earlier(accepted.data(), visible);
+      const RoundView view{std::span<const Trajectory>(accepted.data(), visible), direct, round_taken};
       arena.execute([&] {
         tbb::parallel_for(std::size_t{0}, wave, [&](std::size_t k) {
           const std::size_t index = first + next + k;
@@ -725,7 +775,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
           spec.seed = derive_seed(options.seed, index);
           spec.planner = options.planner;
           spec.level = options.diversity.level && is_level_attempt(index, options.diversity.level_fraction);
-          results[k] = run_attempt(world, start, goals, earlier, options, spec, run_deadline);
+          results[k] = run_attempt(world, start, goals, view, options, spec, run_deadline);
         });
       });
       next += wave;

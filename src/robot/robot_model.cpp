@@ -484,20 +484,48 @@ std::optional<std::size_t> RobotModel::frame_index(const std::string& link) cons
   return std::nullopt;
 }
 
+namespace {
+
+// L <- L R(axis, angle) for the pose's rotation L, R the rotation about the unit `axis`. About
+// a coordinate axis (the usual case in URDF) two columns turn in their plane; any other axis
+// uses Rodrigues' formula L R = c L + s L [a]x + (1 - c) (L a) a^T.
+void rotate_about(Pose& pose, const Eigen::Vector3d& axis, double angle) {
+  auto linear = pose.linear();
+  const double s = std::sin(angle), c = std::cos(angle);
+  for (int k = 0; k < 3; ++k) {
+    if (axis[k] != 1.0 && axis[k] != -1.0) continue;
+    // Rotation about +-e_k: columns k+1 and k+2 (cyclic) turn in their plane.
+    const int u = (k + 1) % 3, v = (k + 2) % 3;
+    const double sk = axis[k] * s;
+    const Eigen::Vector3d cu = linear.col(u), cv = linear.col(v);
+    linear.col(u) = c * cu + sk * cv;
+    linear.col(v) = c * cv - sk * cu;
+    return;
+  }
+  const Eigen::Vector3d la = linear * axis;
+  Eigen::Matrix3d cross;
+  cross << 0, -axis.z(), axis.y(), axis.z(), 0, -axis.x(), -axis.y(), axis.x(), 0;
+  linear = c * linear + s * (linear * cross) + (1 - c) * la * axis.transpose();
+}
+
+}  // namespace
+
 void RobotModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Pose>& frames) const {
   frames.resize(frames_.size());
   frames[0] = chain_base_pose_;
   for (std::size_t i = 1; i < frames_.size(); ++i) {
     const ChainFrame& frame = frames_[i];
-    Pose pose = frames[i - 1] * frame.origin;
+    const Pose& parent = frames[i - 1];
+    Pose& pose = frames[i];
+    pose.translation() = parent.linear() * frame.origin.translation() + parent.translation();
+    pose.linear() = parent.linear() * frame.origin.linear();
     if (frame.joint >= 0) {
       const double value = q[frame.joint];
       if (joints_[static_cast<std::size_t>(frame.joint)].type == JointType::kPrismatic)
         pose.translation() += pose.linear() * (value * frame.axis);
       else
-        pose.linear() = pose.linear() * Eigen::AngleAxisd(value, frame.axis).toRotationMatrix();
+        rotate_about(pose, frame.axis, value);
     }
-    frames[i] = pose;
   }
 }
 

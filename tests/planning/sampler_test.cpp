@@ -144,6 +144,45 @@ TEST(Sampler, DiversityMethodsSpreadTheCandidates) {
   EXPECT_LT(2 * duplicates_diverse, duplicates_plain);
 }
 
+TEST(Sampler, StraightPathsAreBlockedOnceTaken) {
+  // Smoothing ends on the straight joint-space path to a goal whenever an attempt's spheres
+  // leave it open; once a trajectory near that path is accepted, attempts block it. Before they
+  // did, 27-28% of the attempts on both built-in scenes (seeds 1 to 3) ended as near-duplicates,
+  // almost all of the straight path; now about 4%.
+  for (const std::string name : {"default", "baxter-checkout"}) {
+    const Task task(builtin_scene(name));
+    std::size_t attempts = 0, duplicates = 0, straight_blocks = 0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      SamplerOptions options = fast_options(50);
+      options.seed = seed;
+      const SampleReport report = sample_trajectories(task.world, task.start(), options);
+      ASSERT_EQ(report.status, SampleStatus::kComplete) << name << " seed " << seed << ": " << report.message;
+      attempts += report.attempts;
+      duplicates += report.duplicates;
+      for (std::size_t i = 0; i < report.trajectories.size(); ++i) {
+        const nlohmann::json& record = report.trajectories[i].diversity;
+        if (!record.contains("blocked_waypoints")) continue;
+        for (const nlohmann::json& block : record["blocked_waypoints"]) {
+          if (!block.contains("straight_to_goal")) continue;
+          ++straight_blocks;
+          // The blocked straight path was taken by an earlier candidate.
+          const std::string taken = block["trajectory"];
+          bool earlier = false;
+          for (std::size_t j = 0; j < i; ++j) earlier = earlier || report.trajectories[j].id == taken;
+          EXPECT_TRUE(earlier) << name << " " << report.trajectories[i].id << " blocks " << taken;
+          EXPECT_LT(block["straight_to_goal"].get<std::size_t>(), report.goal_configurations);
+          EXPECT_GE(block["radius"].get<double>(), options.diversity.obstacle_radius_min);
+          EXPECT_LE(block["radius"].get<double>(), options.diversity.obstacle_radius_max);
+        }
+      }
+    }
+    std::printf("%s: %zu near-duplicates in %zu attempts, %zu straight paths blocked\n", name.c_str(), duplicates,
+                attempts, straight_blocks);
+    EXPECT_GT(straight_blocks, 0u) << name;
+    EXPECT_LT(10 * duplicates, attempts) << name;
+  }
+}
+
 TEST(Sampler, GeometricBaselineIsTheShortest) {
   const Task task(default_scene());
   const SamplerOptions options = fast_options(8);

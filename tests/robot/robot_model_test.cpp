@@ -123,6 +123,56 @@ TEST(RobotModel, KdlChainGivesTheSameFrames) {
   }
 }
 
+// Joint axes off the coordinate axes, negative ones and tilted joint origins, against KDL's own
+// forward kinematics of the same chain.
+constexpr const char* kSkewArm = R"(<?xml version="1.0"?>
+<robot name="skew">
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/>
+    <axis xyz="0.3 -0.5 0.8"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.2 0 0.1"/>
+    <axis xyz="0 0 -1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.1 0.1 0" rpy="-0.4 0 1.2"/>
+    <axis xyz="-1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="prismatic"><parent link="c"/><child link="d"/><origin xyz="0 0.2 0"/>
+    <axis xyz="0.6 0.8 0"/><limit lower="-0.2" upper="0.2" effort="1" velocity="1"/></joint>
+  <joint name="j5" type="continuous"><parent link="d"/><child link="e"/><origin xyz="0 0 0.15" rpy="0 -0.7 0"/>
+    <axis xyz="0 1 0"/></joint>
+  <joint name="j6" type="revolute"><parent link="e"/><child link="tip"/><origin xyz="0.05 0 0"/>
+    <axis xyz="2 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>)";
+
+TEST(RobotModel, SkewAxesMatchKdl) {
+  RobotLoadOptions options;
+  options.source = "skew.urdf";
+  options.chain = ChainSpec{"base", "tip"};
+  const RobotModel robot = RobotModel::from_urdf(kSkewArm, options);
+  ASSERT_EQ(robot.dof(), 6u);
+  const KDL::Chain chain = to_kdl_chain(robot);
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  Rng rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q = robot.random_configuration(rng);
+    KDL::JntArray joints(static_cast<unsigned int>(robot.dof()));
+    for (unsigned int j = 0; j < robot.dof(); ++j) joints(j) = q[j];
+    const auto frames = robot.forward_kinematics(q);
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      KDL::Frame segment;
+      ASSERT_GE(fk.JntToCart(joints, segment, static_cast<int>(i)), 0);
+      const Pose reference = robot.chain_base_pose() * to_pose(segment);
+      EXPECT_LT((reference.translation() - frames[i].translation()).norm(), 1e-12) << "frame " << i;
+      EXPECT_LT((reference.linear() - frames[i].linear()).norm(), 1e-12) << "frame " << i;
+      EXPECT_LT((frames[i].linear().transpose() * frames[i].linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    }
+  }
+  // j2 turns about -z: +90 degrees takes the next frame's x axis to -y of frame a.
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  q[1] = std::numbers::pi / 2;
+  const auto frames = robot.forward_kinematics(q);
+  const Eigen::Vector3d x_in_a = frames[1].linear().transpose() * frames[2].linear().col(0);
+  EXPECT_NEAR((x_in_a - Eigen::Vector3d(0, -1, 0)).norm(), 0, 1e-12);
+}
+
 TEST(RobotModel, BuiltInFramesAreTheVendors) {
   const RobotModel pr2 = RobotModel::load("pr2", "right");
   EXPECT_EQ(pr2.frames().front().link, "torso_lift_link");
