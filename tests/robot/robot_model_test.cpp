@@ -98,29 +98,32 @@ TEST(RobotModel, ContinuousJointsWrap) {
   EXPECT_NEAR(q[3], -std::numbers::pi + 0.5, 1e-12);
 }
 
-TEST(RobotModel, KdlChainGivesTheSameFrames) {
-  for (const std::string name : {"pr2", "baxter"}) {
-    for (const std::string arm : {"right", "left"}) {
-      const RobotModel robot = RobotModel::load(name, arm);
-      const KDL::Chain chain = to_kdl_chain(robot);
-      ASSERT_EQ(chain.getNrOfJoints(), robot.dof());
-      KDL::ChainFkSolverPos_recursive fk(chain);
-      Rng rng(11);
-      for (int trial = 0; trial < 100; ++trial) {
-        const Eigen::VectorXd q = robot.random_configuration(rng);
-        KDL::JntArray joints(static_cast<unsigned int>(robot.dof()));
-        for (unsigned int j = 0; j < robot.dof(); ++j) joints(j) = q[j];
-        const auto frames = robot.forward_kinematics(q);
-        for (std::size_t i = 1; i < frames.size(); ++i) {
-          KDL::Frame segment;
-          ASSERT_GE(fk.JntToCart(joints, segment, static_cast<int>(i)), 0);
-          const Pose reference = robot.chain_base_pose() * to_pose(segment);
-          EXPECT_LT((reference.translation() - frames[i].translation()).norm(), 1e-12) << name << " " << arm << " frame " << i;
-          EXPECT_LT((reference.linear() - frames[i].linear()).norm(), 1e-12);
-        }
-      }
+/// Every chain frame at `trials` random configurations against KDL's forward kinematics of
+/// the same chain (1e-12), and each rotation orthonormal.
+void expect_frames_match_kdl(const RobotModel& robot, std::uint64_t seed, int trials, const std::string& what) {
+  const KDL::Chain chain = to_kdl_chain(robot);
+  ASSERT_EQ(chain.getNrOfJoints(), robot.dof());
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  Rng rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    const Eigen::VectorXd q = robot.random_configuration(rng);
+    KDL::JntArray joints(static_cast<unsigned int>(robot.dof()));
+    for (unsigned int j = 0; j < robot.dof(); ++j) joints(j) = q[j];
+    const auto frames = robot.forward_kinematics(q);
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+      KDL::Frame segment;
+      ASSERT_GE(fk.JntToCart(joints, segment, static_cast<int>(i)), 0);
+      const Pose reference = robot.chain_base_pose() * to_pose(segment);
+      EXPECT_LT((reference.translation() - frames[i].translation()).norm(), 1e-12) << what << " frame " << i;
+      EXPECT_LT((reference.linear() - frames[i].linear()).norm(), 1e-12) << what << " frame " << i;
+      EXPECT_LT((frames[i].linear().transpose() * frames[i].linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
     }
   }
+}
+
+TEST(RobotModel, KdlChainGivesTheSameFrames) {
+  for (const std::string name : {"pr2", "baxter"})
+    for (const std::string arm : {"right", "left"}) expect_frames_match_kdl(RobotModel::load(name, arm), 11, 100, name + " " + arm);
 }
 
 // Joint axes off the coordinate axes, negative ones and tilted joint origins, against KDL's own
@@ -148,23 +151,7 @@ TEST(RobotModel, SkewAxesMatchKdl) {
   options.chain = ChainSpec{"base", "tip"};
   const RobotModel robot = RobotModel::from_urdf(kSkewArm, options);
   ASSERT_EQ(robot.dof(), 6u);
-  const KDL::Chain chain = to_kdl_chain(robot);
-  KDL::ChainFkSolverPos_recursive fk(chain);
-  Rng rng(5);
-  for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::VectorXd q = robot.random_configuration(rng);
-    KDL::JntArray joints(static_cast<unsigned int>(robot.dof()));
-    for (unsigned int j = 0; j < robot.dof(); ++j) joints(j) = q[j];
-    const auto frames = robot.forward_kinematics(q);
-    for (std::size_t i = 1; i < frames.size(); ++i) {
-      KDL::Frame segment;
-      ASSERT_GE(fk.JntToCart(joints, segment, static_cast<int>(i)), 0);
-      const Pose reference = robot.chain_base_pose() * to_pose(segment);
-      EXPECT_LT((reference.translation() - frames[i].translation()).norm(), 1e-12) << "frame " << i;
-      EXPECT_LT((reference.linear() - frames[i].linear()).norm(), 1e-12) << "frame " << i;
-      EXPECT_LT((frames[i].linear().transpose() * frames[i].linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
-    }
-  }
+  expect_frames_match_kdl(robot, 5, 200, "skew");
   // j2 turns about -z: +90 degrees takes the next frame's x axis to -y of frame a.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
   q[1] = std::numbers::pi / 2;
