@@ -493,9 +493,9 @@ void rotate_about(Pose& pose, const Eigen::Vector3d& axis, double angle) {
   auto linear = pose.linear();
   const double s = std::sin(angle), c = std::cos(angle);
   for (int k = 0; k < 3; ++k) {
-    if (axis[k] != 1.0 && axis[k] != -1.0) continue;
-    // Rotation about +-e_k: columns k+1 and k+2 (cyclic) turn in their plane.
+    // Rotation about exactly +-e_k: columns k+1 and k+2 (cyclic) turn in their plane.
     const int u = (k + 1) % 3, v = (k + 2) % 3;
+    if ((axis[k] != 1.0 && axis[k] != -1.0) || axis[u] != 0.0 || axis[v] != 0.0) continue;
     const double sk = axis[k] * s;
     const Eigen::Vector3d cu = linear.col(u), cv = linear.col(v);
     linear.col(u) = c * cu + sk * cv;

@@ -171,6 +171,7 @@ TEST(Sampler, StraightPathsAreBlockedOnceTaken) {
           for (std::size_t j = 0; j < i; ++j) earlier = earlier || report.trajectories[j].id == taken;
           EXPECT_TRUE(earlier) << name << " " << report.trajectories[i].id << " blocks " << taken;
           EXPECT_LT(block["straight_to_goal"].get<std::size_t>(), report.goal_configurations);
+          EXPECT_LT(block["waypoint"].get<std::size_t>(), options.waypoints);
           EXPECT_GE(block["radius"].get<double>(), options.diversity.obstacle_radius_min);
           EXPECT_LE(block["radius"].get<double>(), options.diversity.obstacle_radius_max);
         }

@@ -116,7 +116,8 @@ void expect_frames_match_kdl(const RobotModel& robot, std::uint64_t seed, int tr
       const Pose reference = robot.chain_base_pose() * to_pose(segment);
       EXPECT_LT((reference.translation() - frames[i].translation()).norm(), 1e-12) << what << " frame " << i;
       EXPECT_LT((reference.linear() - frames[i].linear()).norm(), 1e-12) << what << " frame " << i;
-      EXPECT_LT((frames[i].linear().transpose() * frames[i].linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+      EXPECT_LT((frames[i].linear().transpose() * frames[i].linear() - Eigen::Matrix3d::Identity()).norm(), 1e-12)
+          << what << " frame " << i;
     }
   }
 }
@@ -126,11 +127,13 @@ TEST(RobotModel, KdlChainGivesTheSameFrames) {
     for (const std::string arm : {"right", "left"}) expect_frames_match_kdl(RobotModel::load(name, arm), 11, 100, name + " " + arm);
 }
 
-// Joint axes off the coordinate axes, negative ones and tilted joint origins, against KDL's own
-// forward kinematics of the same chain.
+// Joint axes off the coordinate axes (one of them 1e-9 rad off y, which normalises to y = 1.0
+// exactly), negative ones and tilted joint origins, against KDL's own forward kinematics of the
+// same chain.
 constexpr const char* kSkewArm = R"(<?xml version="1.0"?>
 <robot name="skew">
-  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="tip"/>
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="f"/>
+  <link name="tip"/>
   <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/>
     <axis xyz="0.3 -0.5 0.8"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.2 0 0.1"/>
@@ -141,8 +144,10 @@ constexpr const char* kSkewArm = R"(<?xml version="1.0"?>
     <axis xyz="0.6 0.8 0"/><limit lower="-0.2" upper="0.2" effort="1" velocity="1"/></joint>
   <joint name="j5" type="continuous"><parent link="d"/><child link="e"/><origin xyz="0 0 0.15" rpy="0 -0.7 0"/>
     <axis xyz="0 1 0"/></joint>
-  <joint name="j6" type="revolute"><parent link="e"/><child link="tip"/><origin xyz="0.05 0 0"/>
+  <joint name="j6" type="revolute"><parent link="e"/><child link="f"/><origin xyz="0.05 0 0"/>
     <axis xyz="2 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j7" type="revolute"><parent link="f"/><child link="tip"/><origin xyz="0 0 0.05"/>
+    <axis xyz="0 1 1e-9"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
 </robot>)";
 
 TEST(RobotModel, SkewAxesMatchKdl) {
@@ -150,10 +155,10 @@ TEST(RobotModel, SkewAxesMatchKdl) {
   options.source = "skew.urdf";
   options.chain = ChainSpec{"base", "tip"};
   const RobotModel robot = RobotModel::from_urdf(kSkewArm, options);
-  ASSERT_EQ(robot.dof(), 6u);
+  ASSERT_EQ(robot.dof(), 7u);
   expect_frames_match_kdl(robot, 5, 200, "skew");
   // j2 turns about -z: +90 degrees takes the next frame's x axis to -y of frame a.
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
   q[1] = std::numbers::pi / 2;
   const auto frames = robot.forward_kinematics(q);
   const Eigen::Vector3d x_in_a = frames[1].linear().transpose() * frames[2].linear().col(0);
