@@ -632,7 +632,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   auto symmetric_about = [](const Element& element, const Pose& pose, const Eigen::Vector3d& axis) {
     if (!element.round || element.is_mesh()) return false;
     if (from_axis(pose.translation(), axis) > 1e-9) return false;  // primitives are centred on their frame
-    if (std::holds_alternative<Sphere>(element.shape)) return true;
+    if (element.sphere) return true;
     return (pose.linear() * Eigen::Vector3d::UnitZ()).cross(axis.normalized()).norm() < 1e-9;  // the cylinder's axis
   };
   auto revolute = [&](int i) {

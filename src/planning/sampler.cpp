@@ -41,6 +41,14 @@ struct VirtualSphere {
   double radius;
 };
 
+/// True when one of the points lies inside one of the spheres.
+bool inside_any(std::span<const VirtualSphere> spheres, std::span<const Eigen::Vector3d> points) {
+  for (const VirtualSphere& sphere : spheres)
+    for (const Eigen::Vector3d& p : points)
+      if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return true;
+  return false;
+}
+
 /// Method (d): states whose held object's z axis lies within `limit` of `up`.
 struct LevelBand {
   Eigen::Vector3d up;  // the held object's z axis at the goal pose, in the world
@@ -106,9 +114,7 @@ class ArmValidityChecker : public ob::StateValidityChecker {
       const RobotModel& robot = world_.robot();
       const Eigen::Vector3d points[] = {world_.held_pose(frames.back()).translation(), frames.back().translation(),
                                         frames[robot.wrist_frame()].translation(), frames[robot.elbow_frame()].translation()};
-      for (const VirtualSphere& sphere : spheres_)
-        for (const auto& p : points)
-          if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return false;
+      if (inside_any(spheres_, points)) return false;
     }
     return world_.is_valid_with_frames(q_, workspace_);
   }
@@ -344,6 +350,18 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
       if ((c - p).norm() < r + 0.05) return false;
     return true;
   };
+  // Method (c)'s sphere: on the held object's position at a random waypoint of the middle 60%
+  // of `waypoints`, radius drawn, kept clear of the endpoints. Its waypoint and radius, or
+  // nothing when it would come too close to them.
+  auto block_waypoint = [&](const std::vector<Waypoint>& waypoints) -> std::optional<std::pair<std::size_t, double>> {
+    const std::size_t lo = waypoints.size() / 5, hi = std::max(lo + 1, 4 * waypoints.size() / 5);
+    const std::size_t index = lo + static_cast<std::size_t>(rng() % (hi - lo));
+    const Eigen::Vector3d c = waypoints[index].object.translation();
+    const double r = uniform(rng, div.obstacle_radius_min, div.obstacle_radius_max);
+    if (!clear_of_endpoints(c, r)) return std::nullopt;
+    spheres.push_back({c, r});
+    return std::pair{index, r};
+  };
   if (spec.diversity && div.random_obstacles && div.random_obstacles_max > 0 && uniform(rng, 0, 1) < 0.8) {
     Eigen::AlignedBox3d region(start_object.cwiseMin(goal_object), start_object.cwiseMax(goal_object));
     region.min() -= Eigen::Vector3d::Constant(0.25);
@@ -369,14 +387,8 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
     nlohmann::json blocked = nlohmann::json::array();
     for (int tries = 0; tries < 10 * wanted && static_cast<int>(blocked.size()) < wanted; ++tries) {
       const std::size_t which = static_cast<std::size_t>(rng() % accepted.size());
-      const auto& waypoints = accepted[which].waypoints;
-      const std::size_t lo = waypoints.size() / 5, hi = std::max(lo + 1, 4 * waypoints.size() / 5);
-      const std::size_t index = lo + static_cast<std::size_t>(rng() % (hi - lo));
-      const Eigen::Vector3d c = waypoints[index].object.translation();
-      const double r = uniform(rng, div.obstacle_radius_min, div.obstacle_radius_max);
-      if (!clear_of_endpoints(c, r)) continue;
-      spheres.push_back({c, r});
-      blocked.push_back({{"trajectory", accepted[which].id}, {"waypoint", index}, {"radius", r}});
+      if (const auto placed = block_waypoint(accepted[which].waypoints))
+        blocked.push_back({{"trajectory", accepted[which].id}, {"waypoint", placed->first}, {"radius", placed->second}});
     }
     if (!blocked.empty()) record["blocked_waypoints"] = blocked;
   }
@@ -403,24 +415,18 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
       if (view.direct_taken[g] < 0) continue;
       const auto& waypoints = view.direct[g].waypoints;
       auto open = [&] {
-        for (const Waypoint& w : waypoints)
-          for (const VirtualSphere& sphere : spheres)
-            for (const Eigen::Vector3d& p : {Eigen::Vector3d(w.object.translation()), Eigen::Vector3d(w.tool.translation()), w.wrist, w.elbow})
-              if ((p - sphere.centre).squaredNorm() < sphere.radius * sphere.radius) return false;
+        for (const Waypoint& w : waypoints) {
+          const Eigen::Vector3d points[] = {w.object.translation(), w.tool.translation(), w.wrist, w.elbow};
+          if (inside_any(spheres, points)) return false;
+        }
         return true;
       };
-      const std::size_t lo = waypoints.size() / 5, hi = std::max(lo + 1, 4 * waypoints.size() / 5);
-      for (int tries = 0; tries < 10 && open(); ++tries) {
-        const std::size_t index = lo + static_cast<std::size_t>(rng() % (hi - lo));
-        const Eigen::Vector3d c = waypoints[index].object.translation();
-        const double r = uniform(rng, div.obstacle_radius_min, div.obstacle_radius_max);
-        if (!clear_of_endpoints(c, r)) continue;
-        spheres.push_back({c, r});
-        blocked.push_back({{"trajectory", accepted[static_cast<std::size_t>(view.direct_taken[g])].id},
-                           {"straight_to_goal", g},
-                           {"waypoint", index},
-                           {"radius", r}});
-      }
+      for (int tries = 0; tries < 10 && open(); ++tries)
+        if (const auto placed = block_waypoint(waypoints))
+          blocked.push_back({{"trajectory", accepted[static_cast<std::size_t>(view.direct_taken[g])].id},
+                             {"straight_to_goal", g},
+                             {"waypoint", placed->first},
+                             {"radius", placed->second}});
     }
     if (!blocked.empty()) record["blocked_waypoints"] = blocked;
   }
@@ -742,9 +748,10 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
   tbb::task_arena arena(static_cast<int>(threads));
   std::vector<Trajectory> accepted;
   accepted.reserve(options.count);
-  std::vector<Trajectory> direct;  // per goal configuration: the straight path from the start
-  for (const Eigen::VectorXd& goal : goals)
-    direct.push_back(make_trajectory(world, {start, goal}, options.waypoints, options.timing));
+  std::vector<Trajectory> direct;  // per goal configuration: the straight path from the start (method (c))
+  if (options.diversity.block_waypoints)
+    for (const Eigen::VectorXd& goal : goals)
+      direct.push_back(make_trajectory(world, {start, goal}, options.waypoints, options.timing));
   if (progress) progress(0, options.count);
   while (accepted.size() < options.count && report.attempts < max_attempts) {
     if (Clock::now() > run_deadline) {

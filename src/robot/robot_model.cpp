@@ -46,6 +46,13 @@ Eigen::Vector3d unit_axis(const urdf::Joint& joint) {
   return Eigen::Vector3d(joint.axis.x, joint.axis.y, joint.axis.z).normalized();
 }
 
+/// k when `axis` is exactly +-e_k (forward kinematics then turns two columns), else -1.
+int coordinate_axis(const Eigen::Vector3d& axis) {
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(axis[k]) == 1.0 && axis[(k + 1) % 3] == 0.0 && axis[(k + 2) % 3] == 0.0) return k;
+  return -1;
+}
+
 /// Transform across `joint` at position `value`.
 Pose joint_transform(const urdf::Joint& joint, double value) {
   Pose t = to_pose(joint.parent_to_joint_origin_transform);
@@ -318,6 +325,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
       }
     }
     model.frames_.push_back(frame);
+    model.coordinate_axis_.push_back(static_cast<signed char>(coordinate_axis(frame.axis)));
   }
   if (model.joints_.empty())
     throw InputError(options.spec_source, spec_field(options, "chain"),
@@ -487,16 +495,15 @@ std::optional<std::size_t> RobotModel::frame_index(const std::string& link) cons
 namespace {
 
 // L <- L R(axis, angle) for the pose's rotation L, R the rotation about the unit `axis`. About
-// a coordinate axis (the usual case in URDF) two columns turn in their plane; any other axis
-// uses Rodrigues' formula L R = c L + s L [a]x + (1 - c) (L a) a^T.
-void rotate_about(Pose& pose, const Eigen::Vector3d& axis, double angle) {
+// a coordinate axis e_k (k = `coordinate`, the usual case in URDF) two columns turn in their
+// plane; any other axis (k = -1) uses Rodrigues' formula L R = c L + s L [a]x + (1 - c) (L a) a^T.
+void rotate_about(Pose& pose, const Eigen::Vector3d& axis, int coordinate, double angle) {
   auto linear = pose.linear();
   const double s = std::sin(angle), c = std::cos(angle);
-  for (int k = 0; k < 3; ++k) {
-    // Rotation about exactly +-e_k: columns k+1 and k+2 (cyclic) turn in their plane.
-    const int u = (k + 1) % 3, v = (k + 2) % 3;
-    if ((axis[k] != 1.0 && axis[k] != -1.0) || axis[u] != 0.0 || axis[v] != 0.0) continue;
-    const double sk = axis[k] * s;
+  if (coordinate >= 0) {
+    // Columns k+1 and k+2 (cyclic) turn in their plane, the sense given by the axis' sign.
+    const int u = (coordinate + 1) % 3, v = (coordinate + 2) % 3;
+    const double sk = axis[coordinate] * s;
     const Eigen::Vector3d cu = linear.col(u), cv = linear.col(v);
     linear.col(u) = c * cu + sk * cv;
     linear.col(v) = c * cv - sk * cu;
@@ -524,7 +531,7 @@ void RobotModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Pose>&
       if (joints_[static_cast<std::size_t>(frame.joint)].type == JointType::kPrismatic)
         pose.translation() += pose.linear() * (value * frame.axis);
       else
-        rotate_about(pose, frame.axis, value);
+        rotate_about(pose, frame.axis, coordinate_axis_[i], value);
     }
   }
 }

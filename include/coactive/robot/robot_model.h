@@ -138,6 +138,7 @@ class RobotModel {
   std::string arm_;
   std::vector<ChainJoint> joints_;
   std::vector<ChainFrame> frames_;
+  std::vector<signed char> coordinate_axis_;  // per frame: k when its joint's axis is exactly +-e_k, else -1
   std::vector<LinkCollision> collisions_;
   std::map<std::string, double> locked_;
   Pose base_pose_ = Pose::Identity();
