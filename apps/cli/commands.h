@@ -131,6 +131,7 @@ struct ServeCommandOptions {
   bool no_default_session = false;
   std::string synchronous = "full";
   std::size_t threads = 0;
+  std::string token;  ///< access token of the API (empty: none)
 };
 
 /// `coactive bench serve`.

@@ -162,6 +162,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   serve->add_option("--threads", serve_options.threads, "Sampling and feature threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
+  serve->add_option("--token", serve_options.token,
+                    "Access token every API request must present (header 'Authorization: Bearer TOKEN' or ?token=TOKEN); "
+                    "at least 8 letters, digits or - . _ ~")
+      ->envname("COACTIVE_TOKEN");
 
   cli::FeaturesCommandOptions features_options;
   CLI::App* features = app.add_subcommand("features", "Trajectory features phi = [phi_O; phi_E] of a trajectory set");

@@ -87,6 +87,9 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
 
   if (options.port < 0 || options.port > 65535)
     throw InputError("", "--port", "expected a port in 0..65535, got " + std::to_string(options.port));
+  if (!options.token.empty())
+    if (const std::string problem = access_token_problem(options.token); !problem.empty())
+      throw InputError("", "--token", problem);
   std::unique_ptr<Store> store = open_store(options.db, options.synchronous);
   ServiceOptions service_options;
   service_options.candidates = options.candidates;
@@ -102,6 +105,7 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
   http_options.host = options.host;
   http_options.port = options.port;
   http_options.web_dir = options.web.empty() ? default_web_dir() : std::filesystem::path(options.web);
+  http_options.access_token = options.token;
   std::unique_ptr<HttpServer> http;
   try {
     http = std::make_unique<HttpServer>(service, http_options);
@@ -115,12 +119,21 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
     throw InputError("", "--port", e.what());
   }
   const std::string url = "http://" + options.host + ":" + std::to_string(port);
+  // With a token, the address to open in a browser carries it (the interface keeps it for the
+  // tab and sends it as a header).
+  const std::string open_url = options.token.empty() ? url : url + "/?token=" + options.token;
   if (common.json)
-    std::cout << nlohmann::json{{"url", url}, {"port", port}, {"database", options.db}, {"sessions", service.session_count()}}
+    std::cout << nlohmann::json{{"url", url},
+                                {"port", port},
+                                {"database", options.db},
+                                {"sessions", service.session_count()},
+                                {"token_required", !options.token.empty()},
+                                {"open", open_url}}
                      .dump()
               << std::endl;
   else
-    std::cout << "coactive serving on " << url << " (database " << options.db << ")" << std::endl;
+    std::cout << "coactive serving on " << url << " (database " << options.db << ")"
+              << (options.token.empty() ? "" : "; access token required, open " + open_url) << std::endl;
 
   std::atomic<bool> signalled{false};
   std::thread watcher([&] {

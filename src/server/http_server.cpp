@@ -2,7 +2,9 @@
 
 #include <httplib.h>
 
+#include <cctype>
 #include <stdexcept>
+#include <string_view>
 
 namespace coactive {
 namespace {
@@ -19,12 +21,14 @@ candidate trajectories or correcting one waypoint. The browser interface is not 
 <h2>Sessions</h2><ul id="sessions"><li>loading…</li></ul>
 <h2>Routes</h2><ul id="routes"></ul>
 <script>
-fetch('/api').then(r => r.json()).then(d => {
+const token = new URLSearchParams(location.search).get('token');
+const headers = token ? {headers: {Authorization: 'Bearer ' + token}} : {};
+fetch('/api', headers).then(r => r.json()).then(d => {
   document.getElementById('routes').innerHTML = d.routes.map(r => '<li><code>' + r + '</code></li>').join('');
 });
-fetch('/api/sessions').then(r => r.json()).then(d => {
+fetch('/api/sessions', headers).then(r => r.json()).then(d => {
   document.getElementById('sessions').innerHTML = d.sessions.length ? d.sessions.map(s =>
-    '<li><a href="/api/sessions/' + s.id + '">' + s.id + '</a>: ' + s.user + ', task ' + s.current_task +
+    '<li><a href="/api/sessions/' + s.id + (token ? '?token=' + encodeURIComponent(token) : '') + '">' + s.id + '</a>: ' + s.user + ', task ' + s.current_task +
     ' of ' + s.tasks + ', ' + s.events + ' events</li>').join('') : '<li>none</li>';
 });
 </script>
@@ -41,7 +45,35 @@ void send(const ApiResponse& response, httplib::Response& res) {
     res.set_content(response.raw, response.content_type.c_str());
 }
 
+/// Equality of two strings in a time that depends on their lengths only.
+bool same_secret(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  unsigned char difference = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) difference |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return difference == 0;
+}
+
+/// True when the request presents `token` (the Authorization header or the token parameter).
+bool presents(const httplib::Request& req, const std::string& token) {
+  // "Bearer TOKEN", the scheme in any case (RFC 7235).
+  const std::string header = req.get_header_value("Authorization");
+  constexpr std::string_view kBearer = "bearer ";
+  bool bearer = header.size() > kBearer.size();
+  for (std::size_t i = 0; bearer && i < kBearer.size(); ++i)
+    bearer = std::tolower(static_cast<unsigned char>(header[i])) == kBearer[i];
+  if (bearer && same_secret(header.substr(kBearer.size()), token)) return true;
+  return req.has_param("token") && same_secret(req.get_param_value("token"), token);
+}
+
 }  // namespace
+
+std::string access_token_problem(const std::string& token) {
+  if (token.size() < 8) return "an access token needs at least 8 characters";
+  for (const char c : token)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '.' && c != '_' && c != '~')
+      return "an access token may hold letters, digits and - . _ ~ only";
+  return "";
+}
 
 struct HttpServer::Impl {
   Service& service;
@@ -54,14 +86,27 @@ struct HttpServer::Impl {
 
 HttpServer::HttpServer(Service& service, HttpServerOptions options)
     : impl_(std::make_unique<Impl>(service, std::move(options))) {
+  if (!impl_->options.access_token.empty())
+    if (const std::string problem = access_token_problem(impl_->options.access_token); !problem.empty())
+      throw std::invalid_argument(problem);
   httplib::Server& server = impl_->server;
   Impl* impl = impl_.get();
   server.set_payload_max_length(impl->options.max_body_bytes);
   const std::size_t threads = std::max<std::size_t>(1, impl->options.threads);
   server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   auto api = [impl](const httplib::Request& req, httplib::Response& res) {
+    const std::string& token = impl->options.access_token;
+    if (!token.empty() && !presents(req, token)) {
+      ApiResponse denied = error_response(
+          401, "this server needs its access token: send the header 'Authorization: Bearer TOKEN' or add ?token=TOKEN",
+          "Authorization");
+      denied.headers["WWW-Authenticate"] = "Bearer realm=\"coactive\"";
+      send(denied, res);
+      return;
+    }
     std::map<std::string, std::string> query;
-    for (const auto& [key, value] : req.params) query[key] = value;
+    for (const auto& [key, value] : req.params)
+      if (token.empty() || key != "token") query[key] = value;
     send(impl->service.handle(req.method, req.path, req.body, query), res);
   };
   const std::string pattern = R"(/api(/.*)?)";

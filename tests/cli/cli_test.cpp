@@ -3,6 +3,8 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -92,6 +94,24 @@ TEST(Cli, UnknownSuiteIsBadInput) {
     EXPECT_NE(r.err.find("--suite"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("warehouse"), std::string::npos) << r.err;
   }
+}
+
+TEST(Cli, ServeRefusesABadAccessTokenBeforeOpeningAnything) {
+  testing::TempDir dir;
+  const auto db = dir.path() / "never.db";
+  const std::string serve = "serve --port 0 --no-default-session --db " + db.string();
+  for (const std::string token : {"short", "'has spaces in it'", "'semi;colon-token'"}) {
+    const CliRun r = run(serve + " --token " + token);
+    EXPECT_EQ(r.code, 2) << token << ": " << r.err;
+    EXPECT_NE(r.err.find("--token"), std::string::npos) << r.err;
+  }
+  // The same check for a token from the environment.
+  ASSERT_EQ(setenv("COACTIVE_TOKEN", "tiny", 1), 0);
+  const CliRun r = run(serve);
+  unsetenv("COACTIVE_TOKEN");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--token"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(db)) << "a refused token must not create the database";
 }
 
 TEST(Cli, FkJsonMatchesTheLibrary) {

@@ -40,7 +40,7 @@ using nlohmann::json;
 /// A store, a service and an HTTP server on an ephemeral loopback port.
 class Running {
  public:
-  explicit Running(const std::filesystem::path& db) {
+  explicit Running(const std::filesystem::path& db, const std::string& access_token = "") {
     store_ = std::make_unique<Store>(db, StoreOptions{"normal"});
     ServiceOptions options;
     options.candidates = 10;
@@ -49,6 +49,7 @@ class Running {
     http.host = "127.0.0.1";
     http.port = 0;
     http.threads = 4;
+    http.access_token = access_token;
     server_ = std::make_unique<HttpServer>(*service_, http);
     port_ = server_->bind();
     thread_ = std::thread([this] { server_->listen(); });
@@ -550,6 +551,69 @@ TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
   EXPECT_EQ(counts(server.store()), before);
   EXPECT_EQ(server.call("GET", "/api").first, 200);  // still serving
   EXPECT_EQ(server.post(rerank, {{"chosen", ranked.back()["id"]}}).first, 200);
+}
+
+TEST(ServerApi, AccessTokenGuardsEveryApiRouteAndNothingElse) {
+  EXPECT_EQ(access_token_problem("lab-2026_a.b~c"), "");
+  EXPECT_NE(access_token_problem("short"), "");
+  EXPECT_NE(access_token_problem("has space in it"), "");
+  EXPECT_NE(access_token_problem("percent%20sign"), "");
+  {
+    testing::TempDir dir;
+    Store store(dir.path() / "bad.db");
+    Service service(store);
+    HttpServerOptions http;
+    http.access_token = "bad token";
+    EXPECT_THROW(HttpServer(service, http), std::invalid_argument);
+  }
+
+  testing::TempDir dir;
+  const std::string token = "s3cret-Token_1";
+  Running server(dir.path() / "token.db", token);
+  httplib::Client& client = server.client();
+  const auto created = server.service().create_session({{"user", "tok"}, {"scene", "default"}, {"candidates", 6}});
+  const std::string tasks = "/api/sessions/" + created.at("id").get<std::string>() + "/tasks/0";
+
+  auto denied = [&](const httplib::Result& r, const std::string& what) {
+    ASSERT_TRUE(r) << what;
+    EXPECT_EQ(r->status, 401) << what;
+    EXPECT_EQ(r->get_header_value("WWW-Authenticate"), "Bearer realm=\"coactive\"") << what;
+    const json body = json::parse(r->body, nullptr, false);
+    ASSERT_FALSE(body.is_discarded()) << what;
+    EXPECT_EQ(body["error"]["status"], 401) << what;
+    EXPECT_EQ(body["error"]["field"], "Authorization") << what;
+  };
+  const std::size_t events_before = server.store().count("events");
+  denied(client.Get("/api/sessions"), "no token");
+  denied(client.Get("/api"), "no token, the route list");
+  denied(client.Get("/api/sessions", {{"Authorization", "Bearer s3cret-Token_2"}}), "a wrong token");
+  denied(client.Get("/api/sessions", {{"Authorization", "Bearer s3cret-Token_1x"}}), "a longer token");
+  denied(client.Get("/api/sessions", {{"Authorization", "s3cret-Token_1"}}), "the token without 'Bearer '");
+  denied(client.Get("/api/sessions?token=s3cret-token_1"), "a token of another case");
+  denied(client.Post((tasks + "/rerank").c_str(), json{{"chosen", "c01"}}.dump(), "application/json"), "feedback without it");
+  EXPECT_EQ(server.store().count("events"), events_before) << "a refused request stored nothing";
+
+  const httplib::Headers bearer = {{"Authorization", "Bearer " + token}};
+  auto lower = client.Get("/api/sessions", {{"Authorization", "bearer " + token}});
+  ASSERT_TRUE(lower);
+  EXPECT_EQ(lower->status, 200) << "the scheme's case does not matter";
+  auto listed = client.Get("/api/sessions", bearer);
+  ASSERT_TRUE(listed);
+  EXPECT_EQ(listed->status, 200);
+  EXPECT_EQ(json::parse(listed->body)["sessions"].size(), 1u);
+  // The query parameter works too, and is not passed on as one of the route's parameters.
+  auto task = client.Get((tasks + "?trajectories=1&token=" + token).c_str());
+  ASSERT_TRUE(task);
+  ASSERT_EQ(task->status, 200) << task->body;
+  EXPECT_EQ(json::parse(task->body)["trajectories"].size(), 6u);
+  auto feedback = client.Post((tasks + "/rerank").c_str(), bearer, json{{"chosen", "c01"}}.dump(), "application/json");
+  ASSERT_TRUE(feedback);
+  EXPECT_EQ(feedback->status, 200) << feedback->body;
+  EXPECT_EQ(server.store().count("events"), events_before + 1);
+  // The page and its files are public: they hold no data.
+  auto page = client.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
 }
 
 TEST(ServerApi, RestartResumesEverySessionExactly) {

@@ -9,10 +9,46 @@ export class ApiError extends Error {
   }
 }
 
+// The server's access token, when it has one (`coactive serve --token`): given once in the
+// page's address (?token=...), kept for the tab in sessionStorage and taken out of the address
+// bar, then sent with every request.
+const TOKEN_KEY = 'coactive-token';
+const token = (() => {
+  const address = new URL(window.location.href);
+  const given = address.searchParams.get('token');
+  if (given) {
+    try {
+      window.sessionStorage.setItem(TOKEN_KEY, given);
+    } catch {
+      // Storage refused (private mode): the token lives as long as the page.
+    }
+    address.searchParams.delete('token');
+    window.history.replaceState(null, '', address.toString());
+    return given;
+  }
+  try {
+    return window.sessionStorage.getItem(TOKEN_KEY);
+  } catch {
+    return null;
+  }
+})();
+
+/// `url` with the access token as a query parameter when it is an API address and the server
+/// has a token: for what the page loads by URL rather than by request(), the robot's URDF and
+/// its meshes.
+export function withToken(url) {
+  if (!token) return url;
+  const resolved = new URL(url, window.location.href);
+  if (resolved.origin !== window.location.origin || !resolved.pathname.startsWith('/api')) return url;
+  resolved.searchParams.set('token', token);
+  return resolved.toString();
+}
+
 /// Sends a request; resolves with the JSON answer, or with its bytes (an ArrayBuffer) when
 /// `binary` is set. An error answer is thrown as an ApiError with the server's message.
 async function request(method, path, body, binary = false) {
   const init = { method, headers: {} };
+  if (token) init.headers.Authorization = `Bearer ${token}`;
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);

@@ -1,7 +1,7 @@
 // The coactive teaching interface: pick or create a session, look at the top three candidate
 // trajectories of its current task, and improve on the top one by preferring another or by
 // dragging one of its waypoints. Every answer of the server updates the ranking at once.
-import { api, ApiError } from './api.js';
+import { api, ApiError, withToken } from './api.js';
 import { View, RANK_COLOURS, attributeColour } from './view.js';
 
 const $ = (id) => document.getElementById(id);
@@ -21,6 +21,7 @@ const state = {
 
 const view = new View($('view'), {
   fetchBytes: api.bytes,
+  urlModifier: withToken,
   onError: (error) => showError(error),
   onCorrection: (correction) => submitCorrection(correction),
   onPick: (candidate, index) => {
@@ -383,6 +384,8 @@ window.coactive = {
   sceneObjects: () => view.describeScene(),
   /// The point the camera orbits: [x, y, z].
   cameraTarget: () => view.orbit.target.toArray(),
+  /// Joints of the robot model drawn (0 until its URDF is loaded).
+  robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
 };
 
 async function start() {

@@ -129,13 +129,15 @@ function clearGroup(group) {
 
 export class View {
   /// `fetchBytes(url)` resolves with a file's bytes (scene meshes); `onError(error)` reports
-  /// a mesh that cannot be drawn.
-  constructor(container, { onCorrection, onPick, onError, fetchBytes }) {
+  /// a mesh that cannot be drawn; `urlModifier(url)` rewrites the addresses of the robot's
+  /// URDF and meshes before they are loaded (the server's access token).
+  constructor(container, { onCorrection, onPick, onError, fetchBytes, urlModifier }) {
     this.container = container;
     this.onCorrection = onCorrection;
     this.onPick = onPick;
     this.onError = onError;
     this.fetchBytes = fetchBytes;
+    this.urlModifier = urlModifier || ((url) => url);
     this.meshTemplates = new Map(); // url -> Promise of the parsed file
     this.meshSources = {}; // object name -> {url, format} (the task's scene_meshes)
 
@@ -411,7 +413,9 @@ export class View {
       this.robot = null;
     }
     this.robotUrl = url;
-    const loader = new URDFLoader();
+    const manager = new THREE.LoadingManager();
+    manager.setURLModifier(this.urlModifier);
+    const loader = new URDFLoader(manager);
     loader.packages = (pkg) => `${meshBase}/${pkg}`;
     // Collision geometry too: it is drawn when the URDF has no visual elements (the built-in
     // models have collision shapes only).

@@ -9,7 +9,10 @@
 // stored), drags the waypoint gizmo of the top trajectory (a waypoint event must be stored, or
 // the re-plan failure be shown in the error banner), drags it far out of the arm's reach (the
 // server must answer 422, the banner show its message, nothing be stored and the gizmo go
-// back), prefers a candidate again (the interface still works) and saves a screenshot.
+// back), prefers a candidate again (the interface still works) and saves a screenshot. The
+// server runs with an access token (COACTIVE_TOKEN): a request without it must get 401, the
+// page is opened at the address the server prints (?token=...), takes the token out of the
+// address bar and sends it with every request, the robot's URDF included.
 // Exits 77 (skipped) when Chromium, playwright-core or the built interface is missing.
 import { spawn } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, mkdirSync, writeFileSync } from 'node:fs';
@@ -65,19 +68,22 @@ async function until(what, seconds, probe) {
   }
 }
 
-/// Starts the server and resolves with its URL (the first line of its JSON output).
+const TOKEN = 'e2e-access-token-1';
+const authorised = { Authorization: `Bearer ${TOKEN}` };
+
+/// Starts the server and resolves with its first line of JSON output ({url, open, ...}).
 function startServer(db) {
   const server = spawn(
     coactive,
     ['serve', '--port', '0', '--json', '--db', db, '--web', dist, '--no-default-session', '--synchronous', 'normal'],
-    { stdio: ['ignore', 'pipe', 'pipe'] },
+    { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, COACTIVE_TOKEN: TOKEN } },
   );
   server.stderr.on('data', (chunk) => process.stderr.write(`[server] ${chunk}`));
   const url = new Promise((resolveUrl, reject) => {
     const lines = createInterface({ input: server.stdout });
     lines.once('line', (line) => {
       try {
-        resolveUrl(JSON.parse(line).url);
+        resolveUrl(JSON.parse(line));
       } catch (error) {
         reject(new Error(`unexpected first line from the server: ${line}`));
       }
@@ -89,13 +95,17 @@ function startServer(db) {
 }
 
 async function getJson(url) {
-  const response = await fetch(url);
+  const response = await fetch(url, { headers: authorised });
   check(response.ok, `GET ${url}: HTTP ${response.status}`);
   return response.json();
 }
 
 async function postJson(url, body) {
-  const response = await fetch(url, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
+  const response = await fetch(url, {
+    method: 'POST',
+    headers: { 'Content-Type': 'application/json', ...authorised },
+    body: JSON.stringify(body),
+  });
   const answer = await response.json();
   check(response.ok, `POST ${url}: HTTP ${response.status}: ${JSON.stringify(answer)}`);
   return answer;
@@ -139,8 +149,15 @@ const { server, url: urlPromise } = startServer(join(scratch, 'e2e.db'));
 let browser;
 let failed = false;
 try {
-  const url = await urlPromise;
+  const started = await urlPromise;
+  const url = started.url;
   log(`server at ${url}`);
+  check(started.token_required === true && started.open === `${url}/?token=${TOKEN}`,
+    `the server says it needs its token and prints the address to open (${JSON.stringify(started)})`);
+  const anonymous = await fetch(`${url}/api/sessions`);
+  check(anonymous.status === 401, `a request without the token gets 401 (HTTP ${anonymous.status})`);
+  const page0 = await fetch(`${url}/`);
+  check(page0.ok, `the interface's files are served without the token (HTTP ${page0.status})`);
 
   // The session: the default scene with a fruit bowl on the table's far corner, given as an
   // STL mesh drawn 1.5 times longer along x than the file.
@@ -168,13 +185,16 @@ try {
   page.on('console', (message) => {
     if (message.type() === 'error') console.log(`[browser] ${message.text()}`);
   });
-  await page.goto(url);
+  await page.goto(started.open);
   log('page loaded');
 
   // Three candidates, listed and drawn.
   await page.waitForFunction(() => window.coactive && window.coactive.ready && window.coactive.ranking().length >= 3, null, { timeout: 60000 });
   await page.waitForSelector('#candidates li[data-id] >> nth=2');
   check((await page.locator('#candidates li[data-id]').count()) === 3, 'three candidates are listed');
+  check(!page.url().includes('token'), `the token is taken out of the address bar (${page.url()})`);
+  await page.waitForFunction(() => window.coactive.robotJoints() > 0, null, { timeout: 30000 });
+  log(`robot drawn with ${await page.evaluate(() => window.coactive.robotJoints())} joints (its URDF fetched with the token)`);
   const sessionId = await page.evaluate(() => window.coactive.state.sessionId);
   check(sessionId === created.id, `the interface opened the session (${sessionId})`);
   const before = await page.evaluate(() => window.coactive.ranking());

@@ -15,10 +15,19 @@ struct HttpServerOptions {
   std::filesystem::path web_dir;     ///< static files served at "/"; empty: a built-in page
   std::size_t max_body_bytes = kMaxRequestBytes;
   std::size_t threads = 8;           ///< request worker threads
+  /// When not empty, every /api request must present it, as the header
+  /// "Authorization: Bearer TOKEN" or the query parameter token=TOKEN (401 otherwise); the
+  /// static files stay public. See valid_access_token for what a token may hold.
+  std::string access_token;
 };
+
+/// An empty string when `token` can be an access token (at least 8 characters, each a letter,
+/// digit or one of - . _ ~, so that it goes into a URL unescaped), else what is wrong with it.
+std::string access_token_problem(const std::string& token);
 
 /// The HTTP server (cpp-httplib) in front of a Service: /api/... goes to the service, other
 /// GET paths to the static files. Every response is JSON except files and exports.
+/// @throws std::invalid_argument when options.access_token is not a valid token
 class HttpServer {
  public:
   HttpServer(Service& service, HttpServerOptions options);
