@@ -96,9 +96,20 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
   service_options.threads = options.threads;
   service_options.package_paths = common.package_paths;
   Service service(*store, service_options);
+  for (const auto& [id, why] : service.unavailable_sessions())
+    std::cerr << "coactive: session " << id << " could not be restored and is answered 503 until a restart finds what it needs: "
+              << why << "\n";
   if (service.session_count() == 0 && !options.no_default_session) {
-    const nlohmann::json created =
-        service.create_session({{"user", "guest"}, {"scene", options.scene}, {"candidates", options.candidates}});
+    nlohmann::json created;
+    try {
+      created = service.create_session({{"user", "guest"}, {"scene", options.scene}, {"candidates", options.candidates}});
+    } catch (const ApiError& e) {
+      if (e.status() == 422) {  // valid, but the scene's task cannot be sampled
+        std::cerr << "coactive: the default session on " << options.scene << " cannot be created: " << e.what() << "\n";
+        return static_cast<int>(ExitCode::kInfeasible);
+      }
+      throw InputError("", e.field() == "candidates" ? "--candidates" : "--scene", e.what());
+    }
     std::cerr << "created session " << created.at("id").get<std::string>() << " on the " << options.scene << " scene\n";
   }
   HttpServerOptions http_options;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <climits>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -104,6 +105,14 @@ nlohmann::json weights_json(const TrajectoryPreferencePerceptron& learner) {
 
 std::string session_number_id(std::size_t n) { return "s" + std::to_string(n); }
 
+/// Characters (Unicode code points) of a UTF-8 string.
+std::size_t utf8_length(const std::string& text) {
+  std::size_t n = 0;
+  for (const char c : text)
+    if ((static_cast<unsigned char>(c) & 0xC0) != 0x80) ++n;
+  return n;
+}
+
 const JsonField& require_object(const JsonField& body) {
   if (!body.value().is_object()) body.fail("expected a JSON object");
   return body;
@@ -113,6 +122,16 @@ const JsonField& require_object(const JsonField& body) {
 long long integer_field(const JsonField& field, long long lo, long long hi) {
   const nlohmann::json& v = field.value();
   if (!v.is_number()) field.fail("expected a whole number");
+  auto range_error = [&] {
+    field.fail("must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + v.dump());
+  };
+  // Integers as written (a double would round 2^53 + 1 to 2^53 and let it pass).
+  if (v.is_number_integer()) {
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(LLONG_MAX)) range_error();
+    const long long i = v.is_number_unsigned() ? static_cast<long long>(v.get<std::uint64_t>()) : v.get<long long>();
+    if (i < lo || i > hi) range_error();
+    return i;
+  }
   const double d = field.as_number();
   if (d != std::floor(d)) field.fail("expected a whole number, got " + v.dump());
   if (d < static_cast<double>(lo) || d > static_cast<double>(hi))
@@ -337,8 +356,15 @@ struct Service::Session {
 
 Service::Service(Store& store, ServiceOptions options) : store_(store), options_(std::move(options)) {
   for (const SessionRecord& record : store_.sessions()) {
-    auto session = rebuild(record);
-    sessions_[record.id] = session;
+    // One session that cannot be rebuilt (its scene's mesh file moved away, say) must not
+    // take the others down: it is kept aside, its records untouched, until a restart finds
+    // what it needs again.
+    try {
+      sessions_[record.id] = rebuild(record);
+    } catch (const std::exception& e) {
+      unavailable_[record.id] = record;
+      unavailable_reasons_[record.id] = e.what();
+    }
     order_.push_back(record.id);
   }
   // Ids are s1, s2, ...: continue after the highest stored one.
@@ -351,14 +377,24 @@ Service::~Service() = default;
 
 std::size_t Service::session_count() const {
   std::lock_guard lock(mutex_);
-  return sessions_.size();
+  return sessions_.size() + unavailable_.size();
+}
+
+std::map<std::string, std::string> Service::unavailable_sessions() const {
+  std::lock_guard lock(mutex_);
+  return unavailable_reasons_;
 }
 
 std::shared_ptr<Service::Session> Service::find(const std::string& id) const {
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(id);
-  if (it == sessions_.end()) throw ApiError(404, "no session '" + id + "'", "session");
-  return it->second;
+  if (it != sessions_.end()) return it->second;
+  if (const auto why = unavailable_reasons_.find(id); why != unavailable_reasons_.end())
+    throw ApiError(503,
+                   "session '" + id + "' could not be restored when the server started: " + why->second +
+                       " (its records are kept; restart the server once the cause is fixed)",
+                   "session");
+  throw ApiError(404, "no session '" + id + "'", "session");
 }
 
 namespace {
@@ -412,7 +448,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
   require_object(body);
   body.allow_only({"user", "seed", "candidates", "tasks", "scene", "suite", "robot"});
   const std::string user = body.has("user") ? body.at("user").as_nonempty_string() : std::string("guest");
-  if (user.size() > 100) body.at("user").fail("at most 100 characters");
+  if (utf8_length(user) > 100) body.at("user").fail("at most 100 characters");
   const std::uint64_t seed =
       body.has("seed") ? static_cast<std::uint64_t>(integer_field(body.at("seed"), 0, (1LL << 53))) : 1;
   const std::size_t count = body.has("candidates")
@@ -427,6 +463,9 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     std::string field;
   };
   std::vector<TaskInput> inputs;
+  if (body.has("scene") && (body.has("tasks") || body.has("suite")))
+    body.at("scene").fail(std::string("give either \"scene\" or ") + (body.has("tasks") ? "\"tasks\"" : "\"suite\" with \"tasks\"") +
+                          ", not both");
   std::optional<std::string> suite_name;
   if (body.has("suite")) suite_name = body.at("suite").as_nonempty_string();
   std::optional<Suite> suite;
@@ -446,6 +485,16 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
       throw ApiError(404, "suite task " + task_id + " has no scenario '" + scenario.value_or("") + "'", field + ".scenario");
     }
     throw ApiError(404, "suite " + name + " has no task '" + task_id + "'", field + ".task");
+  };
+  // A scene given inline: its errors name the request's field (tasks[1].scene.objects[0]...).
+  auto request_scene = [&](const JsonField& value, const std::string& field) -> Scene {
+    if (!value.value().is_object()) value.fail("expected a scene object or the name of a built-in scene");
+    try {
+      return parse_scene(value.value(), kRequest, std::filesystem::current_path());
+    } catch (const InputError& e) {
+      if (e.source() != kRequest) throw;
+      throw InputError(kRequest, e.field() == "(document)" || e.field().empty() ? field : field + "." + e.field(), e.message());
+    }
   };
   auto named_scene = [&](const JsonField& value, const std::string& field, bool suite_ids) -> TaskInput {
     const std::string name = value.as_nonempty_string();
@@ -470,7 +519,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     value.allow_only({"scene"});
     const JsonField scene = value.at("scene");
     if (scene.value().is_string()) return named_scene(scene, field + ".scene", false);
-    Scene parsed = parse_scene(scene.value(), kRequest, std::filesystem::current_path());
+    Scene parsed = request_scene(scene, field + ".scene");
     return {parsed.name, std::move(parsed), field + ".scene"};
   };
   if (body.has("tasks")) {
@@ -484,7 +533,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     if (scene.value().is_string()) {
       inputs.push_back(named_scene(scene, "scene", false));
     } else {
-      Scene parsed = parse_scene(scene.value(), kRequest, std::filesystem::current_path());
+      Scene parsed = request_scene(scene, "scene");
       inputs.push_back({parsed.name, std::move(parsed), "scene"});
     }
   } else if (suite_name) {
@@ -557,7 +606,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     std::lock_guard lock(mutex_);
     std::string id;
     do id = session_number_id(next_id_++);
-    while (sessions_.count(id));
+    while (sessions_.count(id) || unavailable_.count(id));
     session->record = {id, user, created,
                        {{"user", user},
                         {"seed", seed},
@@ -615,20 +664,20 @@ ApiResponse Service::handle(const std::string& method, const std::string& path, 
       if (body.size() > kMaxRequestBytes)
         throw ApiError(413, "request body over the limit of " + std::to_string(kMaxRequestBytes) + " bytes");
       if (!body.empty() && body.find_first_not_of(" \t\r\n") != std::string::npos) {
-        try {
-          parsed = nlohmann::json::parse(body);
-        } catch (const nlohmann::json::exception& e) {  // syntax errors and number overflow
-          throw ApiError(400, std::string("malformed JSON: ") + e.what());
-        }
+        // A syntax error or a number out of range names no field; a key given twice in one
+        // object is named.
+        parsed = parse_json_text(body, kRequest);
       }
     }
     return route(method, parts, parsed, query);
   } catch (const ApiError& e) {
     return error_response(e.status(), e.what(), e.field());
   } catch (const InputError& e) {
-    return error_response(400, e.source() == kRequest ? (e.field().empty() ? e.message() : e.field() + ": " + e.message())
+    // The request's root has no field name: the error then names none.
+    const std::string field = e.source() == kRequest && e.field() == "(document)" ? "" : e.field();
+    return error_response(400, e.source() == kRequest ? (field.empty() ? e.message() : field + ": " + e.message())
                                                       : e.what(),
-                          e.field());
+                          field);
   } catch (const std::exception& e) {
     return error_response(500, std::string("internal error: ") + e.what());
   }
@@ -762,13 +811,32 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       return response;
     }
     allow("GET");
+    // A session that could not be restored is listed from its record, with why.
     std::vector<std::shared_ptr<Session>> all;
+    std::vector<nlohmann::json> unavailable;
     {
       std::lock_guard lock(mutex_);
-      for (const std::string& id : order_) all.push_back(sessions_.at(id));
+      for (const std::string& id : order_) {
+        const auto it = sessions_.find(id);
+        all.push_back(it == sessions_.end() ? nullptr : it->second);
+        if (it != sessions_.end()) {
+          unavailable.emplace_back();
+          continue;
+        }
+        const SessionRecord& record = unavailable_.at(id);
+        unavailable.push_back({{"id", record.id},
+                               {"user", record.user},
+                               {"created", record.created},
+                               {"unavailable", unavailable_reasons_.at(id)}});
+      }
     }
     nlohmann::json list = nlohmann::json::array();
-    for (const auto& s : all) {
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (!all[i]) {
+        list.push_back(unavailable[i]);
+        continue;
+      }
+      const auto& s = all[i];
       std::lock_guard lock(s->mutex);
       list.push_back({{"id", s->record.id}, {"user", s->record.user}, {"created", s->record.created},
                       {"tasks", s->tasks.size()}, {"current_task", s->current},
@@ -923,7 +991,16 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     event.ranking = s.ranking_ids(t);
     event.top = event.ranking.front();
     EventSideEffects effects;
-    if (undone.kind == "satisfied") effects.remove_study_task = undone.task;
+    if (undone.kind == "satisfied") {
+      // The cross scores rated the trajectory learned at that satisfaction: they go with it,
+      // and the undo event keeps them.
+      effects.remove_study_task = undone.task;
+      nlohmann::json removed = nlohmann::json::array();
+      for (const CrossScoreRecord& c : store_.cross_scores())
+        if (c.session == id && c.task == undone.task)
+          removed.push_back({{"rater", c.rater}, {"score", c.score}, {"created", c.created}});
+      if (!removed.empty()) event.data["removed_cross_scores"] = removed;
+    }
     const EventRecord stored = commit(event, effects);
     response.body = {{"event", stored.seq}, {"undone", event_json(undone)}, {"session", session_json()},
                      {"task", t}, {"ranking", ranking_json(t)}};
@@ -1053,7 +1130,8 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     response.body = trajectory_to_json(task.trajectory(parts[6], "trajectory"));
     return response;
   }
-  if (n != 6) throw ApiError(404, "no route " + action + " in a task");
+  if (n != 6 || (action != "rerank" && action != "waypoint" && action != "satisfied" && action != "cross"))
+    throw ApiError(404, "no route " + action + " in a task");
   allow("POST");
   const JsonField request(body, kRequest);
   require_object(request);
@@ -1144,7 +1222,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
   if (action == "cross") {
     request.allow_only({"rater", "score"});
     const std::string rater = request.at("rater").as_nonempty_string();
-    if (rater.size() > 100) request.at("rater").fail("at most 100 characters");
+    if (utf8_length(rater) > 100) request.at("rater").fail("at most 100 characters");
     const int score = static_cast<int>(integer_field(request.at("score"), 1, 5));
     if (!s.satisfied[t]) throw ApiError(409, "task " + std::to_string(t) + " is not satisfied yet: nothing learned to rate", "task");
     if (rater == s.record.user)

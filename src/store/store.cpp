@@ -202,7 +202,8 @@ SessionRecord read_session(const Statement& s) { return {s.text(0), s.text(1), s
 std::vector<SessionRecord> Store::sessions() const {
   std::lock_guard lock(impl_->mutex);
   std::vector<SessionRecord> out;
-  auto& s = impl_->statement("SELECT id, user, created, spec FROM sessions ORDER BY created, id");
+  // Insertion order, which is the order of creation (ids are assigned and stored under one lock).
+  auto& s = impl_->statement("SELECT id, user, created, spec FROM sessions ORDER BY rowid");
   while (s.next()) out.push_back(read_session(s));
   return out;
 }
@@ -238,8 +239,13 @@ std::int64_t Store::append_event(const EventRecord& event, const EventSideEffect
       model.seq = seq;
       impl_->insert_model(model);
     }
-    if (effects.remove_study_task)
+    if (effects.remove_study_task) {
       impl_->statement("DELETE FROM study WHERE session = ? AND task = ?").bind(1, event.session).bind(2, *effects.remove_study_task).run();
+      impl_->statement("DELETE FROM cross_scores WHERE session = ? AND task = ?")
+          .bind(1, event.session)
+          .bind(2, *effects.remove_study_task)
+          .run();
+    }
     if (effects.study) {
       const StudyRecord& r = *effects.study;
       impl_->statement("INSERT OR REPLACE INTO study (session, task, user, scene, reranks, waypoints, seconds, self_score, top) "

@@ -155,6 +155,14 @@ TEST(Store, SchemaWalAndAtomicAppend) {
   EXPECT_EQ(store.count("events"), 1);
   EXPECT_EQ(store.models("s1").size(), 2u);
   EXPECT_EQ(store.latest_model("s1")->model["w"][0], 0.5);
+
+  // Sessions come back in the order they were stored, whatever their creation times (a
+  // session's time is taken before its id) and however their ids sort as text.
+  for (const auto& [id, created] : std::vector<std::pair<std::string, double>>{{"s9", 5.0}, {"s10", 4.0}, {"s2", 4.5}})
+    store.create_session({id, "bo", created, {{"x", 1}}}, {{id, 0, created, json::array()}}, {id, 0, 0, {{"w", {0.0}}}, created});
+  std::vector<std::string> ids;
+  for (const SessionRecord& r : store.sessions()) ids.push_back(r.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"s1", "s9", "s10", "s2"}));
 }
 
 TEST(ServerApi, EveryRouteOfASession) {
@@ -277,9 +285,25 @@ TEST(ServerApi, EveryRouteOfASession) {
   EXPECT_EQ(r.second["undone"]["kind"], "satisfied");
   EXPECT_EQ(server.call("GET", "/api/study").second["records"].size(), 0u);
   EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/tasks/0").second["status"], "current");
+  // Bob rated the trajectory learned then: his score goes with that satisfaction, kept in the
+  // undo event, and is not credited to the next one.
+  EXPECT_EQ(server.store().count("cross_scores"), 0);
+  {
+    const json undo_event = server.call("GET", "/api/sessions/" + id + "/events").second["events"].back();
+    ASSERT_EQ(undo_event["kind"], "undo");
+    ASSERT_EQ(undo_event["data"]["removed_cross_scores"].size(), 1u) << undo_event.dump();
+    EXPECT_EQ(undo_event["data"]["removed_cross_scores"][0]["rater"], "bob");
+    EXPECT_EQ(undo_event["data"]["removed_cross_scores"][0]["score"], 3);
+  }
+  r = server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 5}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_TRUE(server.call("GET", "/api/study").second["records"][0]["cross_score"].is_null())
+      << server.call("GET", "/api/study").second.dump();
+  r = server.call("POST", "/api/sessions/" + id + "/undo");
+  ASSERT_EQ(r.first, 200);
 
   auto events = server.call("GET", "/api/sessions/" + id + "/events");
-  EXPECT_EQ(events.second["events"].size(), 6u);
+  EXPECT_EQ(events.second["events"].size(), 8u);
   auto urdf = server.client().Get(("/api/sessions/" + id + "/robot.urdf").c_str());
   ASSERT_TRUE(urdf);
   EXPECT_EQ(urdf->status, 200);
@@ -540,6 +564,36 @@ TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
   expect_error(server.post("/api/sessions", {{"candidates", 100000}}), 400, "candidates");
   expect_error(server.post("/api/sessions", {{"suite", "grocery"}, {"tasks", {"no-such-task"}}}), 404, "tasks[0].task");
   expect_error(server.post("/api/sessions", {{"scene", {{"name", "x"}}}}), 400);
+  // Errors inside an inline scene name the request's field down to the scene's own.
+  {
+    json scene = testing::minimal_scene();
+    scene["objects"][0]["pose"]["position"] = {1, 2};
+    expect_error(server.post("/api/sessions", {{"tasks", {"default", {{"scene", scene}}}}}), 400,
+                 "tasks[1].scene.objects[0].pose.position");
+    expect_error(server.post("/api/sessions", {{"scene", scene}}), 400, "scene.objects[0].pose.position");
+    expect_error(server.post("/api/sessions", {{"scene", 5}}), 400, "scene");
+    expect_error(server.post("/api/sessions", {{"tasks", {{{"scene", 5}}}}}), 400, "tasks[0].scene");
+  }
+  // Keys that would silently override each other.
+  expect_error(server.post("/api/sessions", {{"scene", "default"}, {"tasks", {"default"}}}), 400, "scene");
+  expect_error(server.post("/api/sessions", {{"scene", "default"}, {"suite", "grocery"}}), 400, "scene");
+  // A key twice in one object, as in files.
+  expect_error(server.call("POST", rerank, "{\"chosen\": \"" + base + "\", \"chosen\": \"x\"}"), 400, "chosen");
+  // Integers are read exactly: 2^53 + 1 is out of the seed's range, not rounded into it.
+  expect_error(server.call("POST", "/api/sessions", "{\"seed\": 9007199254740993}"), 400, "seed");
+  // At most 100 characters, not bytes: 60 accented letters (120 bytes) are a valid name.
+  std::string long_name;
+  for (int i = 0; i < 101; ++i) long_name += "\u00e9";
+  expect_error(server.post("/api/sessions", {{"user", long_name}}), 400, "user");
+  // The root of a body is no field: the error names none.
+  {
+    const auto r = server.call("POST", rerank, "[1, 2]");
+    expect_error(r, 400);
+    EXPECT_FALSE(r.second["error"].contains("field")) << r.second.dump();
+  }
+  // An unknown task action is an unknown route, whatever the method.
+  expect_error(server.call("GET", "/api/sessions/" + id + "/tasks/0/nope"), 404);
+  expect_error(server.call("POST", "/api/sessions/" + id + "/tasks/0/nope", "[]"), 404);
   expect_error(server.call("POST", "/api/sessions/" + id + "/undo"), 409);  // nothing to undo
   expect_error(server.call("GET", "/api/nowhere"), 404);
   expect_error(server.call("GET", "/nowhere"), 404);
@@ -551,6 +605,8 @@ TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
   EXPECT_EQ(counts(server.store()), before);
   EXPECT_EQ(server.call("GET", "/api").first, 200);  // still serving
   EXPECT_EQ(server.post(rerank, {{"chosen", ranked.back()["id"]}}).first, 200);
+  const auto accented = server.post("/api/sessions", {{"user", long_name.substr(0, 120)}, {"candidates", 2}});
+  EXPECT_EQ(accented.first, 201) << accented.second.dump();
 }
 
 TEST(ServerApi, AccessTokenGuardsEveryApiRouteAndNothingElse) {
@@ -614,6 +670,60 @@ TEST(ServerApi, AccessTokenGuardsEveryApiRouteAndNothingElse) {
   auto page = client.Get("/");
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
+}
+
+TEST(ServerApi, ASessionThatCannotBeRestoredIsKeptAsideAndTheOthersServe) {
+  testing::TempDir dir;
+  const auto mesh = dir.write("meshes/bowl.stl", box_stl("bowl", 0.12, 0.12, 0.06));
+  json scene = testing::minimal_scene();
+  scene["objects"].push_back({{"name", "bowl"},
+                              {"shape", {{"type", "mesh"}, {"file", mesh.string()}}},
+                              {"pose", {{"position", {1.1, 0.5, 0.781}}}}});
+  const auto db = dir.path() / "restore.db";
+  std::string with_mesh, plain;
+  json ranking_before;
+  {
+    Running server(db);
+    auto r = server.post("/api/sessions", {{"user", "mia"}, {"candidates", 4}, {"scene", scene}});
+    ASSERT_EQ(r.first, 201) << r.second.dump();
+    with_mesh = r.second["id"];
+    plain = create_default(server, "noa");
+    ranking_before = ranking(server, with_mesh);
+  }
+  const auto moved = dir.path() / "elsewhere.stl";
+  std::filesystem::rename(mesh, moved);
+  {
+    Running server(db);
+    EXPECT_EQ(server.service().session_count(), 2u);
+    const auto unavailable = server.service().unavailable_sessions();
+    ASSERT_EQ(unavailable.size(), 1u);
+    EXPECT_EQ(unavailable.begin()->first, with_mesh);
+    EXPECT_NE(unavailable.begin()->second.find("bowl.stl"), std::string::npos) << unavailable.begin()->second;
+    const auto r = server.call("GET", "/api/sessions/" + with_mesh);
+    expect_error(r, 503, "session");
+    EXPECT_NE(r.second["error"]["message"].get<std::string>().find(with_mesh), std::string::npos);
+    expect_error(server.post("/api/sessions/" + with_mesh + "/tasks/0/rerank", {{"chosen", "c01"}}), 503, "session");
+    const json list = server.call("GET", "/api/sessions").second["sessions"];
+    ASSERT_EQ(list.size(), 2u);
+    EXPECT_EQ(list[0]["id"], with_mesh);
+    EXPECT_EQ(list[0]["user"], "mia");
+    EXPECT_TRUE(list[0].contains("unavailable"));
+    EXPECT_EQ(list[1]["id"], plain);
+    EXPECT_FALSE(list[1].contains("unavailable"));
+    EXPECT_EQ(server.call("GET", "/api/sessions/" + plain).first, 200);
+    // A new session takes a fresh id, never the unavailable one's.
+    const std::string fresh = create_default(server, "ola");
+    EXPECT_NE(fresh, with_mesh);
+    EXPECT_NE(fresh, plain);
+  }
+  // Once the file is back, the session is restored as it was.
+  std::filesystem::rename(moved, mesh);
+  {
+    Running server(db);
+    EXPECT_TRUE(server.service().unavailable_sessions().empty());
+    EXPECT_EQ(ranking(server, with_mesh), ranking_before);
+    EXPECT_EQ(server.call("GET", "/api/sessions").second["sessions"].size(), 3u);
+  }
 }
 
 TEST(ServerApi, RestartResumesEverySessionExactly) {

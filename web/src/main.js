@@ -89,7 +89,13 @@ async function loadSessions() {
   for (const s of sessions) {
     const option = document.createElement('option');
     option.value = s.id;
-    option.textContent = `${s.id}: ${s.user}, task ${Math.min(s.current_task + 1, s.tasks)} of ${s.tasks}${s.complete ? ' (done)' : ''}, ${s.events} events`;
+    if (s.unavailable) {
+      // Kept by the server but not restored at its start (api.md): shown, not selectable.
+      option.textContent = `${s.id}: ${s.user}, unavailable (${s.unavailable})`;
+      option.disabled = true;
+    } else {
+      option.textContent = `${s.id}: ${s.user}, task ${Math.min(s.current_task + 1, s.tasks)} of ${s.tasks}${s.complete ? ' (done)' : ''}, ${s.events} events`;
+    }
     select.appendChild(option);
   }
   return sessions;
@@ -390,7 +396,8 @@ window.coactive = {
 
 async function start() {
   try {
-    const [sessions] = await Promise.all([loadSessions(), loadScenes()]);
+    const [listed] = await Promise.all([loadSessions(), loadScenes()]);
+    const sessions = listed.filter((s) => !s.unavailable);
     const wanted = new URL(window.location.href).searchParams.get('session');
     const chosen = sessions.find((s) => s.id === wanted) || [...sessions].reverse().find((s) => !s.complete) || sessions.at(-1);
     if (chosen) await openSessionNow(chosen.id);

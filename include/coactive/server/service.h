@@ -76,7 +76,11 @@ class Service {
   /// @throws ApiError 404 for an unknown session
   nlohmann::json replay(const std::string& session);
 
+  /// Stored sessions, those that could not be restored included.
   std::size_t session_count() const;
+  /// Stored sessions that could not be rebuilt at startup (a scene's mesh or URDF no longer
+  /// found, ...): id -> why. Their records are kept; requests to them are answered 503.
+  std::map<std::string, std::string> unavailable_sessions() const;
   Store& store() { return store_; }
 
  private:
@@ -90,7 +94,9 @@ class Service {
   ServiceOptions options_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
-  std::vector<std::string> order_;  ///< session ids in creation order
+  std::map<std::string, SessionRecord> unavailable_;  ///< sessions that could not be rebuilt
+  std::map<std::string, std::string> unavailable_reasons_;
+  std::vector<std::string> order_;  ///< session ids in creation order (unavailable ones included)
   std::size_t next_id_ = 1;
 };
 

@@ -79,7 +79,8 @@ struct CrossScoreRecord {
 struct EventSideEffects {
   std::optional<ModelRecord> model;             ///< the model after the event
   std::optional<StudyRecord> study;             ///< inserted or replaced
-  std::optional<int> remove_study_task;         ///< study record of this task of the session deleted
+  /// The study record and the cross scores of this task of the session deleted (a satisfaction undone)
+  std::optional<int> remove_study_task;
 };
 
 /// Durability of a commit: "full" syncs the write-ahead log on every commit (survives power
