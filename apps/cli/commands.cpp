@@ -749,6 +749,7 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
   eval.seed = options.seed;
   eval.seeds = options.seeds;
   eval.protocol = options.protocol;
+  eval.test_split = options.split;
   eval.mmp_c_grid = options.mmp_c_grid;
   eval.threads = options.threads;
   eval.user = user;
@@ -930,6 +931,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"feedback", options.feedback},
                           {"setting", options.setting},
                           {"protocol", options.protocol},
+                          {"split", options.split.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.split)},
                           {"user", user ? (options.user.empty() ? "external" : options.user) : "labels"},
                           {"iterations", options.iterations},
                           {"seed", options.seed},

@@ -74,6 +74,7 @@ struct EvalCommandOptions {
   std::string feedback = "click-one-to-replace-top";
   std::string setting = "untrained";
   std::string protocol = "online";  ///< online (the paper's) or held-out (docs/protocol.md)
+  std::string split;                ///< only the test scenarios of this split (eval only); empty: all
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
   std::size_t seeds = 1;

@@ -207,6 +207,9 @@ int main(int argc, char** argv) {
                    "training scenarios, nDCG on the test ones")
       ->check(CLI::IsMember({"online", "held-out"}))
       ->capture_default_str();
+  eval->add_option("--split", eval_options.split,
+                   "Only the test scenarios of this split: new-object, new-environment, new-both or same (default: all)")
+      ->check(CLI::IsMember({"new-object", "new-environment", "new-both", "same"}));
   eval->add_option("--iterations", eval_options.iterations,
                    "Feedback rounds per test scenario (online) or per task (held-out)")
       ->check(CLI::Range(1, 100000))

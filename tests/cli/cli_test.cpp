@@ -407,6 +407,21 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   EXPECT_EQ(expert_doc["user"], "g2");
   EXPECT_EQ(expert_doc["per_seed"].size(), 2u);
   EXPECT_EQ(expert_doc["ndcg1_std"].size(), 3u);
+  // --split keeps the test scenarios of one split (every one of this suite's is "same").
+  const CliRun same = run("eval --json --iterations 2 --split same --dataset " + dir.path().string());
+  ASSERT_EQ(same.code, 0) << same.err;
+  const auto same_doc = nlohmann::json::parse(same.out);
+  EXPECT_EQ(same_doc["split"], "same");
+  const CliRun all = run("eval --json --iterations 2 --dataset " + dir.path().string());
+  ASSERT_EQ(all.code, 0) << all.err;
+  EXPECT_EQ(same_doc["ndcg3"], nlohmann::json::parse(all.out)["ndcg3"]);
+  EXPECT_TRUE(nlohmann::json::parse(all.out)["split"].is_null());
+  const CliRun none = run("eval --split new-object --dataset " + dir.path().string());
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("--split: no test scenario has the split 'new-object'"), std::string::npos) << none.err;
+  const CliRun bogus = run("eval --split sideways --dataset " + dir.path().string());
+  EXPECT_EQ(bogus.code, 2);
+  EXPECT_NE(bogus.err.find("--split"), std::string::npos) << bogus.err;
   const CliRun nobody = run("eval --user nobody --dataset " + dir.path().string());
   EXPECT_EQ(nobody.code, 2);
   EXPECT_NE(nobody.err.find("--user"), std::string::npos) << nobody.err;

@@ -41,7 +41,7 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
 
 /// A simulated waypoint correction (docs/protocol.md): the user compares the top candidate
 /// with the one they score best (ties to the higher rank) and, where the held object's paths
-/// differ most (largest distance at the same waypoint index), moves the top trajectory's
+/// differ most (largest distance between waypoints at the same fraction of the path), moves the top trajectory's
 /// waypoint to the best one's configuration; the robot re-plans through it. A user who can
 /// score new trajectories (`score_new` set) tries the `tries` most offending waypoints and
 /// keeps the correction they score best, if it beats the top; without `score_new` (the
