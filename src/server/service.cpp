@@ -256,6 +256,9 @@ struct Service::Session {
   std::vector<std::string> names;
   std::vector<std::unique_ptr<TaskState>> tasks;
   std::vector<EventRecord> events;
+  /// The model's weights at the start: empty for w = 0, else those of the saved model the
+  /// session was started from (its scaling is then the session's).
+  Eigen::VectorXd initial_w;
   /// Corrected trajectories and their scaled features, by event index (computed once).
   std::map<std::size_t, std::pair<Trajectory, Eigen::VectorXd>> corrections;
 
@@ -337,6 +340,7 @@ struct Service::Session {
       if (events[i].kind == "waypoint") ++waypoint_events;
     }
     learner = std::make_unique<TrajectoryPreferencePerceptron>(names.size());
+    if (initial_w.size() > 0) learner->set_weights(initial_w);
     satisfied.assign(tasks.size(), false);
     self_scores.assign(tasks.size(), 0);
     reranks.assign(tasks.size(), 0);
@@ -429,6 +433,11 @@ std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record) 
     if (t == 0) {
       session->names = feature_names(task->scene.vocabulary);
       session->scaling = FeatureScaling::from_json(JsonField(spec.at("scaling"), record.id, "scaling"), session->names);
+      if (spec.contains("initial_model")) {
+        const std::vector<double> w =
+            JsonField(spec.at("initial_model"), record.id, "initial_model").at("w").as_number_array();
+        session->initial_w = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
+      }
     }
     task->trajectories = trajectories_from_json(JsonField(candidates[t].trajectories, record.id, "candidates"), *task->world);
     task->base_count = task->trajectories.size();
@@ -446,7 +455,7 @@ std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record) 
 nlohmann::json Service::create_session(const nlohmann::json& request) {
   const JsonField body(request, kRequest);
   require_object(body);
-  body.allow_only({"user", "seed", "candidates", "tasks", "scene", "suite", "robot"});
+  body.allow_only({"user", "seed", "candidates", "tasks", "scene", "suite", "robot", "model"});
   const std::string user = body.has("user") ? body.at("user").as_nonempty_string() : std::string("guest");
   if (utf8_length(user) > 100) body.at("user").fail("at most 100 characters");
   const std::uint64_t seed =
@@ -546,6 +555,9 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
   auto session = std::make_shared<Session>();
   session->seed = seed;
   session->candidate_count = count;
+  std::unique_ptr<TrajectoryPreferencePerceptron> start_model;
+  FeatureScaling start_scaling;
+  long long start_updates = 0;
   std::vector<nlohmann::json> task_specs;
   std::vector<nlohmann::json> candidate_docs;
   std::vector<Eigen::MatrixXd> raw_features;
@@ -563,9 +575,21 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
       throw ApiError(400, "the scene of " + field + " is for robot '" + task->scene.robot.model + "', not '" +
                               body.at("robot").as_string() + "'", "robot");
     std::vector<std::string> names = feature_names(task->scene.vocabulary);
-    if (t == 0) session->names = names;
-    else if (names != session->names)
+    if (t == 0) {
+      session->names = names;
+      // A saved model to start from (GET .../model/export, coactive train): checked before any
+      // sampling; its scaling replaces the one fitted on the first task.
+      if (body.has("model")) {
+        const JsonField model = body.at("model");
+        require_object(model);
+        start_model = load_tpp_model(model, names, start_scaling);
+        start_updates = model.at("parameters").has("updates")
+                            ? integer_field(model.at("parameters").at("updates"), 0, (1LL << 53))
+                            : 0;
+      }
+    } else if (names != session->names) {
       throw ApiError(400, "its attribute vocabulary differs from the first task's: one model cannot rank both", field);
+    }
     Eigen::VectorXd start;
     try {
       start = validate_task(*task->world);
@@ -597,8 +621,13 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
   // The first task is presented now, when its candidates are ready.
   const double created = unix_time();
   for (auto& task : session->tasks) task->created = created;
-  const FeatureScaling fitted = FeatureScaling::fit(raw_features.front(), session->names);
-  session->scaling = FeatureScaling::from_json(JsonField(fitted.to_json(), kRequest, "scaling"), session->names);
+  if (start_model) {
+    session->scaling = start_scaling;
+    session->initial_w = start_model->weights();
+  } else {
+    const FeatureScaling fitted = FeatureScaling::fit(raw_features.front(), session->names);
+    session->scaling = FeatureScaling::from_json(JsonField(fitted.to_json(), kRequest, "scaling"), session->names);
+  }
   for (std::size_t t = 0; t < session->tasks.size(); ++t)
     session->tasks[t]->phi = session->scaling.apply_rows(raw_features[t]);
 
@@ -613,6 +642,11 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
                         {"candidates", count},
                         {"tasks", task_specs},
                         {"scaling", session->scaling.to_json()}}};
+    if (start_model) {
+      const Eigen::VectorXd& w = session->initial_w;
+      session->record.spec["initial_model"] = {{"w", std::vector<double>(w.data(), w.data() + w.size())},
+                                               {"updates", start_updates}};
+    }
     session->replay_all();
     std::vector<CandidateRecord> records;
     for (std::size_t t = 0; t < candidate_docs.size(); ++t)
@@ -890,6 +924,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
                           {"complete", s.current >= s.tasks.size()},
                           {"events", s.events.size()},
                           {"model_version", s.learner->updates()},
+                          {"started_from_model", s.initial_w.size() > 0},
                           {"can_undo", !s.effective.empty()},
                           {"tasks", tasks}};
   };

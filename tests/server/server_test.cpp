@@ -726,6 +726,67 @@ TEST(ServerApi, ASessionThatCannotBeRestoredIsKeptAsideAndTheOthersServe) {
   }
 }
 
+TEST(ServerApi, ASessionStartsFromASavedModel) {
+  testing::TempDir dir;
+  const auto db = dir.path() / "pretrained.db";
+  json exported, ranked_by_a;
+  std::string b;
+  {
+    Running server(db);
+    const std::string a = create_default(server, "ana");
+    const json first = ranking(server, a);
+    ASSERT_EQ(server.post("/api/sessions/" + a + "/tasks/0/rerank", {{"chosen", first.back()["id"]}}).first, 200);
+    ASSERT_EQ(server.post("/api/sessions/" + a + "/tasks/0/rerank", {{"chosen", ranking(server, a).back()["id"]}}).first, 200);
+    ranked_by_a = ranking(server, a);
+    auto file = server.client().Get(("/api/sessions/" + a + "/model/export").c_str());
+    ASSERT_TRUE(file);
+    ASSERT_EQ(file->status, 200);
+    exported = json::parse(file->body);
+
+    // Bad models are refused before anything is sampled or stored.
+    const auto before = counts(server.store());
+    json wrong = exported;
+    wrong["learner"] = "mmp-online";
+    expect_error(server.post("/api/sessions", {{"scene", "default"}, {"model", wrong}}), 400, "model.learner");
+    wrong = exported;
+    wrong["parameters"]["w"].erase(0);
+    expect_error(server.post("/api/sessions", {{"scene", "default"}, {"model", wrong}}), 400, "model.parameters.w");
+    expect_error(server.post("/api/sessions", {{"scene", "default"}, {"model", 5}}), 400, "model");
+    // A model whose features are not the task's (another attribute vocabulary, say).
+    wrong = exported;
+    wrong["scaling"]["names"][0] = "not-a-feature";
+    const auto other = server.post("/api/sessions", {{"scene", "default"}, {"model", wrong}});
+    expect_error(other, 400);
+    EXPECT_EQ(other.second["error"].value("field", "").rfind("model.scaling", 0), 0u) << other.second.dump();
+    EXPECT_EQ(counts(server.store()), before);
+
+    // The same scene and seed give the same candidates: a session started from a's model ranks
+    // them as a does now, and has learned nothing itself yet.
+    const auto r = server.post("/api/sessions", {{"user", "ben"}, {"scene", "default"}, {"candidates", 10}, {"model", exported}});
+    ASSERT_EQ(r.first, 201) << r.second.dump();
+    b = r.second["id"];
+    EXPECT_EQ(r.second["started_from_model"], true);
+    EXPECT_EQ(r.second["model_version"], 0);
+    EXPECT_EQ(ranking(server, b), ranked_by_a);
+    const json model = server.call("GET", "/api/sessions/" + b + "/model").second["model"];
+    EXPECT_EQ(model["parameters"]["w"], exported["parameters"]["w"]);
+    EXPECT_EQ(model["scaling"], exported["scaling"]);
+    // It learns on from there, and undo goes back to the saved model, not to w = 0.
+    ASSERT_EQ(server.post("/api/sessions/" + b + "/tasks/0/rerank", {{"chosen", ranked_by_a.back()["id"]}}).first, 200);
+    EXPECT_NE(ranking(server, b), ranked_by_a);
+    ASSERT_EQ(server.call("POST", "/api/sessions/" + b + "/undo").first, 200);
+    EXPECT_EQ(ranking(server, b), ranked_by_a);
+    ASSERT_EQ(server.post("/api/sessions/" + b + "/tasks/0/rerank", {{"chosen", ranked_by_a.back()["id"]}}).first, 200);
+  }
+  // A restart restores the starting model with the session.
+  Running server(db);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + b).second["started_from_model"], true);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + b + "/replay").second["equal"], true);
+  ASSERT_EQ(server.call("POST", "/api/sessions/" + b + "/undo").first, 200);
+  EXPECT_EQ(ranking(server, b), ranked_by_a);
+  EXPECT_EQ(server.call("GET", "/api/sessions/s1").second["started_from_model"], false);
+}
+
 TEST(ServerApi, RestartResumesEverySessionExactly) {
   testing::TempDir dir;
   const auto db = dir.path() / "resume.db";

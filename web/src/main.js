@@ -127,11 +127,20 @@ $('session-select').addEventListener('change', () => openSession($('session-sele
 $('new-session-form').addEventListener('submit', (event) => {
   event.preventDefault();
   busy('Sampling candidate trajectories…', async () => {
-    const created = await api.createSession({
+    const request = {
       user: $('new-user').value.trim() || 'guest',
       candidates: Number($('new-candidates').value) || 30,
       tasks: [JSON.parse($('new-task').value)],
-    });
+    };
+    const file = $('new-model').files[0];
+    if (file) {
+      try {
+        request.model = JSON.parse(await file.text());
+      } catch (error) {
+        throw new Error(`${file.name} is not a model file (not JSON: ${error.message})`);
+      }
+    }
+    const created = await api.createSession(request);
     await loadSessions();
     $('new-session').open = false;
     await openSessionNow(created.id);
@@ -146,6 +155,7 @@ async function openSessionNow(id) {
   clearError();
   state.sessionId = id;
   $('session-select').value = id;
+  $('export-model').href = withToken(`/api/sessions/${encodeURIComponent(id)}/model/export`);
   const url = new URL(window.location.href);
   url.searchParams.set('session', id);
   window.history.replaceState(null, '', url);

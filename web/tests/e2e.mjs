@@ -9,7 +9,8 @@
 // stored), drags the waypoint gizmo of the top trajectory (a waypoint event must be stored, or
 // the re-plan failure be shown in the error banner), drags it far out of the arm's reach (the
 // server must answer 422, the banner show its message, nothing be stored and the gizmo go
-// back), prefers a candidate again (the interface still works) and saves a screenshot. The
+// back), prefers a candidate again (the interface still works), saves a screenshot, then
+// exports the model through its link and starts a new session from the file. The
 // server runs with an access token (COACTIVE_TOKEN): a request without it must get 401, the
 // page is opened at the address the server prints (?token=...), takes the token out of the
 // address bar and sends it with every request, the robot's URDF included.
@@ -308,6 +309,32 @@ try {
     await page.screenshot({ path: screenshot });
     log(`screenshot saved to ${screenshot}`);
   }
+
+  // Export the model through the page's link (it carries the token) and start a new session
+  // from the file: it ranks with the exported weights before any feedback of its own.
+  const exportHref = await page.locator('#export-model').getAttribute('href');
+  check(exportHref.includes(`/api/sessions/${sessionId}/model/export`) && exportHref.includes(`token=${TOKEN}`),
+    `the export link names the session's model and carries the token (${exportHref})`);
+  const exportedModel = await page.evaluate(async (href) => (await fetch(href)).json(), exportHref);
+  check(exportedModel.format === 'coactive-model' && exportedModel.parameters.w.length === 271,
+    'the exported file is a model with one weight per feature');
+  const modelFile = join(scratch, 'model.json');
+  writeFileSync(modelFile, JSON.stringify(exportedModel));
+  await page.locator('#new-session summary').click();
+  await page.fill('#new-user', 'e2e-from-model');
+  await page.fill('#new-candidates', '6');
+  await page.setInputFiles('#new-model', modelFile);
+  const createdResponse = page.waitForResponse((r) => r.url().endsWith('/api/sessions') && r.request().method() === 'POST');
+  await page.locator('#new-session-form button[type=submit]').click();
+  const fromModel = await (await createdResponse).json();
+  check(fromModel.started_from_model === true && fromModel.model_version === 0,
+    `the new session starts from the model (${JSON.stringify({ started: fromModel.started_from_model, version: fromModel.model_version })})`);
+  await page.waitForFunction((id) => window.coactive.state.sessionId === id && !window.coactive.busy(), fromModel.id, { timeout: 60000 });
+  const newModel = await getJson(`${url}/api/sessions/${fromModel.id}/model`);
+  check(JSON.stringify(newModel.model.parameters.w) === JSON.stringify(exportedModel.parameters.w),
+    'its model is the exported one');
+  log(`session ${fromModel.id} started from the exported model of ${sessionId}`);
+  check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
   log('passed');
 } catch (error) {
   failed = true;
