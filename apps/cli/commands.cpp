@@ -21,6 +21,7 @@
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/mmp.h"
 #include "coactive/planning/sampler.h"
 #include "coactive/core/error.h"
 #include "coactive/core/scene.h"
@@ -990,7 +991,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
 namespace coactive::cli {
 namespace {
 
-/// Scores of a candidate set by a saved TPP model or a baseline ranking.
+/// Scores of a candidate set by a saved model or a baseline ranking.
 Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
                             const std::string& model_file, const std::string& learner, std::string& used) {
   const Eigen::MatrixXd raw = candidate_features(world, trajectories, FeatureOptions{});
@@ -999,9 +1000,9 @@ Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, con
     for (const auto& f : feature_table(scene.vocabulary)) names.push_back(f.name);
     const nlohmann::json saved = read_json_file(model_file);
     FeatureScaling scaling;
-    const auto tpp = load_tpp_model(JsonField(saved, model_file), names, scaling);
-    used = "tpp (" + model_file + ")";
-    return tpp->score(CandidateSet{scene.name, scaling.apply_rows(raw), &trajectories, &scene, &world});
+    const auto model = load_model(JsonField(saved, model_file), names, scaling);
+    used = model->name() + " (" + model_file + ")";
+    return model->score(CandidateSet{scene.name, scaling.apply_rows(raw), &trajectories, &scene, &world});
   }
   used = learner;
   const CandidateSet set{scene.name, raw, &trajectories, &scene, &world};
@@ -1015,19 +1016,33 @@ int run_train(const EvalCommandOptions& options, const std::string& out, const C
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
   featurize_dataset(dataset);
   EvalOptions eval;
+  eval.learner = options.learner;
   eval.feedback = parse_feedback_model(options.feedback);
   eval.iterations = options.iterations;
   eval.seed = options.seed;
+  eval.mmp_c_grid = options.mmp_c_grid;
   FeatureScaling scaling;
-  const auto tpp = train_tpp(dataset, eval, scaling);
-  nlohmann::json model = save_model(*tpp, scaling);
+  const auto learner = train_learner(dataset, eval, scaling);
+  nlohmann::json model = save_model(*learner, scaling);
   model["parameters"]["dataset"] = dataset.name;
   write_json_file(out, model);
+  // What the model was learned from: TPP's updates, MMP-online's feedback events.
+  nlohmann::json summary = {{"model", out}, {"learner", learner->name()}, {"tasks", dataset.tasks.size()}};
+  std::string text;
+  if (const auto* tpp = dynamic_cast<const TrajectoryPreferencePerceptron*>(learner.get())) {
+    summary["updates"] = tpp->updates();
+    text = std::to_string(tpp->updates()) + " updates from ";
+  } else if (const auto* mmp = dynamic_cast<const MaxMarginPlanning*>(learner.get())) {
+    summary["feedbacks"] = mmp->samples();
+    text = std::to_string(mmp->samples()) + " feedbacks (C = " + nlohmann::json(mmp->c()).dump() + ") from ";
+  } else {
+    text = "the labels of ";
+  }
   if (!common.json)
-    std::cout << "trained tpp on " << dataset.name << ": " << tpp->updates() << " updates from " << dataset.tasks.size()
+    std::cout << "trained " << learner->name() << " on " << dataset.name << ": " << text << dataset.tasks.size()
               << " tasks; model written to " << out << "\n";
   else
-    std::cout << nlohmann::json{{"model", out}, {"updates", tpp->updates()}, {"tasks", dataset.tasks.size()}}.dump(2) << "\n";
+    std::cout << summary.dump(2) << "\n";
   return 0;
 }
 

@@ -234,8 +234,16 @@ int main(int argc, char** argv) {
 
   cli::EvalCommandOptions train_options;
   std::string train_out;
-  CLI::App* train = app.add_subcommand("train", "Train a TPP model by the coactive loop on a dataset's training scenarios");
+  double train_mmp_c = 1.0;
+  CLI::App* train = app.add_subcommand(
+      "train", "Train a model (TPP, MMP-online or Oracle-svm) on a dataset's training scenarios, as eval's pretrained setting");
   train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
+  train->add_option("--learner", train_options.learner, "tpp, mmp-online or oracle-svm")
+      ->check(CLI::IsMember({"tpp", "mmp-online", "oracle-svm"}))
+      ->capture_default_str();
+  train->add_option("--mmp-c", train_mmp_c, "MMP-online's regularisation C")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   train->add_option("--feedback", train_options.feedback,
                     "click-one-to-replace-top, click-one-from-5, approximate-argmax, waypoint-correction or mixed")
       ->check(CLI::IsMember(
@@ -251,12 +259,12 @@ int main(int argc, char** argv) {
   CLI::App* rank = app.add_subcommand("rank", "Rank a scene's candidate trajectories with a saved model or a baseline");
   rank->add_option("--scene", rank_options.scene_file, "Scene file or built-in scene name")->required();
   rank->add_option("--trajectories", rank_options.trajectories_file, "Trajectory set (as written by sample)")->required();
-  rank->add_option("--model", rank_options.model_file, "A TPP model written by train");
+  rank->add_option("--model", rank_options.model_file, "A model written by train or exported by the server");
   rank->add_option("--learner", rank_options.learner, "Without --model: manual or geometric")
       ->check(CLI::IsMember({"manual", "geometric"}))
       ->capture_default_str();
   rank->add_option("--seed", rank_options.seed, "Seed of the tie-breaking")->check(kSeed)->capture_default_str();
-  run->add_option("--model", run_options.model, "Rank the candidates with this TPP model (default: the Manual ranking)");
+  run->add_option("--model", run_options.model, "Rank the candidates with this model (default: the Manual ranking)");
 
   // The paper's experiments: the eval options plus where the results go.
   auto add_experiment_options = [&](CLI::App& command, cli::ExperimentCommandOptions& o) {
@@ -385,7 +393,10 @@ int main(int argc, char** argv) {
     }
     if (*report) return cli::run_report(report_options, common);
     if (*dataset_build) return cli::run_dataset_build(dataset_options, common);
-    if (*train) return cli::run_train(train_options, train_out, common);
+    if (*train) {
+      train_options.mmp_c_grid = {train_mmp_c};
+      return cli::run_train(train_options, train_out, common);
+    }
     if (*rank) return cli::run_rank(rank_options, common);
     if (*features) {
       if (features_options.scene_file.empty() || features_options.trajectories_file.empty())

@@ -603,20 +603,23 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
 
 }  // namespace
 
-std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
-                                                          FeatureScaling& scaling) {
+std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions& options, FeatureScaling& scaling) {
   if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
-  Shared shared{dataset, options, {}, {}, {}, {}};
+  if (options.learner != "tpp" && options.learner != "mmp-online" && options.learner != "oracle-svm")
+    throw InputError("", "--learner",
+                     "expected tpp, mmp-online or oracle-svm (the learners with a model), got '" + options.learner + "'");
+  EvalOptions pretrained = options;
+  pretrained.setting = "pretrained";
+  Shared shared{dataset, pretrained, {}, {}, {}, {}};
   prepare(shared, options.user);
   scaling = shared.scaling;
-  auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(scaling.names.size());
-  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-    Rng rng(derive_seed(options.seed, t));
-    for (std::size_t i = 0; i < options.iterations; ++i)
-      coactive_round(*tpp, shared.train[t][i % shared.train[t].size()], shared,
-                     derive_seed(derive_seed(options.seed ^ 0x9a11ULL, t), i), rng);
+  const std::size_t none = dataset.tasks.size();  // no task left out
+  std::unique_ptr<Learner> learner = fresh_learner(shared, none, options.mmp_c_grid.empty() ? 1.0 : options.mmp_c_grid.front());
+  if (options.learner != "oracle-svm") {
+    Rng rng(derive_seed(options.seed ^ 0x9a11ULL, none));
+    pretrain_loop(*learner, shared, options.seed, none, rng);
   }
-  return tpp;
+  return learner;
 }
 
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {

@@ -134,22 +134,51 @@ nlohmann::json save_model(const Learner& learner, const FeatureScaling& scaling)
           {"scaling", scaling.to_json()}};
 }
 
-std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& model,
-                                                              const std::vector<std::string>& feature_names,
-                                                              FeatureScaling& scaling) {
+SavedLinearRanking::SavedLinearRanking(std::string learner, Eigen::VectorXd w, nlohmann::json parameters)
+    : learner_(std::move(learner)), w_(std::move(w)), parameters_(std::move(parameters)) {}
+
+namespace {
+
+/// The checks every saved model passes: format, version, one of `learners`, the scaling of
+/// `feature_names` (into `scaling`) and one weight per feature; the learner's name and weights.
+std::pair<std::string, Eigen::VectorXd> read_saved_weights(const JsonField& model, const std::vector<std::string>& feature_names,
+                                                           FeatureScaling& scaling, const std::vector<std::string>& learners,
+                                                           std::initializer_list<std::string_view> parameter_keys) {
   model.allow_only({"format", "version", "learner", "parameters", "scaling"});
   if (model.at("format").as_string() != "coactive-model") model.at("format").fail("not a coactive model");
   if (model.at("version").as_number() != kModelFormatVersion)
     model.at("version").fail("this build reads model version " + std::to_string(kModelFormatVersion));
-  if (model.at("learner").as_string() != "tpp") model.at("learner").fail("expected a \"tpp\" model");
+  const std::string learner = model.at("learner").as_string();
+  if (std::find(learners.begin(), learners.end(), learner) == learners.end()) {
+    std::string expected;
+    for (const std::string& name : learners) expected += (expected.empty() ? "\"" : ", \"") + name + "\"";
+    model.at("learner").fail("expected a model of " + expected + ", got \"" + learner + "\"");
+  }
   scaling = FeatureScaling::from_json(model.at("scaling"), feature_names);
   const JsonField parameters = model.at("parameters");
-  parameters.allow_only({"w", "updates", "dataset"});
+  parameters.allow_only(parameter_keys);
   const std::vector<double> w = parameters.at("w").as_number_array();
   if (w.size() != feature_names.size()) parameters.at("w").fail("expected one weight per feature");
-  auto learner = std::make_unique<TrajectoryPreferencePerceptron>(w.size());
-  learner->set_weights(Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size())));
-  return learner;
+  return {learner, Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()))};
+}
+
+}  // namespace
+
+std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& model,
+                                                              const std::vector<std::string>& feature_names,
+                                                              FeatureScaling& scaling) {
+  const auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"tpp"}, {"w", "updates", "dataset"});
+  auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(static_cast<std::size_t>(w.size()));
+  tpp->set_weights(w);
+  return tpp;
+}
+
+std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<std::string>& feature_names,
+                                    FeatureScaling& scaling) {
+  if (model.has("learner") && model.at("learner").value() == "tpp") return load_tpp_model(model, feature_names, scaling);
+  auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"tpp", "mmp-online", "oracle-svm"},
+                                         {"w", "c", "epsilon", "samples", "dataset"});
+  return std::make_unique<SavedLinearRanking>(learner, std::move(w), model.at("parameters").value());
 }
 
 }  // namespace coactive

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -438,8 +439,32 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const auto saved = nlohmann::json::parse(testing::read_text(model));
   EXPECT_EQ(saved["learner"], "tpp");
   EXPECT_EQ(saved["parameters"]["w"].size(), 271u);
+  // MMP-online and Oracle-svm models too; rank says which ranked.
+  std::map<std::string, std::string> models = {{"tpp", model.string()}};
+  for (const std::string learner : {"mmp-online", "oracle-svm"}) {
+    const auto file = dir.path() / (learner + ".json");
+    const CliRun r = run("train --json --iterations 4 --learner " + learner + " --mmp-c 0.5 --dataset " + dir.path().string() +
+                         " --out " + file.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["learner"], learner);
+    const auto written = nlohmann::json::parse(testing::read_text(file));
+    EXPECT_EQ(written["learner"], learner);
+    EXPECT_EQ(written["parameters"]["w"].size(), 271u);
+    if (learner == "mmp-online") {
+      EXPECT_EQ(written["parameters"]["c"], 0.5);
+    }
+    models[learner] = file.string();
+  }
+  const CliRun no_model = run("train --learner manual --dataset " + dir.path().string() + " --out " + (dir.path() / "m").string());
+  EXPECT_EQ(no_model.code, 2);
+  EXPECT_NE(no_model.err.find("--learner"), std::string::npos) << no_model.err;
   const std::string set = (dir.path() / "t0s1" / "trajectories.json").string();
   const std::string scene = (dir.path() / "t0s1" / "scene.json").string();
+  for (const auto& [learner, file] : models) {
+    const CliRun ranked = run("rank --json --scene " + scene + " --trajectories " + set + " --model " + file);
+    ASSERT_EQ(ranked.code, 0) << ranked.err;
+    EXPECT_EQ(nlohmann::json::parse(ranked.out)["ranker"], learner + " (" + file + ")");
+  }
   for (const std::string& how : {"--model " + model.string(), std::string("--learner manual"), std::string("--learner geometric")}) {
     const CliRun ranked = run("rank --json --scene " + scene + " --trajectories " + set + " " + how);
     ASSERT_EQ(ranked.code, 0) << ranked.err;

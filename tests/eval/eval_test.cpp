@@ -102,7 +102,7 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
   options.iterations = 3;
   options.feedback = FeedbackModel::kClickOneFromFive;
   // The protocol of docs/protocol.md, by hand: one scaling fitted on the training candidates;
-  // on every test scenario a TPP (w = 0, or the pre-training loop's w, which train_tpp
+  // on every test scenario a TPP (w = 0, or the pre-training loop's w, which train_learner
   // computes with the same rounds) ranks (presentation seed), takes the best of its top five
   // as feedback and is measured on the same scenario (measurement seed); means per task over
   // its test scenarios, then over tasks.
@@ -122,7 +122,9 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
     TrajectoryPreferencePerceptron start(names.size());
     if (setting == "pretrained") {
       FeatureScaling fitted;
-      start.set_weights(train_tpp(dataset, options, fitted)->weights());
+      const auto trained = train_learner(dataset, options, fitted);
+      ASSERT_EQ(trained->name(), "tpp");
+      start.set_weights(dynamic_cast<const TrajectoryPreferencePerceptron&>(*trained).weights());
     }
     std::vector<double> ndcg1(3, 0.0), ndcg3(3, 0.0), new_object(3, 0.0);
     std::size_t feedbacks = 0;

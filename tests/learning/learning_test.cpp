@@ -278,5 +278,37 @@ TEST(Model, SavedTppLoadsBackAndRefusesOtherLayouts) {
                               "model\\.json: version: this build reads model version 1");
 }
 
+TEST(Model, EverySavedLearnerRanksAsItDidWhenLoaded) {
+  Eigen::MatrixXd rows(3, 2);
+  rows << 1, 2, 3, 5, -1, 0.5;
+  const FeatureScaling scaling = FeatureScaling::fit(rows, {"a", "b"});
+  const Eigen::MatrixXd phi = scaling.apply_rows(rows);
+  const CandidateSet set{"x", phi, nullptr, nullptr};
+  // An MMP-online model trained on one feedback, and an Oracle-svm on labels.
+  MaxMarginPlanning mmp(2, 1.0);
+  auto candidates = std::make_shared<Eigen::MatrixXd>(phi);
+  mmp.update({"x", phi.row(0).transpose(), phi.row(1).transpose(), "click-one-to-replace-top", candidates});
+  ASSERT_GT(mmp.weights().norm(), 0.0);
+  const OracleSvm oracle({LabelledSet{phi, {1.0, 5.0, 3.0}}});
+  ASSERT_GT(oracle.weights().norm(), 0.0);
+  TrajectoryPreferencePerceptron tpp(2);
+  tpp.set_weights(Eigen::Vector2d(0.5, -2.0));
+  for (const Learner* learner : std::initializer_list<const Learner*>{&tpp, &mmp, &oracle}) {
+    const nlohmann::json saved = save_model(*learner, scaling);
+    FeatureScaling loaded_scaling;
+    const auto loaded = load_model(JsonField(saved, "model.json"), {"a", "b"}, loaded_scaling);
+    EXPECT_EQ(loaded->name(), learner->name());
+    EXPECT_EQ(loaded->score(CandidateSet{"x", loaded_scaling.apply_rows(rows), nullptr, nullptr}), learner->score(set))
+        << learner->name();
+    EXPECT_EQ(loaded->parameters()["w"], saved["parameters"]["w"]);
+  }
+  // The server's sessions are TPPs: load_tpp_model refuses the others, naming the learner.
+  FeatureScaling unused;
+  COACTIVE_EXPECT_INPUT_ERROR(load_tpp_model(JsonField(save_model(mmp, scaling), "m.json"), {"a", "b"}, unused),
+                              "m\\.json: learner: expected a model of \"tpp\", got \"mmp-online\"");
+  nlohmann::json manual = save_model(ManualRanker(), scaling);
+  COACTIVE_EXPECT_INPUT_ERROR(load_model(JsonField(manual, "m.json"), {"a", "b"}, unused), "m\\.json: learner: expected a model of");
+}
+
 }  // namespace
 }  // namespace coactive

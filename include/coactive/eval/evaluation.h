@@ -136,11 +136,14 @@ struct EvalResult {
   std::optional<HindsightChoice> hindsight;  ///< MMP-online only
 };
 
-/// Trains a TPP by the coactive loop on the training scenarios of every task (`iterations`
-/// rounds per task, the scenarios in turn), with the suite's scaling (returned in `scaling`).
+/// Trains `options.learner` as the online protocol's pretrained setting does: TPP and
+/// MMP-online by the coactive loop on the training scenarios of every task (`iterations` rounds
+/// per task, the scenarios in turn; MMP-online with C = the first value of `mmp_c_grid`),
+/// Oracle-svm on every task's training labels; with the suite's scaling (returned in
+/// `scaling`).
 /// @pre featurize_dataset(dataset) was called
-std::unique_ptr<TrajectoryPreferencePerceptron> train_tpp(const Dataset& dataset, const EvalOptions& options,
-                                                          FeatureScaling& scaling);
+/// @throws InputError for another learner (--learner) or no iterations
+std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions& options, FeatureScaling& scaling);
 
 /// Runs the protocol (docs/protocol.md). Online: on every test scenario of every task the
 /// learner starts at w = 0 (untrained) or from the coactive loop on every task's training

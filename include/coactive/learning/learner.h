@@ -107,6 +107,25 @@ class ManualRanker : public Learner {
   nlohmann::json parameters() const override { return nlohmann::json::object(); }
 };
 
+/// A linear ranking restored from a saved MMP-online or Oracle-svm model: w . phi. Their files
+/// keep the weights but not the training sets, so it ranks and does not learn on (update()
+/// does nothing); name() is the saved learner's.
+class SavedLinearRanking : public Learner {
+ public:
+  SavedLinearRanking(std::string learner, Eigen::VectorXd w, nlohmann::json parameters);
+  std::string name() const override { return learner_; }
+  std::unique_ptr<Learner> clone() const override { return std::make_unique<SavedLinearRanking>(*this); }
+  Eigen::VectorXd score(const CandidateSet& candidates) const override { return candidates.phi * w_; }
+  void update(const FeedbackEvent&) override {}
+  nlohmann::json parameters() const override { return parameters_; }
+  const Eigen::VectorXd& weights() const { return w_; }
+
+ private:
+  std::string learner_;
+  Eigen::VectorXd w_;
+  nlohmann::json parameters_;
+};
+
 /// A saved model: format version, learner name, its parameters and the feature scaling.
 nlohmann::json save_model(const Learner& learner, const FeatureScaling& scaling);
 
@@ -115,6 +134,12 @@ nlohmann::json save_model(const Learner& learner, const FeatureScaling& scaling)
 std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& model,
                                                               const std::vector<std::string>& feature_names,
                                                               FeatureScaling& scaling);
+
+/// Restores any model save_model writes: a TPP (which learns on), or an MMP-online or
+/// Oracle-svm model as a SavedLinearRanking. Checks as load_tpp_model.
+/// @throws InputError naming the field
+std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<std::string>& feature_names,
+                                    FeatureScaling& scaling);
 
 inline constexpr int kModelFormatVersion = 1;
 
