@@ -948,10 +948,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"feedbacks", result.feedbacks},
                           {"corrections_failed", result.corrections_failed},
                           {"per_seed", per_seed}};
-    if (const auto& ref = result.regret_reference)
-      out["regret_reference"] = {{"feature_bound", ref->feature_bound}, {"w_star_norm", ref->w_star_norm},
-                                 {"w_star_r2", ref->w_star_r2},         {"alpha", ref->alpha},
-                                 {"alpha_samples", ref->alpha_samples}, {"curve", ref->curve}};
+    if (const auto& ref = result.regret_reference) out["regret_reference"] = regret_reference_to_json(*ref);
     if (const auto& h = result.hindsight)
       out["hindsight"] = {{"grid", h->grid}, {"mean_ndcg1", h->mean_ndcg1}, {"mean_ndcg3", h->mean_ndcg3}, {"picked_c", h->picked}};
     std::cout << out.dump(2) << "\n";
@@ -982,7 +979,11 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
     std::cout << "regret reference 2C|w*|/(alpha sqrt T): C " << fixed(ref->feature_bound) << ", |w*| "
               << fixed(ref->w_star_norm) << " (linear fit R^2 " << fixed(ref->w_star_r2) << "), alpha "
               << fixed(ref->alpha) << " (" << ref->alpha_samples << " feedbacks); at T = " << ref->curve.size() << ": "
-              << fixed(ref->curve.back()) << "\n";
+              << fixed(ref->curve.back())
+              << (ref->bound.empty() ? std::string()
+                                     : ", with the slack term " + fixed(ref->bound.back()) + " (mean slack " +
+                                           fixed(ref->slack.back()) + ")")
+              << "\n";
   return 0;
 }
 

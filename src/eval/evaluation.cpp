@@ -214,6 +214,19 @@ struct RoundOutcome {
   bool feedback = false;
   bool replan_failed = false;
   std::optional<double> alpha;
+  /// Of the theorem's slack xi_t = max(0, alpha (u(y*) - u(y_t)) - (u(y_bar) - u(y_t))): the
+  /// gap u(y*) - u(y_t) and the gain u(y_bar) - u(y_t) (0 without feedback; unknown for a
+  /// correction the user cannot score).
+  double gap = 0.0;
+  std::optional<double> gain = 0.0;
+};
+
+/// The rounds of one learning sequence (a test scenario online, a task held-out) with the
+/// weight its running averages have in the run's regret curve.
+struct Episode {
+  double weight = 1.0;
+  std::vector<double> gap;
+  std::vector<std::optional<double>> gain;
 };
 
 /// One coactive round on a scenario: rank, present the top, take the user's feedback, update.
@@ -224,6 +237,7 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
   const double u_top = p.judgement[top];
   RoundOutcome out;
   out.regret = p.best - u_top;
+  out.gap = out.regret;
   std::optional<Eigen::VectorXd> phi_bar;
   std::optional<double> u_bar;
   std::string kind = feedback_model_name(options.feedback);
@@ -267,6 +281,8 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
     learner.update({p.set.context, p.phi->row(static_cast<Eigen::Index>(top)).transpose(), *phi_bar, kind, p.phi});
     out.feedback = true;
     if (u_bar && p.best > u_top) out.alpha = (*u_bar - u_top) / (std::max(p.best, *u_bar) - u_top);
+    out.gain = u_bar ? std::optional<double>(*u_bar - u_top) : std::nullopt;
+    if (u_bar) out.gap = std::max(p.best, *u_bar) - u_top;
   }
   return out;
 }
@@ -276,6 +292,7 @@ struct Run {
   EvalResult result;
   double alpha_sum = 0.0;
   std::size_t alpha_samples = 0;
+  std::vector<Episode> episodes;  ///< weights sum to 1 over the run (or over the averaged runs)
 };
 
 /// The curves of one task: per iteration, nDCG@1 and @3 averaged over its test scenarios,
@@ -286,6 +303,7 @@ struct TaskCurves {
   std::size_t feedbacks = 0, corrections_failed = 0;
   double alpha_sum = 0.0;
   std::size_t alpha_samples = 0;
+  std::vector<Episode> episodes;
 };
 
 /// A fresh learner for task t (Oracle-svm is trained on the task's training labels, and in
@@ -328,6 +346,8 @@ void pretrain_loop(Learner& learner, Shared& shared, std::uint64_t seed, std::si
 }
 
 void add_round(TaskCurves& curves, const RoundOutcome& round) {
+  curves.episodes.back().gap.push_back(round.gap);
+  curves.episodes.back().gain.push_back(round.gain);
   curves.feedbacks += round.feedback ? 1 : 0;
   curves.corrections_failed += round.replan_failed ? 1 : 0;
   if (round.alpha) {
@@ -369,6 +389,7 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
   if (options.setting == "pretrained" && options.learner != "oracle-svm") pretrain_loop(*learner, shared, seed, t, rng);
   double regret_sum = 0.0;
   const auto scenarios = static_cast<double>(shared.test[t].size());
+  curves.episodes.push_back({1.0, {}, {}});
   for (std::size_t i = 0; i < T; ++i) {
     const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
                                               derive_seed(derive_seed(seed ^ 0x5eedULL, t), i), rng);
@@ -396,6 +417,7 @@ TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double
     Rng rng(episode);
     std::unique_ptr<Learner> learner = start.clone();
     double regret_sum = 0.0;
+    curves.episodes.push_back({1.0 / scenarios, {}, {}});
     for (std::size_t i = 0; i < T; ++i) {
       const RoundOutcome round =
           coactive_round(*learner, s, shared, derive_seed(episode ^ 0x5eedULL, i), rng);
@@ -454,6 +476,10 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     result.corrections_failed += curves.corrections_failed;
     run.alpha_sum += curves.alpha_sum;
     run.alpha_samples += curves.alpha_samples;
+    for (Episode episode : curves.episodes) {
+      episode.weight /= tasks;
+      run.episodes.push_back(std::move(episode));
+    }
     double n1_sum = 0.0, n3_sum = 0.0;
     for (std::size_t i = 0; i < T; ++i) {
       result.ndcg1[i] += curves.ndcg1[i] / tasks;
@@ -534,6 +560,10 @@ Run average(const std::vector<Run>& runs) {
     r.per_seed.insert(r.per_seed.end(), x.per_seed.begin(), x.per_seed.end());
     out.alpha_sum += run.alpha_sum;
     out.alpha_samples += run.alpha_samples;
+    for (Episode episode : run.episodes) {
+      episode.weight /= n;
+      out.episodes.push_back(std::move(episode));
+    }
   }
   if (runs.size() > 1)
     for (const Run& run : runs)
@@ -578,9 +608,24 @@ RegretReference regret_reference(const Shared& shared, const Run& run, std::size
   ref.w_star_r2 = total > 0.0 ? 1.0 - residual / total : 0.0;
   ref.alpha_samples = run.alpha_samples;
   ref.alpha = run.alpha_samples > 0 ? run.alpha_sum / static_cast<double>(run.alpha_samples) : 0.0;
-  if (ref.alpha > 0.0)
-    for (std::size_t t = 1; t <= iterations; ++t)
-      ref.curve.push_back(2.0 * ref.feature_bound * ref.w_star_norm / (ref.alpha * std::sqrt(static_cast<double>(t))));
+  if (!(ref.alpha > 0.0)) return ref;
+  for (std::size_t t = 1; t <= iterations; ++t)
+    ref.curve.push_back(2.0 * ref.feature_bound * ref.w_star_norm / (ref.alpha * std::sqrt(static_cast<double>(t))));
+  // The slack term, averaged as the regret curve is: per sequence (1/T) sum_t xi_t with the
+  // estimated alpha, weighted. Unknown when a feedback's score is (a correction the labels
+  // cannot score).
+  for (const Episode& episode : run.episodes)
+    for (const auto& gain : episode.gain)
+      if (!gain) return ref;
+  ref.slack.assign(iterations, 0.0);
+  for (const Episode& episode : run.episodes) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < episode.gap.size() && i < iterations; ++i) {
+      sum += std::max(0.0, ref.alpha * episode.gap[i] - *episode.gain[i]);
+      ref.slack[i] += episode.weight * sum / static_cast<double>(i + 1);
+    }
+  }
+  for (std::size_t i = 0; i < iterations; ++i) ref.bound.push_back(ref.curve[i] + ref.slack[i] / ref.alpha);
   return ref;
 }
 
@@ -620,6 +665,17 @@ std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions
     pretrain_loop(*learner, shared, options.seed, none, rng);
   }
   return learner;
+}
+
+nlohmann::json regret_reference_to_json(const RegretReference& reference) {
+  return {{"feature_bound", reference.feature_bound},
+          {"w_star_norm", reference.w_star_norm},
+          {"w_star_r2", reference.w_star_r2},
+          {"alpha", reference.alpha},
+          {"alpha_samples", reference.alpha_samples},
+          {"curve", reference.curve},
+          {"slack", reference.slack},
+          {"bound", reference.bound}};
 }
 
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {

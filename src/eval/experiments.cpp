@@ -163,13 +163,7 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
   if (r.hindsight)
     out["hindsight"] = {{"grid", r.hindsight->grid}, {"mean_ndcg1", r.hindsight->mean_ndcg1},
                         {"mean_ndcg3", r.hindsight->mean_ndcg3}, {"picked_c", r.hindsight->picked}};
-  if (r.regret_reference)
-    out["regret_reference"] = {{"feature_bound", r.regret_reference->feature_bound},
-                               {"w_star_norm", r.regret_reference->w_star_norm},
-                               {"w_star_r2", r.regret_reference->w_star_r2},
-                               {"alpha", r.regret_reference->alpha},
-                               {"alpha_samples", r.regret_reference->alpha_samples},
-                               {"curve", r.regret_reference->curve}};
+  if (r.regret_reference) out["regret_reference"] = regret_reference_to_json(*r.regret_reference);
   return out;
 }
 
@@ -444,13 +438,17 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
     md << " Theorem 1's reference 2C|w*|/(alpha sqrt T) with C = " << number(ref->feature_bound, 2) << ", |w*| = "
        << number(ref->w_star_norm, 3) << " (least-squares fit of the user's scores on phi, R^2 = " << number(ref->w_star_r2, 2)
        << ")";
-    if (!ref->curve.empty())
+    if (!ref->curve.empty()) {
       md << ", alpha = " << number(ref->alpha, 2) << " (from " << ref->alpha_samples << " feedbacks): "
-         << number(ref->curve.front(), 1) << " at T = 1, " << number(ref->curve.back(), 1) << " at T = " << ref->curve.size()
-         << ". The bound is loose by orders of magnitude (the user is far from linear in phi); its 1/sqrt T shape is drawn "
+         << number(ref->curve.front(), 1) << " at T = 1, " << number(ref->curve.back(), 1) << " at T = " << ref->curve.size();
+      if (!ref->bound.empty())
+        md << "; with the theorem's slack term (1/(alpha T)) sum xi_t for this alpha (mean slack "
+           << number(ref->slack.back(), 2) << " at T = " << ref->slack.size() << "), " << number(ref->bound.back(), 1);
+      md << ". The bound is loose by orders of magnitude (the user is far from linear in phi); its 1/sqrt T shape is drawn "
             "through the first point.";
-    else
+    } else {
       md << "; alpha could not be estimated (no feedback with known scores).";
+    }
   }
   md << "\n\n![" << figure.title << "](regret.svg)\n\n";
   out.figures.push_back({"regret", figure});

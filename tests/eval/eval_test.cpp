@@ -128,6 +128,11 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
     }
     std::vector<double> ndcg1(3, 0.0), ndcg3(3, 0.0), new_object(3, 0.0);
     std::size_t feedbacks = 0;
+    // For the regret reference: alpha over the feedbacks, and per sequence the gaps and gains
+    // of the theorem's slack.
+    double alpha_sum = 0.0;
+    std::size_t alpha_samples = 0;
+    std::vector<std::tuple<double, std::vector<double>, std::vector<double>>> sequences;  // weight, gaps, gains
     for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
       std::vector<const Scenario*> tests;
       for (const Scenario& s : dataset.tasks[t].scenarios)
@@ -139,11 +144,21 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
         const CandidateSet set{"", scaling.apply_rows(s.raw_features), &s.trajectories, &s.scene, s.world.get()};
         const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), j);
         TrajectoryPreferencePerceptron tpp = start;
+        auto& [sequence_weight, gaps, gains] = sequences.emplace_back(weight, std::vector<double>{}, std::vector<double>{});
+        (void)sequence_weight;
+        const double top_label = *std::max_element(s.labels.begin(), s.labels.end());
         for (std::size_t i = 0; i < 3; ++i) {
           const auto presented = rank_by_score(tpp.score(set), derive_seed(episode ^ 0x5eedULL, i));
           std::size_t best = presented[0];
           for (std::size_t k = 1; k < 5; ++k)
             if (s.labels[presented[k]] > s.labels[best]) best = presented[k];
+          const double u_t = s.labels[presented[0]];
+          gaps.push_back(top_label - u_t);
+          gains.push_back(s.labels[best] - u_t);
+          if (best != presented[0] && top_label > u_t) {
+            alpha_sum += (s.labels[best] - u_t) / (top_label - u_t);
+            ++alpha_samples;
+          }
           if (best != presented[0]) {
             tpp.update({"", set.phi.row(static_cast<Eigen::Index>(presented[0])).transpose(),
                         set.phi.row(static_cast<Eigen::Index>(best)).transpose(), "click-one-from-5", nullptr});
@@ -157,6 +172,32 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
       }
     }
     EXPECT_EQ(r.feedbacks, feedbacks) << setting;
+    ASSERT_TRUE(r.regret_reference);
+    const RegretReference& ref = *r.regret_reference;
+    EXPECT_EQ(ref.alpha_samples, alpha_samples);
+    if (setting == "untrained") {
+      EXPECT_GT(alpha_samples, 0u) << "the slack is checked on the untrained runs";
+    }
+    if (alpha_samples == 0) {  // pre-trained well enough: no feedback, no alpha, no reference
+      EXPECT_TRUE(ref.curve.empty() && ref.slack.empty() && ref.bound.empty()) << setting;
+    } else {
+      const double alpha = alpha_sum / static_cast<double>(alpha_samples);
+      EXPECT_NEAR(ref.alpha, alpha, 1e-12) << setting;
+      std::vector<double> slack(3, 0.0);
+      for (const auto& [w, gaps, gains] : sequences) {
+        double sum = 0.0;
+        for (std::size_t i = 0; i < 3; ++i) {
+          sum += std::max(0.0, alpha * gaps[i] - gains[i]);
+          slack[i] += w * sum / static_cast<double>(i + 1);
+        }
+      }
+      ASSERT_EQ(ref.slack.size(), 3u) << setting;
+      ASSERT_EQ(ref.bound.size(), 3u) << setting;
+      for (std::size_t i = 0; i < 3; ++i) {
+        EXPECT_NEAR(ref.slack[i], slack[i], 1e-12) << setting << " " << i;
+        EXPECT_NEAR(ref.bound[i], ref.curve[i] + slack[i] / alpha, 1e-9) << setting << " " << i;
+      }
+    }
     ASSERT_EQ(r.by_split.at("new-object").tasks, 1u);
     for (std::size_t i = 0; i < 3; ++i) {
       EXPECT_NEAR(r.ndcg1[i], ndcg1[i], 1e-12) << setting << " " << i;

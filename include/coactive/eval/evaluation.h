@@ -106,7 +106,16 @@ struct RegretReference {
   double alpha = 0.0;           ///< mean of (u(y_bar) - u(y_t)) / (u(y*) - u(y_t)) over feedbacks
   std::size_t alpha_samples = 0;
   std::vector<double> curve;    ///< 2 C |w*| / (alpha sqrt(t)), t = 1 .. iterations
+  /// (1/t) sum_{s <= t} xi_s, xi_s = max(0, alpha (u(y*) - u(y_s)) - (u(y_bar) - u(y_s))),
+  /// averaged over the learning sequences as the regret curve; empty when a feedback's score
+  /// is unknown or alpha is 0.
+  std::vector<double> slack;
+  std::vector<double> bound;    ///< Theorem 1 in full: curve + slack / alpha (empty with slack)
 };
+
+/// The reference as JSON: {"feature_bound", "w_star_norm", "w_star_r2", "alpha",
+/// "alpha_samples", "curve", "slack", "bound"}.
+nlohmann::json regret_reference_to_json(const RegretReference& reference);
 
 /// MMP-online's choice of C in hindsight.
 struct HindsightChoice {
