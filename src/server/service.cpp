@@ -434,8 +434,9 @@ std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record) 
       session->names = feature_names(task->scene.vocabulary);
       session->scaling = FeatureScaling::from_json(JsonField(spec.at("scaling"), record.id, "scaling"), session->names);
       if (spec.contains("initial_model")) {
-        const std::vector<double> w =
-            JsonField(spec.at("initial_model"), record.id, "initial_model").at("w").as_number_array();
+        const JsonField initial(spec.at("initial_model"), record.id, "initial_model");
+        const std::vector<double> w = initial.at("w").as_number_array();
+        if (w.size() != session->names.size()) initial.at("w").fail("expected one weight per feature");
         session->initial_w = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
       }
     }
@@ -671,7 +672,12 @@ nlohmann::json Service::replay(const std::string& id) {
   find(id);
   const auto record = store_.session(id);
   if (!record) throw ApiError(404, "no session '" + id + "'", "session");
-  const auto replayed = rebuild(*record);
+  std::shared_ptr<Session> replayed;
+  try {
+    replayed = rebuild(*record);
+  } catch (const std::exception& e) {  // a scene's file gone since the server started, say
+    throw ApiError(503, "session '" + id + "' cannot be rebuilt from the store now: " + e.what(), "session");
+  }
   const auto stored = store_.latest_model(id);
   const nlohmann::json replayed_model = weights_json(*replayed->learner);
   const bool equal = stored && stored->model == replayed_model;
