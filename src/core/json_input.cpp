@@ -13,8 +13,13 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& source)
   // Duplicate keys are legal JSON but a silent "last one wins" would hide mistakes: reject them.
   std::vector<std::set<std::string>> keys;
   std::string duplicate;
-  const nlohmann::json::parser_callback_t reject_duplicates = [&](int, nlohmann::json::parse_event_t event,
+  // Nesting beyond any document of ours is refused while parsing: a value nested 200,000 deep
+  // parses, but copying or destroying it recurses once per level and overflows the stack.
+  constexpr int kMaxDepth = 256;
+  const nlohmann::json::parser_callback_t reject_duplicates = [&](int depth, nlohmann::json::parse_event_t event,
                                                                   nlohmann::json& parsed) {
+    if (depth > kMaxDepth)
+      throw InputError(source, "", "values nested more than " + std::to_string(kMaxDepth) + " levels deep");
     if (event == nlohmann::json::parse_event_t::object_start) keys.emplace_back();
     else if (event == nlohmann::json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
     else if (event == nlohmann::json::parse_event_t::key && !keys.empty() && duplicate.empty() &&
@@ -53,6 +58,8 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& source)
 }
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw InputError(path.string(), "", "is a directory, not a JSON file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file for reading");
   std::stringstream buffer;

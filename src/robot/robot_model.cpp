@@ -95,6 +95,17 @@ void validate_model(const urdf::ModelInterface& model, const std::string& source
     if (joint->limits && (!std::isfinite(joint->limits->velocity) || joint->limits->velocity < 0))
       throw InputError(source, field + " limit velocity", "must be a finite, non-negative number");
   }
+  // A URDF is a tree: from any link, the parent joints must reach a root. urdfdom accepts a
+  // loop of joints hanging off no root; every walk up the model would then never end.
+  for (const auto& [name, link] : model.links_) {
+    std::size_t steps = 0;
+    for (auto up = link->getParent(); up; up = up->getParent())
+      if (++steps > model.links_.size()) {
+        const std::string joint = link->parent_joint ? link->parent_joint->name : name;
+        throw InputError(source, "joint '" + joint + "'",
+                         "closes a kinematic loop through link '" + name + "': a URDF must be a tree");
+      }
+  }
   for (const auto& [name, link] : model.links_) {
     for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
       const auto& collision = link->collision_array[k];

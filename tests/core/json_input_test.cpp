@@ -22,6 +22,16 @@ TEST(JsonInput, DuplicateKeysAreRejected) {
 
 TEST(JsonInput, MissingFileIsAnInputError) {
   COACTIVE_EXPECT_INPUT_ERROR(read_json_file("/nonexistent/dir/scene.json"), "scene\\.json: cannot open file");
+  testing::TempDir dir;
+  COACTIVE_EXPECT_INPUT_ERROR(read_json_file(dir.path()), "is a directory, not a JSON file");
+}
+
+TEST(JsonInput, NestingIsBounded) {
+  // 256 levels parse; deeper is refused while parsing (a value nested 200,000 deep would
+  // overflow the stack when it is copied or destroyed).
+  EXPECT_NO_THROW(parse_json_text("{\"meta\": " + std::string(255, '[') + std::string(255, ']') + "}", "f.json"));
+  const std::string deep = "{\"meta\": " + std::string(200000, '[') + std::string(200000, ']') + "}";
+  COACTIVE_EXPECT_INPUT_ERROR(parse_json_text(deep, "f.json"), "^f\\.json: values nested more than 256 levels deep");
 }
 
 TEST(JsonInput, FieldPathsNameNestedFields) {

@@ -236,6 +236,25 @@ TEST(RobotBadInput, UrdfSyntaxError) {
                               "^planar\\.urdf: not a valid URDF");
 }
 
+TEST(RobotBadInput, KinematicLoopIsRefusedNotWalkedForever) {
+  // A root link, and a loop of three joints hanging off nothing: urdfdom accepts it.
+  const char* loop = R"(<robot name="loop">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="tool"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="tool"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+</robot>)";
+  RobotLoadOptions options = planar_options();
+  for (const ChainSpec& chain : {ChainSpec{"base", "tool"}, ChainSpec{"l1", "tool"}}) {
+    options.chain = chain;
+    COACTIVE_EXPECT_INPUT_ERROR(RobotModel::from_urdf(loop, options),
+                                "^planar\\.urdf: joint 'j[123]': closes a kinematic loop through link 'l?[12a-z]+'");
+  }
+}
+
 TEST(RobotBadInput, MissingChainLink) {
   RobotLoadOptions options = planar_options();
   options.spec_source = "scene.json";
