@@ -3,6 +3,7 @@
 add_library(coactive_core
   core/attributes.cpp
   core/error.cpp
+  core/files.cpp
   core/json_input.cpp
   core/pose.cpp
   core/resources.cpp

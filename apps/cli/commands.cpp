@@ -24,6 +24,7 @@
 #include "coactive/learning/mmp.h"
 #include "coactive/planning/sampler.h"
 #include "coactive/core/error.h"
+#include "coactive/core/files.h"
 #include "coactive/core/scene.h"
 #include "coactive/robot/robot_model.h"
 #include "coactive/suites/expert.h"
@@ -36,13 +37,10 @@ namespace {
 Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
                             const std::string& model_file, const std::string& learner, std::string& used);
 
-/// Writes a JSON document to the file named by --out: a path that cannot be opened is bad
-/// input (exit 2), a failed write an environment failure (exit 1).
+/// Writes a JSON document to the file named by --out, whole or not at all: a path that cannot
+/// be opened is bad input (exit 2), a failed write an environment failure (exit 1).
 void write_json_file(const std::string& path, const nlohmann::json& document) {
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw InputError(path, "--out", "cannot open the file for writing");
-  file << document.dump() << "\n";
-  if (!file.flush()) throw std::runtime_error(path + ": writing the file failed");
+  write_file_atomically(path, document.dump() + "\n", "--out");
 }
 
 std::optional<ChainSpec> parse_chain(const std::string& text) {
@@ -665,6 +663,7 @@ int run_features(const FeaturesCommandOptions& options, const CommonOptions& com
   const nlohmann::json set = read_json_file(options.trajectories_file);
   const std::vector<Trajectory> trajectories =
       trajectories_from_json(JsonField(set, options.trajectories_file), task.world);
+  if (trajectories.empty()) throw InputError(options.trajectories_file, "trajectories", "the candidate set is empty");
   for (std::size_t i = 0; i < trajectories.size(); ++i)
     if (trajectories[i].waypoints.size() < 3)
       throw InputError(options.trajectories_file, "trajectories[" + std::to_string(i) + "].waypoints",
@@ -758,9 +757,7 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
 }
 
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out.good()) throw std::runtime_error("cannot write " + path.string());
+  write_file_atomically(path, text, "--out");
 }
 
 /// Runs one experiment and writes <dir>/<name>.json and its figures.
@@ -795,6 +792,7 @@ std::string machine_description() {
 }  // namespace
 
 int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOptions& common) {
+  if (options.out.empty()) throw InputError("", "--out", "name the directory to write the dataset into");
   const Suite suite = make_suite(options.suite, options.seed);
   const SimulatedExpert expert(builtin_user(options.labeller, "--labeller"));
   // Each scene's labels draw from a generator seeded by the build seed and the scene's name.

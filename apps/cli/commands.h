@@ -98,7 +98,7 @@ struct ExperimentCommandOptions {
 struct RankCommandOptions {
   std::string scene_file;
   std::string trajectories_file;
-  std::string model_file;       ///< a saved TPP model; empty: the learner below
+  std::string model_file;       ///< a saved model (any learner with weights); empty: the learner below
   std::string learner = "manual";  ///< without a model: manual or geometric
   std::uint64_t seed = 1;
 };

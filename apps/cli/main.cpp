@@ -77,24 +77,30 @@ int main(int argc, char** argv) {
                    "Scene file or built-in scene name (default: the built-in default scene)");
   run->add_option("--seed", run_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
 
-  run->add_option("--count", run_options.count, "Candidate trajectories to sample")->capture_default_str();
+  run->add_option("--count", run_options.count, "Candidate trajectories to sample")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
 
   cli::SampleCommandOptions sample_options;
   CLI::App* sample = app.add_subcommand("sample", "Sample diverse collision-free candidate trajectories of a scene");
   sample->add_option("--scene", sample_options.scene_file,
                      "Scene file or built-in scene name (default: the built-in default scene)");
-  sample->add_option("--count", sample_options.count, "Trajectories wanted")->capture_default_str();
+  sample->add_option("--count", sample_options.count, "Trajectories wanted")->check(CLI::Range(1, 10000))->capture_default_str();
   sample->add_option("--seed", sample_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
   sample->add_option("--planner", sample_options.planner, "rrtconnect or rrt")
       ->check(CLI::IsMember({"rrtconnect", "rrt"}))
       ->capture_default_str();
-  sample->add_option("--waypoints", sample_options.waypoints, "Waypoints per trajectory")->capture_default_str();
+  sample->add_option("--waypoints", sample_options.waypoints, "Waypoints per trajectory")
+      ->check(CLI::Range(2, 10000))
+      ->capture_default_str();
   sample->add_option("--out", sample_options.out, "Write the trajectory set here (default: stdout)");
   sample->add_flag("--geometric", sample_options.geometric,
                    "The Geometric baseline: the shortest of several simplified RRTConnect paths");
   sample->add_flag("--quiet", sample_options.quiet, "No progress bar");
   sample->add_flag("--partial", sample_options.partial, "Write what was found when fewer than --count were found");
-  sample->add_option("--threads", sample_options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  sample->add_option("--threads", sample_options.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   sample->add_option("--time-per-trajectory", sample_options.time_per_trajectory, "Wall-clock cap of one planner call (s)")
       ->capture_default_str();
   sample->add_option("--time-budget", sample_options.time_budget, "Wall-clock cap of the whole run (s)")->capture_default_str();
@@ -117,8 +123,11 @@ int main(int argc, char** argv) {
       "sample", "Plain RRTConnect against the diverse sampler: trajectories per second and their ratio");
   bench_sample->add_option("--scene", bench_sample_options.scenes, "Scenes (files or built-in names; repeatable)")
       ->capture_default_str();
-  bench_sample->add_option("--count", bench_sample_options.count, "Trajectories per run")->capture_default_str();
+  bench_sample->add_option("--count", bench_sample_options.count, "Trajectories per run")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
   bench_sample->add_option("--repeat", bench_sample_options.repeat, "Runs per scene (the median is reported)")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   bench_sample->add_option("--seed", bench_sample_options.seed, "Seed of the first run")->check(kSeed)->capture_default_str();
   bench_sample->add_flag("--sampled-segments", bench_sample_options.sampled_segments,
@@ -175,7 +184,9 @@ int main(int argc, char** argv) {
                        "Apply this saved scaling (default: fit one on this set)");
   features->add_flag("--raw", features_options.raw, "Values before scaling");
   features->add_option("--out", features_options.out, "Write the JSON here (default: stdout)");
-  features->add_option("--threads", features_options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  features->add_option("--threads", features_options.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   features->add_option("--edge-distance", features_options.edge_distance,
                        "Join a waypoint to an object closer than this (m) in phi_O")
       ->check(kFinitePositive)
@@ -259,9 +270,11 @@ int main(int argc, char** argv) {
   CLI::App* rank = app.add_subcommand("rank", "Rank a scene's candidate trajectories with a saved model or a baseline");
   rank->add_option("--scene", rank_options.scene_file, "Scene file or built-in scene name")->required();
   rank->add_option("--trajectories", rank_options.trajectories_file, "Trajectory set (as written by sample)")->required();
-  rank->add_option("--model", rank_options.model_file, "A model written by train or exported by the server");
+  CLI::Option* rank_model =
+      rank->add_option("--model", rank_options.model_file, "A model written by train or exported by the server");
   rank->add_option("--learner", rank_options.learner, "Without --model: manual or geometric")
       ->check(CLI::IsMember({"manual", "geometric"}))
+      ->excludes(rank_model)
       ->capture_default_str();
   rank->add_option("--seed", rank_options.seed, "Seed of the tie-breaking")->check(kSeed)->capture_default_str();
   run->add_option("--model", run_options.model, "Rank the candidates with this model (default: the Manual ranking)");
@@ -379,40 +392,50 @@ int main(int argc, char** argv) {
   for (const auto& path : package_paths) common.package_paths.emplace_back(path);
   for (const auto& path : environment_package_paths()) common.package_paths.push_back(path);
 
-  try {
-    if (*check) return cli::run_scene_check(check_options, common);
-    if (*sample) return cli::run_sample(sample_options, common);
-    if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
-    if (*bench_serve) return cli::run_bench_serve(bench_serve_options, common);
-    if (*serve) return cli::run_serve(serve_options, common);
-    if (*feature_table) return cli::run_feature_table(table_markdown, common);
-    if (*eval) return cli::run_eval(eval_options, common);
-    if (*experiment) {
-      if (experiment_options.datasets.size() != 1) throw InputError("", "--dataset", "an experiment runs on one dataset");
-      return cli::run_experiment_command(experiment_options, common);
+  const auto dispatch = [&]() -> int {
+    try {
+      if (*check) return cli::run_scene_check(check_options, common);
+      if (*sample) return cli::run_sample(sample_options, common);
+      if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
+      if (*bench_serve) return cli::run_bench_serve(bench_serve_options, common);
+      if (*serve) return cli::run_serve(serve_options, common);
+      if (*feature_table) return cli::run_feature_table(table_markdown, common);
+      if (*eval) return cli::run_eval(eval_options, common);
+      if (*experiment) {
+        if (experiment_options.datasets.size() != 1) throw InputError("", "--dataset", "an experiment runs on one dataset");
+        return cli::run_experiment_command(experiment_options, common);
+      }
+      if (*report) return cli::run_report(report_options, common);
+      if (*dataset_build) return cli::run_dataset_build(dataset_options, common);
+      if (*train) {
+        train_options.mmp_c_grid = {train_mmp_c};
+        return cli::run_train(train_options, train_out, common);
+      }
+      if (*rank) return cli::run_rank(rank_options, common);
+      if (*features) {
+        if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
+          throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");
+        return cli::run_features(features_options, common);
+      }
+      if (*suite_list) return cli::run_suite_list(suite_list_options, common);
+      if (*suite_scenes) return cli::run_suite_scenes(suite_scenes_options, common);
+      if (*info) return cli::run_robot_info(info_selection, common);
+      if (*fk) return cli::run_fk(fk_selection, joint_values, common);
+      return cli::run_main_job(run_options, common);
+    } catch (const InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return static_cast<int>(ExitCode::kBadInput);
+    } catch (const std::exception& e) {
+      std::cerr << "internal error: " << e.what() << "\n";
+      return static_cast<int>(ExitCode::kInternal);
     }
-    if (*report) return cli::run_report(report_options, common);
-    if (*dataset_build) return cli::run_dataset_build(dataset_options, common);
-    if (*train) {
-      train_options.mmp_c_grid = {train_mmp_c};
-      return cli::run_train(train_options, train_out, common);
-    }
-    if (*rank) return cli::run_rank(rank_options, common);
-    if (*features) {
-      if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
-        throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");
-      return cli::run_features(features_options, common);
-    }
-    if (*suite_list) return cli::run_suite_list(suite_list_options, common);
-    if (*suite_scenes) return cli::run_suite_scenes(suite_scenes_options, common);
-    if (*info) return cli::run_robot_info(info_selection, common);
-    if (*fk) return cli::run_fk(fk_selection, joint_values, common);
-    return cli::run_main_job(run_options, common);
-  } catch (const InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return static_cast<int>(ExitCode::kBadInput);
-  } catch (const std::exception& e) {
-    std::cerr << "internal error: " << e.what() << "\n";
-    return static_cast<int>(ExitCode::kInternal);
+  };
+  const int code = dispatch();
+  // Output that could not be written (a full disk, a closed pipe) is a failure, not a success.
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << "error: cannot write the standard output\n";
+    return code == 0 ? static_cast<int>(ExitCode::kInternal) : code;
   }
+  return code;
 }

@@ -49,12 +49,15 @@ ExternalUser::ExternalUser(std::string command, double timeout_seconds)
     throw InputError("", "--user-command", std::string("cannot start the program: ") + std::strerror(errno));
   }
   if (pid == 0) {
-    // Child: the socket's other end is its standard input and output; stderr is inherited.
+    // Child: the socket's other end is its standard input and output; stderr is inherited. Its
+    // own process group, so that whatever the shell starts is stopped with it.
+    setpgid(0, 0);
     dup2(sockets[1], STDIN_FILENO);
     dup2(sockets[1], STDOUT_FILENO);
     execl("/bin/sh", "sh", "-c", command_.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
+  setpgid(pid, pid);  // also here: whichever of the two runs first
   close(sockets[1]);
   socket_ = sockets[0];
   child_ = pid;
@@ -68,7 +71,7 @@ ExternalUser::~ExternalUser() {
       if (waitpid(child_, &status, WNOHANG) == child_) return;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    kill(child_, SIGKILL);
+    kill(-child_, SIGKILL);  // the program's whole process group
     waitpid(child_, &status, 0);
   }
 }
@@ -127,9 +130,28 @@ std::vector<double> ExternalUser::score(const Scenario& scenario, const std::vec
       {"scene", scene_to_json(scenario.scene)},
       {"trajectories", trajectory_set_to_json(scenario.scene.name, *scenario.robot, trajectories, nlohmann::json::object())}};
   const std::string line = request.dump() + "\n";
+  // The request is sent while whatever the program writes meanwhile is read into the buffer: a
+  // program that answers (or echoes) before it has read everything would otherwise block on a
+  // full socket while this side blocks on sending to it. One that reads nothing meets the
+  // timeout.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_seconds_);
   for (std::size_t sent = 0; sent < line.size();) {
-    const ssize_t n = send(socket_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
-    if (n < 0 && errno == EINTR) continue;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0)
+      throw InputError(source, field, "the program did not read its request within " + seconds_text(timeout_seconds_) + " s");
+    pollfd p{socket_, POLLOUT | POLLIN, 0};
+    const int ready = poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (ready < 0 && errno != EINTR) throw InputError(source, field, std::string("poll: ") + std::strerror(errno));
+    if (ready <= 0) continue;
+    if (p.revents & POLLIN) {
+      char chunk[65536];
+      const ssize_t n = recv(socket_, chunk, sizeof chunk, MSG_DONTWAIT);
+      if (n > 0) buffer_.append(chunk, static_cast<std::size_t>(n));
+      if (buffer_.size() > (std::size_t{64} << 20)) throw InputError(source, field, "an answer line longer than 64 MiB");
+    }
+    if (!(p.revents & (POLLOUT | POLLERR | POLLHUP))) continue;
+    const ssize_t n = send(socket_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;
     if (n <= 0) throw InputError(source, field, "the program stopped reading its input");
     sent += static_cast<std::size_t>(n);
   }

@@ -564,8 +564,8 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
 void check_options(const SamplerOptions& options) {
   if (options.planner != "rrtconnect" && options.planner != "rrt")
     throw InputError("", "--planner", "expected rrtconnect or rrt, got '" + options.planner + "'");
-  if (options.waypoints < 2) throw InputError("", "--waypoints", "at least 2 waypoints are needed");
-  if (options.count == 0) throw InputError("", "--count", "must be at least 1");
+  if (options.waypoints < 2 || options.waypoints > 10000) throw InputError("", "--waypoints", "must be in 2..10000");
+  if (options.count == 0 || options.count > 10000) throw InputError("", "--count", "must be in 1..10000");
   if (!(options.segment_resolution.joint > 0.0) || !(options.segment_resolution.cartesian > 0.0))
     throw InputError("", "segment_resolution", "must be positive");
   if (!(options.planning_resolution > 0.0)) throw InputError("", "planning_resolution", "must be positive");

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "coactive/core/error.h"
+#include "coactive/core/files.h"
 #include "coactive/core/random.h"
 #include "coactive/robot/ik.h"
 #include "coactive/robot/robot_model.h"
@@ -322,10 +323,7 @@ namespace suites {
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
   std::error_code error;
   std::filesystem::create_directories(path.parent_path(), error);
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw InputError(path.string(), "--out", "cannot open the file for writing");
-  file << text << "\n";
-  if (!file.flush()) throw std::runtime_error(path.string() + ": writing the file failed");
+  write_file_atomically(path, text + "\n", "--out");
 }
 
 }  // namespace suites

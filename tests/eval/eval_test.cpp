@@ -400,6 +400,15 @@ TEST_F(SyntheticSuite, ExternalUserProgram) {
                               "request 1: the program ended without answering");
   ExternalUser garbage(program + " not-json");
   COACTIVE_EXPECT_INPUT_ERROR(garbage.score(scenario, scenario.trajectories), "request 1: the answer is not valid JSON");
+  // A request of several MB, larger than the socket's buffers: a program that echoes it back
+  // while it reads (cat) must not deadlock the exchange, and one that reads nothing must meet
+  // the timeout instead of blocking the sender forever.
+  std::vector<Trajectory> many;
+  for (int copy = 0; copy < 40; ++copy) many.insert(many.end(), scenario.trajectories.begin(), scenario.trajectories.end());
+  ExternalUser echo("cat", 30.0);
+  COACTIVE_EXPECT_INPUT_ERROR(echo.score(scenario, many), "user program 'cat': request 1\\.[a-z]+: unknown field");
+  ExternalUser deaf("sleep 30", 0.5);
+  COACTIVE_EXPECT_INPUT_ERROR(deaf.score(scenario, many), "request 1: the program did not read its request within 0\\.5 s");
   ExternalUser missing("/nonexistent/user-program");
   COACTIVE_EXPECT_INPUT_ERROR(missing.score(scenario, scenario.trajectories),
                               "ended without answering|stopped reading its input");

@@ -1,0 +1,16 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace coactive {
+
+/// Writes `text` to `path` through a temporary file in the same directory that is then renamed
+/// over it: the file is either as it was or the whole new text, never a part of it.
+/// @throws InputError naming `field` when the file cannot be created there (a missing
+///         directory, no permission, a directory of that name); std::runtime_error when the
+///         writing itself fails (a full disk), in which case `path` is left as it was
+void write_file_atomically(const std::filesystem::path& path, std::string_view text, const std::string& field);
+
+}  // namespace coactive

@@ -1,0 +1,37 @@
+#include "coactive/core/files.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "coactive/core/error.h"
+
+namespace coactive {
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view text, const std::string& field) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error))
+    throw InputError(path.string(), field, "is a directory; name a file to write");
+  std::filesystem::path temporary = path;
+  temporary += ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
+    if (!file) throw InputError(path.string(), field, "cannot open the file for writing");
+    file.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!file.flush()) {
+      file.close();
+      std::filesystem::remove(temporary, error);
+      throw std::runtime_error(path.string() + ": writing the file failed (it is left as it was)");
+    }
+  }
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, error);
+    throw std::runtime_error(path.string() + ": the written file could not replace it: " + error.message());
+  }
+}
+
+}  // namespace coactive
