@@ -190,9 +190,11 @@ int main(int argc, char** argv) {
   features->add_option("--edge-distance", features_options.edge_distance,
                        "Join a waypoint to an object closer than this (m) in phi_O")
       ->check(kFinitePositive)
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   features->add_option("--distance-cap", features_options.distance_cap, "Cap of the clearances (m)")
       ->check(kFinitePositive)
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   bool table_markdown = false;
   CLI::App* feature_table = features->add_subcommand("table", "One row per feature dimension");
