@@ -13,8 +13,16 @@ namespace coactive {
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view text, const std::string& field) {
   std::error_code error;
-  if (std::filesystem::is_directory(path, error))
-    throw InputError(path.string(), field, "is a directory; name a file to write");
+  const auto status = std::filesystem::status(path, error);
+  if (std::filesystem::is_directory(status)) throw InputError(path.string(), field, "is a directory; name a file to write");
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    // A device or a pipe (/dev/stdout, a FIFO): written in place, it cannot be replaced.
+    std::ofstream file(path, std::ios::binary);
+    if (!file) throw InputError(path.string(), field, "cannot open the file for writing");
+    file.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!file.flush()) throw std::runtime_error(path.string() + ": writing failed");
+    return;
+  }
   std::filesystem::path temporary = path;
   temporary += ".tmp-" + std::to_string(::getpid());
   {

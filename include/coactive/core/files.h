@@ -7,7 +7,8 @@
 namespace coactive {
 
 /// Writes `text` to `path` through a temporary file in the same directory that is then renamed
-/// over it: the file is either as it was or the whole new text, never a part of it.
+/// over it: the file is either as it was or the whole new text, never a part of it. A path that
+/// names a device or a pipe (/dev/stdout) is written in place.
 /// @throws InputError naming `field` when the file cannot be created there (a missing
 ///         directory, no permission, a directory of that name); std::runtime_error when the
 ///         writing itself fails (a full disk), in which case `path` is left as it was
