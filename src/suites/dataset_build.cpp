@@ -1,4 +1,7 @@
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <set>
 #include <stdexcept>
 
@@ -17,8 +20,11 @@ bool DatasetBuildReport::complete() const {
   return excluded_tasks.empty();
 }
 
-DatasetBuildReport build_dataset(const Suite& suite, const DatasetBuildOptions& options, const Labeller& labeller,
-                                 const std::filesystem::path& out, const DatasetBuildProgress& progress) {
+namespace {
+
+/// build_dataset's work, written into `out` as it goes.
+DatasetBuildReport build_dataset_into(const Suite& suite, const DatasetBuildOptions& options, const Labeller& labeller,
+                                      const std::filesystem::path& out, const DatasetBuildProgress& progress) {
   if (options.candidates == 0) throw InputError("", "candidates", "at least one candidate per scenario is needed");
   if (!labeller) throw std::logic_error("build_dataset: no labeller");
   std::set<std::string> wanted_tasks(options.tasks.begin(), options.tasks.end());
@@ -123,6 +129,40 @@ DatasetBuildReport build_dataset(const Suite& suite, const DatasetBuildOptions& 
   document["excluded_tasks"] = report.excluded_tasks;
   suites::write_text_file(out / "suite.json", document.dump(2));
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return report;
+}
+
+}  // namespace
+
+DatasetBuildReport build_dataset(const Suite& suite, const DatasetBuildOptions& options, const Labeller& labeller,
+                                 const std::filesystem::path& out, const DatasetBuildProgress& progress) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  fs::path target = fs::absolute(out, error).lexically_normal();
+  if (!target.has_filename()) target = target.parent_path();
+  if (fs::exists(target, error) && !fs::is_directory(target, error))
+    throw InputError(out.string(), "--out", "exists and is not a directory");
+  fs::create_directories(target, error);
+  if (error) throw InputError(out.string(), "--out", "cannot create the directory: " + error.message());
+  // Built beside `out` and moved into it once complete: a build that fails half way leaves
+  // `out` as it was instead of a dataset whose files do not match its suite.json.
+  const fs::path staging = target.parent_path() / (target.filename().string() + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(staging, error);
+  fs::create_directories(staging, error);
+  if (error) throw InputError(out.string(), "--out", "cannot create a directory beside it: " + error.message());
+  DatasetBuildReport report;
+  try {
+    report = build_dataset_into(suite, options, labeller, staging, progress);
+    for (const auto& entry : fs::directory_iterator(staging)) {
+      const fs::path destination = target / entry.path().filename();
+      fs::remove_all(destination);
+      fs::rename(entry.path(), destination);
+    }
+  } catch (...) {
+    fs::remove_all(staging, error);
+    throw;
+  }
+  fs::remove_all(staging, error);
   return report;
 }
 

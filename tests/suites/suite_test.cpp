@@ -316,5 +316,41 @@ TEST(Suites, BuildDatasetRejectsBadRequests) {
   EXPECT_THROW(build_dataset(grocery(), options, wrong, dir.path()), std::runtime_error);
 }
 
+TEST(Suites, AFailedBuildLeavesTheOldDatasetAsItWas) {
+  testing::TempDir dir;
+  const auto out = dir.path() / "data";
+  DatasetBuildOptions options;
+  options.candidates = 2;
+  options.tasks = {"eggs"};
+  const Labeller ones = [](const Scene&, const CollisionWorld&, const std::vector<Trajectory>& t) {
+    return std::vector<int>(t.size(), 1);
+  };
+  (void)build_dataset(grocery(), options, ones, out);
+  const std::string suite_before = testing::read_text(out / "suite.json");
+  std::size_t files_before = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::recursive_directory_iterator(out)) ++files_before;
+  // A second build that fails on its third scenario: nothing of it reaches `out`, and nothing
+  // is left beside it.
+  int calls = 0;
+  const Labeller fails_late = [&calls](const Scene&, const CollisionWorld&, const std::vector<Trajectory>& t) {
+    if (++calls == 3) return std::vector<int>{7};
+    return std::vector<int>(t.size(), 5);
+  };
+  EXPECT_THROW(build_dataset(grocery(), options, fails_late, out), std::runtime_error);
+  EXPECT_EQ(testing::read_text(out / "suite.json"), suite_before);
+  std::size_t files_after = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::recursive_directory_iterator(out)) ++files_after;
+  EXPECT_EQ(files_after, files_before);
+  std::size_t beside = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++beside;
+  EXPECT_EQ(beside, 1u) << "no staging directory is left beside the dataset";
+  // The labels of the first build are still there (all 1, not the failed build's 5).
+  for (const auto& e : std::filesystem::recursive_directory_iterator(out))
+    if (e.path().filename() == "labels.json") {
+      for (const auto& [id, label] : nlohmann::json::parse(testing::read_text(e.path()))["labels"].items())
+        EXPECT_EQ(label, 1) << e.path() << " " << id;
+    }
+}
+
 }  // namespace
 }  // namespace coactive

@@ -110,7 +110,10 @@ using DatasetBuildProgress = std::function<void(std::size_t, std::size_t, const 
 /// DIR/<task>/<scenario>/{scene,trajectories,labels}.json. A scenario where the sampler
 /// finds fewer candidates keeps what it found and is reported (found < wanted; suite.json
 /// records "candidates_found"); a scenario with none is left out of suite.json, and so is a
-/// task left without a train or a test scenario; both are in the report.
+/// task left without a train or a test scenario; both are in the report. The files are
+/// written into a directory beside `out` and moved into `out` once the build is complete (an
+/// entry of the same name there is replaced; others are kept), so a build that fails leaves
+/// `out` as it was.
 /// @throws InputError for bad options (zero candidates, unknown task ids) or an unwritable `out`
 /// @throws std::runtime_error when the labeller returns a wrong number of labels or one outside 1..5
 DatasetBuildReport build_dataset(const Suite& suite, const DatasetBuildOptions& options, const Labeller& labeller,
