@@ -11,6 +11,15 @@
 
 namespace coactive {
 
+std::string file_problem(const std::filesystem::path& path) {
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (std::filesystem::is_regular_file(status)) return "";
+  if (std::filesystem::is_directory(status)) return "is a directory";
+  if (std::filesystem::exists(status)) return "is not a regular file (a device, a pipe or a socket)";
+  return "does not exist";
+}
+
 void write_file_atomically(const std::filesystem::path& path, std::string_view text, const std::string& field) {
   std::error_code error;
   const auto status = std::filesystem::status(path, error);

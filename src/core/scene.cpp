@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "coactive/core/error.h"
+#include "coactive/core/files.h"
 #include "coactive/core/resources.h"
 
 namespace coactive {
@@ -44,10 +45,8 @@ RobotSpec read_robot(const JsonField& field, const std::filesystem::path& direct
   if (robot.model != "pr2" && robot.model != "baxter") {
     std::filesystem::path path(robot.model);
     if (path.is_relative()) path = directory / path;
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error))
-      model.fail("expected \"pr2\", \"baxter\" or the path of a URDF file; '" + path.string() +
-                 "' does not exist");
+    if (const std::string problem = file_problem(path); !problem.empty())
+      model.fail("expected \"pr2\", \"baxter\" or the path of a URDF file; '" + path.string() + "' " + problem);
     robot.urdf_path = std::filesystem::absolute(path).lexically_normal().string();
   }
   if (const auto arm = field.find("arm")) {

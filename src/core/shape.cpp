@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "coactive/core/files.h"
+
 namespace coactive {
 namespace {
 /// Largest size (m) or scale factor accepted for a shape.
@@ -48,9 +50,8 @@ Shape shape_from_json(const JsonField& field, const std::string& base_dir) {
     if (path.rfind("file://", 0) == 0) path = path.substr(7);
     std::filesystem::path resolved(path);
     if (resolved.is_relative()) resolved = std::filesystem::path(base_dir) / resolved;
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(resolved, error))
-      file_field.fail("mesh file '" + resolved.string() + "' does not exist");
+    if (const std::string problem = file_problem(resolved); !problem.empty())
+      file_field.fail("mesh file '" + resolved.string() + "' " + problem);
     mesh.resolved_path = std::filesystem::absolute(resolved).lexically_normal().string();
     if (const auto scale = field.find("scale")) mesh.scale = size_vector(*scale);
     return mesh;

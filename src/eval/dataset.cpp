@@ -4,6 +4,7 @@
 #include <set>
 
 #include "coactive/core/error.h"
+#include "coactive/core/files.h"
 #include "coactive/features/features.h"
 
 namespace coactive {
@@ -11,8 +12,8 @@ namespace {
 
 std::filesystem::path existing(const std::filesystem::path& base, const JsonField& field) {
   const std::filesystem::path path = base / field.as_nonempty_string();
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) field.fail("the file '" + path.string() + "' does not exist");
+  if (const std::string problem = file_problem(path); !problem.empty())
+    field.fail("the file '" + path.string() + "' " + problem);
   return path;
 }
 

@@ -12,6 +12,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "coactive/core/error.h"
+#include "coactive/core/files.h"
 #include "coactive/core/resources.h"
 #include "urdf_messages.h"
 
@@ -483,9 +484,8 @@ RobotModel RobotModel::load(const std::string& model, const std::string& arm, co
   spec.arm = arm;
   spec.chain = chain;
   if (model != "pr2" && model != "baxter") {
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(model, error))
-      throw InputError("", "--robot", "expected pr2, baxter or the path of a URDF file; '" + model + "' does not exist");
+    if (const std::string problem = file_problem(model); !problem.empty())
+      throw InputError("", "--robot", "expected pr2, baxter or the path of a URDF file; '" + model + "' " + problem);
     spec.urdf_path = std::filesystem::absolute(model).lexically_normal().string();
   }
   return load(spec, "", package_paths, "--chain");

@@ -13,6 +13,16 @@ std::size_t entries(const std::filesystem::path& dir) {
   return n;
 }
 
+TEST(Files, FileProblemSaysWhatAPathIsInstead) {
+  testing::TempDir dir;
+  const auto file = dir.path() / "mesh.stl";
+  write_file_atomically(file, "solid x\nendsolid x\n", "--out");
+  EXPECT_EQ(file_problem(file), "");
+  EXPECT_EQ(file_problem(dir.path()), "is a directory");
+  EXPECT_EQ(file_problem(dir.path() / "missing.stl"), "does not exist");
+  EXPECT_EQ(file_problem("/dev/null"), "is not a regular file (a device, a pipe or a socket)");
+}
+
 TEST(Files, AtomicWriteCreatesAndReplacesWholeFiles) {
   testing::TempDir dir;
   const auto path = dir.path() / "out.json";

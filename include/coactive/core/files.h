@@ -6,6 +6,10 @@
 
 namespace coactive {
 
+/// Empty when `path` is a regular file (or a link to one), else what it is instead: "does not
+/// exist", "is a directory" or "is not a regular file (a device, a pipe or a socket)".
+std::string file_problem(const std::filesystem::path& path);
+
 /// Writes `text` to `path` through a temporary file in the same directory that is then renamed
 /// over it: the file is either as it was or the whole new text, never a part of it. A path that
 /// names a device or a pipe (/dev/stdout) is written in place.
