@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "coactive/core/error.h"
+#include "coactive/core/files.h"
 
 namespace coactive {
 
@@ -58,8 +59,9 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& source)
 }
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw InputError(path.string(), "", "is a directory, not a JSON file");
+  // A pipe or a device (/dev/stdin, a process substitution) is read like a file.
+  if (const std::string problem = file_problem(path); problem == "is a directory")
+    throw InputError(path.string(), "", problem + ", not a JSON file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot open file for reading");
   std::stringstream buffer;

@@ -95,8 +95,6 @@ std::string ExternalUser::read_line() {
       buffer_.erase(0, newline + 1);
       return line;
     }
-    if (buffer_.size() > (std::size_t{64} << 20))
-      throw InputError(source, "request " + std::to_string(requests_), "an answer line longer than 64 MiB");
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0)
       throw InputError(source, "request " + std::to_string(requests_),
@@ -106,13 +104,21 @@ std::string ExternalUser::read_line() {
     if (ready < 0 && errno != EINTR)
       throw InputError(source, "request " + std::to_string(requests_), std::string("poll: ") + std::strerror(errno));
     if (ready <= 0) continue;
-    char chunk[65536];
-    const ssize_t n = recv(socket_, chunk, sizeof chunk, 0);
+    const long n = receive(0);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0)
       throw InputError(source, "request " + std::to_string(requests_), "the program ended without answering");
-    buffer_.append(chunk, static_cast<std::size_t>(n));
   }
+}
+
+long ExternalUser::receive(int flags) {
+  char chunk[65536];
+  const ssize_t n = recv(socket_, chunk, sizeof chunk, flags);
+  if (n > 0) buffer_.append(chunk, static_cast<std::size_t>(n));
+  if (buffer_.size() > (std::size_t{64} << 20))
+    throw InputError("user program '" + command_ + "'", "request " + std::to_string(requests_),
+                     "an answer line longer than 64 MiB");
+  return static_cast<long>(n);
 }
 
 std::vector<double> ExternalUser::score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) {
@@ -143,12 +149,7 @@ std::vector<double> ExternalUser::score(const Scenario& scenario, const std::vec
     const int ready = poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
     if (ready < 0 && errno != EINTR) throw InputError(source, field, std::string("poll: ") + std::strerror(errno));
     if (ready <= 0) continue;
-    if (p.revents & POLLIN) {
-      char chunk[65536];
-      const ssize_t n = recv(socket_, chunk, sizeof chunk, MSG_DONTWAIT);
-      if (n > 0) buffer_.append(chunk, static_cast<std::size_t>(n));
-      if (buffer_.size() > (std::size_t{64} << 20)) throw InputError(source, field, "an answer line longer than 64 MiB");
-    }
+    if (p.revents & POLLIN) receive(MSG_DONTWAIT);
     if (!(p.revents & (POLLOUT | POLLERR | POLLHUP))) continue;
     const ssize_t n = send(socket_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;

@@ -366,8 +366,7 @@ Service::Service(Store& store, ServiceOptions options) : store_(store), options_
     try {
       sessions_[record.id] = rebuild(record);
     } catch (const std::exception& e) {
-      unavailable_[record.id] = record;
-      unavailable_reasons_[record.id] = e.what();
+      unavailable_[record.id] = {record, e.what()};
     }
     order_.push_back(record.id);
   }
@@ -386,16 +385,18 @@ std::size_t Service::session_count() const {
 
 std::map<std::string, std::string> Service::unavailable_sessions() const {
   std::lock_guard lock(mutex_);
-  return unavailable_reasons_;
+  std::map<std::string, std::string> out;
+  for (const auto& [id, entry] : unavailable_) out[id] = entry.second;
+  return out;
 }
 
 std::shared_ptr<Service::Session> Service::find(const std::string& id) const {
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(id);
   if (it != sessions_.end()) return it->second;
-  if (const auto why = unavailable_reasons_.find(id); why != unavailable_reasons_.end())
+  if (const auto kept = unavailable_.find(id); kept != unavailable_.end())
     throw ApiError(503,
-                   "session '" + id + "' could not be restored when the server started: " + why->second +
+                   "session '" + id + "' could not be restored when the server started: " + kept->second.second +
                        " (its records are kept; restart the server once the cause is fixed)",
                    "session");
   throw ApiError(404, "no session '" + id + "'", "session");
@@ -863,11 +864,11 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
           unavailable.emplace_back();
           continue;
         }
-        const SessionRecord& record = unavailable_.at(id);
+        const auto& [record, why] = unavailable_.at(id);
         unavailable.push_back({{"id", record.id},
                                {"user", record.user},
                                {"created", record.created},
-                               {"unavailable", unavailable_reasons_.at(id)}});
+                               {"unavailable", why}});
       }
     }
     nlohmann::json list = nlohmann::json::array();

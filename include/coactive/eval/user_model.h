@@ -57,6 +57,9 @@ class ExternalUser : public UserModel {
 
  private:
   std::string read_line();
+  /// Appends what the program has written, at most one chunk, to the buffer; the recv result
+  /// (0 at its end of output). @throws InputError when the buffered answer passes 64 MiB
+  long receive(int flags);
   std::string command_;
   double timeout_seconds_;
   int socket_ = -1;

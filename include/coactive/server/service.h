@@ -94,8 +94,8 @@ class Service {
   ServiceOptions options_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
-  std::map<std::string, SessionRecord> unavailable_;  ///< sessions that could not be rebuilt
-  std::map<std::string, std::string> unavailable_reasons_;
+  /// Sessions that could not be rebuilt: their records and why.
+  std::map<std::string, std::pair<SessionRecord, std::string>> unavailable_;
   std::vector<std::string> order_;  ///< session ids in creation order (unavailable ones included)
   std::size_t next_id_ = 1;
 };
