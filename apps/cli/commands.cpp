@@ -279,6 +279,8 @@ SamplerOptions sampler_options(const SampleCommandOptions& options) {
   sampler.time_per_trajectory = options.time_per_trajectory;
   sampler.time_budget = options.time_budget;
   sampler.diversity.min_separation = options.min_separation;
+  sampler.diversity.level_focus_fraction = options.level_focus_fraction;
+  sampler.diversity.level_focus_sigma = options.level_focus_sigma;
   sampler.diversity.random_goal_bias = !options.no_goal_bias;
   sampler.diversity.random_obstacles = !options.no_random_obstacles;
   sampler.diversity.block_waypoints = !options.no_block_waypoints;
@@ -300,6 +302,7 @@ nlohmann::json report_json(const SampleReport& report, const SamplerOptions& opt
           {"goal_configurations", report.goal_configurations},
           {"time_budget_hit", report.time_budget_hit},
           {"min_separation", options.diversity.min_separation},
+          {"level_focus", {{"fraction", options.diversity.level_focus_fraction}, {"sigma", options.diversity.level_focus_sigma}}},
           {"segment_resolution",
            {{"joint", options.segment_resolution.joint},
             {"cartesian", options.segment_resolution.cartesian},
@@ -608,6 +611,7 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
       sampler.seed = options.seed + r;
       sampler.segment_resolution.certified = !options.sampled_segments;
       sampler.diversity.level = !options.no_level;
+      sampler.diversity.level_focus_fraction = options.level_focus_fraction;
       sampler.threads = 1;
       const SampleReport plain = plain_rrtconnect_trajectories(world, start, sampler, options.count);
       const SampleReport one = sample_trajectories(world, start, sampler);

@@ -41,6 +41,8 @@ struct SampleCommandOptions {
   double time_per_trajectory = 1.0;
   double time_budget = 30.0;
   double min_separation = 0.02;
+  double level_focus_fraction = 0.9;  ///< share of a level attempt's samples near the straight paths (docs/planning.md)
+  double level_focus_sigma = 1.0;     ///< their standard deviation per joint
   bool no_goal_bias = false;
   bool no_random_obstacles = false;
   bool no_block_waypoints = false;
@@ -54,6 +56,7 @@ struct BenchSampleOptions {
   std::size_t repeat = 3;
   std::uint64_t seed = 1;
   bool sampled_segments = false;  ///< both samplers' final check sampled, not certified
+  double level_focus_fraction = 0.9;  ///< the level attempts' focused samples (docs/planning.md)
   bool no_level = false;          ///< the diverse sampler without level candidates (method (d))
 };
 

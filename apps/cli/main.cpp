@@ -115,6 +115,13 @@ int main(int argc, char** argv) {
                    "Diversity off: level candidates (held object's up axis kept near its goal direction)");
   sample->add_flag("--sampled-segments", sample_options.sampled_segments,
                    "Final check samples every segment instead of proving stretches free (docs/planning.md)");
+  sample->add_option("--level-focus-fraction", sample_options.level_focus_fraction,
+                     "Share of a level attempt's samples drawn near the straight paths to its goals (0: uniform)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sample->add_option("--level-focus-sigma", sample_options.level_focus_sigma,
+                     "Standard deviation per joint (rad) of those samples around their point on the path, in (0, 10]")
+      ->capture_default_str();
 
   CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
   bench->require_subcommand(1);
@@ -134,6 +141,10 @@ int main(int argc, char** argv) {
                          "Both samplers' final check samples every segment instead of proving stretches free");
   bench_sample->add_flag("--no-level", bench_sample_options.no_level,
                          "The diverse sampler without level candidates (method (d)), to measure their cost");
+  bench_sample->add_option("--level-focus-fraction", bench_sample_options.level_focus_fraction,
+                           "The level attempts' share of focused samples (0: uniform, to measure their effect)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 
   cli::BenchServeOptions bench_serve_options;
   CLI::App* bench_serve = bench->add_subcommand(

@@ -139,15 +139,67 @@ class SeededSampler : public ob::RealVectorStateSampler {
   }
 };
 
+/// Where a diverse attempt's focused samples are drawn: near the straight joint-space paths
+/// from the start to the attempt's goal configurations.
+struct Focus {
+  Eigen::VectorXd start;
+  std::vector<Eigen::VectorXd> goals;
+  double fraction = 0.0;  // share of the samples drawn near the paths
+  double sigma = 1.0;     // standard deviation per joint
+};
+
+/// A seeded sampler that draws a share `fraction` of its uniform samples near the straight
+/// paths of `focus` (docs/planning.md, *Focused samples*): a point uniform along the path to a
+/// goal drawn uniformly, each joint perturbed by a normal truncated to the joint's bounds
+/// (redrawn up to 16 times, then clamped). The rest are uniform within the bounds.
+class FocusedSampler : public ob::RealVectorStateSampler {
+ public:
+  FocusedSampler(const ob::StateSpace* space, std::uint32_t seed, std::shared_ptr<const Focus> focus)
+      : ob::RealVectorStateSampler(space), focus_(std::move(focus)) {
+    rng_.setLocalSeed(seed);
+  }
+
+  void sampleUniform(ob::State* state) override {
+    if (rng_.uniform01() >= focus_->fraction) {
+      ob::RealVectorStateSampler::sampleUniform(state);
+      return;
+    }
+    const auto last = static_cast<int>(focus_->goals.size()) - 1;
+    const Eigen::VectorXd& goal = focus_->goals[static_cast<std::size_t>(rng_.uniformInt(0, last))];
+    const double t = rng_.uniform01();
+    const auto& bounds = space_->as<ob::RealVectorStateSpace>()->getBounds();
+    auto* values = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    for (Eigen::Index j = 0; j < goal.size(); ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      const double mean = focus_->start[j] + t * (goal[j] - focus_->start[j]);
+      double value = rng_.gaussian(mean, focus_->sigma);
+      for (int redraw = 0; redraw < 16 && (value < bounds.low[k] || value > bounds.high[k]); ++redraw)
+        value = rng_.gaussian(mean, focus_->sigma);
+      values[j] = std::clamp(value, bounds.low[k], bounds.high[k]);
+    }
+  }
+
+ private:
+  std::shared_ptr<const Focus> focus_;
+};
+
+/// The sampler of an attempt with seed `seed`: focused when `focus` is given, else uniform.
+std::shared_ptr<ob::RealVectorStateSampler> make_base_sampler(const ob::StateSpace* space, std::uint32_t seed,
+                                                              const std::shared_ptr<const Focus>& focus) {
+  if (focus) return std::make_shared<FocusedSampler>(space, seed, focus);
+  return std::make_shared<SeededSampler>(space, seed);
+}
+
 /// Method (d)'s sampler: a seeded uniform sample pulled into the level band by damped least
 /// squares on the held object's z axis, until its tilt is at most half the band's limit (at
 /// most 12 iterations; a sample still outside is rejected by the validity checker). The
 /// Jacobian is analytic: a revolute joint with world axis a turns the z axis z at a x z.
 class LevelSampler : public ob::StateSampler {
  public:
-  LevelSampler(const ob::StateSpace* space, std::uint32_t seed, const CollisionWorld& world, const LevelBand& band)
+  LevelSampler(const ob::StateSpace* space, std::uint32_t seed, const CollisionWorld& world, const LevelBand& band,
+               const std::shared_ptr<const Focus>& focus)
       : ob::StateSampler(space),
-        uniform_(space, seed),
+        uniform_(make_base_sampler(space, seed, focus)),
         world_(world),
         band_(band),
         target_cos_(std::cos(0.5 * band.limit)),
@@ -155,15 +207,15 @@ class LevelSampler : public ob::StateSampler {
         jacobian_(3, static_cast<Eigen::Index>(world.robot().dof())) {}
 
   void sampleUniform(ob::State* state) override {
-    uniform_.sampleUniform(state);
+    uniform_->sampleUniform(state);
     project(state);
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
-    uniform_.sampleUniformNear(state, near, distance);
+    uniform_->sampleUniformNear(state, near, distance);
     project(state);
   }
   void sampleGaussian(ob::State* state, const ob::State* mean, double std_dev) override {
-    uniform_.sampleGaussian(state, mean, std_dev);
+    uniform_->sampleGaussian(state, mean, std_dev);
     project(state);
   }
 
@@ -198,7 +250,7 @@ class LevelSampler : public ob::StateSampler {
     for (Eigen::Index j = 0; j < q_.size(); ++j) values[j] = q_[j];
   }
 
-  SeededSampler uniform_;
+  std::shared_ptr<ob::RealVectorStateSampler> uniform_;
   const CollisionWorld& world_;
   LevelBand band_;
   double target_cos_;
@@ -249,7 +301,8 @@ struct PlanningContext {
 /// Joint space bounds: the joint limits, and for continuous joints the window of width 2 pi
 /// centred on the start value (a shortest motion never turns a joint further than pi).
 PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd& start, std::vector<VirtualSphere> spheres,
-                             std::uint32_t seed, double resolution, const std::optional<LevelBand>& band = std::nullopt) {
+                             std::uint32_t seed, double resolution, const std::optional<LevelBand>& band = std::nullopt,
+                             std::shared_ptr<const Focus> focus = nullptr) {
   const RobotModel& robot = world.robot();
   PlanningContext context;
   const auto dof = static_cast<unsigned int>(robot.dof());
@@ -265,10 +318,10 @@ PlanningContext make_context(const CollisionWorld& world, const Eigen::VectorXd&
   // keeps the seeds, and the outputs, of the versions that set up OMPL's default projection,
   // which took the first sampler.)
   auto counter = std::make_shared<std::uint32_t>(1);
-  context.space->setStateSamplerAllocator([seed, counter, band, &world](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+  context.space->setStateSamplerAllocator([seed, counter, band, focus, &world](const ob::StateSpace* s) -> ob::StateSamplerPtr {
     const std::uint32_t own = seed + 7919u * (*counter)++;
-    if (band) return std::make_shared<LevelSampler>(s, own, world, *band);
-    return std::make_shared<SeededSampler>(s, own);
+    if (band) return std::make_shared<LevelSampler>(s, own, world, *band, focus);
+    return make_base_sampler(s, own, focus);
   });
   context.si = std::make_shared<ob::SpaceInformation>(context.space);
   context.checker = std::make_shared<ArmValidityChecker>(context.si, world, std::move(spheres), band);
@@ -447,7 +500,18 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
     }
   }
 
-  PlanningContext context = make_context(world, start, spheres, seed32(rng), options.planning_resolution, band);
+  // A level attempt draws most of its samples near the straight paths to its goals before
+  // pulling them into the band (on the default scene this halves its validity checks,
+  // docs/benchmarks.md).
+  std::shared_ptr<Focus> focus;
+  if (band && div.level_focus_fraction > 0.0) {
+    focus = std::make_shared<Focus>();
+    focus->start = start;
+    for (std::size_t i = 0; i < goal_count; ++i) focus->goals.push_back(goals[goal_order[i]]);
+    focus->fraction = div.level_focus_fraction;
+    focus->sigma = div.level_focus_sigma;
+  }
+  PlanningContext context = make_context(world, start, spheres, seed32(rng), options.planning_resolution, band, focus);
   auto pdef = std::make_shared<ob::ProblemDefinition>(context.si);
   {
     ob::ScopedState<> state(context.space);
@@ -569,6 +633,10 @@ void check_options(const SamplerOptions& options) {
   if (!(options.segment_resolution.joint > 0.0) || !(options.segment_resolution.cartesian > 0.0))
     throw InputError("", "segment_resolution", "must be positive");
   if (!(options.planning_resolution > 0.0)) throw InputError("", "planning_resolution", "must be positive");
+  if (!(options.diversity.level_focus_fraction >= 0.0 && options.diversity.level_focus_fraction <= 1.0))
+    throw InputError("", "--level-focus-fraction", "must be in [0, 1]");
+  if (!(options.diversity.level_focus_sigma > 0.0 && options.diversity.level_focus_sigma <= 10.0))
+    throw InputError("", "--level-focus-sigma", "must be in (0, 10]");
   if (!(options.shortcut_fraction > 0.0) || options.shortcut_fraction > 100.0)
     throw InputError("", "shortcut_fraction", "must be in (0, 100]");
   if (!(options.time_per_trajectory > 0.0) || options.time_per_trajectory > 1e6)

@@ -1,5 +1,6 @@
 #include "coactive/planning/sampler.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -350,6 +351,44 @@ TEST(Sampler, TiltedStartSkipsTheLevelMethod) {
   EXPECT_GT(skipped, 0u);
 }
 
+double joint_length(const Trajectory& t) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < t.waypoints.size(); ++i) length += (t.waypoints[i].q - t.waypoints[i - 1].q).norm();
+  return length;
+}
+
+TEST(Sampler, FocusedSamplesOnlyChangeLevelAttempts) {
+  const Task task(default_scene());
+  SamplerOptions options = fast_options(20);
+  // Without level attempts the focus setting changes nothing, byte for byte.
+  options.diversity.level = false;
+  const auto bytes = [&](const SamplerOptions& o) {
+    const SampleReport report = sample_trajectories(task.world, task.start(), o);
+    EXPECT_EQ(report.status, SampleStatus::kComplete) << report.message;
+    return trajectory_set_to_json(task.scene.name, task.robot, report.trajectories, {}).dump();
+  };
+  SamplerOptions unfocused = options;
+  unfocused.diversity.level_focus_fraction = 0.0;
+  EXPECT_EQ(bytes(options), bytes(unfocused));
+  // With them, every sample focused or none: valid level candidates either way, and the
+  // focused ones nearer the straight paths, so shorter in joint space.
+  double mean_length[2] = {0.0, 0.0};
+  for (const int focused : {0, 1}) {
+    SamplerOptions o = fast_options(20);
+    o.diversity.level_fraction = 1.0;
+    o.diversity.level_focus_fraction = focused;
+    const SampleReport report = sample_trajectories(task.world, task.start(), o);
+    ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+    expect_valid_output(task, report.trajectories, o.waypoints);
+    for (const Trajectory& t : report.trajectories) {
+      ASSERT_TRUE(marked_level(t)) << t.id;
+      EXPECT_LE(max_tilt_along(task, t, 20), o.diversity.level_tolerance) << t.id;
+      mean_length[focused] += joint_length(t) / static_cast<double>(report.trajectories.size());
+    }
+  }
+  EXPECT_LT(mean_length[1], mean_length[0]);
+}
+
 TEST(Sampler, BadLevelOptionsNameTheOption) {
   const Task task(default_scene());
   SamplerOptions options = fast_options(2);
@@ -360,6 +399,16 @@ TEST(Sampler, BadLevelOptionsNameTheOption) {
   COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "level_tolerance");
   options.diversity.level_tolerance = 2.0;
   COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "level_tolerance");
+  for (const double fraction : {-0.1, 1.5, std::nan("")}) {
+    options = fast_options(2);
+    options.diversity.level_focus_fraction = fraction;
+    COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "--level-focus-fraction");
+  }
+  for (const double sigma : {0.0, -1.0, 11.0, std::nan("")}) {
+    options = fast_options(2);
+    options.diversity.level_focus_sigma = sigma;
+    COACTIVE_EXPECT_INPUT_ERROR(sample_trajectories(task.world, task.start(), options), "--level-focus-sigma");
+  }
 }
 
 TEST(WaypointCorrection, ReplansThroughTheMovedWaypoint) {

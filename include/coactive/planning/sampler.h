@@ -45,6 +45,14 @@ struct DiversityOptions {
   bool level = true;
   double level_fraction = 0.4;
   double level_tolerance = 0.25;  ///< rad
+  /// Focused samples of level attempts (docs/planning.md): this share (in [0, 1]) of a level
+  /// attempt's random samples is drawn near the straight joint-space paths from the start to
+  /// the attempt's goal configurations before being pulled into the band; the rest are
+  /// uniform. 0: uniform samples alone.
+  double level_focus_fraction = 0.9;
+  /// Standard deviation (rad, m for a prismatic joint; in (0, 10]) of a focused sample's
+  /// offset from its point on the path, per joint.
+  double level_focus_sigma = 1.0;
   /// Two candidates are near-duplicates when object_path_distance < this (m).
   double min_separation = 0.02;
 };
