@@ -371,22 +371,24 @@ TEST(Sampler, FocusedSamplesOnlyChangeLevelAttempts) {
   unfocused.diversity.level_focus_fraction = 0.0;
   EXPECT_EQ(bytes(options), bytes(unfocused));
   // With them, every sample focused or none: valid level candidates either way, and the
-  // focused ones nearer the straight paths, so shorter in joint space.
+  // focused ones nearer the straight paths, so shorter in joint space (over three seeds).
   double mean_length[2] = {0.0, 0.0};
-  for (const int focused : {0, 1}) {
-    SamplerOptions o = fast_options(20);
-    o.diversity.level_fraction = 1.0;
-    o.diversity.level_focus_fraction = focused;
-    const SampleReport report = sample_trajectories(task.world, task.start(), o);
-    ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
-    expect_valid_output(task, report.trajectories, o.waypoints);
-    for (const Trajectory& t : report.trajectories) {
-      ASSERT_TRUE(marked_level(t)) << t.id;
-      EXPECT_LE(max_tilt_along(task, t, 20), o.diversity.level_tolerance) << t.id;
-      mean_length[focused] += joint_length(t) / static_cast<double>(report.trajectories.size());
+  for (const int focused : {0, 1})
+    for (const std::uint64_t seed : {7, 8, 9}) {
+      SamplerOptions o = fast_options(20);
+      o.seed = seed;
+      o.diversity.level_fraction = 1.0;
+      o.diversity.level_focus_fraction = focused;
+      const SampleReport report = sample_trajectories(task.world, task.start(), o);
+      ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+      if (seed == 7) expect_valid_output(task, report.trajectories, o.waypoints);
+      for (const Trajectory& t : report.trajectories) {
+        ASSERT_TRUE(marked_level(t)) << t.id;
+        EXPECT_LE(max_tilt_along(task, t, 20), o.diversity.level_tolerance) << t.id;
+        mean_length[focused] += joint_length(t) / static_cast<double>(3 * report.trajectories.size());
+      }
     }
-  }
-  EXPECT_LT(mean_length[1], mean_length[0]);
+  EXPECT_LT(mean_length[1], 0.95 * mean_length[0]) << mean_length[1] << " rad focused, " << mean_length[0] << " uniform";
 }
 
 TEST(Sampler, BadLevelOptionsNameTheOption) {
