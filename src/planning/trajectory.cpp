@@ -106,6 +106,18 @@ double object_path_distance(const Trajectory& a, const Trajectory& b) {
 
 std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world) {
   const RobotModel& robot = world.robot();
+  // A set planned for another scene or robot would be featurised and ranked against the wrong
+  // objects without any error: the names, when the set has them, must match.
+  if (const auto scene = document.find("scene")) {
+    const std::string name = scene->as_string();
+    if (name != world.scene().name)
+      scene->fail("the set was planned for scene '" + name + "', not for the scene given ('" + world.scene().name + "')");
+  }
+  if (const auto robot_name = document.find("robot")) {
+    const std::string name = robot_name->as_string();
+    if (name != robot.name())
+      robot_name->fail("the set was planned for robot '" + name + "', not for the scene's robot ('" + robot.name() + "')");
+  }
   const JsonField names = document.at("joint_names");
   if (names.as_string_array() != robot.joint_names()) {
     std::string expected;

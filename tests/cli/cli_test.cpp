@@ -257,6 +257,24 @@ TEST(CliSample, WritesAValidatedTrajectorySet) {
   for (const char* key : {"t", "q", "object", "tool", "elbow", "wrist", "shoulder"})
     EXPECT_TRUE(first["waypoints"][0].contains(key)) << key;
   EXPECT_DOUBLE_EQ(first["duration"].get<double>(), first["waypoints"][19]["t"].get<double>());
+  EXPECT_EQ(doc["level_focus"], (nlohmann::json{{"fraction", 0.9}, {"sigma", 1.0}}));
+}
+
+TEST(CliSample, LevelFocusOptions) {
+  testing::TempDir dir;
+  const auto out = dir.path() / "set.json";
+  const CliRun r =
+      run("sample --count 3 --quiet --level-focus-fraction 0.5 --level-focus-sigma 0.7 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(testing::read_text(out))["level_focus"],
+            (nlohmann::json{{"fraction", 0.5}, {"sigma", 0.7}}));
+  for (const std::string bad : {"--level-focus-fraction 1.5", "--level-focus-fraction -0.1", "--level-focus-sigma 0",
+                                "--level-focus-sigma 11", "--level-focus-sigma nan"}) {
+    const CliRun refused = run("sample --count 3 --quiet " + bad);
+    EXPECT_EQ(refused.code, 2) << bad;
+    EXPECT_NE(refused.err.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << refused.err;
+    EXPECT_TRUE(refused.out.empty()) << bad;
+  }
 }
 
 TEST(CliSample, SameBytesWithOneOrTwoThreads) {
@@ -374,10 +392,41 @@ TEST(CliFeatures, FeaturesOfASampledSet) {
   const CliRun again = run("features --scene default --scaling " + scaling_file.string() + " --trajectories " + set.string());
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_EQ(nlohmann::json::parse(again.out)["features"], s["features"]);
-  // A set for another robot is refused with the field named.
+  // A set for another scene or robot is refused with the field named.
   const CliRun other = run("features --scene baxter-checkout --trajectories " + set.string());
   EXPECT_EQ(other.code, 2);
-  EXPECT_NE(other.err.find("joint_names: the joints differ"), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("scene: the set was planned for scene '"), std::string::npos) << other.err;
+  auto document = nlohmann::json::parse(testing::read_text(set));
+  const std::string scene_name = document["scene"];
+  auto renamed_scene =
+      nlohmann::json::parse(testing::read_text(std::filesystem::path(COACTIVE_SOURCE_DIR) / "scenes" / "default.json"));
+  renamed_scene["name"] = "another-kitchen";
+  const auto renamed = dir.write("renamed.json", renamed_scene.dump());
+  for (const std::string command : {"features", "rank"}) {
+    const CliRun moved = run(command + " --scene " + renamed.string() + " --trajectories " + set.string());
+    EXPECT_EQ(moved.code, 2) << command;
+    EXPECT_NE(moved.err.find("scene: the set was planned for scene '" + scene_name +
+                             "', not for the scene given ('another-kitchen')"),
+              std::string::npos)
+        << command << ": " << moved.err;
+  }
+  auto robot_renamed = document;
+  robot_renamed["robot"] = "baxter";
+  const auto robot_file = dir.write("robot.json", robot_renamed.dump());
+  const CliRun wrong_robot = run("features --scene default --trajectories " + robot_file.string());
+  EXPECT_EQ(wrong_robot.code, 2);
+  EXPECT_NE(wrong_robot.err.find("robot: the set was planned for robot 'baxter'"), std::string::npos) << wrong_robot.err;
+  // Joint names are still checked when a set has no names (sets written by other planners).
+  auto anonymous = document;
+  anonymous.erase("scene");
+  anonymous.erase("robot");
+  const auto anonymous_file = dir.write("anonymous.json", anonymous.dump());
+  const CliRun unnamed = run("features --raw --scene default --trajectories " + anonymous_file.string());
+  EXPECT_EQ(unnamed.code, 0) << unnamed.err;
+  EXPECT_EQ(nlohmann::json::parse(unnamed.out)["features"], doc["features"]);
+  const CliRun unnamed_other = run("features --scene baxter-checkout --trajectories " + anonymous_file.string());
+  EXPECT_EQ(unnamed_other.code, 2);
+  EXPECT_NE(unnamed_other.err.find("joint_names: the joints differ"), std::string::npos) << unnamed_other.err;
 }
 
 TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {

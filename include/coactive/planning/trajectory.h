@@ -73,10 +73,12 @@ double object_path_distance(const Trajectory& a, const Trajectory& b);
 /// Joint-space polyline length (rad) of a configuration sequence.
 double joint_path_length(const std::vector<Eigen::VectorXd>& path);
 
-/// Reads the trajectories of a trajectory-set document (docs/planning.md). Only `id`, the
-/// waypoints' `t` and `q` are read; every frame is recomputed from q by forward kinematics, so
-/// sets written by other planners need no frames.
-/// @throws InputError naming the field: joint names that differ from the robot's, wrong joint
+/// Reads the trajectories of a trajectory-set document (docs/planning.md). Of each trajectory
+/// only `id`, the waypoints' `t` and `q` are read; every frame is recomputed from q by forward
+/// kinematics, so sets written by other planners need no frames. The set's `scene` and `robot`
+/// names are optional and, when present, must be strings naming the world's scene and robot.
+/// @throws InputError naming the field: a `scene` or `robot` name other than the world's scene's
+///         and robot's (or not a string), joint names that differ from the robot's, wrong joint
 ///         counts, values outside the limits, decreasing time stamps, duplicate ids
 std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world);
 
