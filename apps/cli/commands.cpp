@@ -1005,7 +1005,13 @@ Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, con
     FeatureScaling scaling;
     const auto model = load_model(JsonField(saved, model_file), names, scaling);
     used = model->name() + " (" + model_file + ")";
-    return model->score(CandidateSet{scene.name, scaling.apply_rows(raw), &trajectories, &scene, &world});
+    const Eigen::VectorXd scores = model->score(CandidateSet{scene.name, scaling.apply_rows(raw), &trajectories, &scene, &world});
+    for (Eigen::Index i = 0; i < scores.size(); ++i)
+      if (!std::isfinite(scores[i]))
+        throw InputError(model_file, "parameters.w",
+                         "the model's score of trajectory '" + trajectories[static_cast<std::size_t>(i)].id +
+                             "' is not a finite number (its weights or scaling are too large)");
+    return scores;
   }
   used = learner;
   const CandidateSet set{scene.name, raw, &trajectories, &scene, &world};

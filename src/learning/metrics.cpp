@@ -11,9 +11,13 @@ namespace coactive {
 std::vector<std::size_t> rank_by_score(const Eigen::VectorXd& scores, std::uint64_t tie_seed) {
   std::vector<std::size_t> order(static_cast<std::size_t>(scores.size()));
   std::iota(order.begin(), order.end(), std::size_t{0});
+  // NaN scores rank last (among themselves by the tie rule), which keeps the order a strict
+  // weak ordering whatever the scores.
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     const double sa = scores[static_cast<Eigen::Index>(a)], sb = scores[static_cast<Eigen::Index>(b)];
-    if (sa != sb) return sa > sb;
+    const bool na = std::isnan(sa), nb = std::isnan(sb);
+    if (na != nb) return nb;
+    if (!na && sa != sb) return sa > sb;
     const std::uint64_t ka = derive_seed(tie_seed, a), kb = derive_seed(tie_seed, b);
     return ka != kb ? ka < kb : a < b;
   });

@@ -630,8 +630,12 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     const FeatureScaling fitted = FeatureScaling::fit(raw_features.front(), session->names);
     session->scaling = FeatureScaling::from_json(JsonField(fitted.to_json(), kRequest, "scaling"), session->names);
   }
-  for (std::size_t t = 0; t < session->tasks.size(); ++t)
+  for (std::size_t t = 0; t < session->tasks.size(); ++t) {
     session->tasks[t]->phi = session->scaling.apply_rows(raw_features[t]);
+    if (start_model && !(session->tasks[t]->phi * session->initial_w).allFinite())
+      throw ApiError(400, "the model's scores of the candidates of " + session->tasks[t]->label +
+                              " are not finite numbers (its weights or scaling are too large)", "model");
+  }
 
   {
     std::lock_guard lock(mutex_);

@@ -524,6 +524,15 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   }
   const CliRun wrong_model = run("rank --scene " + scene + " --trajectories " + set + " --model " + set);
   EXPECT_EQ(wrong_model.code, 2);
+  // Weights so large that the scores overflow are refused, not printed as non-numbers.
+  auto huge = nlohmann::json::parse(testing::read_text(models["tpp"]));
+  for (auto& w : huge["parameters"]["w"]) w = 1e308;
+  const auto huge_file = dir.write("huge.json", huge.dump());
+  const CliRun overflow = run("rank --json --scene " + scene + " --trajectories " + set + " --model " + huge_file.string());
+  EXPECT_EQ(overflow.code, 2);
+  EXPECT_NE(overflow.err.find("huge.json: parameters.w: the model's score of trajectory '"), std::string::npos)
+      << overflow.err;
+  EXPECT_TRUE(overflow.out.empty());
   const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;

@@ -152,6 +152,30 @@ TEST(Ndcg, HandComputedValues) {
   EXPECT_EQ(ndcg_at_k(order, {0, 0, 0, 0}, 3), 0.0);
 }
 
+TEST(Ranking, NotANumberRanksLast) {
+  // Half the scores NaN, in a set large enough for std::sort's unguarded loops.
+  Eigen::VectorXd scores(200);
+  for (Eigen::Index i = 0; i < scores.size(); ++i)
+    scores[i] = i % 2 ? std::numeric_limits<double>::quiet_NaN() : static_cast<double>(i % 7);
+  scores[4] = std::numeric_limits<double>::infinity();
+  scores[6] = -std::numeric_limits<double>::infinity();
+  const auto order = rank_by_score(scores, 3);
+  ASSERT_EQ(order.size(), 200u);
+  EXPECT_EQ(order.front(), 4u);
+  std::vector<bool> seen(200, false);
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    ASSERT_FALSE(seen[order[r]]);
+    seen[order[r]] = true;
+    // The 100 numbers first, in decreasing order, then the 100 NaNs.
+    EXPECT_EQ(std::isnan(scores[static_cast<Eigen::Index>(order[r])]), r >= 100) << r;
+    if (r > 0 && r < 100) {
+      EXPECT_GE(scores[static_cast<Eigen::Index>(order[r - 1])], scores[static_cast<Eigen::Index>(order[r])]);
+    }
+  }
+  EXPECT_EQ(order[99], 6u);
+  EXPECT_EQ(rank_by_score(scores, 3), order);
+}
+
 TEST(Ranking, TiesAreBrokenBySeedNotByInputOrder) {
   const Eigen::VectorXd scores = Eigen::VectorXd::Zero(8);
   const auto a = rank_by_score(scores, 1), b = rank_by_score(scores, 1), c = rank_by_score(scores, 2);

@@ -752,6 +752,10 @@ TEST(ServerApi, ASessionStartsFromASavedModel) {
     wrong["parameters"]["w"].erase(0);
     expect_error(server.post("/api/sessions", {{"scene", "default"}, {"model", wrong}}), 400, "model.parameters.w");
     expect_error(server.post("/api/sessions", {{"scene", "default"}, {"model", 5}}), 400, "model");
+    // Weights whose scores overflow: refused once the candidates' features are known.
+    wrong = exported;
+    for (auto& w : wrong["parameters"]["w"]) w = 1e308;
+    expect_error(server.post("/api/sessions", {{"scene", "default"}, {"model", wrong}}), 400, "model");
     // A model whose features are not the task's (another attribute vocabulary, say).
     wrong = exported;
     wrong["scaling"]["names"][0] = "not-a-feature";

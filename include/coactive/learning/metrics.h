@@ -9,7 +9,7 @@ namespace coactive {
 
 /// Candidate indices ordered by decreasing score. Equal scores are ordered by a seeded
 /// pseudo-random key of the candidate index (SplitMix64 of seed and index), so ties are broken
-/// the same way for the same seed and never by input order alone.
+/// the same way for the same seed and never by input order alone. NaN scores rank last.
 std::vector<std::size_t> rank_by_score(const Eigen::VectorXd& scores, std::uint64_t tie_seed);
 
 /// nDCG@k as in the paper: DCG@k = sum over ranks i = 1..k of l_(i) / log2(i + 1), with l_(i)
