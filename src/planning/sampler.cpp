@@ -139,7 +139,7 @@ class SeededSampler : public ob::RealVectorStateSampler {
   }
 };
 
-/// Where a diverse attempt's focused samples are drawn: near the straight joint-space paths
+/// Where a level attempt's focused samples are drawn: near the straight joint-space paths
 /// from the start to the attempt's goal configurations.
 struct Focus {
   Eigen::VectorXd start;
