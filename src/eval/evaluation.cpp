@@ -104,7 +104,10 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
     offence.emplace_back((a.waypoints[i].object.translation() - b.waypoints[partner(i)].object.translation()).norm(), i);
   std::stable_sort(offence.begin(), offence.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   if (offence.front().first <= 1e-9) return out;  // the same path: nothing to move
-  const std::size_t attempts = score_new ? std::max<std::size_t>(1, std::min(tries, offence.size())) : 1;
+  // Up to `tries` waypoints, most offending first. The labels cannot score a correction: they
+  // give the first one the robot can plan, as a user whose moved waypoint cannot be planned
+  // moves the next one instead.
+  const std::size_t attempts = std::max<std::size_t>(1, std::min(tries, offence.size()));
   for (std::size_t k = 0; k < attempts; ++k) {
     const std::size_t index = offence[k].second;
     SamplerOptions options = planner;

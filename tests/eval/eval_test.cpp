@@ -303,6 +303,68 @@ TEST_F(SyntheticSuite, SeedsAreAveragedWithTheirSpread) {
   EXPECT_NEAR(ref.curve[0], 2.0 * ref.feature_bound * ref.w_star_norm / ref.alpha, 1e-9);
 }
 
+TEST(WaypointCorrectionUser, TheLabelsMoveTheNextWaypointWhenOneCannotBePlanned) {
+  Scenario scenario;
+  scenario.scene = default_scene();
+  auto robot = std::make_shared<RobotModel>(RobotModel::load(scenario.scene.robot, scenario.scene.source));
+  scenario.robot = robot;
+  scenario.world = std::make_shared<CollisionWorld>(scenario.scene, *robot);
+  SamplerOptions sampling;
+  sampling.count = 8;
+  sampling.seed = 3;
+  const SampleReport report =
+      sample_trajectories(*scenario.world, start_configuration(scenario.scene, *robot), sampling);
+  ASSERT_EQ(report.status, SampleStatus::kComplete) << report.message;
+  scenario.trajectories = report.trajectories;
+  const std::size_t n = scenario.trajectories.size();
+  // A robot that can only join straight segments: its RRTConnect gets a single check.
+  SamplerOptions planner;
+  planner.seed = 5;
+  planner.max_checks_per_attempt = 1;
+  bool fell_back = false, none_planned = false;
+  for (std::size_t top = 0; top < n && !(fell_back && none_planned); ++top)
+    for (std::size_t best = 0; best < n && !(fell_back && none_planned); ++best) {
+      if (best == top) continue;
+      std::vector<double> labels(n, 1.0);
+      labels[best] = 5.0;
+      std::vector<std::size_t> order = {top};
+      for (std::size_t i = 0; i < n; ++i)
+        if (i != top) order.push_back(i);
+      // The three most offending waypoints of the top (protocol.md), and whether each can be
+      // planned on its own.
+      const Trajectory& a = scenario.trajectories[top];
+      const Trajectory& b = scenario.trajectories[best];
+      std::vector<std::pair<double, std::size_t>> offence;
+      for (std::size_t i = 1; i + 1 < a.waypoints.size(); ++i)
+        offence.emplace_back((a.waypoints[i].object.translation() - b.waypoints[i].object.translation()).norm(), i);
+      std::stable_sort(offence.begin(), offence.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      std::vector<bool> planned;
+      for (std::size_t k = 0; k < 3; ++k) {
+        SamplerOptions options = planner;
+        options.seed = derive_seed(planner.seed, offence[k].second);
+        planned.push_back(replan_through_waypoint(*scenario.world, a, offence[k].second,
+                                                  b.waypoints[offence[k].second].q, options)
+                              .status == CorrectionStatus::kPlanned);
+      }
+      const WaypointCorrection correction = simulate_waypoint_correction(scenario, order, labels, {}, planner);
+      const auto first = std::find(planned.begin(), planned.end(), true);
+      if (first == planned.end()) {
+        EXPECT_FALSE(correction.trajectory);
+        EXPECT_TRUE(correction.replan_failed);
+        none_planned = true;
+        continue;
+      }
+      ASSERT_TRUE(correction.trajectory) << top << " " << best;
+      EXPECT_FALSE(correction.replan_failed);
+      const auto k = static_cast<std::size_t>(first - planned.begin());
+      EXPECT_EQ(correction.trajectory->diversity.at("waypoint").get<std::size_t>(), offence[k].second);
+      if (k > 0) fell_back = true;
+    }
+  // Both cases occur among these pairs (so the checks above are not empty).
+  EXPECT_TRUE(fell_back);
+  EXPECT_TRUE(none_planned);
+}
+
 TEST_F(SyntheticSuite, WaypointCorrectionFeedback) {
   Dataset dataset = read_dataset(dir.path());
   featurize_dataset(dataset);

@@ -45,8 +45,8 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
 /// waypoint to the best one's configuration; the robot re-plans through it. A user who can
 /// score new trajectories (`score_new` set) tries the `tries` most offending waypoints and
 /// keeps the correction they score best, if it beats the top; without `score_new` (the
-/// dataset's labels) the user makes one correction. Nothing when the top is already the
-/// user's best. Deterministic by planner.seed.
+/// dataset's labels) the user gives the first of them, most offending first, that the robot
+/// can plan. Nothing when the top is already the user's best. Deterministic by planner.seed.
 struct WaypointCorrection {
   std::optional<Trajectory> trajectory;  ///< y_bar, when the user corrected and the re-plan succeeded
   std::optional<double> score;           ///< the user's score of it, when the user can score it
