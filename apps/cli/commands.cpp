@@ -1005,7 +1005,13 @@ Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, con
     FeatureScaling scaling;
     const auto model = load_model(JsonField(saved, model_file), names, scaling);
     used = model->name() + " (" + model_file + ")";
-    const Eigen::VectorXd scores = model->score(CandidateSet{scene.name, scaling.apply_rows(raw), &trajectories, &scene, &world});
+    const Eigen::MatrixXd phi = scaling.apply_rows(raw);
+    for (Eigen::Index i = 0; i < phi.rows(); ++i)
+      if (!phi.row(i).allFinite())
+        throw InputError(model_file, "scaling",
+                         "the scaled features of trajectory '" + trajectories[static_cast<std::size_t>(i)].id +
+                             "' are not finite numbers (its scale factors are too large)");
+    const Eigen::VectorXd scores = model->score(CandidateSet{scene.name, phi, &trajectories, &scene, &world});
     for (Eigen::Index i = 0; i < scores.size(); ++i)
       if (!std::isfinite(scores[i]))
         throw InputError(model_file, "parameters.w",

@@ -533,6 +533,14 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   EXPECT_NE(overflow.err.find("huge.json: parameters.w: the model's score of trajectory '"), std::string::npos)
       << overflow.err;
   EXPECT_TRUE(overflow.out.empty());
+  // So are scale factors that overflow the features (a file without a clip).
+  auto scaled = nlohmann::json::parse(testing::read_text(models["tpp"]));
+  scaled["scaling"]["clip"] = nullptr;
+  for (auto& f : scaled["scaling"]["scale"]) f = 1e308;
+  const auto scaled_file = dir.write("scaled.json", scaled.dump());
+  const CliRun beyond = run("rank --json --scene " + scene + " --trajectories " + set + " --model " + scaled_file.string());
+  EXPECT_EQ(beyond.code, 2);
+  EXPECT_NE(beyond.err.find("scaled.json: scaling: the scaled features of trajectory '"), std::string::npos) << beyond.err;
   const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;

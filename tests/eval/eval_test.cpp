@@ -310,7 +310,7 @@ TEST(WaypointCorrectionUser, TheLabelsMoveTheNextWaypointWhenOneCannotBePlanned)
   scenario.robot = robot;
   scenario.world = std::make_shared<CollisionWorld>(scenario.scene, *robot);
   SamplerOptions sampling;
-  sampling.count = 8;
+  sampling.count = 16;
   sampling.seed = 3;
   const SampleReport report =
       sample_trajectories(*scenario.world, start_configuration(scenario.scene, *robot), sampling);
@@ -321,9 +321,9 @@ TEST(WaypointCorrectionUser, TheLabelsMoveTheNextWaypointWhenOneCannotBePlanned)
   SamplerOptions planner;
   planner.seed = 5;
   planner.max_checks_per_attempt = 1;
-  bool fell_back = false, none_planned = false;
-  for (std::size_t top = 0; top < n && !(fell_back && none_planned); ++top)
-    for (std::size_t best = 0; best < n && !(fell_back && none_planned); ++best) {
+  std::size_t fell_back = 0, none_planned = 0;
+  for (std::size_t top = 0; top < n; ++top)
+    for (std::size_t best = 0; best < n; ++best) {
       if (best == top) continue;
       std::vector<double> labels(n, 1.0);
       labels[best] = 5.0;
@@ -334,10 +334,12 @@ TEST(WaypointCorrectionUser, TheLabelsMoveTheNextWaypointWhenOneCannotBePlanned)
       // planned on its own.
       const Trajectory& a = scenario.trajectories[top];
       const Trajectory& b = scenario.trajectories[best];
+      ASSERT_EQ(a.waypoints.size(), b.waypoints.size());  // partners share the index
       std::vector<std::pair<double, std::size_t>> offence;
       for (std::size_t i = 1; i + 1 < a.waypoints.size(); ++i)
         offence.emplace_back((a.waypoints[i].object.translation() - b.waypoints[i].object.translation()).norm(), i);
       std::stable_sort(offence.begin(), offence.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      ASSERT_GE(offence.size(), 3u);
       std::vector<bool> planned;
       for (std::size_t k = 0; k < 3; ++k) {
         SamplerOptions options = planner;
@@ -351,18 +353,18 @@ TEST(WaypointCorrectionUser, TheLabelsMoveTheNextWaypointWhenOneCannotBePlanned)
       if (first == planned.end()) {
         EXPECT_FALSE(correction.trajectory);
         EXPECT_TRUE(correction.replan_failed);
-        none_planned = true;
+        ++none_planned;
         continue;
       }
       ASSERT_TRUE(correction.trajectory) << top << " " << best;
       EXPECT_FALSE(correction.replan_failed);
       const auto k = static_cast<std::size_t>(first - planned.begin());
       EXPECT_EQ(correction.trajectory->diversity.at("waypoint").get<std::size_t>(), offence[k].second);
-      if (k > 0) fell_back = true;
+      if (k > 0) ++fell_back;
     }
   // Both cases occur among these pairs (so the checks above are not empty).
-  EXPECT_TRUE(fell_back);
-  EXPECT_TRUE(none_planned);
+  EXPECT_GE(fell_back, 1u) << none_planned << " pairs with no try planned";
+  EXPECT_GE(none_planned, 1u) << fell_back << " pairs where the labels fell back";
 }
 
 TEST_F(SyntheticSuite, WaypointCorrectionFeedback) {
