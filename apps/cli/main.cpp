@@ -34,6 +34,17 @@ const CLI::Validator kFinitePositive(
     },
     "POSITIVE");
 
+/// A finite number >= 0.
+const CLI::Validator kFiniteNonNegative(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || *end != '\0' || !std::isfinite(value) || !(value >= 0.0))
+        return "expected a finite number >= 0, got '" + text + "'";
+      return "";
+    },
+    "NONNEGATIVE");
+
 /// A seed: a whole number in [0, 2^64).
 const CLI::Validator kSeed(
     [](std::string& text) -> std::string {
@@ -246,6 +257,11 @@ int main(int argc, char** argv) {
                    "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md)");
   eval->add_option("--user-command", eval_options.user_command,
                    "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
+  eval->add_option("--feedback-noise", eval_options.feedback_noise,
+                   "Standard deviation (Likert points) of the noise in the user's judgement when it chooses its "
+                   "feedback, drawn afresh every round (docs/protocol.md)")
+      ->check(kFiniteNonNegative)
+      ->capture_default_str();
   eval->add_option("--user-timeout", eval_options.user_timeout, "Seconds to wait for each answer of the user program")
       ->check(kFinitePositive)
       ->capture_default_str();
@@ -308,6 +324,10 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     command.add_option("--user", o.eval.user, "A simulated user as the judge instead of the labels (docs/expert.md)");
     command.add_option("--user-command", o.eval.user_command, "An external program as the user (docs/protocol.md)");
+    command.add_option("--feedback-noise", o.eval.feedback_noise,
+                       "Noise (Likert points) in the user's judgement when it chooses its feedback (docs/protocol.md)")
+        ->check(kFiniteNonNegative)
+        ->capture_default_str();
     command.add_option("--mmp-c", o.eval.mmp_c_grid, "MMP-online's grid of C values (picked in hindsight)")
         ->check(kFinitePositive)
         ->delimiter(',')
@@ -317,9 +337,9 @@ int main(int argc, char** argv) {
   };
   cli::ExperimentCommandOptions experiment_options;
   CLI::App* experiment = app.add_subcommand("experiment", "One of the paper's experiments: JSON, SVG figures and Markdown");
-  experiment->add_option("name", experiment_options.name, "algorithms, generalization, feedback, oracle, regret or waypoint")
+  experiment->add_option("name", experiment_options.name, "algorithms, generalization, feedback, oracle, regret, waypoint or noise")
       ->required()
-      ->check(CLI::IsMember({"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint"}));
+      ->check(CLI::IsMember({"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"}));
   add_experiment_options(*experiment, experiment_options);
   experiment->add_option("--out", experiment_options.out, "Directory for <name>.json and the figures")->required();
   cli::ExperimentCommandOptions report_options;

@@ -241,12 +241,22 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
   RoundOutcome out;
   out.regret = p.best - u_top;
   out.gap = out.regret;
+  // What the user perceives this round: the judgement, or with noisy feedback the judgement
+  // plus fresh noise per candidate from a generator of its own (the round's stream, which
+  // approximate-argmax draws from, stays the same).
+  std::vector<double> noisy;
+  Rng noise_rng(derive_seed(seed, 0x401eULL));
+  if (options.feedback_noise > 0.0) {
+    noisy = p.judgement;
+    for (double& u : noisy) u += options.feedback_noise * standard_normal(noise_rng);
+  }
+  const std::vector<double>& perceived = noisy.empty() ? p.judgement : noisy;
   std::optional<Eigen::VectorXd> phi_bar;
   std::optional<double> u_bar;
   std::string kind = feedback_model_name(options.feedback);
   FeedbackModel model = options.feedback;
   if (model == FeedbackModel::kMixed) {
-    if (const auto choice = user_feedback(FeedbackModel::kClickOneFromFive, order, p.judgement, rng)) {
+    if (const auto choice = user_feedback(FeedbackModel::kClickOneFromFive, order, perceived, rng)) {
       phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
       u_bar = p.judgement[*choice];
       kind = "click-one-from-5";
@@ -257,25 +267,34 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
   if (model == FeedbackModel::kWaypointCorrection) {
     kind = "waypoint-correction";
     std::function<double(const Trajectory&)> score_new;
+    std::vector<std::pair<double, double>> scored;  // (perceived, judged) of each correction tried
     if (options.user && options.user->scores_new_trajectories())
       score_new = [&](const Trajectory& t) {
-        std::lock_guard lock(shared.user_mutex);
-        return options.user->score(*p.scenario, {t}).front();
+        double u = 0.0;
+        {
+          std::lock_guard lock(shared.user_mutex);
+          u = options.user->score(*p.scenario, {t}).front();
+        }
+        const double seen = options.feedback_noise > 0.0 ? u + options.feedback_noise * standard_normal(noise_rng) : u;
+        scored.emplace_back(seen, u);
+        return seen;
       };
     SamplerOptions planner = options.correction;
     planner.seed = seed;
     planner.threads = 1;
     const WaypointCorrection correction =
-        simulate_waypoint_correction(*p.scenario, order, p.judgement, score_new, planner);
+        simulate_waypoint_correction(*p.scenario, order, perceived, score_new, planner);
     out.replan_failed = correction.replan_failed;
     if (correction.trajectory) {
       CollisionWorkspace workspace = p.scenario->world->make_workspace();
       phi_bar = shared.scaling.apply(
           trajectory_features(*p.scenario->world, *correction.trajectory, FeatureOptions{}, workspace));
-      u_bar = correction.score;
+      if (correction.score)
+        for (const auto& [seen, judged] : scored)
+          if (seen == *correction.score) u_bar = judged;
     }
   } else if (model != FeedbackModel::kMixed) {
-    if (const auto choice = user_feedback(model, order, p.judgement, rng)) {
+    if (const auto choice = user_feedback(model, order, perceived, rng)) {
       phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
       u_bar = p.judgement[*choice];
     }
@@ -639,6 +658,8 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
     throw InputError("", "--protocol", "expected online or held-out, got '" + options.protocol + "'");
   if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
   if (options.seeds == 0) throw InputError("", "--seeds", "must be at least 1");
+  if (!(options.feedback_noise >= 0.0) || !std::isfinite(options.feedback_noise))
+    throw InputError("", "--feedback-noise", "must be a finite number >= 0");
   check_learner_name(options.learner);
   if (options.learner == "mmp-online") {
     if (options.mmp_c_grid.empty()) throw InputError("", "--mmp-c", "the grid of C values is empty");

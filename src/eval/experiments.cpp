@@ -140,7 +140,7 @@ std::string render_svg(const Figure& figure) {
 }
 
 std::vector<std::string> experiment_names() {
-  return {"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint"};
+  return {"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"};
 }
 
 namespace {
@@ -150,7 +150,10 @@ struct Variant {
   std::string learner;
   std::string setting;
   FeedbackModel feedback;
+  std::optional<double> feedback_noise = std::nullopt;  ///< nothing: the base options'
 };
+
+double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
 
 nlohmann::json result_json(const Variant& v, const EvalResult& r) {
   nlohmann::json by_category = nlohmann::json::object();
@@ -160,6 +163,7 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
                         {"ndcg1_std", r.ndcg1_std}, {"ndcg3_std", r.ndcg3_std},      {"mean_ndcg1", r.mean_ndcg1},
                         {"mean_ndcg3", r.mean_ndcg3}, {"by_category", by_category}, {"regret", r.regret},
                         {"feedbacks", r.feedbacks}, {"corrections_failed", r.corrections_failed}, {"tasks", r.tasks}};
+  if (v.feedback_noise) out["feedback_noise"] = *v.feedback_noise;
   if (r.hindsight)
     out["hindsight"] = {{"grid", r.hindsight->grid}, {"mean_ndcg1", r.hindsight->mean_ndcg1},
                         {"mean_ndcg3", r.hindsight->mean_ndcg3}, {"picked_c", r.hindsight->picked}};
@@ -168,13 +172,16 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
 }
 
 EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v, RunCache* cache) {
-  const std::string key = v.learner + "|" + v.setting + "|" + feedback_model_name(v.feedback);
+  std::ostringstream noise;
+  noise << std::setprecision(17) << effective_noise(base, v);
+  const std::string key = v.learner + "|" + v.setting + "|" + feedback_model_name(v.feedback) + "|" + noise.str();
   if (cache)
     if (const auto found = cache->results.find(key); found != cache->results.end()) return found->second;
   EvalOptions options = base;
   options.learner = v.learner;
   options.setting = v.setting;
   options.feedback = v.feedback;
+  options.feedback_noise = effective_noise(base, v);
   EvalResult result = run_evaluation(dataset, options);
   if (cache) cache->results[key] = result;
   return result;
@@ -190,8 +197,9 @@ std::string context_line(const Dataset& dataset, const EvalOptions& base) {
   std::ostringstream s;
   s << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
     << " feedback rounds per " << (base.protocol == "online" ? "test scenario" : "task") << ", seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
-    << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels")) << ", protocol: " << base.protocol
-    << ".\n\n";
+    << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels"))
+    << (base.feedback_noise > 0.0 ? ", feedback noise " + tick_label(base.feedback_noise) : std::string())
+    << ", protocol: " << base.protocol << ".\n\n";
   return s.str();
 }
 
@@ -456,6 +464,53 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
   return out;
 }
 
+/// TPP and MMP-online (untrained, re-rank feedback) as the user's feedback gets noisier: the
+/// paper puts MMP-online's weakness down to its taking every feedback as optimal.
+ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
+  const std::vector<double> sigmas = {0.0, 0.25, 0.5, 1.0};
+  const std::vector<std::pair<std::string, std::string>> learners = {{"TPP (untrained)", "tpp"},
+                                                                     {"MMP-online (untrained)", "mmp-online"}};
+  ExperimentOutput out;
+  out.name = "noise";
+  out.data = {{"experiment", out.name}, {"feedback_noise", sigmas}, {"runs", nlohmann::json::array()}};
+  Figure figure{"Noisy feedback (" + dataset.name + ")", "feedback noise sigma (Likert points)", "mean nDCG", {}, {}};
+  std::vector<std::vector<EvalResult>> results(learners.size());
+  for (std::size_t k = 0; k < learners.size(); ++k)
+    for (const double sigma : sigmas) {
+      const Variant v{learners[k].first, learners[k].second, "untrained", kRerank, sigma};
+      results[k].push_back(run(dataset, base, v, cache));
+      out.data["runs"].push_back(result_json(v, results[k].back()));
+    }
+  std::ostringstream md;
+  md << "### Noisy feedback (mean nDCG@1 (nDCG@3) over " << base.iterations << " feedbacks, re-rank feedback)\n\n"
+     << context_line(dataset, base)
+     << "The user chooses its feedback from its judgement plus fresh normal noise of standard deviation sigma per "
+        "candidate and round; nDCG is measured on the judgement itself.\n\n"
+     << "| sigma | TPP (untrained) | MMP-online (untrained) | MMP-online's C | TPP minus MMP-online |\n|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < sigmas.size(); ++i) {
+    const EvalResult& t = results[0][i];
+    const EvalResult& m = results[1][i];
+    auto signed_number = [](double v) { return (v >= 0 ? "+" : "") + number(v, 3); };
+    md << "| " << tick_label(sigmas[i]) << " | " << number(t.mean_ndcg1, 3) << " (" << number(t.mean_ndcg3, 3) << ") | "
+       << number(m.mean_ndcg1, 3) << " (" << number(m.mean_ndcg3, 3) << ") | "
+       << (m.hindsight ? tick_label(m.hindsight->picked) : std::string("-")) << " | "
+       << signed_number(t.mean_ndcg1 - m.mean_ndcg1) << " (" << signed_number(t.mean_ndcg3 - m.mean_ndcg3) << ") |\n";
+  }
+  for (std::size_t k = 0; k < learners.size(); ++k) {
+    Series at1{learners[k].first + " nDCG@1", sigmas, {}}, at3{learners[k].first + " nDCG@3", sigmas, {}, true};
+    for (const EvalResult& r : results[k]) {
+      at1.y.push_back(r.mean_ndcg1);
+      at3.y.push_back(r.mean_ndcg3);
+    }
+    figure.series.push_back(at1);
+    figure.series.push_back(at3);
+  }
+  md << "\n![" << figure.title << "](noise.svg)\n\n";
+  out.figures.push_back({"noise", figure});
+  out.markdown = md.str();
+  return out;
+}
+
 ExperimentOutput dispatch(const std::string& name, const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   if (name == "algorithms") return algorithms(dataset, base, cache);
   if (name == "generalization") return generalization(dataset, base, cache);
@@ -473,6 +528,7 @@ ExperimentOutput dispatch(const std::string& name, const Dataset& dataset, const
                    {"waypoint-correction", "tpp", "untrained", FeedbackModel::kWaypointCorrection},
                    {"mixed (re-rank or correction)", "tpp", "untrained", FeedbackModel::kMixed}},
                   false, cache);
+  if (name == "noise") return noise(dataset, base, cache);
   return {};
 }
 
@@ -492,6 +548,7 @@ ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset,
   out.data["iterations"] = base.iterations;
   out.data["seed"] = base.seed;
   out.data["seeds"] = base.seeds;
+  out.data["base_feedback_noise"] = base.feedback_noise;
   return out;
 }
 

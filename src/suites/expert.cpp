@@ -537,12 +537,6 @@ std::vector<double> SimulatedExpert::scores(const Scene& scene, const CollisionW
   return s;
 }
 
-double standard_normal(Rng& rng) {
-  const double u1 = 1.0 - uniform(rng, 0.0, 1.0);  // (0, 1]
-  const double u2 = uniform(rng, 0.0, 1.0);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
 int SimulatedExpert::noisy_label(double utility, Rng& rng) const {
   const double noise = standard_normal(rng);  // always drawn, so the stream does not depend on sigma
   const double slip = uniform(rng, 0.0, 1.0);

@@ -593,12 +593,35 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   const std::string text = testing::read_text(markdown);
   for (const char* section : {"# Results", "## Suite `synthetic`", "### Algorithm comparison", "### Generalization",
                               "### Weaker feedback", "### TPP against the fully supervised Oracle-svm", "### Average regret",
-                              "### Waypoint-correction feedback", "Machine: ", "Time taken: ", "--seed 1"})
+                              "### Waypoint-correction feedback", "### Noisy feedback", "Machine: ", "Time taken: ",
+                              "--seed 1"})
     EXPECT_NE(text.find(section), std::string::npos) << section;
   EXPECT_NE(text.find("](results/synthetic-algorithms.svg)"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(markdown.parent_path() / "results" / "synthetic-regret.svg"));
   const CliRun unknown = run("experiment shout --dataset " + dir.path().string() + " --out " + out.string());
   EXPECT_EQ(unknown.code, 2);
+  // The noise experiment: TPP and MMP-online at four noise levels; the noiseless runs are the
+  // plain eval's.
+  const CliRun noise = run("experiment noise --iterations 2 --mmp-c 1 --dataset " + dir.path().string() + " --out " +
+                           out.string());
+  ASSERT_EQ(noise.code, 0) << noise.err;
+  const auto noisy = nlohmann::json::parse(testing::read_text(out / "noise.json"));
+  ASSERT_EQ(noisy["runs"].size(), 8u);
+  EXPECT_EQ(noisy["runs"][2]["feedback_noise"], 0.5);
+  EXPECT_EQ(noisy["runs"][4]["learner"], "mmp-online");
+  const CliRun plain = run("eval --json --quiet --iterations 2 --dataset " + dir.path().string());
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["ndcg3"], noisy["runs"][0]["ndcg3"]);
+  const CliRun noisy_eval =
+      run("eval --json --quiet --iterations 2 --feedback-noise 0.5 --dataset " + dir.path().string());
+  ASSERT_EQ(noisy_eval.code, 0) << noisy_eval.err;
+  EXPECT_EQ(nlohmann::json::parse(noisy_eval.out)["ndcg3"], noisy["runs"][2]["ndcg3"]);
+  EXPECT_EQ(nlohmann::json::parse(noisy_eval.out)["feedback_noise"], 0.5);
+  for (const char* bad : {"-1", "nan", "loud"}) {
+    const CliRun r = run(std::string("eval --quiet --feedback-noise ") + bad + " --dataset " + dir.path().string());
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("--feedback-noise"), std::string::npos) << r.err;
+  }
 }
 
 TEST(Cli, BrokenUrdfInScene) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -220,6 +221,96 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
   EXPECT_NE(held_out.ndcg3, online.ndcg3);
   options.protocol = "offline";
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--protocol: expected online or held-out, got 'offline'");
+}
+
+TEST_F(SyntheticSuite, NoisyFeedbackRecomputedByHand) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 4;
+  options.feedback_noise = 0.75;
+  const EvalResult r = run_evaluation(dataset, options);
+  // By hand (docs/protocol.md, *Noisy feedback*): in every round the user perceives the labels
+  // plus fresh normal noise (its own generator, seeded from the round's presentation seed),
+  // clicks the first candidate that looks better than the top, and nDCG and alpha use the
+  // labels themselves.
+  std::vector<std::string> names;
+  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
+  Eigen::MatrixXd fitting(0, static_cast<Eigen::Index>(names.size()));
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios)
+      if (s.role == "train") {
+        fitting.conservativeResize(fitting.rows() + s.raw_features.rows(), Eigen::NoChange);
+        fitting.bottomRows(s.raw_features.rows()) = s.raw_features;
+      }
+  const FeatureScaling scaling = FeatureScaling::fit(fitting, names);
+  std::vector<double> ndcg1(4, 0.0), ndcg3(4, 0.0);
+  std::size_t feedbacks = 0, worse = 0, alpha_samples = 0;
+  double alpha_sum = 0.0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    std::vector<const Scenario*> tests;
+    for (const Scenario& s : dataset.tasks[t].scenarios)
+      if (s.role == "test") tests.push_back(&s);
+    const double weight = 1.0 / static_cast<double>(tests.size() * dataset.tasks.size());
+    for (std::size_t j = 0; j < tests.size(); ++j) {
+      const Scenario& s = *tests[j];
+      const CandidateSet set{"", scaling.apply_rows(s.raw_features), &s.trajectories, &s.scene, s.world.get()};
+      const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), j);
+      const double best_label = *std::max_element(s.labels.begin(), s.labels.end());
+      TrajectoryPreferencePerceptron tpp(names.size());
+      for (std::size_t i = 0; i < 4; ++i) {
+        const std::uint64_t round_seed = derive_seed(episode ^ 0x5eedULL, i);
+        const auto presented = rank_by_score(tpp.score(set), round_seed);
+        Rng noise(derive_seed(round_seed, 0x401eULL));
+        std::vector<double> seen = s.labels;
+        for (double& u : seen) u += 0.75 * standard_normal(noise);
+        std::optional<std::size_t> click;
+        for (std::size_t k = 1; k < presented.size() && !click; ++k)
+          if (seen[presented[k]] > seen[presented[0]]) click = presented[k];
+        if (click) {
+          const double u_t = s.labels[presented[0]], u_bar = s.labels[*click];
+          if (u_bar < u_t) ++worse;
+          if (best_label > u_t) {
+            alpha_sum += (u_bar - u_t) / (std::max(best_label, u_bar) - u_t);
+            ++alpha_samples;
+          }
+          tpp.update({"", set.phi.row(static_cast<Eigen::Index>(presented[0])).transpose(),
+                      set.phi.row(static_cast<Eigen::Index>(*click)).transpose(), "click-one-to-replace-top", nullptr});
+          ++feedbacks;
+        }
+        const auto measured = rank_by_score(tpp.score(set), derive_seed(episode, i));
+        ndcg1[i] += ndcg_at_k(measured, s.labels, 1) * weight;
+        ndcg3[i] += ndcg_at_k(measured, s.labels, 3) * weight;
+      }
+    }
+  }
+  EXPECT_EQ(r.feedbacks, feedbacks);
+  // The noise matters: some feedback is worse than the top by the labels, which the
+  // noiseless user never gives.
+  EXPECT_GT(worse, 0u);
+  ASSERT_TRUE(r.regret_reference);
+  EXPECT_EQ(r.regret_reference->alpha_samples, alpha_samples);
+  EXPECT_NEAR(r.regret_reference->alpha, alpha_sum / static_cast<double>(alpha_samples), 1e-12);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(r.ndcg1[i], ndcg1[i], 1e-12) << i;
+    EXPECT_NEAR(r.ndcg3[i], ndcg3[i], 1e-12) << i;
+  }
+  // The noiseless user, who never clicks a candidate labelled as the top or below, gives fewer.
+  EvalOptions noiseless = options;
+  noiseless.feedback_noise = 0.0;
+  EXPECT_LT(run_evaluation(dataset, noiseless).feedbacks, r.feedbacks);
+  // The same numbers on one thread, and for MMP-online too.
+  options.threads = 1;
+  EXPECT_EQ(run_evaluation(dataset, options).ndcg3, r.ndcg3);
+  options.learner = "mmp-online";
+  options.mmp_c_grid = {1.0};
+  const EvalResult mmp_one = run_evaluation(dataset, options);
+  options.threads = 0;
+  EXPECT_EQ(run_evaluation(dataset, options).ndcg3, mmp_one.ndcg3);
+  options.feedback_noise = -0.1;
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--feedback-noise: must be a finite number >= 0");
+  options.feedback_noise = std::nan("");
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--feedback-noise: must be a finite number >= 0");
 }
 
 TEST(Learners, CloneLearnsOnIndependently) {

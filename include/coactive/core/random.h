@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <random>
 
 namespace coactive {
@@ -14,6 +16,13 @@ using Rng = std::mt19937_64;
 inline double uniform(Rng& rng, double lo, double hi) {
   const double unit = static_cast<double>(rng() >> 11) * 0x1.0p-53;
   return lo + (hi - lo) * unit;
+}
+
+/// Standard normal deviate from two uniform draws (Box-Muller), the same on every platform.
+inline double standard_normal(Rng& rng) {
+  const double u1 = 1.0 - uniform(rng, 0.0, 1.0);  // (0, 1]
+  const double u2 = uniform(rng, 0.0, 1.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
 }
 
 /// Seed for a sub-task, derived from a parent seed and an index (SplitMix64 finaliser), so

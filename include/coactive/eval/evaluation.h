@@ -78,6 +78,11 @@ struct EvalOptions {
   std::string test_split;
   /// The user; nullptr: the dataset's labels.
   UserModel* user = nullptr;
+  /// Inconsistency of the user's feedback (docs/protocol.md, *Noisy feedback*): in every round
+  /// the user chooses its feedback from its judgement plus independent normal noise of this
+  /// standard deviation (Likert points) per candidate, drawn afresh; nDCG, regret and alpha
+  /// use the judgement itself. 0: the judgement as it is.
+  double feedback_noise = 0.0;
   /// Planner options of waypoint corrections (waypoint count comes from the trajectories).
   /// By default only the deterministic budget (validity checks) ends a re-plan, so results
   /// do not depend on the machine's load.

@@ -36,11 +36,11 @@ struct ExperimentOutput {
 };
 
 /// Names of the experiments: "algorithms", "generalization", "feedback", "oracle", "regret",
-/// "waypoint".
+/// "waypoint", "noise".
 std::vector<std::string> experiment_names();
 
 /// Results of the runs already made on one dataset with one `base`, shared by the experiments
-/// of a report: a run is fixed by its learner, setting and feedback model, so the
+/// of a report: a run is fixed by its learner, setting, feedback model and feedback noise, so the
 /// experiments that need the same run (TPP untrained with re-rank feedback is in five of
 /// them) compute it once.
 struct RunCache {

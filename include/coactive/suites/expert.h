@@ -170,7 +170,4 @@ class SimulatedExpert {
   ExpertProfile profile_;
 };
 
-/// Standard normal deviate from two uniform draws (Box-Muller), the same on every platform.
-double standard_normal(Rng& rng);
-
 }  // namespace coactive
