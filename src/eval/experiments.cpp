@@ -468,8 +468,10 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
 /// paper puts MMP-online's weakness down to its taking every feedback as optimal.
 ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const std::vector<double> sigmas = {0.0, 0.25, 0.5, 1.0};
-  const std::vector<std::pair<std::string, std::string>> learners = {{"TPP (untrained)", "tpp"},
-                                                                     {"MMP-online (untrained)", "mmp-online"}};
+  struct Compared {
+    std::string label, learner, short_label;
+  };
+  const std::vector<Compared> learners = {{"TPP (untrained)", "tpp", "TPP"}, {"MMP-online (untrained)", "mmp-online", "MMP-online"}};
   ExperimentOutput out;
   out.name = "noise";
   out.data = {{"experiment", out.name}, {"feedback_noise", sigmas}, {"runs", nlohmann::json::array()}};
@@ -477,7 +479,7 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
   std::vector<std::vector<EvalResult>> results(learners.size());
   for (std::size_t k = 0; k < learners.size(); ++k)
     for (const double sigma : sigmas) {
-      const Variant v{learners[k].first, learners[k].second, "untrained", kRerank, sigma};
+      const Variant v{learners[k].label, learners[k].learner, "untrained", kRerank, sigma};
       results[k].push_back(run(dataset, base, v, cache));
       out.data["runs"].push_back(result_json(v, results[k].back()));
     }
@@ -497,7 +499,7 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
        << signed_number(t.mean_ndcg1 - m.mean_ndcg1) << " (" << signed_number(t.mean_ndcg3 - m.mean_ndcg3) << ") |\n";
   }
   for (std::size_t k = 0; k < learners.size(); ++k) {
-    Series at1{learners[k].first + " nDCG@1", sigmas, {}}, at3{learners[k].first + " nDCG@3", sigmas, {}, true};
+    Series at1{learners[k].short_label + " nDCG@1", sigmas, {}}, at3{learners[k].short_label + " nDCG@3", sigmas, {}, true};
     for (const EvalResult& r : results[k]) {
       at1.y.push_back(r.mean_ndcg1);
       at3.y.push_back(r.mean_ndcg3);
