@@ -24,4 +24,4 @@ for suite in household grocery; do
   fi
 done
 build/coactive report --seed "${seed}" --dataset "data/household-seed${seed}" --dataset "data/grocery-seed${seed}" \
-  --out docs/results.md --figures docs/results
+  --out docs/results.md --figures docs/results --discussion docs/discussion.md

@@ -867,8 +867,22 @@ int run_experiment_command(const ExperimentCommandOptions& options, const Common
   return 0;
 }
 
+/// The text of --discussion, read before the runs so that a bad path fails at once.
+std::string read_discussion(const std::string& path) {
+  if (path.empty()) return "";
+  if (std::filesystem::is_directory(path)) throw InputError(path, "--discussion", "is a directory, not a Markdown file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "--discussion", "cannot open file for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string out = text.str();
+  if (!out.empty() && out.back() != '\n') out += '\n';
+  return out;
+}
+
 int run_report(const ExperimentCommandOptions& options, const CommonOptions& common) {
   const auto started = std::chrono::steady_clock::now();
+  const std::string discussion = read_discussion(options.discussion);
   const std::filesystem::path markdown_path = options.out;
   const std::filesystem::path figures =
       options.figures.empty() ? markdown_path.parent_path() / "results" : std::filesystem::path(options.figures);
@@ -902,8 +916,9 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
        << " --protocol " << options.eval.protocol;
   if (options.eval.feedback_noise > 0.0) head << " --feedback-noise " << options.eval.feedback_noise;
   head << "` (all of it, datasets included: `scripts/results.sh " << options.eval.seed << "`). Machine: " << machine_description() << ". Time taken: " << std::fixed << std::setprecision(0) << seconds
-       << " s. Protocol (" << options.eval.protocol << "): [protocol.md](protocol.md); experiments: [experiments.md](experiments.md).\n\n";
-  write_text_file(markdown_path, head.str() + md.str());
+       << " s. Protocol (" << options.eval.protocol << "): [protocol.md](protocol.md); experiments: [experiments.md](experiments.md)."
+       << (discussion.empty() ? "" : " The discussion of these results follows the tables.") << "\n\n";
+  write_text_file(markdown_path, head.str() + md.str() + (discussion.empty() ? "" : "\n" + discussion));
   if (common.json)
     std::cout << nlohmann::json{{"out", markdown_path.string()}, {"figures", figures.string()}, {"seconds", seconds}}.dump(2)
               << "\n";

@@ -97,6 +97,7 @@ struct ExperimentCommandOptions {
   std::string name;  ///< experiment; empty for report
   std::string out;   ///< experiment: a directory; report: the Markdown file
   std::string figures;  ///< report: figure directory (default: beside the Markdown file)
+  std::string discussion;  ///< report: a Markdown file appended after the tables; empty: none
 };
 
 struct RankCommandOptions {

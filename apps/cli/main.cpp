@@ -347,6 +347,8 @@ int main(int argc, char** argv) {
   add_experiment_options(*report, report_options);
   report->add_option("--out", report_options.out, "Markdown file to write (e.g. docs/results.md)")->required();
   report->add_option("--figures", report_options.figures, "Directory of the JSON and SVG files (default: results/ beside --out)");
+  report->add_option("--discussion", report_options.discussion,
+                     "A Markdown file appended after the tables (scripts/results.sh: docs/discussion.md)");
 
   cli::DatasetBuildCommandOptions dataset_options;
   CLI::App* dataset = app.add_subcommand("dataset", "Labelled datasets");

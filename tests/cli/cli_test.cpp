@@ -587,8 +587,9 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   EXPECT_EQ(testing::read_text(out / "feedback.svg").rfind("<svg", 0), 0u);
   const auto markdown = dir.path() / "doc" / "results.md";
   std::filesystem::create_directories(markdown.parent_path());
+  const auto discussion = dir.write("discussion.md", "## Discussion\n\nTPP learns from improvements.");
   const CliRun report = run("report --quiet --iterations 2 --mmp-c 1 --dataset " + dir.path().string() + " --out " +
-                            markdown.string());
+                            markdown.string() + " --discussion " + discussion.string());
   ASSERT_EQ(report.code, 0) << report.err;
   const std::string text = testing::read_text(markdown);
   for (const char* section : {"# Results", "## Suite `synthetic`", "### Algorithm comparison", "### Generalization",
@@ -597,6 +598,17 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
                               "--seed 1"})
     EXPECT_NE(text.find(section), std::string::npos) << section;
   EXPECT_NE(text.find("](results/synthetic-algorithms.svg)"), std::string::npos);
+  // The discussion comes last, as written, after the tables.
+  const std::string tail = "\n## Discussion\n\nTPP learns from improvements.\n";
+  ASSERT_GE(text.size(), tail.size());
+  EXPECT_EQ(text.substr(text.size() - tail.size()), tail);
+  EXPECT_NE(text.find("The discussion of these results follows the tables."), std::string::npos);
+  // A discussion that cannot be read fails before any run, and the document is left as it was.
+  const CliRun missing = run("report --quiet --iterations 2 --mmp-c 1 --dataset " + dir.path().string() + " --out " +
+                             markdown.string() + " --discussion " + (dir.path() / "nowhere.md").string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("nowhere.md: --discussion: cannot open file for reading"), std::string::npos) << missing.err;
+  EXPECT_EQ(testing::read_text(markdown), text);
   EXPECT_TRUE(std::filesystem::exists(markdown.parent_path() / "results" / "synthetic-regret.svg"));
   const CliRun unknown = run("experiment shout --dataset " + dir.path().string() + " --out " + out.string());
   EXPECT_EQ(unknown.code, 2);
