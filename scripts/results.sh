@@ -23,5 +23,8 @@ for suite in household grocery; do
     build/coactive dataset build --suite "${suite}" --seed "${seed}" --out "${dir}"
   fi
 done
+# docs/discussion.md discusses the numbers of seed 1: it is appended to those only.
+discussion=()
+if [ "${seed}" = 1 ]; then discussion=(--discussion docs/discussion.md); fi
 build/coactive report --seed "${seed}" --dataset "data/household-seed${seed}" --dataset "data/grocery-seed${seed}" \
-  --out docs/results.md --figures docs/results --discussion docs/discussion.md
+  --out docs/results.md --figures docs/results "${discussion[@]}"

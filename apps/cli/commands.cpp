@@ -761,6 +761,19 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
   return eval;
 }
 
+// The text of --discussion, read before the runs so that a bad path fails at once.
+std::string read_discussion(const std::string& path) {
+  if (path.empty()) return "";
+  if (std::filesystem::is_directory(path)) throw InputError(path, "--discussion", "is a directory, not a Markdown file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "--discussion", "cannot open file for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string out = text.str();
+  if (!out.empty() && out.back() != '\n') out += '\n';
+  return out;
+}
+
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
   write_file_atomically(path, text, "--out");
 }
@@ -867,19 +880,6 @@ int run_experiment_command(const ExperimentCommandOptions& options, const Common
   return 0;
 }
 
-/// The text of --discussion, read before the runs so that a bad path fails at once.
-std::string read_discussion(const std::string& path) {
-  if (path.empty()) return "";
-  if (std::filesystem::is_directory(path)) throw InputError(path, "--discussion", "is a directory, not a Markdown file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "--discussion", "cannot open file for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string out = text.str();
-  if (!out.empty() && out.back() != '\n') out += '\n';
-  return out;
-}
-
 int run_report(const ExperimentCommandOptions& options, const CommonOptions& common) {
   const auto started = std::chrono::steady_clock::now();
   const std::string discussion = read_discussion(options.discussion);
@@ -915,6 +915,8 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
   head << " --seed " << options.eval.seed << " --seeds " << options.eval.seeds << " --iterations " << options.eval.iterations
        << " --protocol " << options.eval.protocol;
   if (options.eval.feedback_noise > 0.0) head << " --feedback-noise " << options.eval.feedback_noise;
+  if (!options.discussion.empty())
+    head << " --discussion " << std::filesystem::path(options.discussion).filename().string();
   head << "` (all of it, datasets included: `scripts/results.sh " << options.eval.seed << "`). Machine: " << machine_description() << ". Time taken: " << std::fixed << std::setprecision(0) << seconds
        << " s. Protocol (" << options.eval.protocol << "): [protocol.md](protocol.md); experiments: [experiments.md](experiments.md)."
        << (discussion.empty() ? "" : " The discussion of these results follows the tables.") << "\n\n";

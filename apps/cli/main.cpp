@@ -34,7 +34,7 @@ const CLI::Validator kFinitePositive(
     },
     "POSITIVE");
 
-/// A finite number >= 0.
+// A finite number >= 0.
 const CLI::Validator kFiniteNonNegative(
     [](std::string& text) -> std::string {
       char* end = nullptr;

@@ -245,10 +245,11 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
   // plus fresh noise per candidate from a generator of its own (the round's stream, which
   // approximate-argmax draws from, stays the same).
   std::vector<double> noisy;
-  Rng noise_rng(derive_seed(seed, 0x401eULL));
+  std::optional<Rng> noise_rng;
   if (options.feedback_noise > 0.0) {
+    noise_rng.emplace(derive_seed(seed, 0x401eULL));
     noisy = p.judgement;
-    for (double& u : noisy) u += options.feedback_noise * standard_normal(noise_rng);
+    for (double& u : noisy) u += options.feedback_noise * standard_normal(*noise_rng);
   }
   const std::vector<double>& perceived = noisy.empty() ? p.judgement : noisy;
   std::optional<Eigen::VectorXd> phi_bar;
@@ -275,7 +276,7 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
           std::lock_guard lock(shared.user_mutex);
           u = options.user->score(*p.scenario, {t}).front();
         }
-        const double seen = options.feedback_noise > 0.0 ? u + options.feedback_noise * standard_normal(noise_rng) : u;
+        const double seen = noise_rng ? u + options.feedback_noise * standard_normal(*noise_rng) : u;
         scored.emplace_back(seen, u);
         return seen;
       };
@@ -289,9 +290,14 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
       CollisionWorkspace workspace = p.scenario->world->make_workspace();
       phi_bar = shared.scaling.apply(
           trajectory_features(*p.scenario->world, *correction.trajectory, FeatureOptions{}, workspace));
-      if (correction.score)
-        for (const auto& [seen, judged] : scored)
-          if (seen == *correction.score) u_bar = judged;
+      // The correction given is the first of the best-looking tries (as the correction keeps
+      // it); its score is the judgement, not what the user saw.
+      if (correction.score) {
+        std::optional<std::pair<double, double>> kept;
+        for (const auto& tried : scored)
+          if (!kept || tried.first > kept->first) kept = tried;
+        u_bar = kept->second;
+      }
     }
   } else if (model != FeedbackModel::kMixed) {
     if (const auto choice = user_feedback(model, order, perceived, rng)) {

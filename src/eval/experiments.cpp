@@ -150,7 +150,7 @@ struct Variant {
   std::string learner;
   std::string setting;
   FeedbackModel feedback;
-  std::optional<double> feedback_noise = std::nullopt;  ///< nothing: the base options'
+  std::optional<double> feedback_noise = std::nullopt;  // nothing: the base options'
 };
 
 double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
@@ -193,12 +193,12 @@ std::vector<double> iterations_axis(std::size_t n) {
   return x;
 }
 
-std::string context_line(const Dataset& dataset, const EvalOptions& base) {
+std::string context_line(const Dataset& dataset, const EvalOptions& base, bool own_noise = false) {
   std::ostringstream s;
   s << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
     << " feedback rounds per " << (base.protocol == "online" ? "test scenario" : "task") << ", seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
     << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels"))
-    << (base.feedback_noise > 0.0 ? ", feedback noise " + tick_label(base.feedback_noise) : std::string())
+    << (base.feedback_noise > 0.0 && !own_noise ? ", feedback noise " + tick_label(base.feedback_noise) : std::string())
     << ", protocol: " << base.protocol << ".\n\n";
   return s.str();
 }
@@ -464,8 +464,8 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
   return out;
 }
 
-/// TPP and MMP-online (untrained, re-rank feedback) as the user's feedback gets noisier: the
-/// paper puts MMP-online's weakness down to its taking every feedback as optimal.
+// TPP and MMP-online (untrained, re-rank feedback) as the user's feedback gets noisier: the
+// paper puts MMP-online's weakness down to its taking every feedback as optimal.
 ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const std::vector<double> sigmas = {0.0, 0.25, 0.5, 1.0};
   struct Compared {
@@ -485,7 +485,7 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
     }
   std::ostringstream md;
   md << "### Noisy feedback (mean nDCG@1 (nDCG@3) over " << base.iterations << " feedbacks, re-rank feedback)\n\n"
-     << context_line(dataset, base)
+     << context_line(dataset, base, true)
      << "The user chooses its feedback from its judgement plus fresh normal noise of standard deviation sigma per "
         "candidate and round; nDCG is measured on the judgement itself.\n\n"
      << "| sigma | TPP (untrained) | MMP-online (untrained) | MMP-online's C | TPP minus MMP-online |\n|---|---|---|---|---|\n";

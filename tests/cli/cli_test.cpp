@@ -632,7 +632,9 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   for (const char* bad : {"-1", "nan", "loud"}) {
     const CliRun r = run(std::string("eval --quiet --feedback-noise ") + bad + " --dataset " + dir.path().string());
     EXPECT_EQ(r.code, 2) << bad;
-    EXPECT_NE(r.err.find("--feedback-noise"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(std::string("--feedback-noise: expected a finite number >= 0, got '") + bad + "'"),
+              std::string::npos)
+        << r.err;
   }
 }
 

@@ -299,18 +299,64 @@ TEST_F(SyntheticSuite, NoisyFeedbackRecomputedByHand) {
   EvalOptions noiseless = options;
   noiseless.feedback_noise = 0.0;
   EXPECT_LT(run_evaluation(dataset, noiseless).feedbacks, r.feedbacks);
-  // The same numbers on one thread, and for MMP-online too.
+  // The same numbers on one thread as on four, and for MMP-online too.
   options.threads = 1;
+  EXPECT_EQ(run_evaluation(dataset, options).ndcg3, r.ndcg3);
+  options.threads = 4;
   EXPECT_EQ(run_evaluation(dataset, options).ndcg3, r.ndcg3);
   options.learner = "mmp-online";
   options.mmp_c_grid = {1.0};
-  const EvalResult mmp_one = run_evaluation(dataset, options);
-  options.threads = 0;
-  EXPECT_EQ(run_evaluation(dataset, options).ndcg3, mmp_one.ndcg3);
+  const EvalResult mmp_four = run_evaluation(dataset, options);
+  options.threads = 1;
+  EXPECT_EQ(run_evaluation(dataset, options).ndcg3, mmp_four.ndcg3);
   options.feedback_noise = -0.1;
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--feedback-noise: must be a finite number >= 0");
   options.feedback_noise = std::nan("");
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--feedback-noise: must be a finite number >= 0");
+}
+
+// Judges a scenario's own candidates by their labels and every trajectory planned during the
+// experiment as 5, the best label.
+class CorrectionsAreBestUser : public UserModel {
+ public:
+  std::string name() const override { return "corrections-are-best"; }
+  bool scores_new_trajectories() const override { return true; }
+  std::vector<double> score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) override {
+    std::vector<double> out;
+    for (const Trajectory& t : trajectories) {
+      double u = 5.0;
+      for (std::size_t i = 0; i < scenario.trajectories.size(); ++i)
+        if (scenario.trajectories[i].id == t.id) u = scenario.labels[i];
+      out.push_back(u);
+    }
+    return out;
+  }
+};
+
+TEST_F(SyntheticSuite, NoisyCorrectionsAreScoredByTheJudgement) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  CorrectionsAreBestUser user;
+  EvalOptions options;
+  options.iterations = 3;
+  options.user = &user;
+  options.feedback = FeedbackModel::kWaypointCorrection;
+  options.feedback_noise = 0.75;
+  const EvalResult r = run_evaluation(dataset, options);
+  // The user sees its corrections as 5 plus noise and sometimes drops one as no better than
+  // the top; a correction given is judged 5, the best label, so every alpha is exactly 1.
+  // (Were the perceived score used, alpha would differ from 1 whenever the noise is negative.)
+  ASSERT_TRUE(r.regret_reference);
+  ASSERT_GT(r.regret_reference->alpha_samples, 0u);
+  EXPECT_DOUBLE_EQ(r.regret_reference->alpha, 1.0);
+  EXPECT_EQ(r.corrections_failed, 0u);
+  // Without noise every round whose top is not the best gives a correction; the noise drops
+  // some.
+  EvalOptions noiseless = options;
+  noiseless.feedback_noise = 0.0;
+  const EvalResult plain = run_evaluation(dataset, noiseless);
+  EXPECT_DOUBLE_EQ(plain.regret_reference->alpha, 1.0);
+  EXPECT_NE(plain.feedbacks, r.feedbacks);
 }
 
 TEST(Learners, CloneLearnsOnIndependently) {
