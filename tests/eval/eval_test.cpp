@@ -44,6 +44,27 @@ TEST(Feedback, EachModelOnAHandMadeRanking) {
   COACTIVE_EXPECT_INPUT_ERROR(parse_feedback_model("shout"), "--feedback: unknown feedback model 'shout'");
 }
 
+// A task's test scenarios, in order.
+std::vector<const Scenario*> test_scenarios(const Task& task) {
+  std::vector<const Scenario*> tests;
+  for (const Scenario& s : task.scenarios)
+    if (s.role == "test") tests.push_back(&s);
+  return tests;
+}
+
+// The protocol's scaling, by hand: one standardisation fitted on every training candidate.
+FeatureScaling training_scaling(const Dataset& dataset, std::vector<std::string>& names) {
+  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
+  Eigen::MatrixXd fitting(0, static_cast<Eigen::Index>(names.size()));
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios)
+      if (s.role == "train") {
+        fitting.conservativeResize(fitting.rows() + s.raw_features.rows(), Eigen::NoChange);
+        fitting.bottomRows(s.raw_features.rows()) = s.raw_features;
+      }
+  return FeatureScaling::fit(fitting, names);
+}
+
 class SyntheticSuite : public ::testing::Test {
  protected:
   void SetUp() override { testing::write_synthetic_suite(dir); }
@@ -108,15 +129,7 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
   // as feedback and is measured on the same scenario (measurement seed); means per task over
   // its test scenarios, then over tasks.
   std::vector<std::string> names;
-  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
-  Eigen::MatrixXd fitting(0, static_cast<Eigen::Index>(names.size()));
-  for (const Task& task : dataset.tasks)
-    for (const Scenario& s : task.scenarios)
-      if (s.role == "train") {
-        fitting.conservativeResize(fitting.rows() + s.raw_features.rows(), Eigen::NoChange);
-        fitting.bottomRows(s.raw_features.rows()) = s.raw_features;
-      }
-  const FeatureScaling scaling = FeatureScaling::fit(fitting, names);
+  const FeatureScaling scaling = training_scaling(dataset, names);
   for (const std::string setting : {"untrained", "pretrained"}) {
     options.setting = setting;
     const EvalResult r = run_evaluation(dataset, options);
@@ -135,9 +148,7 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
     std::size_t alpha_samples = 0;
     std::vector<std::tuple<double, std::vector<double>, std::vector<double>>> sequences;  // weight, gaps, gains
     for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-      std::vector<const Scenario*> tests;
-      for (const Scenario& s : dataset.tasks[t].scenarios)
-        if (s.role == "test") tests.push_back(&s);
+      const std::vector<const Scenario*> tests = test_scenarios(dataset.tasks[t]);
       const double weight = 1.0 / static_cast<double>(tests.size() * dataset.tasks.size());
       for (std::size_t j = 0; j < tests.size(); ++j) {
         const Scenario& s = *tests[j];
@@ -235,22 +246,12 @@ TEST_F(SyntheticSuite, NoisyFeedbackRecomputedByHand) {
   // clicks the first candidate that looks better than the top, and nDCG and alpha use the
   // labels themselves.
   std::vector<std::string> names;
-  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
-  Eigen::MatrixXd fitting(0, static_cast<Eigen::Index>(names.size()));
-  for (const Task& task : dataset.tasks)
-    for (const Scenario& s : task.scenarios)
-      if (s.role == "train") {
-        fitting.conservativeResize(fitting.rows() + s.raw_features.rows(), Eigen::NoChange);
-        fitting.bottomRows(s.raw_features.rows()) = s.raw_features;
-      }
-  const FeatureScaling scaling = FeatureScaling::fit(fitting, names);
+  const FeatureScaling scaling = training_scaling(dataset, names);
   std::vector<double> ndcg1(4, 0.0), ndcg3(4, 0.0);
   std::size_t feedbacks = 0, worse = 0, alpha_samples = 0;
   double alpha_sum = 0.0;
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
-    std::vector<const Scenario*> tests;
-    for (const Scenario& s : dataset.tasks[t].scenarios)
-      if (s.role == "test") tests.push_back(&s);
+    const std::vector<const Scenario*> tests = test_scenarios(dataset.tasks[t]);
     const double weight = 1.0 / static_cast<double>(tests.size() * dataset.tasks.size());
     for (std::size_t j = 0; j < tests.size(); ++j) {
       const Scenario& s = *tests[j];
