@@ -758,6 +758,7 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
   eval.threads = options.threads;
   eval.user = user;
   eval.feedback_noise = options.feedback_noise;
+  eval.feedback_margin = options.feedback_margin;
   return eval;
 }
 
@@ -915,6 +916,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
   head << " --seed " << options.eval.seed << " --seeds " << options.eval.seeds << " --iterations " << options.eval.iterations
        << " --protocol " << options.eval.protocol;
   if (options.eval.feedback_noise > 0.0) head << " --feedback-noise " << options.eval.feedback_noise;
+  if (options.eval.feedback_margin > 0.0) head << " --feedback-margin " << options.eval.feedback_margin;
   if (!options.discussion.empty())
     head << " --discussion " << std::filesystem::path(options.discussion).filename().string();
   head << "` (all of it, datasets included: `scripts/results.sh " << options.eval.seed << "`). Machine: " << machine_description() << ". Time taken: " << std::fixed << std::setprecision(0) << seconds
@@ -957,6 +959,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"split", options.split.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.split)},
                           {"user", user ? (options.user.empty() ? "external" : options.user) : "labels"},
                           {"feedback_noise", options.feedback_noise},
+                          {"feedback_margin", options.feedback_margin},
                           {"iterations", options.iterations},
                           {"seed", options.seed},
                           {"seeds", options.seeds},

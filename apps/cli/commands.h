@@ -85,6 +85,7 @@ struct EvalCommandOptions {
   std::string user_command;          ///< an external user program (docs/protocol.md); empty: the labels
   double user_timeout = 300.0;       ///< s per answer of the user program
   double feedback_noise = 0.0;       ///< EvalOptions::feedback_noise
+  double feedback_margin = 0.0;      ///< EvalOptions::feedback_margin
   std::vector<double> mmp_c_grid = {0.01, 0.1, 1.0, 10.0, 100.0};
   std::size_t threads = 0;
   bool quiet = false;

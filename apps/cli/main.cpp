@@ -262,6 +262,11 @@ int main(int argc, char** argv) {
                    "feedback, drawn afresh every round (docs/protocol.md)")
       ->check(kFiniteNonNegative)
       ->capture_default_str();
+  eval->add_option("--feedback-margin", eval_options.feedback_margin,
+                   "The user's indifference (Likert points): it prefers a candidate to the top only when it "
+                   "judges it better by more than this (docs/protocol.md)")
+      ->check(kFiniteNonNegative)
+      ->capture_default_str();
   eval->add_option("--user-timeout", eval_options.user_timeout, "Seconds to wait for each answer of the user program")
       ->check(kFinitePositive)
       ->capture_default_str();
@@ -326,6 +331,10 @@ int main(int argc, char** argv) {
     command.add_option("--user-command", o.eval.user_command, "An external program as the user (docs/protocol.md)");
     command.add_option("--feedback-noise", o.eval.feedback_noise,
                        "Noise (Likert points) in the user's judgement when it chooses its feedback (docs/protocol.md)")
+        ->check(kFiniteNonNegative)
+        ->capture_default_str();
+    command.add_option("--feedback-margin", o.eval.feedback_margin,
+                       "The user's indifference (Likert points) when it compares a candidate with the top")
         ->check(kFiniteNonNegative)
         ->capture_default_str();
     command.add_option("--mmp-c", o.eval.mmp_c_grid, "MMP-online's grid of C values (picked in hindsight)")

@@ -46,20 +46,21 @@ const char* feedback_model_name(FeedbackModel model) {
 }
 
 std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<std::size_t>& order,
-                                         const std::vector<double>& user_scores, Rng& rng) {
+                                         const std::vector<double>& user_scores, Rng& rng, double margin) {
   if (order.empty()) return std::nullopt;
   const std::size_t top = order.front();
   const double top_score = user_scores[top];
+  const double wanted = top_score + margin;  // what a candidate must beat to be preferred
   switch (model) {
     case FeedbackModel::kClickOneToReplaceTop:
       for (std::size_t r = 1; r < order.size(); ++r)
-        if (user_scores[order[r]] > top_score) return order[r];
+        if (user_scores[order[r]] > wanted) return order[r];
       return std::nullopt;
     case FeedbackModel::kClickOneFromFive: {
       std::size_t best = top;
       for (std::size_t r = 1; r < std::min<std::size_t>(5, order.size()); ++r)
         if (user_scores[order[r]] > user_scores[best]) best = order[r];
-      if (best == top) return std::nullopt;
+      if (best == top || !(user_scores[best] > wanted)) return std::nullopt;
       return best;
     }
     case FeedbackModel::kApproximateArgmax: {
@@ -70,7 +71,7 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
       std::size_t best = pool[0];
       for (std::size_t i = 1; i < draws; ++i)
         if (user_scores[pool[i]] > user_scores[best]) best = pool[i];
-      if (!(user_scores[best] > top_score)) return std::nullopt;
+      if (!(user_scores[best] > wanted)) return std::nullopt;
       return best;
     }
     case FeedbackModel::kWaypointCorrection:
@@ -83,14 +84,15 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
 WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const std::vector<std::size_t>& order,
                                                 const std::vector<double>& user_scores,
                                                 const std::function<double(const Trajectory&)>& score_new,
-                                                const SamplerOptions& planner, std::size_t tries) {
+                                                const SamplerOptions& planner, std::size_t tries,
+                                                double margin) {
   WaypointCorrection out;
   if (order.empty()) return out;
   const std::size_t top = order.front();
   std::size_t best = top;
   for (const std::size_t candidate : order)
     if (user_scores[candidate] > user_scores[best]) best = candidate;
-  if (best == top) return out;
+  if (best == top || !(user_scores[best] > user_scores[top] + margin)) return out;
   const Trajectory& a = scenario.trajectories[top];
   const Trajectory& b = scenario.trajectories[best];
   const std::size_t na = a.waypoints.size(), nb = b.waypoints.size();
@@ -128,7 +130,7 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
     out.replan_failed = true;
     return out;
   }
-  if (out.score && !(*out.score > user_scores[top])) {  // the user would not give a worse trajectory
+  if (out.score && !(*out.score > user_scores[top] + margin)) {  // the user would not give a worse trajectory
     out.trajectory.reset();
     out.score.reset();
   }
@@ -257,7 +259,8 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
   std::string kind = feedback_model_name(options.feedback);
   FeedbackModel model = options.feedback;
   if (model == FeedbackModel::kMixed) {
-    if (const auto choice = user_feedback(FeedbackModel::kClickOneFromFive, order, perceived, rng)) {
+    if (const auto choice =
+            user_feedback(FeedbackModel::kClickOneFromFive, order, perceived, rng, options.feedback_margin)) {
       phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
       u_bar = p.judgement[*choice];
       kind = "click-one-from-5";
@@ -284,7 +287,7 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
     planner.seed = seed;
     planner.threads = 1;
     const WaypointCorrection correction =
-        simulate_waypoint_correction(*p.scenario, order, perceived, score_new, planner);
+        simulate_waypoint_correction(*p.scenario, order, perceived, score_new, planner, 3, options.feedback_margin);
     out.replan_failed = correction.replan_failed;
     if (correction.trajectory) {
       CollisionWorkspace workspace = p.scenario->world->make_workspace();
@@ -300,7 +303,7 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
       }
     }
   } else if (model != FeedbackModel::kMixed) {
-    if (const auto choice = user_feedback(model, order, perceived, rng)) {
+    if (const auto choice = user_feedback(model, order, perceived, rng, options.feedback_margin)) {
       phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
       u_bar = p.judgement[*choice];
     }
@@ -666,6 +669,8 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
   if (options.seeds == 0) throw InputError("", "--seeds", "must be at least 1");
   if (!(options.feedback_noise >= 0.0) || !std::isfinite(options.feedback_noise))
     throw InputError("", "--feedback-noise", "must be a finite number >= 0");
+  if (!(options.feedback_margin >= 0.0) || !std::isfinite(options.feedback_margin))
+    throw InputError("", "--feedback-margin", "must be a finite number >= 0");
   check_learner_name(options.learner);
   if (options.learner == "mmp-online") {
     if (options.mmp_c_grid.empty()) throw InputError("", "--mmp-c", "the grid of C values is empty");

@@ -151,9 +151,11 @@ struct Variant {
   std::string setting;
   FeedbackModel feedback;
   std::optional<double> feedback_noise = std::nullopt;  // nothing: the base options'
+  std::optional<double> feedback_margin = std::nullopt;  // nothing: the base options'
 };
 
 double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
+double effective_margin(const EvalOptions& base, const Variant& v) { return v.feedback_margin.value_or(base.feedback_margin); }
 
 nlohmann::json result_json(const Variant& v, const EvalResult& r) {
   nlohmann::json by_category = nlohmann::json::object();
@@ -164,6 +166,7 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
                         {"mean_ndcg3", r.mean_ndcg3}, {"by_category", by_category}, {"regret", r.regret},
                         {"feedbacks", r.feedbacks}, {"corrections_failed", r.corrections_failed}, {"tasks", r.tasks}};
   if (v.feedback_noise) out["feedback_noise"] = *v.feedback_noise;
+  if (v.feedback_margin) out["feedback_margin"] = *v.feedback_margin;
   if (r.hindsight)
     out["hindsight"] = {{"grid", r.hindsight->grid}, {"mean_ndcg1", r.hindsight->mean_ndcg1},
                         {"mean_ndcg3", r.hindsight->mean_ndcg3}, {"picked_c", r.hindsight->picked}};
@@ -173,7 +176,7 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
 
 EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v, RunCache* cache) {
   std::ostringstream noise;
-  noise << std::setprecision(17) << effective_noise(base, v);
+  noise << std::setprecision(17) << effective_noise(base, v) << "|" << effective_margin(base, v);
   const std::string key = v.learner + "|" + v.setting + "|" + feedback_model_name(v.feedback) + "|" + noise.str();
   if (cache)
     if (const auto found = cache->results.find(key); found != cache->results.end()) return found->second;
@@ -182,6 +185,7 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   options.setting = v.setting;
   options.feedback = v.feedback;
   options.feedback_noise = effective_noise(base, v);
+  options.feedback_margin = effective_margin(base, v);
   EvalResult result = run_evaluation(dataset, options);
   if (cache) cache->results[key] = result;
   return result;
@@ -199,6 +203,7 @@ std::string context_line(const Dataset& dataset, const EvalOptions& base, bool o
     << " feedback rounds per " << (base.protocol == "online" ? "test scenario" : "task") << ", seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
     << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels"))
     << (base.feedback_noise > 0.0 && !own_noise ? ", feedback noise " + tick_label(base.feedback_noise) : std::string())
+    << (base.feedback_margin > 0.0 && !own_noise ? ", feedback margin " + tick_label(base.feedback_margin) : std::string())
     << ", protocol: " << base.protocol << ".\n\n";
   return s.str();
 }
@@ -468,45 +473,50 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
 // paper puts MMP-online's weakness down to its taking every feedback as optimal.
 ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const std::vector<double> sigmas = {0.0, 0.25, 0.5, 1.0};
+  const std::vector<double> margins = {0.0, 0.5};
   struct Compared {
     std::string label, learner, short_label;
   };
   const std::vector<Compared> learners = {{"TPP (untrained)", "tpp", "TPP"}, {"MMP-online (untrained)", "mmp-online", "MMP-online"}};
   ExperimentOutput out;
   out.name = "noise";
-  out.data = {{"experiment", out.name}, {"feedback_noise", sigmas}, {"runs", nlohmann::json::array()}};
-  Figure figure{"Noisy feedback (" + dataset.name + ")", "feedback noise sigma (Likert points)", "mean nDCG", {}, {}};
-  std::vector<std::vector<EvalResult>> results(learners.size());
-  for (std::size_t k = 0; k < learners.size(); ++k)
-    for (const double sigma : sigmas) {
-      const Variant v{learners[k].label, learners[k].learner, "untrained", kRerank, sigma};
-      results[k].push_back(run(dataset, base, v, cache));
-      out.data["runs"].push_back(result_json(v, results[k].back()));
-    }
+  out.data = {{"experiment", out.name}, {"feedback_noise", sigmas}, {"feedback_margin", margins}, {"runs", nlohmann::json::array()}};
+  Figure figure{"Noisy feedback (" + dataset.name + ")", "feedback noise sigma (Likert points)", "mean nDCG@1", {}, {}};
+  // results[margin][learner][sigma]
+  std::vector<std::vector<std::vector<EvalResult>>> results(margins.size(), std::vector<std::vector<EvalResult>>(learners.size()));
+  for (std::size_t m = 0; m < margins.size(); ++m)
+    for (std::size_t k = 0; k < learners.size(); ++k)
+      for (const double sigma : sigmas) {
+        Variant v{learners[k].label, learners[k].learner, "untrained", kRerank, sigma};
+        v.feedback_margin = margins[m];
+        results[m][k].push_back(run(dataset, base, v, cache));
+        out.data["runs"].push_back(result_json(v, results[m][k].back()));
+      }
   std::ostringstream md;
   md << "### Noisy feedback (mean nDCG@1 (nDCG@3) over " << base.iterations << " feedbacks, re-rank feedback)\n\n"
      << context_line(dataset, base, true)
      << "The user chooses its feedback from its judgement plus fresh normal noise of standard deviation sigma per "
-        "candidate and round; nDCG is measured on the judgement itself.\n\n"
-     << "| sigma | TPP (untrained) | MMP-online (untrained) | MMP-online's C | TPP minus MMP-online |\n|---|---|---|---|---|\n";
-  for (std::size_t i = 0; i < sigmas.size(); ++i) {
-    const EvalResult& t = results[0][i];
-    const EvalResult& m = results[1][i];
-    auto signed_number = [](double v) { return (v >= 0 ? "+" : "") + number(v, 3); };
-    md << "| " << tick_label(sigmas[i]) << " | " << number(t.mean_ndcg1, 3) << " (" << number(t.mean_ndcg3, 3) << ") | "
-       << number(m.mean_ndcg1, 3) << " (" << number(m.mean_ndcg3, 3) << ") | "
-       << (m.hindsight ? tick_label(m.hindsight->picked) : std::string("-")) << " | "
-       << signed_number(t.mean_ndcg1 - m.mean_ndcg1) << " (" << signed_number(t.mean_ndcg3 - m.mean_ndcg3) << ") |\n";
-  }
-  for (std::size_t k = 0; k < learners.size(); ++k) {
-    Series at1{learners[k].short_label + " nDCG@1", sigmas, {}}, at3{learners[k].short_label + " nDCG@3", sigmas, {}, true};
-    for (const EvalResult& r : results[k]) {
-      at1.y.push_back(r.mean_ndcg1);
-      at3.y.push_back(r.mean_ndcg3);
+        "candidate and round, preferring a candidate to the top only when it looks better by more than the margin; "
+        "nDCG is measured on the judgement itself.\n\n"
+     << "| sigma | margin | TPP (untrained) | MMP-online (untrained) | MMP-online's C | TPP minus MMP-online |\n"
+     << "|---|---|---|---|---|---|\n";
+  auto signed_number = [](double v) { return (v >= 0 ? "+" : "") + number(v, 3); };
+  for (std::size_t m = 0; m < margins.size(); ++m)
+    for (std::size_t i = 0; i < sigmas.size(); ++i) {
+      const EvalResult& t = results[m][0][i];
+      const EvalResult& c = results[m][1][i];
+      md << "| " << tick_label(sigmas[i]) << " | " << tick_label(margins[m]) << " | " << number(t.mean_ndcg1, 3) << " ("
+         << number(t.mean_ndcg3, 3) << ") | " << number(c.mean_ndcg1, 3) << " (" << number(c.mean_ndcg3, 3) << ") | "
+         << (c.hindsight ? tick_label(c.hindsight->picked) : std::string("-")) << " | "
+         << signed_number(t.mean_ndcg1 - c.mean_ndcg1) << " (" << signed_number(t.mean_ndcg3 - c.mean_ndcg3) << ") |\n";
     }
-    figure.series.push_back(at1);
-    figure.series.push_back(at3);
-  }
+  for (std::size_t m = 0; m < margins.size(); ++m)
+    for (std::size_t k = 0; k < learners.size(); ++k) {
+      Series line{learners[k].short_label + (margins[m] > 0.0 ? ", margin " + tick_label(margins[m]) : std::string()),
+                  sigmas, {}, m > 0};
+      for (const EvalResult& r : results[m][k]) line.y.push_back(r.mean_ndcg1);
+      figure.series.push_back(line);
+    }
   md << "\n![" << figure.title << "](noise.svg)\n\n";
   out.figures.push_back({"noise", figure});
   out.markdown = md.str();
@@ -551,6 +561,7 @@ ExperimentOutput run_experiment(const std::string& name, const Dataset& dataset,
   out.data["seed"] = base.seed;
   out.data["seeds"] = base.seeds;
   out.data["base_feedback_noise"] = base.feedback_noise;
+  out.data["base_feedback_margin"] = base.feedback_margin;
   return out;
 }
 

@@ -612,13 +612,20 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   EXPECT_TRUE(std::filesystem::exists(markdown.parent_path() / "results" / "synthetic-regret.svg"));
   const CliRun unknown = run("experiment shout --dataset " + dir.path().string() + " --out " + out.string());
   EXPECT_EQ(unknown.code, 2);
-  // The noise experiment: TPP and MMP-online at four noise levels; the noiseless runs are the
-  // plain eval's.
+  // The noise experiment: TPP and MMP-online at four noise levels and two margins; the
+  // noiseless runs without a margin are the plain eval's.
   const CliRun noise = run("experiment noise --iterations 2 --mmp-c 1 --dataset " + dir.path().string() + " --out " +
                            out.string());
   ASSERT_EQ(noise.code, 0) << noise.err;
   const auto noisy = nlohmann::json::parse(testing::read_text(out / "noise.json"));
-  ASSERT_EQ(noisy["runs"].size(), 8u);
+  ASSERT_EQ(noisy["runs"].size(), 16u);
+  EXPECT_EQ(noisy["runs"][10]["feedback_noise"], 0.5);
+  EXPECT_EQ(noisy["runs"][10]["feedback_margin"], 0.5);
+  const CliRun margin_eval =
+      run("eval --json --quiet --iterations 2 --feedback-noise 0.5 --feedback-margin 0.5 --dataset " + dir.path().string());
+  ASSERT_EQ(margin_eval.code, 0) << margin_eval.err;
+  EXPECT_EQ(nlohmann::json::parse(margin_eval.out)["ndcg3"], noisy["runs"][10]["ndcg3"]);
+  EXPECT_EQ(nlohmann::json::parse(margin_eval.out)["feedback_margin"], 0.5);
   EXPECT_EQ(noisy["runs"][2]["feedback_noise"], 0.5);
   EXPECT_EQ(noisy["runs"][4]["learner"], "mmp-online");
   const CliRun plain = run("eval --json --quiet --iterations 2 --dataset " + dir.path().string());
@@ -629,13 +636,12 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   ASSERT_EQ(noisy_eval.code, 0) << noisy_eval.err;
   EXPECT_EQ(nlohmann::json::parse(noisy_eval.out)["ndcg3"], noisy["runs"][2]["ndcg3"]);
   EXPECT_EQ(nlohmann::json::parse(noisy_eval.out)["feedback_noise"], 0.5);
-  for (const char* bad : {"-1", "nan", "loud"}) {
-    const CliRun r = run(std::string("eval --quiet --feedback-noise ") + bad + " --dataset " + dir.path().string());
-    EXPECT_EQ(r.code, 2) << bad;
-    EXPECT_NE(r.err.find(std::string("--feedback-noise: expected a finite number >= 0, got '") + bad + "'"),
-              std::string::npos)
-        << r.err;
-  }
+  for (const std::string option : {"--feedback-noise", "--feedback-margin"})
+    for (const char* bad : {"-1", "nan", "loud"}) {
+      const CliRun r = run("eval --quiet " + option + " " + bad + " --dataset " + dir.path().string());
+      EXPECT_EQ(r.code, 2) << bad;
+      EXPECT_NE(r.err.find(option + ": expected a finite number >= 0, got '" + bad + "'"), std::string::npos) << r.err;
+    }
 }
 
 TEST(Cli, BrokenUrdfInScene) {

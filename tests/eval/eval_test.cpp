@@ -41,6 +41,16 @@ TEST(Feedback, EachModelOnAHandMadeRanking) {
   EXPECT_FALSE(user_feedback(FeedbackModel::kApproximateArgmax, best_first, scores, rng));
   // Ties go to the higher-ranked candidate.
   EXPECT_EQ(user_feedback(FeedbackModel::kClickOneFromFive, order, {1, 4, 4, 2, 2, 2}, rng), 1u);
+  // With a margin, a candidate must beat the top (2) by more than it: 3 is not enough at 1.5,
+  // 5 (candidate 3) is; at 3 nothing is, not even the best.
+  EXPECT_EQ(user_feedback(FeedbackModel::kClickOneToReplaceTop, order, scores, rng, 1.5), 3u);
+  EXPECT_EQ(user_feedback(FeedbackModel::kClickOneFromFive, order, scores, rng, 1.5), 3u);
+  EXPECT_FALSE(user_feedback(FeedbackModel::kClickOneToReplaceTop, order, scores, rng, 3.0));
+  EXPECT_FALSE(user_feedback(FeedbackModel::kClickOneFromFive, order, scores, rng, 3.0));
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    Rng r(seed);
+    EXPECT_FALSE(user_feedback(FeedbackModel::kApproximateArgmax, order, scores, r, 3.0));
+  }
   COACTIVE_EXPECT_INPUT_ERROR(parse_feedback_model("shout"), "--feedback: unknown feedback model 'shout'");
 }
 
@@ -310,6 +320,18 @@ TEST_F(SyntheticSuite, NoisyFeedbackRecomputedByHand) {
   const EvalResult mmp_four = run_evaluation(dataset, options);
   options.threads = 1;
   EXPECT_EQ(run_evaluation(dataset, options).ndcg3, mmp_four.ndcg3);
+  // A margin below the labels' step of 1 changes nothing without noise; a margin of 1 ignores
+  // one-step improvements, so the user gives less feedback.
+  EvalOptions margin = noiseless;
+  margin.feedback_margin = 0.5;
+  const EvalResult half = run_evaluation(dataset, margin);
+  const EvalResult none = run_evaluation(dataset, noiseless);
+  EXPECT_EQ(half.ndcg3, none.ndcg3);
+  EXPECT_EQ(half.feedbacks, none.feedbacks);
+  margin.feedback_margin = 1.0;
+  EXPECT_LT(run_evaluation(dataset, margin).feedbacks, none.feedbacks);
+  margin.feedback_margin = -1.0;
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, margin), "--feedback-margin: must be a finite number >= 0");
   options.feedback_noise = -0.1;
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--feedback-noise: must be a finite number >= 0");
   options.feedback_noise = std::nan("");

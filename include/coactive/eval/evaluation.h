@@ -35,9 +35,11 @@ const char* feedback_model_name(FeedbackModel model);
 /// The re-rank feedback models: the candidate the user gives as y_bar for a ranking `order`
 /// (best first), or nothing when the user prefers none to the top one. Ties in the user's
 /// score go to the higher-ranked candidate (for approximate-argmax, to the first drawn).
+/// A candidate counts as preferred to the top only when its score is above the top's by more
+/// than `margin` (the user's indifference, >= 0).
 /// @pre model is not kWaypointCorrection or kMixed
 std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<std::size_t>& order,
-                                         const std::vector<double>& user_scores, Rng& rng);
+                                         const std::vector<double>& user_scores, Rng& rng, double margin = 0.0);
 
 /// A simulated waypoint correction (docs/protocol.md): the user compares the top candidate
 /// with the one they score best (ties to the higher rank) and, where the held object's paths
@@ -46,7 +48,9 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
 /// score new trajectories (`score_new` set) tries the `tries` most offending waypoints and
 /// keeps the correction they score best, if it beats the top; without `score_new` (the
 /// dataset's labels) the user gives the first of them, most offending first, that the robot
-/// can plan. Nothing when the top is already the user's best. Deterministic by planner.seed.
+/// can plan. Nothing when the top is already the user's best, or their best is not above the
+/// top by more than `margin`; a scored correction must beat the top by more than `margin` too.
+/// Deterministic by planner.seed.
 struct WaypointCorrection {
   std::optional<Trajectory> trajectory;  ///< y_bar, when the user corrected and the re-plan succeeded
   std::optional<double> score;           ///< the user's score of it, when the user can score it
@@ -55,7 +59,8 @@ struct WaypointCorrection {
 WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const std::vector<std::size_t>& order,
                                                 const std::vector<double>& user_scores,
                                                 const std::function<double(const Trajectory&)>& score_new,
-                                                const SamplerOptions& planner, std::size_t tries = 3);
+                                                const SamplerOptions& planner, std::size_t tries = 3,
+                                                double margin = 0.0);
 
 /// An experiment of the coactive loop on a dataset (docs/protocol.md).
 struct EvalOptions {
@@ -83,6 +88,10 @@ struct EvalOptions {
   /// standard deviation (Likert points) per candidate, drawn afresh; nDCG, regret and alpha
   /// use the judgement itself. 0: the judgement as it is.
   double feedback_noise = 0.0;
+  /// The user's indifference (Likert points, >= 0): it prefers a candidate to the top only when
+  /// it judges (or, with noise, perceives) it better by more than this. With whole-number
+  /// labels and no noise any margin below 1 changes nothing.
+  double feedback_margin = 0.0;
   /// Planner options of waypoint corrections (waypoint count comes from the trajectories).
   /// By default only the deterministic budget (validity checks) ends a re-plan, so results
   /// do not depend on the machine's load.
