@@ -621,6 +621,18 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   ASSERT_EQ(noisy["runs"].size(), 16u);
   EXPECT_EQ(noisy["runs"][10]["feedback_noise"], 0.5);
   EXPECT_EQ(noisy["runs"][10]["feedback_margin"], 0.5);
+  // The margin matters in some noisy run (runs 8 to 15 are runs 0 to 7 with margin 0.5).
+  bool margin_matters = false;
+  for (std::size_t i = 0; i < 8; ++i)
+    if (i % 4 != 0)
+      margin_matters = margin_matters || noisy["runs"][i]["feedbacks"] != noisy["runs"][i + 8]["feedbacks"] ||
+                       noisy["runs"][i]["ndcg3"] != noisy["runs"][i + 8]["ndcg3"];
+  EXPECT_TRUE(margin_matters);
+  // The report shares runs between experiments by learner, setting, feedback, noise and margin:
+  // its noise runs are the experiment's own.
+  const auto reported = nlohmann::json::parse(testing::read_text(markdown.parent_path() / "results" / "synthetic-noise.json"));
+  ASSERT_EQ(reported["runs"].size(), noisy["runs"].size());
+  for (std::size_t i = 0; i < noisy["runs"].size(); ++i) EXPECT_EQ(reported["runs"][i]["ndcg3"], noisy["runs"][i]["ndcg3"]) << i;
   const CliRun margin_eval =
       run("eval --json --quiet --iterations 2 --feedback-noise 0.5 --feedback-margin 0.5 --dataset " + dir.path().string());
   ASSERT_EQ(margin_eval.code, 0) << margin_eval.err;

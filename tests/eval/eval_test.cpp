@@ -50,6 +50,12 @@ TEST(Feedback, EachModelOnAHandMadeRanking) {
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
     Rng r(seed);
     EXPECT_FALSE(user_feedback(FeedbackModel::kApproximateArgmax, order, scores, r, 3.0));
+    // At 2.5 only candidate 3 (5) is enough, not 4 (4): feedback exactly when 3 is drawn,
+    // the same draws as without a margin.
+    Rng with(seed), without(seed);
+    const auto drawn = user_feedback(FeedbackModel::kApproximateArgmax, order, scores, without);
+    const auto choice = user_feedback(FeedbackModel::kApproximateArgmax, order, scores, with, 2.5);
+    EXPECT_EQ(choice, drawn == 3u ? std::optional<std::size_t>(3u) : std::nullopt) << seed;
   }
   COACTIVE_EXPECT_INPUT_ERROR(parse_feedback_model("shout"), "--feedback: unknown feedback model 'shout'");
 }
@@ -570,6 +576,20 @@ TEST_F(SyntheticSuite, WaypointCorrectionFeedback) {
                                                      [](const Trajectory&) { return 1.0; }, planner);
   EXPECT_FALSE(disliked.trajectory);
   EXPECT_FALSE(disliked.replan_failed);
+  // With a margin (top labelled 1, best 5): the labels correct only when 5 beats 1 by more
+  // than it; the scoring user keeps its best try (4) only when that beats 1 by more than it.
+  ASSERT_EQ(scenario.labels[order.front()], 1.0);
+  ASSERT_EQ(scenario.labels[best], 5.0);
+  EXPECT_TRUE(simulate_waypoint_correction(scenario, order, scenario.labels, {}, planner, 3, 3.5).trajectory);
+  EXPECT_FALSE(simulate_waypoint_correction(scenario, order, scenario.labels, {}, planner, 3, 4.0).trajectory);
+  for (const auto& [margin, kept] : {std::pair{2.5, true}, std::pair{3.0, false}}) {
+    calls = 0;
+    const auto within = simulate_waypoint_correction(
+        scenario, order, scenario.labels, [&](const Trajectory&) { return 1.0 + static_cast<double>(++calls); }, planner, 3,
+        margin);
+    EXPECT_EQ(within.trajectory.has_value(), kept) << margin;
+    EXPECT_EQ(calls, 3u) << margin;
+  }
   // No correction when the top is already the best.
   std::vector<std::size_t> best_first = order;
   std::reverse(best_first.begin(), best_first.end());

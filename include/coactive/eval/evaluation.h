@@ -23,7 +23,7 @@ enum class FeedbackModel {
   kClickOneFromFive,      ///< watch the top 5, pick the best
   kApproximateArgmax,     ///< 5 candidates drawn at random, pick the best
   kWaypointCorrection,    ///< move the most offending waypoint of the top one; the robot re-plans through it
-  kMixed,                 ///< click-one-from-5 when one of the top 5 is better, else a waypoint correction
+  kMixed,                 ///< click-one-from-5 when one of the top 5 is better (by more than the margin), else a waypoint correction
 };
 
 /// "click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction"

@@ -40,7 +40,7 @@ struct ExperimentOutput {
 std::vector<std::string> experiment_names();
 
 /// Results of the runs already made on one dataset with one `base`, shared by the experiments
-/// of a report: a run is fixed by its learner, setting, feedback model and feedback noise, so the
+/// of a report: a run is fixed by its learner, setting, feedback model, feedback noise and margin, so the
 /// experiments that need the same run (TPP untrained with re-rank feedback is in five of
 /// them) compute it once.
 struct RunCache {
