@@ -765,12 +765,7 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
 // The text of --discussion, read before the runs so that a bad path fails at once.
 std::string read_discussion(const std::string& path) {
   if (path.empty()) return "";
-  if (std::filesystem::is_directory(path)) throw InputError(path, "--discussion", "is a directory, not a Markdown file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "--discussion", "cannot open file for reading");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string out = text.str();
+  std::string out = read_text_file(path, "--discussion", "a Markdown file");
   if (!out.empty() && out.back() != '\n') out += '\n';
   return out;
 }

@@ -23,27 +23,22 @@ std::vector<std::filesystem::path> environment_package_paths() {
   return paths;
 }
 
-/// A finite positive number (CLI11's PositiveNumber lets "nan" through).
-const CLI::Validator kFinitePositive(
-    [](std::string& text) -> std::string {
-      char* end = nullptr;
-      const double value = std::strtod(text.c_str(), &end);
-      if (end == text.c_str() || *end != '\0' || !std::isfinite(value) || !(value > 0.0))
-        return "expected a finite positive number, got '" + text + "'";
-      return "";
-    },
-    "POSITIVE");
-
-// A finite number >= 0.
-const CLI::Validator kFiniteNonNegative(
-    [](std::string& text) -> std::string {
-      char* end = nullptr;
-      const double value = std::strtod(text.c_str(), &end);
-      if (end == text.c_str() || *end != '\0' || !std::isfinite(value) || !(value >= 0.0))
-        return "expected a finite number >= 0, got '" + text + "'";
-      return "";
-    },
-    "NONNEGATIVE");
+// A finite number above 0, or at least 0 with `zero_allowed` (CLI11's PositiveNumber lets
+// "nan" through).
+CLI::Validator finite_number(bool zero_allowed) {
+  const std::string wanted = zero_allowed ? "a finite number >= 0" : "a finite positive number";
+  return CLI::Validator(
+      [zero_allowed, wanted](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || !std::isfinite(value) || value < 0.0 || (!zero_allowed && value == 0.0))
+          return "expected " + wanted + ", got '" + text + "'";
+        return "";
+      },
+      zero_allowed ? "NONNEGATIVE" : "POSITIVE");
+}
+const CLI::Validator kFinitePositive = finite_number(false);
+const CLI::Validator kFiniteNonNegative = finite_number(true);
 
 /// A seed: a whole number in [0, 2^64).
 const CLI::Validator kSeed(

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -18,6 +19,15 @@ std::string file_problem(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(status)) return "is a directory";
   if (std::filesystem::exists(status)) return "is not a regular file (a device, a pipe or a socket)";
   return "does not exist";
+}
+
+std::string read_text_file(const std::filesystem::path& path, const std::string& field, const std::string& kind) {
+  if (file_problem(path) == "is a directory") throw InputError(path.string(), field, "is a directory, not " + kind);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), field, "cannot open file for reading");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view text, const std::string& field) {

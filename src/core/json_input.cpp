@@ -1,7 +1,6 @@
 #include "coactive/core/json_input.h"
 
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -60,13 +59,7 @@ nlohmann::json parse_json_text(std::string_view text, const std::string& source)
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
   // A pipe or a device (/dev/stdin, a process substitution) is read like a file.
-  if (const std::string problem = file_problem(path); problem == "is a directory")
-    throw InputError(path.string(), "", problem + ", not a JSON file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot open file for reading");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_json_text(buffer.str(), path.string());
+  return parse_json_text(read_text_file(path, "", "a JSON file"), path.string());
 }
 
 JsonField::JsonField(const nlohmann::json& value, std::string source, std::string path)

@@ -110,6 +110,7 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
   // give the first one the robot can plan, as a user whose moved waypoint cannot be planned
   // moves the next one instead.
   const std::size_t attempts = std::max<std::size_t>(1, std::min(tries, offence.size()));
+  std::size_t calls = 0;  // of score_new
   for (std::size_t k = 0; k < attempts; ++k) {
     const std::size_t index = offence[k].second;
     SamplerOptions options = planner;
@@ -122,9 +123,11 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
     }
     const double s = score_new(report.trajectory);
     if (!out.score || s > *out.score) {
+      out.scored = calls;
       out.score = s;
       out.trajectory = std::move(report.trajectory);
     }
+    ++calls;
   }
   if (!out.trajectory) {
     out.replan_failed = true;
@@ -133,6 +136,7 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
   if (out.score && !(*out.score > user_scores[top] + margin)) {  // the user would not give a worse trajectory
     out.trajectory.reset();
     out.score.reset();
+    out.scored.reset();
   }
   return out;
 }
@@ -271,7 +275,7 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
   if (model == FeedbackModel::kWaypointCorrection) {
     kind = "waypoint-correction";
     std::function<double(const Trajectory&)> score_new;
-    std::vector<std::pair<double, double>> scored;  // (perceived, judged) of each correction tried
+    std::vector<double> judged;  // the user's judgement of each correction it scored, in order
     if (options.user && options.user->scores_new_trajectories())
       score_new = [&](const Trajectory& t) {
         double u = 0.0;
@@ -279,9 +283,8 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
           std::lock_guard lock(shared.user_mutex);
           u = options.user->score(*p.scenario, {t}).front();
         }
-        const double seen = noise_rng ? u + options.feedback_noise * standard_normal(*noise_rng) : u;
-        scored.emplace_back(seen, u);
-        return seen;
+        judged.push_back(u);
+        return noise_rng ? u + options.feedback_noise * standard_normal(*noise_rng) : u;
       };
     SamplerOptions planner = options.correction;
     planner.seed = seed;
@@ -293,14 +296,8 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
       CollisionWorkspace workspace = p.scenario->world->make_workspace();
       phi_bar = shared.scaling.apply(
           trajectory_features(*p.scenario->world, *correction.trajectory, FeatureOptions{}, workspace));
-      // The correction given is the first of the best-looking tries (as the correction keeps
-      // it); its score is the judgement, not what the user saw.
-      if (correction.score) {
-        std::optional<std::pair<double, double>> kept;
-        for (const auto& tried : scored)
-          if (!kept || tried.first > kept->first) kept = tried;
-        u_bar = kept->second;
-      }
+      // Its score is the judgement, not what the user saw.
+      if (correction.scored) u_bar = judged[*correction.scored];
     }
   } else if (model != FeedbackModel::kMixed) {
     if (const auto choice = user_feedback(model, order, perceived, rng, options.feedback_margin)) {

@@ -54,6 +54,7 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
 struct WaypointCorrection {
   std::optional<Trajectory> trajectory;  ///< y_bar, when the user corrected and the re-plan succeeded
   std::optional<double> score;           ///< the user's score of it, when the user can score it
+  std::optional<std::size_t> scored;     ///< which call of `score_new` (0, 1, ...) scored it, when it was scored
   bool replan_failed = false;            ///< the user wanted a correction the robot could not plan
 };
 WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const std::vector<std::size_t>& order,
