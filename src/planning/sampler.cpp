@@ -61,29 +61,47 @@ double held_tilt(const CollisionWorld& world, const Pose& tool, const Eigen::Vec
 }
 
 /// An upper bound of the held object's tilt from `up` along the trajectory's straight
-/// joint-space segments: the largest tilt at points at most 0.01 rad apart in the L1 norm over
-/// the joints (waypoints included), plus half that spacing. A revolute joint turning by dq turns
-/// the object by at most |dq|, so between two such points the tilt exceeds the larger of the
-/// two by at most half their spacing.
-double level_tilt_bound(const CollisionWorld& world, const Trajectory& trajectory, const Eigen::Vector3d& up) {
+/// joint-space segments, refined only as far as it takes to prove it at most `tolerance`.
+/// A revolute joint turning by dq turns the object by at most |dq|, so along a stretch of L1
+/// length s (over the joints) the tilt exceeds the larger of the tilts at its ends by at most
+/// s / 2. Each segment is cut into equal pieces at most 0.01 rad long; a stretch of pieces whose
+/// bound exceeds the tolerance is halved at its middle grid point (forward kinematics there),
+/// down to single pieces. The result is the largest bound of the stretches kept; once a single
+/// piece's bound exceeds the tolerance, that bound is returned.
+double level_tilt_bound(const CollisionWorld& world, const Trajectory& trajectory, const Eigen::Vector3d& up,
+                        double tolerance) {
   constexpr double kSpacing = 0.01;
   const RobotModel& robot = world.robot();
   const auto& w = trajectory.waypoints;
   std::vector<Pose> frames;
-  double bound = 0.0;
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    const double at_waypoint = std::acos(std::clamp(w[i].object.linear().col(2).dot(up), -1.0, 1.0));
-    bound = std::max(bound, at_waypoint);
-    if (i == 0) continue;
+  auto tilt_of = [&](const Pose& object) { return std::acos(std::clamp(object.linear().col(2).dot(up), -1.0, 1.0)); };
+  struct Stretch {
+    int lo, hi;
+    double tilt_lo, tilt_hi;
+  };
+  std::vector<Stretch> stack;
+  double bound = w.empty() ? 0.0 : tilt_of(w.front().object);
+  for (std::size_t i = 1; i < w.size(); ++i) {
     const Eigen::VectorXd step = w[i].q - w[i - 1].q;
     const double l1 = step.lpNorm<1>();
     const int pieces = std::max(1, static_cast<int>(std::ceil(l1 / kSpacing)));
-    double segment = std::max(at_waypoint, std::acos(std::clamp(w[i - 1].object.linear().col(2).dot(up), -1.0, 1.0)));
-    for (int k = 1; k < pieces; ++k) {
-      robot.forward_kinematics(w[i - 1].q + (static_cast<double>(k) / pieces) * step, frames);
-      segment = std::max(segment, held_tilt(world, frames.back(), up));
+    const double piece = l1 / pieces;
+    stack.assign(1, {0, pieces, tilt_of(w[i - 1].object), tilt_of(w[i].object)});
+    while (!stack.empty()) {
+      const Stretch stretch = stack.back();
+      stack.pop_back();
+      const double stretch_bound = std::max(stretch.tilt_lo, stretch.tilt_hi) + 0.5 * piece * (stretch.hi - stretch.lo);
+      if (stretch.hi - stretch.lo == 1 || stretch_bound <= tolerance) {
+        bound = std::max(bound, stretch_bound);
+        if (bound > tolerance) return bound;
+        continue;
+      }
+      const int middle = (stretch.lo + stretch.hi) / 2;
+      robot.forward_kinematics(w[i - 1].q + (static_cast<double>(middle) / pieces) * step, frames);
+      const double tilt = tilt_of(world.held_pose(frames.back()));
+      stack.push_back({middle, stretch.hi, tilt, stretch.tilt_hi});
+      stack.push_back({stretch.lo, middle, stretch.tilt_lo, tilt});
     }
-    bound = std::max(bound, segment + 0.5 * l1 / pieces);
   }
   return bound;
 }
@@ -613,7 +631,7 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start, c
       return attempt;
     }
   if (band) {
-    const double bound = level_tilt_bound(world, attempt.trajectory, band->up);
+    const double bound = level_tilt_bound(world, attempt.trajectory, band->up, div.level_tolerance);
     attempt.trajectory.diversity["level"]["max_tilt"] = bound;
     if (bound > div.level_tolerance) {
       attempt.outcome = Attempt::Outcome::kInvalid;
