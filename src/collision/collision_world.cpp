@@ -4,6 +4,7 @@
 #include <initializer_list>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <sstream>
 #include <set>
 #include <stdexcept>
@@ -366,6 +367,7 @@ struct CollisionWorld::Data {
   std::vector<Bound> body_bound;                     // per static body element
   Bound body_bounds;                                 // its lo and hi: the union of the static body's boxes
   std::vector<std::vector<int>> body_partners;       // per moving element, the body elements to check
+  std::vector<std::vector<int>> object_partners;     // per moving element, the scene objects to check
   // Every checked pair once (the pairs check() tests), for certified segment checks, in
   // groups of pairs that share their motion bound: row g of group_motion bounds how far the
   // elements of group g's pairs move relative to each other per unit of each joint's step
@@ -697,17 +699,117 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     }
     grouped[at->second].push_back({kind, first, second});
   };
+  // Pairs of a moving element with another moving element, the body or a scene object that
+  // cannot touch anywhere within the joint limits are left out of every query
+  // (docs/collision.md, *Pairs apart within the limits*). A pair qualifies when its motion
+  // bound `row` involves at most two joints and neither shape is a mesh: the box of those
+  // joints' ranges is cut into cells, each proven free when the pair's distance at the cell's
+  // centre exceeds the most its elements can move relative to each other within the cell.
+  CollisionWorkspace scratch = make_workspace();
+  Eigen::VectorXd rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
+  for (std::size_t j = 0; j < robot_.dof(); ++j)
+    rest[static_cast<Eigen::Index>(j)] = std::clamp(0.0, robot_.joints()[j].lower, robot_.joints()[j].upper);
+  auto apart_within_limits = [&](CheckedPair::Kind kind, int first, int second, const Eigen::RowVectorXd& row) {
+    constexpr std::size_t kMaxJoints = 2;
+    constexpr int kMaxCells = 4096;
+    constexpr double kMargin = 1e-6;  // below FCL's distance, for its GJK tolerance
+    if (!options_.certify_apart_pairs) return false;
+    const Element& a = d.moving[static_cast<std::size_t>(first)];
+    const Element& b = kind == CheckedPair::Kind::kMoving ? d.moving[static_cast<std::size_t>(second)]
+                       : kind == CheckedPair::Kind::kBody ? d.body[static_cast<std::size_t>(second)]
+                                                          : d.objects[static_cast<std::size_t>(second)];
+    if (a.is_mesh() || b.is_mesh()) return false;
+    std::vector<Eigen::Index> joints;
+    for (Eigen::Index j = 0; j < row.size(); ++j)
+      if (row[j] > 0.0) joints.push_back(j);
+    if (joints.size() > kMaxJoints) return false;
+    struct Cell {
+      Eigen::Vector2d centre, half;
+    };
+    Cell whole{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+    for (std::size_t k = 0; k < joints.size(); ++k) {
+      const ChainJoint& joint = robot_.joints()[static_cast<std::size_t>(joints[k])];
+      const double lo = joint.continuous() ? -std::numbers::pi : joint.lower;
+      const double hi = joint.continuous() ? std::numbers::pi : joint.upper;
+      whole.centre[static_cast<Eigen::Index>(k)] = 0.5 * (lo + hi);
+      whole.half[static_cast<Eigen::Index>(k)] = 0.5 * (hi - lo);
+    }
+    auto& ws = *scratch.impl_;
+    const Pose fixed_pose = kind == CheckedPair::Kind::kBody ? b.offset
+                            : kind == CheckedPair::Kind::kObject ? scene_.objects[static_cast<std::size_t>(second)].pose
+                                                                 : Pose::Identity();
+    fcl::CollisionObjectd* fcl_a = ws.moving[static_cast<std::size_t>(first)].get();
+    const fcl::CollisionObjectd* fcl_b = kind == CheckedPair::Kind::kMoving ? ws.moving[static_cast<std::size_t>(second)].get()
+                                         : kind == CheckedPair::Kind::kBody ? d.body_fcl[static_cast<std::size_t>(second)].get()
+                                                                            : d.object_fcl[static_cast<std::size_t>(second)].get();
+    std::vector<Cell> cells{whole};
+    Eigen::VectorXd q = rest;
+    for (int tested = 0; !cells.empty(); ++tested) {
+      if (tested == kMaxCells) return false;
+      const Cell cell = cells.back();
+      cells.pop_back();
+      double reach = 0.0;  // how far the elements can move relative to each other within the cell
+      std::size_t widest = 0;
+      for (std::size_t k = 0; k < joints.size(); ++k) {
+        const auto kk = static_cast<Eigen::Index>(k);
+        q[joints[k]] = cell.centre[kk];
+        reach += row[joints[k]] * cell.half[kk];
+        if (row[joints[k]] * cell.half[kk] > row[joints[widest]] * cell.half[static_cast<Eigen::Index>(widest)]) widest = k;
+      }
+      robot_.forward_kinematics(q, ws.frames);
+      const Pose pose_a = ws.frames[static_cast<std::size_t>(a.frame)] * a.offset;
+      const Pose pose_b = kind == CheckedPair::Kind::kMoving ? ws.frames[static_cast<std::size_t>(b.frame)] * b.offset : fixed_pose;
+      Bound bound_a, bound_b;
+      place(a, pose_a, bound_a);
+      place(b, pose_b, bound_b);
+      double gap = bound_gap(bound_a, bound_b, reach);
+      if (gap <= reach && a.round && b.round) gap = std::max(gap, capsule_gap(a, pose_a, b, pose_b));
+      if (gap <= reach && (a.round || b.round)) gap = std::max(gap, support_gap(a, bound_a, b, bound_b, reach));
+      if (gap <= reach) {
+        fcl_a->setTransform(to_fcl(pose_a));
+        if (kind == CheckedPair::Kind::kMoving) ws.moving[static_cast<std::size_t>(second)]->setTransform(to_fcl(pose_b));
+        gap = separation(*fcl_a, *fcl_b) - kMargin;
+        if (gap <= 0.0) return false;  // in contact, or nearly so, at a configuration within the limits
+      }
+      if (gap > reach) continue;
+      Cell low = cell, high = cell;
+      const auto w = static_cast<Eigen::Index>(widest);
+      low.half[w] = high.half[w] = 0.5 * cell.half[w];
+      low.centre[w] -= low.half[w];
+      high.centre[w] += high.half[w];
+      cells.push_back(high);
+      cells.push_back(low);
+    }
+    return true;
+  };
+  std::set<std::pair<int, int>> apart_moving, apart_body, apart_object;
+  auto record_apart = [&](const Element& a, const Element& b) { apart_names_.emplace_back(a.name, b.name); };
   const int held_own = own_symmetric_frame(d.held, tool, scene_.manipulated.grasp);
   const Eigen::RowVectorXd held_row = motion_row(tool, held_extent, 0, {held_own});
   for (std::size_t i = 0; i < d.objects.size(); ++i) add_pair(CheckedPair::Kind::kObject, -1, static_cast<int>(i), held_row);
   for (std::size_t b = 0; b < d.body.size(); ++b) add_pair(CheckedPair::Kind::kBody, -1, static_cast<int>(b), held_row);
   for (std::size_t m = 0; m < d.moving.size(); ++m) {
     const Element& element = d.moving[m];
+    const auto mi = static_cast<int>(m);
     const Eigen::RowVectorXd row =
         motion_row(element.frame, extent(element, element.offset), 0, {own_symmetric_frame(element, element.frame, element.offset)});
-    for (std::size_t i = 0; i < d.objects.size(); ++i)
-      add_pair(CheckedPair::Kind::kObject, static_cast<int>(m), static_cast<int>(i), row);
-    for (const int b : d.body_partners[m]) add_pair(CheckedPair::Kind::kBody, static_cast<int>(m), b, row);
+    for (std::size_t i = 0; i < d.objects.size(); ++i) {
+      const auto oi = static_cast<int>(i);
+      if (apart_within_limits(CheckedPair::Kind::kObject, mi, oi, row)) {
+        apart_object.insert({mi, oi});
+        record_apart(element, d.objects[i]);
+      } else {
+        add_pair(CheckedPair::Kind::kObject, mi, oi, row);
+      }
+    }
+    for (const int b : d.body_partners[m]) {
+      if (apart_within_limits(CheckedPair::Kind::kBody, mi, b, row)) {
+        apart_body.insert({mi, b});
+        record_apart(element, d.body[static_cast<std::size_t>(b)]);
+      } else {
+        add_pair(CheckedPair::Kind::kBody, mi, b, row);
+      }
+    }
   }
   for (const int m : d.held_vs_moving) {
     const Element& link = d.moving[static_cast<std::size_t>(m)];
@@ -720,11 +822,25 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     const bool b_later = b.frame >= a.frame;
     const Element& later = b_later ? b : a;
     const Element& earlier = b_later ? a : b;
-    add_pair(CheckedPair::Kind::kMoving, i, j,
-             motion_row(later.frame, extent(later, later.offset), earlier.frame,
-                        {own_symmetric_frame(later, later.frame, later.offset),
-                         partner_symmetric_frame(earlier, earlier.frame, earlier.offset)}));
+    const Eigen::RowVectorXd row = motion_row(later.frame, extent(later, later.offset), earlier.frame,
+                                              {own_symmetric_frame(later, later.frame, later.offset),
+                                               partner_symmetric_frame(earlier, earlier.frame, earlier.offset)});
+    if (apart_within_limits(CheckedPair::Kind::kMoving, i, j, row)) {
+      apart_moving.insert({i, j});
+      record_apart(a, b);
+    } else {
+      add_pair(CheckedPair::Kind::kMoving, i, j, row);
+    }
   }
+  // The configuration queries skip the same pairs.
+  std::erase_if(d.moving_pairs, [&](const std::pair<int, int>& pair) { return apart_moving.count(pair) > 0; });
+  std::erase_if(d.body_pairs, [&](const std::pair<int, int>& pair) { return apart_body.count(pair) > 0; });
+  d.body_partners.assign(d.moving.size(), {});
+  for (const auto& [i, j] : d.body_pairs) d.body_partners[static_cast<std::size_t>(i)].push_back(j);
+  d.object_partners.assign(d.moving.size(), {});
+  for (std::size_t m = 0; m < d.moving.size(); ++m)
+    for (std::size_t i = 0; i < d.objects.size(); ++i)
+      if (!apart_object.count({static_cast<int>(m), static_cast<int>(i)})) d.object_partners[m].push_back(static_cast<int>(i));
   d.group_motion.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(robot_.dof()));
   for (std::size_t g = 0; g < rows.size(); ++g) {
     d.group_motion.row(static_cast<Eigen::Index>(g)) = rows[g];
@@ -844,8 +960,11 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
     pair(ws.held_bound, d.held, d.object_bound[i], d.objects[i], held_fcl, fixed(*d.object_fcl[i]));
   for (std::size_t m = 0; m < d.moving.size() && !done(); ++m)
-    for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
-      pair(ws.bounds[m], d.moving[m], d.object_bound[i], d.objects[i], moving_object(m), fixed(*d.object_fcl[i]));
+    for (const int i : d.object_partners[m]) {
+      if (done()) break;
+      const auto k = static_cast<std::size_t>(i);
+      pair(ws.bounds[m], d.moving[m], d.object_bound[k], d.objects[k], moving_object(m), fixed(*d.object_fcl[k]));
+    }
   if (!d.body.empty() && overlap(ws.held_bound, d.body_bounds))
     for (std::size_t b = 0; b < d.body.size() && !done(); ++b)
       pair(ws.held_bound, d.held, d.body_bound[b], d.body[b], held_fcl, fixed(*d.body_fcl[b]));

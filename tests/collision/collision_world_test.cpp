@@ -1,5 +1,8 @@
 #include "coactive/collision/collision_world.h"
 
+#include <set>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "coactive/collision/task_check.h"
@@ -147,6 +150,7 @@ void expect_bounds_change_no_verdict(const Scene& scene, int motions = 150) {
   const CollisionWorld fast(scene, robot);
   CollisionOptions reference_options;
   reference_options.bounding_volume_tests = false;
+  reference_options.certify_apart_pairs = false;
   const CollisionWorld reference(scene, robot, reference_options);
   auto fast_ws = fast.make_workspace();
   auto reference_ws = reference.make_workspace();
@@ -187,6 +191,65 @@ TEST(CollisionWorld, BoundingVolumeTestsChangeNoVerdictVendorMeshes) {
   scene.robot.model = (*dir / "pr2" / "pr2.urdf").string();
   scene.robot.urdf_path = scene.robot.model;
   expect_bounds_change_no_verdict(scene, 40);
+}
+
+TEST(CollisionWorld, PairsApartWithinTheLimitsArePairsThatNeverTouch) {
+  // The folding arm's first and last links touch once the arm folds (j2 and j3 turn them
+  // relative to each other). With j2 and j3 within 0.5 rad of straight, every point of link3
+  // lies more than 0.9 m from j1's axis and every point of link1 within 0.5 m of it: that pair
+  // is proven apart, and the verdicts stay those of testing every pair.
+  auto robot_with = [](double limit) {
+    std::string urdf = kFoldingArm;
+    for (const char* joint : {"j2", "j3"}) {
+      const std::size_t at = urdf.find(std::string("name=\"") + joint + "\"");
+      const std::size_t lower = urdf.find("lower=\"-3\" upper=\"3\"", at);
+      urdf.replace(lower, 20, "lower=\"" + std::to_string(-limit) + "\" upper=\"" + std::to_string(limit) + "\"");
+    }
+    RobotLoadOptions options;
+    options.source = "folding.urdf";
+    options.chain = ChainSpec{"mount", "tool"};
+    return RobotModel::from_urdf(urdf, options);
+  };
+  auto names = [](const CollisionWorld& world) {
+    std::set<std::pair<std::string, std::string>> out(world.apart_within_limits_pairs().begin(),
+                                                      world.apart_within_limits_pairs().end());
+    return out;
+  };
+  const std::pair<std::string, std::string> first_last{"link1[0]", "link3[0]"};
+  const Scene scene = folding_scene();
+  EXPECT_EQ(names(CollisionWorld(scene, folding_robot())).count(first_last), 0u);
+  const RobotModel narrow = robot_with(0.5);
+  const CollisionWorld world(scene, narrow);
+  EXPECT_EQ(names(world).count(first_last), 1u);
+  CollisionOptions every_pair;
+  every_pair.certify_apart_pairs = false;
+  const CollisionWorld reference(scene, narrow, every_pair);
+  EXPECT_TRUE(reference.apart_within_limits_pairs().empty());
+  auto ws = world.make_workspace();
+  auto reference_ws = reference.make_workspace();
+  Rng rng(5);
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::VectorXd q = narrow.random_configuration(rng);
+    for (const Contact& contact : reference.contacts(q, reference_ws))
+      EXPECT_FALSE(contact.first == first_last.first && contact.second == first_last.second) << k;
+    ASSERT_EQ(world.is_valid(q, ws), reference.is_valid(q, reference_ws)) << k;
+  }
+}
+
+TEST(CollisionWorld, Pr2ShoulderPairsAreProvenApart) {
+  // The pan link's discs and the upper arm's roll ring and link stay apart whatever the lift
+  // and roll joints do (docs/collision.md); the Baxter model has such pairs too.
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  std::set<std::pair<std::string, std::string>> apart(world.apart_within_limits_pairs().begin(),
+                                                      world.apart_within_limits_pairs().end());
+  EXPECT_EQ(apart.count({"r_shoulder_pan_link[1]", "r_upper_arm_roll_link[0]"}), 1u);
+  EXPECT_EQ(apart.count({"r_shoulder_pan_link[2]", "r_upper_arm_link[0]"}), 1u);
+  const Scene baxter_scene = builtin_scene("baxter-checkout");
+  const RobotModel baxter = RobotModel::load(baxter_scene.robot, baxter_scene.source);
+  const CollisionWorld baxter_world(baxter_scene, baxter);
+  EXPECT_FALSE(baxter_world.apart_within_limits_pairs().empty());
 }
 
 TEST(TaskCheck, StartInCollisionIsBadInput) {

@@ -30,6 +30,10 @@ struct CollisionOptions {
   /// before FCL's narrow phase and skip the pairs they separate. false: FCL decides every pair
   /// whose axis-aligned bounds overlap (the same verdicts, slower; the tests' reference).
   bool bounding_volume_tests = true;
+  /// Pairs whose motion depends on at most two joints and that are proven apart over those
+  /// joints' whole ranges (docs/collision.md, *Pairs apart within the limits*) are left out of
+  /// every query. false: every pair is tested (the same verdicts within the joint limits).
+  bool certify_apart_pairs = true;
 };
 
 /// Two things in contact deeper than the tolerance. Names are scene object names, robot
@@ -160,6 +164,10 @@ class CollisionWorld {
     return always_colliding_names_;
   }
 
+  /// Pairs (a moving link with another moving link, the static body or a scene object) left
+  /// out of every query because they are proven apart anywhere within the joint limits.
+  const std::vector<std::pair<std::string, std::string>>& apart_within_limits_pairs() const { return apart_names_; }
+
   /// World bounds of scene object `index`.
   const Eigen::AlignedBox3d& object_bounds(std::size_t index) const;
 
@@ -174,6 +182,7 @@ class CollisionWorld {
   CollisionOptions options_;
   std::unique_ptr<Data> data_;
   std::vector<std::pair<std::string, std::string>> always_colliding_names_;
+  std::vector<std::pair<std::string, std::string>> apart_names_;
 };
 
 }  // namespace coactive
