@@ -8,6 +8,7 @@
 #include <sstream>
 #include <set>
 #include <stdexcept>
+#include <tuple>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/narrowphase/collision.h>
@@ -375,6 +376,22 @@ struct CollisionWorld::Data {
   std::vector<CheckedPair> checked_pairs;
   std::vector<std::size_t> group_begin;
   Eigen::MatrixXd group_motion;
+  // Per group whose pairs are one element (`element`: -1 the held object, else a moving
+  // element) against scene objects or the static body: the joints that move the element, from
+  // the tool end to the base, for the configuration-aware bound of segment checks.
+  struct Lever {
+    int frame;             // chain frame of the joint
+    Eigen::Index joint;    // its index
+    double reach;          // the group's row entry: the farthest the element gets from the joint's axis
+    bool prismatic;
+    Eigen::Vector3d axis;  // unit axis in the frame
+  };
+  struct WorldAnchor {
+    bool anchored = false;
+    int element = -1;
+    std::vector<Lever> levers;
+  };
+  std::vector<WorldAnchor> group_anchor;
   std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;
 
   std::shared_ptr<const TriangleMesh> mesh_for(const Shape& shape) {
@@ -427,6 +444,7 @@ struct CollisionWorkspace::Impl {
     std::vector<Bound> bounds;
     Pose held_pose = Pose::Identity();
     Bound held_bound;
+    std::vector<Pose> frames;          // chain frames, at a segment's ends
     std::vector<double> clearance;     // per checked pair, a lower bound of its distance
     std::vector<signed char> level;  // of that bound: -1 inherited, 0 bounding spheres, 1 boxes and capsules,
                                      // 2 exact projections of round shapes, 3 FCL
@@ -688,14 +706,21 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   };
   const Extent held_extent = extent(d.held, scene_.manipulated.grasp);
   // Groups by motion bound, in order of first appearance.
+  // A group's key is its row, and for pairs against the world (scene objects, static body)
+  // also the element, so that such a group follows one element.
   std::map<std::vector<double>, std::size_t> group_of;
   std::vector<Eigen::RowVectorXd> rows;
   std::vector<std::vector<CheckedPair>> grouped;
+  std::vector<std::pair<bool, int>> group_element;  // (against the world, element)
   auto add_pair = [&](CheckedPair::Kind kind, int first, int second, const Eigen::RowVectorXd& row) {
-    const auto [at, inserted] = group_of.try_emplace(std::vector<double>(row.data(), row.data() + row.size()), rows.size());
+    const bool world = kind != CheckedPair::Kind::kMoving;
+    std::vector<double> key(row.data(), row.data() + row.size());
+    key.push_back(world ? static_cast<double>(first) : -2.0);
+    const auto [at, inserted] = group_of.try_emplace(std::move(key), rows.size());
     if (inserted) {
       rows.push_back(row);
       grouped.emplace_back();
+      group_element.emplace_back(world, first);
     }
     grouped[at->second].push_back({kind, first, second});
   };
@@ -842,7 +867,19 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     for (std::size_t i = 0; i < d.objects.size(); ++i)
       if (!apart_object.count({static_cast<int>(m), static_cast<int>(i)})) d.object_partners[m].push_back(static_cast<int>(i));
   d.group_motion.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(robot_.dof()));
+  d.group_anchor.resize(rows.size());
   for (std::size_t g = 0; g < rows.size(); ++g) {
+    Data::WorldAnchor& anchor = d.group_anchor[g];
+    std::tie(anchor.anchored, anchor.element) = group_element[g];
+    if (anchor.anchored) {
+      const int top = anchor.element < 0 ? tool : d.moving[static_cast<std::size_t>(anchor.element)].frame;
+      for (int i = top; i > 0; --i) {
+        const ChainFrame& chain = frames[static_cast<std::size_t>(i)];
+        if (chain.joint < 0 || rows[g][chain.joint] <= 0.0) continue;
+        const bool prismatic = robot_.joints()[static_cast<std::size_t>(chain.joint)].type == JointType::kPrismatic;
+        anchor.levers.push_back({i, chain.joint, rows[g][chain.joint], prismatic, chain.axis.normalized()});
+      }
+    }
     d.group_motion.row(static_cast<Eigen::Index>(g)) = rows[g];
     d.group_begin.push_back(d.checked_pairs.size());
     d.checked_pairs.insert(d.checked_pairs.end(), grouped[g].begin(), grouped[g].end());
@@ -1072,6 +1109,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     take(node.bounds, ws.bounds);
     node.held_pose = ws.held_pose;
     node.held_bound = ws.held_bound;
+    if (segment_end) node.frames = ws.frames;
     if (segment_end) {
       // A segment end: `measure` sets the clearances and levels of a group before they are read.
       node.clearance.resize(pairs);
@@ -1188,18 +1226,53 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
   const Eigen::VectorXd step = (ws.nodes[1].q - ws.nodes[0].q).cwiseAbs();
   const Eigen::VectorXd motion = d.group_motion * step;
   const double joint_step = step.size() == 0 ? 0.0 : step.maxCoeff();
+  // For a group of one element against the world, a bound that uses the configurations at the
+  // ends: along the segment, the element's distance from the axis of joint j stays within the
+  // distal joints' motion bound of its values at the ends, so each joint's factor is at most
+  // the mean of the two distances (bounding sphere: centre's distance plus radius) plus half
+  // the distal motion, and never above the row's entry (docs/collision.md, *Motion bounds*).
+  auto anchored_motion = [&](const Data::WorldAnchor& anchor) {
+    const Node& a = ws.nodes[0];
+    const Node& b = ws.nodes[1];
+    const Bound& at_a = anchor.element < 0 ? a.held_bound : a.bounds[static_cast<std::size_t>(anchor.element)];
+    const Bound& at_b = anchor.element < 0 ? b.held_bound : b.bounds[static_cast<std::size_t>(anchor.element)];
+    auto from_axis_at = [](const Node& node, const Data::Lever& lever, const Bound& bound) {
+      const Pose& frame = node.frames[static_cast<std::size_t>(lever.frame)];
+      const Eigen::Vector3d u = frame.linear() * lever.axis;
+      const Eigen::Vector3d r = bound.centre - frame.translation();
+      return (r - r.dot(u) * u).norm() + bound.radius;
+    };
+    double moved = 0.0, distal = 0.0;  // distal: the motion bound of the joints after the current one
+    for (const Data::Lever& lever : anchor.levers) {
+      const double dq = step[lever.joint];
+      if (dq == 0.0) continue;
+      double factor = lever.reach;
+      if (!lever.prismatic) {
+        const double ra = from_axis_at(a, lever, at_a), rb = from_axis_at(b, lever, at_b);
+        factor = std::min({lever.reach, 0.5 * (ra + rb + distal), ra + distal, rb + distal});
+      }
+      moved += dq * factor;
+      distal += dq * lever.reach;
+    }
+    return moved;
+  };
   auto& active = ws.active;        // pair indices
   auto& active_motion = ws.active_motion;  // their motion bound over the whole segment
   active.clear();
   active_motion.clear();
   for (std::size_t g = 0; g < group_count; ++g) {
-    const double moved = motion[static_cast<Eigen::Index>(g)];
+    double moved = motion[static_cast<Eigen::Index>(g)];
     Node& a = ws.nodes[0];
     Node& b = ws.nodes[1];
     // A pair that cannot move relative to itself keeps the distance it has at the (valid) ends;
     // one moving no more than the resolutions allow needs no certificate either.
     if (moved <= 0.0 || (joint_step <= max_joint_step && moved <= max_relative_motion)) continue;
     if (a.group_clearance[g] + b.group_clearance[g] > moved) continue;
+    if (d.group_anchor[g].anchored) {
+      moved = std::min(moved, anchored_motion(d.group_anchor[g]));
+      if (joint_step <= max_joint_step && moved <= max_relative_motion) continue;
+      if (a.group_clearance[g] + b.group_clearance[g] > moved) continue;
+    }
     if (!a.group_measured[g]) measure(0);
     if (!b.group_measured[g]) measure(1);
     if (a.group_clearance[g] + b.group_clearance[g] > moved) continue;
