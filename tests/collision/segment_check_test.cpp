@@ -107,6 +107,68 @@ TEST(SegmentCheck, NearMissIsValidAndFreeMotionIsCertifiedWithFewConfigurations)
   EXPECT_EQ(open_ws.segment_counters().configurations, counters.configurations + 1);
 }
 
+TEST(SegmentCheck, AFoldedArmIsBoundedByItsReachAtTheEnds) {
+  // Two links of 0.6 m turning about z on a mount 1 m up; the held ball (radius 3 cm) 0.63 m
+  // out from the elbow. Folded at 2.8 rad, the ball circles the shoulder axis 0.211 m out. The
+  // shoulder turns by 0.3 rad past a bead (radius 1 cm) 0.291 m out, at the ball's angle in
+  // the middle of the turn: the ball is 4.8 cm clear at each end and 4 cm at the closest pass.
+  // The shoulder's lever arm over all configurations (the arm stretched, 1.26 m to the ball's
+  // far side) bounds the ball's motion by 0.38 m, more than the 9.6 cm of the two clearances;
+  // at the ends the ball's bounding sphere reaches 0.241 m from the axis, and the elbow does not
+  // move, so its motion is at most 7.2 cm: the segment is certified from its ends alone.
+  const char* urdf = R"(<?xml version="1.0"?>
+<robot name="folded">
+  <link name="root"/>
+  <link name="mount"/>
+  <link name="upper"><collision><origin xyz="0.3 0 0"/><geometry><box size="0.5 0.04 0.04"/></geometry></collision></link>
+  <link name="fore"><collision><origin xyz="0.3 0 0"/><geometry><box size="0.5 0.04 0.04"/></geometry></collision></link>
+  <link name="tool"/>
+  <joint name="mount_joint" type="fixed"><parent link="root"/><child link="mount"/><origin xyz="0 0 1"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="mount"/><child link="upper"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0.6 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool_joint" type="fixed"><parent link="fore"/><child link="tool"/><origin xyz="0.6 0 0"/></joint>
+</robot>)";
+  const RobotModel robot = arm(urdf, "folded.urdf");
+  Scene scene;
+  scene.name = "folded";
+  scene.source = "folded.json";
+  scene.manipulated.name = "ball";
+  scene.manipulated.shape = Sphere{kBallRadius};
+  scene.manipulated.grasp = at(0.03, 0, 0);
+  const double elbow = 2.8;
+  const Eigen::Vector2d ball(0.6 + 0.63 * std::cos(elbow), 0.63 * std::sin(elbow));  // shoulder at 0
+  const double ball_angle = std::atan2(ball.y(), ball.x());
+  SceneObject bead;
+  bead.name = "bead";
+  bead.shape = Sphere{0.01};
+  bead.pose = at(0.291 * std::cos(ball_angle), 0.291 * std::sin(ball_angle), 1.0);
+  scene.objects.push_back(bead);
+  const CollisionWorld world(scene, robot);
+  auto ws = world.make_workspace();
+  Eigen::VectorXd from(2), to(2);
+  from << -0.15, elbow;
+  to << 0.15, elbow;
+  // The closed-form pass: 0.211 and 0.291 m from the axis, 0.15 rad apart at the ends.
+  const double r = ball.norm();
+  EXPECT_NEAR(r, 0.211, 5e-4);
+  const double end_gap = std::sqrt(r * r + 0.291 * 0.291 - 2 * r * 0.291 * std::cos(0.15)) - kBallRadius - 0.01;
+  EXPECT_NEAR(end_gap, 0.048, 5e-4);
+  EXPECT_GT(2 * end_gap, 0.3 * (r + kBallRadius));
+  EXPECT_TRUE(world.segment_is_valid(from, to, 0.01, 0.002, ws));
+  EXPECT_EQ(ws.segment_counters().configurations, 2u);
+  EXPECT_EQ(ws.segment_counters().distance_queries, 0u);
+  for (int k = 0; k <= 300; ++k) EXPECT_TRUE(world.is_valid(from + (k / 300.0) * (to - from), ws)) << k;
+  // Moved 4.5 cm closer, the bead is hit at the middle of the turn: found, not certified.
+  scene.objects[0].pose = at(0.246 * std::cos(ball_angle), 0.246 * std::sin(ball_angle), 1.0);
+  const CollisionWorld closer(scene, robot);
+  auto closer_ws = closer.make_workspace();
+  ASSERT_TRUE(closer.is_valid(from, closer_ws));
+  ASSERT_TRUE(closer.is_valid(to, closer_ws));
+  EXPECT_FALSE(closer.segment_is_valid(from, to, 0.01, 0.002, closer_ws));
+}
+
 TEST(SegmentCheck, InvalidEndsAndLimits) {
   const RobotModel robot = sweep_robot();
   const CollisionWorld world(sweep_scene(-0.005), robot);
