@@ -876,9 +876,11 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
       for (std::size_t k = 0; k < wave; ++k) {
         Attempt& attempt = results[k];
         if (!tally(report, attempt)) continue;
+        // The attempt has been compared with the trajectories its round saw; the rest are the
+        // round's own.
         bool distinct = true;
-        for (const Trajectory& other : accepted)
-          distinct = distinct && object_path_distance(attempt.trajectory, other) >= options.diversity.min_separation;
+        for (std::size_t i = visible; i < accepted.size() && distinct; ++i)
+          distinct = object_path_distance(attempt.trajectory, accepted[i]) >= options.diversity.min_separation;
         if (!distinct) {
           ++report.duplicates;
           continue;
