@@ -369,6 +369,21 @@ struct CollisionWorld::Data {
   Bound body_bounds;                                 // its lo and hi: the union of the static body's boxes
   std::vector<std::vector<int>> body_partners;       // per moving element, the body elements to check
   std::vector<std::vector<int>> object_partners;     // per moving element, the scene objects to check
+  // Moving elements by chain frame, with a box in the frame holding all of them: a
+  // configuration query tests a frame's box first and places its elements only when needed.
+  struct FrameGroup {
+    int frame = 0;
+    std::vector<int> elements;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
+  };
+  std::vector<FrameGroup> frame_groups;
+  std::vector<int> frame_group_of;  // per moving element
+  // The moving pairs by the frame groups of their elements.
+  struct GroupPairs {
+    int first = 0, second = 0;
+    std::vector<std::pair<int, int>> pairs;
+  };
+  std::vector<GroupPairs> group_pairs;
   // Every checked pair once (the pairs check() tests), for certified segment checks, in
   // groups of pairs that share their motion bound: row g of group_motion bounds how far the
   // elements of group g's pairs move relative to each other per unit of each joint's step
@@ -431,6 +446,12 @@ struct CollisionWorkspace::Impl {
   std::vector<Pose> poses;
   std::vector<Bound> bounds;
   std::vector<char> placed;
+  std::vector<char> bounded;  // per moving element: poses and bounds hold this query's
+  struct Box {
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<Box> group_boxes;  // per frame group
+  std::vector<char> object_near;  // per frame group and scene object: their boxes overlap
   Pose held_pose = Pose::Identity();
   Bound held_bound;
   bool held_placed = false;
@@ -866,6 +887,36 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   for (std::size_t m = 0; m < d.moving.size(); ++m)
     for (std::size_t i = 0; i < d.objects.size(); ++i)
       if (!apart_object.count({static_cast<int>(m), static_cast<int>(i)})) d.object_partners[m].push_back(static_cast<int>(i));
+  std::map<int, std::size_t> group_at_frame;
+  d.frame_group_of.assign(d.moving.size(), 0);
+  for (std::size_t m = 0; m < d.moving.size(); ++m) {
+    const Element& element = d.moving[m];
+    const auto [at, inserted] = group_at_frame.try_emplace(element.frame, d.frame_groups.size());
+    if (inserted) {
+      d.frame_groups.emplace_back();
+      d.frame_groups.back().frame = element.frame;
+    }
+    d.frame_group_of[m] = static_cast<int>(at->second);
+    d.frame_groups[at->second].elements.push_back(static_cast<int>(m));
+  }
+  for (Data::FrameGroup& group : d.frame_groups) {
+    Eigen::AlignedBox3d box;
+    for (const int m : group.elements) {
+      const Element& element = d.moving[static_cast<std::size_t>(m)];
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d sign((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, (corner & 4) ? 1.0 : -1.0);
+        box.extend(element.offset * (element.box_centre + sign.cwiseProduct(element.box_half)));
+      }
+    }
+    group.centre = box.center();
+    group.half = 0.5 * box.sizes();
+  }
+  // In the order of the groups' indices, so that the order of the tests (and of the contacts
+  // reported) does not depend on which pairs were left out.
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> pairs_of_groups;
+  for (const auto& [i, j] : d.moving_pairs)
+    pairs_of_groups[{d.frame_group_of[static_cast<std::size_t>(i)], d.frame_group_of[static_cast<std::size_t>(j)]}].emplace_back(i, j);
+  for (auto& [groups, pairs] : pairs_of_groups) d.group_pairs.push_back({groups.first, groups.second, std::move(pairs)});
   d.group_motion.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(robot_.dof()));
   d.group_anchor.resize(rows.size());
   for (std::size_t g = 0; g < rows.size(); ++g) {
@@ -913,6 +964,9 @@ CollisionWorkspace CollisionWorld::make_workspace() const {
   impl->poses.resize(data_->moving.size(), Pose::Identity());
   impl->bounds.resize(data_->moving.size());
   impl->placed.resize(data_->moving.size(), 0);
+  impl->bounded.resize(data_->moving.size(), 0);
+  impl->group_boxes.resize(data_->frame_groups.size());
+  impl->object_near.resize(data_->frame_groups.size() * data_->objects.size(), 0);
   return CollisionWorkspace(std::move(impl));
 }
 
@@ -955,15 +1009,32 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   bool hit = false;
   auto done = [&] { return hit && contacts == nullptr; };
 
-  // Bounds first; an FCL object gets its transform only when one of its pairs needs FCL.
-  for (std::size_t m = 0; m < d.moving.size(); ++m) {
-    ws.poses[m] = ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset;
-    place(d.moving[m], ws.poses[m], ws.bounds[m]);
-    ws.placed[m] = 0;
+  // Bounds first: each frame group's box, then an element's own bound only when its group's box
+  // meets something; an FCL object gets its transform only when one of its pairs needs FCL.
+  for (std::size_t g = 0; g < d.frame_groups.size(); ++g) {
+    const Data::FrameGroup& group = d.frame_groups[g];
+    const Pose& frame = ws.frames[static_cast<std::size_t>(group.frame)];
+    const Eigen::Vector3d centre = frame * group.centre;
+    const Eigen::Vector3d extent = frame.linear().cwiseAbs() * group.half;
+    ws.group_boxes[g] = {centre - extent, centre + extent};
   }
+  std::fill(ws.bounded.begin(), ws.bounded.end(), 0);
+  std::fill(ws.placed.begin(), ws.placed.end(), 0);
   ws.held_pose = held_pose(ws.frames.back());
   place(d.held, ws.held_pose, ws.held_bound);
   ws.held_placed = false;
+  auto bound_of = [&](std::size_t m) -> const Bound& {
+    if (!ws.bounded[m]) {
+      ws.poses[m] = ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset;
+      place(d.moving[m], ws.poses[m], ws.bounds[m]);
+      ws.bounded[m] = 1;
+    }
+    return ws.bounds[m];
+  };
+  auto boxes_meet = [](const auto& a, const auto& b) {
+    return a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] && a.lo[2] <= b.hi[2] &&
+           b.lo[2] <= a.hi[2];
+  };
   auto moving_fcl = [&](std::size_t m) -> const fcl::CollisionObjectd& {
     if (!ws.placed[m]) {
       ws.moving[m]->setTransform(to_fcl(ws.poses[m]));
@@ -996,27 +1067,42 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   // The held object, then each moving element, against the scene objects.
   for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
     pair(ws.held_bound, d.held, d.object_bound[i], d.objects[i], held_fcl, fixed(*d.object_fcl[i]));
-  for (std::size_t m = 0; m < d.moving.size() && !done(); ++m)
+  const std::size_t object_count = d.objects.size();
+  for (std::size_t g = 0; g < d.frame_groups.size(); ++g)
+    for (std::size_t i = 0; i < object_count; ++i)
+      ws.object_near[g * object_count + i] = boxes_meet(ws.group_boxes[g], d.object_bound[i]) ? 1 : 0;
+  for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) {
+    const char* near = &ws.object_near[static_cast<std::size_t>(d.frame_group_of[m]) * object_count];
     for (const int i : d.object_partners[m]) {
       if (done()) break;
       const auto k = static_cast<std::size_t>(i);
-      pair(ws.bounds[m], d.moving[m], d.object_bound[k], d.objects[k], moving_object(m), fixed(*d.object_fcl[k]));
+      if (!near[k]) continue;
+      pair(bound_of(m), d.moving[m], d.object_bound[k], d.objects[k], moving_object(m), fixed(*d.object_fcl[k]));
     }
+  }
   if (!d.body.empty() && overlap(ws.held_bound, d.body_bounds))
     for (std::size_t b = 0; b < d.body.size() && !done(); ++b)
       pair(ws.held_bound, d.held, d.body_bound[b], d.body[b], held_fcl, fixed(*d.body_fcl[b]));
   for (const int m : d.held_vs_moving) {
     if (done()) break;
     const auto k = static_cast<std::size_t>(m);
-    pair(ws.held_bound, d.held, ws.bounds[k], d.moving[k], held_fcl, moving_object(k));
+    if (!boxes_meet(ws.held_bound, ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[k])])) continue;
+    pair(ws.held_bound, d.held, bound_of(k), d.moving[k], held_fcl, moving_object(k));
   }
-  for (const auto& [i, j] : d.moving_pairs) {
+  for (const Data::GroupPairs& group : d.group_pairs) {
     if (done()) break;
-    const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-    pair(ws.bounds[a], d.moving[a], ws.bounds[b], d.moving[b], moving_object(a), moving_object(b));
+    if (!boxes_meet(ws.group_boxes[static_cast<std::size_t>(group.first)], ws.group_boxes[static_cast<std::size_t>(group.second)]))
+      continue;
+    for (const auto& [i, j] : group.pairs) {
+      if (done()) break;
+      const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+      pair(bound_of(a), d.moving[a], bound_of(b), d.moving[b], moving_object(a), moving_object(b));
+    }
   }
   for (std::size_t i = 0; i < d.moving.size() && !done(); ++i) {
-    if (d.body_partners[i].empty() || !overlap(ws.bounds[i], d.body_bounds)) continue;
+    if (d.body_partners[i].empty() || !boxes_meet(ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[i])], d.body_bounds) ||
+        !overlap(bound_of(i), d.body_bounds))
+      continue;
     for (const int j : d.body_partners[i]) {
       if (done()) break;
       const auto b = static_cast<std::size_t>(j);
@@ -1100,6 +1186,13 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
   auto evaluate = [&](std::size_t slot, const Eigen::VectorXd& q, std::size_t pairs, bool segment_end) {
     ++ws.counters.configurations;
     if (!is_valid(q, workspace)) return false;
+    // The query placed only the elements it needed; the clearances need every one.
+    for (std::size_t m = 0; m < d.moving.size(); ++m) {
+      if (ws.bounded[m]) continue;
+      ws.poses[m] = ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset;
+      place(d.moving[m], ws.poses[m], ws.bounds[m]);
+      ws.bounded[m] = 1;
+    }
     if (ws.nodes.size() <= slot) ws.nodes.resize(slot + 1);
     Node& node = ws.nodes[slot];
     node.q = q;
