@@ -384,6 +384,17 @@ struct CollisionWorld::Data {
     std::vector<std::pair<int, int>> pairs;
   };
   std::vector<GroupPairs> group_pairs;
+  // The static body in spatial clusters of at most four elements, each with the box holding
+  // them; per moving element, its body partners by cluster.
+  struct BodyCluster {
+    Eigen::Vector3d lo, hi;
+  };
+  std::vector<BodyCluster> body_clusters;
+  struct ClusterPartners {
+    int cluster = 0;
+    std::vector<int> elements;
+  };
+  std::vector<std::vector<ClusterPartners>> body_partners_by_cluster;  // per moving element
   // Every checked pair once (the pairs check() tests), for certified segment checks, in
   // groups of pairs that share their motion bound: row g of group_motion bounds how far the
   // elements of group g's pairs move relative to each other per unit of each joint's step
@@ -911,6 +922,45 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     group.centre = box.center();
     group.half = 0.5 * box.sizes();
   }
+  // Body clusters: halve the body's elements at the median of their centres along the longest
+  // side of the centres' box until at most four are left.
+  std::vector<int> cluster_of(d.body.size(), 0);
+  {
+    std::vector<std::vector<int>> pending(1);
+    for (std::size_t b = 0; b < d.body.size(); ++b) pending[0].push_back(static_cast<int>(b));
+    while (!pending.empty()) {
+      std::vector<int> members = std::move(pending.back());
+      pending.pop_back();
+      if (members.empty()) continue;
+      if (members.size() <= 4) {
+        Data::BodyCluster cluster{d.body_bound[static_cast<std::size_t>(members[0])].lo, d.body_bound[static_cast<std::size_t>(members[0])].hi};
+        for (const int b : members) {
+          cluster.lo = cluster.lo.cwiseMin(d.body_bound[static_cast<std::size_t>(b)].lo);
+          cluster.hi = cluster.hi.cwiseMax(d.body_bound[static_cast<std::size_t>(b)].hi);
+          cluster_of[static_cast<std::size_t>(b)] = static_cast<int>(d.body_clusters.size());
+        }
+        d.body_clusters.push_back(cluster);
+        continue;
+      }
+      Eigen::AlignedBox3d centres;
+      for (const int b : members) centres.extend(d.body_bound[static_cast<std::size_t>(b)].centre);
+      Eigen::Index axis = 0;
+      centres.sizes().maxCoeff(&axis);
+      std::sort(members.begin(), members.end(), [&](int x, int y) {
+        const double cx = d.body_bound[static_cast<std::size_t>(x)].centre[axis], cy = d.body_bound[static_cast<std::size_t>(y)].centre[axis];
+        return cx < cy || (cx == cy && x < y);
+      });
+      const auto half = static_cast<std::ptrdiff_t>(members.size() / 2);
+      pending.emplace_back(members.begin() + half, members.end());
+      pending.emplace_back(members.begin(), members.begin() + half);
+    }
+  }
+  d.body_partners_by_cluster.assign(d.moving.size(), {});
+  for (std::size_t m = 0; m < d.moving.size(); ++m) {
+    std::map<int, std::vector<int>> by_cluster;
+    for (const int b : d.body_partners[m]) by_cluster[cluster_of[static_cast<std::size_t>(b)]].push_back(b);
+    for (auto& [cluster, elements] : by_cluster) d.body_partners_by_cluster[m].push_back({cluster, std::move(elements)});
+  }
   // In the order of the groups' indices, so that the order of the tests (and of the contacts
   // reported) does not depend on which pairs were left out.
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> pairs_of_groups;
@@ -1103,10 +1153,14 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
     if (d.body_partners[i].empty() || !boxes_meet(ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[i])], d.body_bounds) ||
         !overlap(bound_of(i), d.body_bounds))
       continue;
-    for (const int j : d.body_partners[i]) {
+    for (const Data::ClusterPartners& partners : d.body_partners_by_cluster[i]) {
       if (done()) break;
-      const auto b = static_cast<std::size_t>(j);
-      pair(ws.bounds[i], d.moving[i], d.body_bound[b], d.body[b], moving_object(i), fixed(*d.body_fcl[b]));
+      if (!boxes_meet(ws.bounds[i], d.body_clusters[static_cast<std::size_t>(partners.cluster)])) continue;
+      for (const int j : partners.elements) {
+        if (done()) break;
+        const auto b = static_cast<std::size_t>(j);
+        pair(ws.bounds[i], d.moving[i], d.body_bound[b], d.body[b], moving_object(i), fixed(*d.body_fcl[b]));
+      }
     }
   }
   return hit;
