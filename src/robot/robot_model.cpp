@@ -338,6 +338,8 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
     }
     model.frames_.push_back(frame);
     model.coordinate_axis_.push_back(static_cast<signed char>(coordinate_axis(frame.axis)));
+    model.origin_turns_.push_back(frame.origin.linear() == Eigen::Matrix3d::Identity() ? 0 : 1);
+    model.origin_moves_.push_back(frame.origin.translation() == Eigen::Vector3d::Zero() ? 0 : 1);
   }
   if (model.joints_.empty())
     throw InputError(options.spec_source, spec_field(options, "chain"),
@@ -535,8 +537,16 @@ void RobotModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Pose>&
     const ChainFrame& frame = frames_[i];
     const Pose& parent = frames[i - 1];
     Pose& pose = frames[i];
-    pose.translation() = parent.linear() * frame.origin.translation() + parent.translation();
-    pose.linear() = parent.linear() * frame.origin.linear();
+    // Products with an identity rotation or a zero translation (most URDF origins have one)
+    // are skipped; the results are the same to the bit.
+    if (origin_moves_[i])
+      pose.translation() = parent.linear() * frame.origin.translation() + parent.translation();
+    else
+      pose.translation() = parent.translation();
+    if (origin_turns_[i])
+      pose.linear() = parent.linear() * frame.origin.linear();
+    else
+      pose.linear() = parent.linear();
     if (frame.joint >= 0) {
       const double value = q[frame.joint];
       if (joints_[static_cast<std::size_t>(frame.joint)].type == JointType::kPrismatic)

@@ -139,6 +139,8 @@ class RobotModel {
   std::vector<ChainJoint> joints_;
   std::vector<ChainFrame> frames_;
   std::vector<signed char> coordinate_axis_;  // per frame: k when its joint's axis is exactly +-e_k, else -1
+  std::vector<char> origin_turns_;            // per frame: its origin's rotation is not exactly the identity
+  std::vector<char> origin_moves_;            // per frame: its origin's translation is not exactly zero
   std::vector<LinkCollision> collisions_;
   std::map<std::string, double> locked_;
   Pose base_pose_ = Pose::Identity();
