@@ -5,6 +5,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <queue>
 #include <sstream>
 #include <set>
 #include <stdexcept>
@@ -760,15 +761,16 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
   // cannot touch anywhere within the joint limits are left out of every query
   // (docs/collision.md, *Pairs apart within the limits*). A pair qualifies when its motion
   // bound `row` involves at most two joints and neither shape is a mesh: the box of those
-  // joints' ranges is cut into cells, each proven free when the pair's distance at the cell's
-  // centre exceeds the most its elements can move relative to each other within the cell.
+  // joints' ranges is cut into cells, each proven free when a lower bound of the pair's
+  // distance at the cell's centre exceeds the most its elements can move relative to each
+  // other within the cell.
   CollisionWorkspace scratch = make_workspace();
   Eigen::VectorXd rest = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(robot_.dof()));
   for (std::size_t j = 0; j < robot_.dof(); ++j)
     rest[static_cast<Eigen::Index>(j)] = std::clamp(0.0, robot_.joints()[j].lower, robot_.joints()[j].upper);
   auto apart_within_limits = [&](CheckedPair::Kind kind, int first, int second, const Eigen::RowVectorXd& row) {
     constexpr std::size_t kMaxJoints = 2;
-    constexpr int kMaxCells = 4096;
+    constexpr int kMaxCells = 1024;
     constexpr double kMargin = 1e-6;  // below FCL's distance, for its GJK tolerance
     if (!options_.certify_apart_pairs) return false;
     const Element& a = d.moving[static_cast<std::size_t>(first)];
@@ -799,12 +801,20 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     const fcl::CollisionObjectd* fcl_b = kind == CheckedPair::Kind::kMoving ? ws.moving[static_cast<std::size_t>(second)].get()
                                          : kind == CheckedPair::Kind::kBody ? d.body_fcl[static_cast<std::size_t>(second)].get()
                                                                             : d.object_fcl[static_cast<std::size_t>(second)].get();
-    std::vector<Cell> cells{whole};
+    // Best first: the cell whose parent came nearest to touching is tested first, so that a
+    // pair that can touch is found in a few cells.
+    struct Pending {
+      double margin;  // the parent's distance less its reach
+      Cell cell;
+      bool operator<(const Pending& other) const { return margin > other.margin; }
+    };
+    std::priority_queue<Pending> cells;
+    cells.push({0.0, whole});
     Eigen::VectorXd q = rest;
     for (int tested = 0; !cells.empty(); ++tested) {
       if (tested == kMaxCells) return false;
-      const Cell cell = cells.back();
-      cells.pop_back();
+      const Cell cell = cells.top().cell;
+      cells.pop();
       double reach = 0.0;  // how far the elements can move relative to each other within the cell
       std::size_t widest = 0;
       for (std::size_t k = 0; k < joints.size(); ++k) {
@@ -822,7 +832,9 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
       double gap = bound_gap(bound_a, bound_b, reach);
       if (gap <= reach && a.round && b.round) gap = std::max(gap, capsule_gap(a, pose_a, b, pose_b));
       if (gap <= reach && (a.round || b.round)) gap = std::max(gap, support_gap(a, bound_a, b, bound_b, reach));
-      if (gap <= reach) {
+      // FCL's distance only when the bounds cannot tell the shapes apart at all: a cell the
+      // bounds leave short of its reach is cheaper to halve.
+      if (gap <= 0.0) {
         fcl_a->setTransform(to_fcl(pose_a));
         if (kind == CheckedPair::Kind::kMoving) ws.moving[static_cast<std::size_t>(second)]->setTransform(to_fcl(pose_b));
         gap = separation(*fcl_a, *fcl_b) - kMargin;
@@ -834,8 +846,8 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
       low.half[w] = high.half[w] = 0.5 * cell.half[w];
       low.centre[w] -= low.half[w];
       high.centre[w] += high.half[w];
-      cells.push_back(high);
-      cells.push_back(low);
+      cells.push({gap - reach, low});
+      cells.push({gap - reach, high});
     }
     return true;
   };
