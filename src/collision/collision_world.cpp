@@ -452,9 +452,10 @@ struct CollisionWorkspace::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> moving;
   std::unique_ptr<fcl::CollisionObjectd> held;
   // Configuration queries: world poses and bounds of the moving elements and the held object;
-  // the FCL objects get their transforms only when a pair reaches the narrow phase. Only
-  // `check` reads `poses` and `bounds`, after writing every entry: the segment check takes
-  // them over after each query and leaves other vectors of the same size in their place.
+  // the FCL objects get their transforms only when a pair reaches the narrow phase. `check`
+  // writes an entry of `poses` and `bounds` (and sets `bounded`) before it reads it, and only
+  // `check` and the segment check read them: the segment check completes every entry after a
+  // query, takes them over and leaves other vectors of the same size in their place.
   std::vector<Pose> poses;
   std::vector<Bound> bounds;
   std::vector<char> placed;
@@ -1093,9 +1094,12 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
     }
     return ws.bounds[m];
   };
-  auto boxes_meet = [](const auto& a, const auto& b) {
-    return a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] && a.lo[2] <= b.hi[2] &&
-           b.lo[2] <= a.hi[2];
+  // The frame boxes and body clusters only skip pairs whose own bounds cannot overlap; with
+  // the bounding-volume tests off (the reference) every pair is tested on its own bounds.
+  const bool prefilter = options_.bounding_volume_tests;
+  auto boxes_meet = [prefilter](const auto& a, const auto& b) {
+    return !prefilter || (a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] &&
+                          a.lo[2] <= b.hi[2] && b.lo[2] <= a.hi[2]);
   };
   auto moving_fcl = [&](std::size_t m) -> const fcl::CollisionObjectd& {
     if (!ws.placed[m]) {
@@ -1134,7 +1138,7 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
     for (std::size_t i = 0; i < object_count; ++i)
       ws.object_near[g * object_count + i] = boxes_meet(ws.group_boxes[g], d.object_bound[i]) ? 1 : 0;
   for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) {
-    const char* near = &ws.object_near[static_cast<std::size_t>(d.frame_group_of[m]) * object_count];
+    const char* near = ws.object_near.data() + static_cast<std::size_t>(d.frame_group_of[m]) * object_count;
     for (const int i : d.object_partners[m]) {
       if (done()) break;
       const auto k = static_cast<std::size_t>(i);
@@ -1262,8 +1266,8 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     if (ws.nodes.size() <= slot) ws.nodes.resize(slot + 1);
     Node& node = ws.nodes[slot];
     node.q = q;
-    // The query's poses and bounds are taken over (the next query overwrites every entry of
-    // the workspace's vectors, so the node's old ones can go there).
+    // The query's poses and bounds are taken over (the next query writes an entry before it
+    // reads it, so the node's old ones can go there).
     take(node.poses, ws.poses);
     take(node.bounds, ws.bounds);
     node.held_pose = ws.held_pose;

@@ -538,7 +538,7 @@ void RobotModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Pose>&
     const Pose& parent = frames[i - 1];
     Pose& pose = frames[i];
     // Products with an identity rotation or a zero translation (most URDF origins have one)
-    // are skipped; the results are the same to the bit.
+    // are skipped; the results are the same values (an exact zero may keep its sign).
     if (origin_moves_[i])
       pose.translation() = parent.linear() * frame.origin.translation() + parent.translation();
     else

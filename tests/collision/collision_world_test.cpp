@@ -218,6 +218,21 @@ TEST(CollisionWorld, PairsApartWithinTheLimitsArePairsThatNeverTouch) {
   const std::pair<std::string, std::string> first_last{"link1[0]", "link3[0]"};
   const Scene scene = folding_scene();
   EXPECT_EQ(names(CollisionWorld(scene, folding_robot())).count(first_last), 0u);
+  // With the full limits the pair does touch: FCL alone finds it in some random configurations.
+  {
+    const RobotModel wide = folding_robot();
+    CollisionOptions fcl_alone;
+    fcl_alone.certify_apart_pairs = false;
+    fcl_alone.bounding_volume_tests = false;
+    const CollisionWorld all(scene, wide, fcl_alone);
+    auto all_ws = all.make_workspace();
+    Rng draws(3);
+    int touching = 0;
+    for (int k = 0; k < 2000; ++k)
+      for (const Contact& contact : all.contacts(wide.random_configuration(draws), all_ws))
+        touching += contact.first == first_last.first && contact.second == first_last.second ? 1 : 0;
+    EXPECT_GT(touching, 0);
+  }
   const RobotModel narrow = robot_with(0.5);
   const CollisionWorld world(scene, narrow);
   EXPECT_EQ(names(world).count(first_last), 1u);
