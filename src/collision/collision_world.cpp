@@ -460,6 +460,15 @@ struct CollisionWorkspace::Impl {
   std::vector<Bound> bounds;
   std::vector<char> placed;
   std::vector<char> bounded;  // per moving element: poses and bounds hold this query's
+  /// Element m's pose and bound from the query's frames, computed once per query.
+  const Bound& bound_of(const std::vector<Element>& elements, std::size_t m) {
+    if (!bounded[m]) {
+      poses[m] = frames[static_cast<std::size_t>(elements[m].frame)] * elements[m].offset;
+      place(elements[m], poses[m], bounds[m]);
+      bounded[m] = 1;
+    }
+    return bounds[m];
+  }
   struct Box {
     Eigen::Vector3d lo, hi;
   };
@@ -927,10 +936,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     Eigen::AlignedBox3d box;
     for (const int m : group.elements) {
       const Element& element = d.moving[static_cast<std::size_t>(m)];
-      for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d sign((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, (corner & 4) ? 1.0 : -1.0);
-        box.extend(element.offset * (element.box_centre + sign.cwiseProduct(element.box_half)));
-      }
+      for (const Eigen::Vector3d& corner : extent(element, element.offset).corners) box.extend(corner);
     }
     group.centre = box.center();
     group.half = 0.5 * box.sizes();
@@ -1086,14 +1092,7 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
   ws.held_pose = held_pose(ws.frames.back());
   place(d.held, ws.held_pose, ws.held_bound);
   ws.held_placed = false;
-  auto bound_of = [&](std::size_t m) -> const Bound& {
-    if (!ws.bounded[m]) {
-      ws.poses[m] = ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset;
-      place(d.moving[m], ws.poses[m], ws.bounds[m]);
-      ws.bounded[m] = 1;
-    }
-    return ws.bounds[m];
-  };
+  auto bound_of = [&](std::size_t m) -> const Bound& { return ws.bound_of(d.moving, m); };
   // The frame boxes and body clusters only skip pairs whose own bounds cannot overlap; with
   // the bounding-volume tests off (the reference) every pair is tested on its own bounds.
   const bool prefilter = options_.bounding_volume_tests;
@@ -1257,12 +1256,7 @@ bool CollisionWorld::segment_is_valid(const Eigen::VectorXd& from, const Eigen::
     ++ws.counters.configurations;
     if (!is_valid(q, workspace)) return false;
     // The query placed only the elements it needed; the clearances need every one.
-    for (std::size_t m = 0; m < d.moving.size(); ++m) {
-      if (ws.bounded[m]) continue;
-      ws.poses[m] = ws.frames[static_cast<std::size_t>(d.moving[m].frame)] * d.moving[m].offset;
-      place(d.moving[m], ws.poses[m], ws.bounds[m]);
-      ws.bounded[m] = 1;
-    }
+    for (std::size_t m = 0; m < d.moving.size(); ++m) ws.bound_of(d.moving, m);
     if (ws.nodes.size() <= slot) ws.nodes.resize(slot + 1);
     Node& node = ws.nodes[slot];
     node.q = q;
