@@ -51,6 +51,7 @@ add_library(coactive_learning
   learning/learner.cpp
   learning/mmp.cpp
   learning/metrics.cpp
+  learning/preference_learners.cpp
   learning/svm_rank.cpp)
 add_library(coactive::learning ALIAS coactive_learning)
 target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::dlib coactive_warnings)

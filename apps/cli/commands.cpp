@@ -759,6 +759,8 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
   eval.user = user;
   eval.feedback_noise = options.feedback_noise;
   eval.feedback_margin = options.feedback_margin;
+  eval.pretraining = options.pretraining;
+  eval.shuffle_labels = options.shuffle_labels;
   return eval;
 }
 
@@ -967,6 +969,16 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"by_category", by_category},
                           {"regret", result.regret},
                           {"feedbacks", result.feedbacks},
+                          {"rounds", result.rounds},
+                          {"initial_ndcg1", result.initial_ndcg1},
+                          {"initial_ndcg3", result.initial_ndcg3},
+                          {"chance_ndcg1", result.chance_ndcg1},
+                          {"chance_ndcg3", result.chance_ndcg3},
+                          {"mean_ndcg1_std", result.mean_ndcg1_std},
+                          {"mean_ndcg3_std", result.mean_ndcg3_std},
+                          {"shuffle_labels", options.shuffle_labels},
+                          {"pretraining", options.setting == "pretrained" ? nlohmann::json(pretraining_tasks(eval))
+                                                                          : nlohmann::json(nullptr)},
                           {"corrections_failed", result.corrections_failed},
                           {"per_seed", per_seed}};
     if (const auto& ref = result.regret_reference) out["regret_reference"] = regret_reference_to_json(*ref);
@@ -978,14 +990,22 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   std::cout << "eval " << dataset.name << ": " << options.learner << ", " << options.feedback << ", " << options.setting
             << ", " << options.protocol << " protocol, " << dataset.tasks.size() << " tasks, seed " << options.seed;
   if (options.seeds > 1) std::cout << " (" << options.seeds << " seeds, mean +- sd)";
+  if (options.shuffle_labels) std::cout << ", labels shuffled within each scenario (the control)";
   std::cout << "\niteration   nDCG@1   nDCG@3   regret\n";
+  std::cout << std::setw(9) << 0 << std::setw(9) << fixed(result.initial_ndcg1) << std::setw(9)
+            << fixed(result.initial_ndcg3) << "        -   (before any feedback)\n";
   for (std::size_t i = 0; i < result.ndcg1.size(); ++i) {
     std::cout << std::setw(9) << i + 1 << std::setw(9) << fixed(result.ndcg1[i]) << std::setw(9) << fixed(result.ndcg3[i])
               << std::setw(9) << fixed(result.regret[i]);
     if (options.seeds > 1) std::cout << "   +-" << fixed(result.ndcg1_std[i]) << " +-" << fixed(result.ndcg3_std[i]);
     std::cout << "\n";
   }
-  std::cout << "mean      " << std::setw(8) << fixed(result.mean_ndcg1) << std::setw(9) << fixed(result.mean_ndcg3) << "\n";
+  std::cout << "mean      " << std::setw(8) << fixed(result.mean_ndcg1) << std::setw(9) << fixed(result.mean_ndcg3)
+            << "   over iterations 1.." << result.ndcg1.size();
+  if (options.seeds > 1) std::cout << " (+-" << fixed(result.mean_ndcg1_std) << " +-" << fixed(result.mean_ndcg3_std) << " over seeds)";
+  std::cout << "\nchance    " << std::setw(8) << fixed(result.chance_ndcg1) << std::setw(9) << fixed(result.chance_ndcg3)
+            << "   a uniformly random ranking\n"
+            << "feedbacks given " << result.feedbacks << " in " << result.rounds << " iterations\n";
   for (const auto& [category, means] : result.by_category)
     std::cout << std::left << std::setw(14) << category << std::right << fixed(means.first) << "    " << fixed(means.second)
               << "\n";

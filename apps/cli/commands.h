@@ -76,7 +76,9 @@ struct EvalCommandOptions {
   std::string learner = "tpp";
   std::string feedback = "click-one-to-replace-top";
   std::string setting = "untrained";
-  std::string protocol = "online";  ///< online (the paper's) or held-out (docs/protocol.md)
+  std::string protocol = "online";  ///< online (one reading of the paper's), held-out or fresh-pool (docs/protocol.md)
+  std::string pretraining;          ///< EvalOptions::pretraining; empty: the protocol's default
+  bool shuffle_labels = false;      ///< EvalOptions::shuffle_labels
   std::string split;                ///< only the test scenarios of this split (eval only); empty: all
   std::size_t iterations = 20;
   std::uint64_t seed = 1;

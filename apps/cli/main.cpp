@@ -221,22 +221,31 @@ int main(int argc, char** argv) {
   cli::EvalCommandOptions eval_options;
   CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
   eval->add_option("--dataset", eval_options.dataset, "Dataset directory (holding suite.json)")->required();
-  eval->add_option("--learner", eval_options.learner, "tpp, mmp-online, oracle-svm, manual or geometric")
-      ->check(CLI::IsMember({"tpp", "mmp-online", "oracle-svm", "manual", "geometric"}))
+  eval->add_option("--learner", eval_options.learner,
+                   "tpp, tpp-averaged, bayes, bayes-blocks, mmp-online, oracle-svm, manual or geometric (docs/learning.md)")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online", "oracle-svm", "manual", "geometric"}))
       ->capture_default_str();
   eval->add_option("--feedback", eval_options.feedback,
-                   "click-one-to-replace-top, click-one-from-5, approximate-argmax, waypoint-correction or mixed")
-      ->check(CLI::IsMember(
-          {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}))
+                   "click-one-to-replace-top, click-one-from-5, approximate-argmax, approximate-argmax-robot, "
+                   "waypoint-correction or mixed")
+      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax",
+                             "approximate-argmax-robot", "waypoint-correction", "mixed"}))
       ->capture_default_str();
   eval->add_option("--setting", eval_options.setting, "untrained or pretrained")
       ->check(CLI::IsMember({"untrained", "pretrained"}))
       ->capture_default_str();
   eval->add_option("--protocol", eval_options.protocol,
-                   "online: feedback and nDCG on each test scenario (the paper's); held-out: feedback on the "
-                   "training scenarios, nDCG on the test ones")
-      ->check(CLI::IsMember({"online", "held-out"}))
+                   "online: feedback and nDCG on each test scenario (one reading of the paper); held-out: feedback "
+                   "on the training scenarios, nDCG on the test ones; fresh-pool: feedback on half of each test "
+                   "scenario's candidates, nDCG on the other half")
+      ->check(CLI::IsMember({"online", "held-out", "fresh-pool"}))
       ->capture_default_str();
+  eval->add_option("--pretrain-on", eval_options.pretraining,
+                   "Pretrained setting: all-tasks or other-tasks (leave the evaluated task out); default: all-tasks "
+                   "online, other-tasks held-out and fresh-pool")
+      ->check(CLI::IsMember({"all-tasks", "other-tasks"}));
+  eval->add_flag("--shuffle-labels", eval_options.shuffle_labels,
+                 "The control: the user's judgement of each scenario's candidates shuffled among them (docs/protocol.md)");
   eval->add_option("--split", eval_options.split,
                    "Only the test scenarios of this split: new-object, new-environment, new-both or same (default: all)")
       ->check(CLI::IsMember({"new-object", "new-environment", "new-both", "same"}));
@@ -278,16 +287,17 @@ int main(int argc, char** argv) {
   CLI::App* train = app.add_subcommand(
       "train", "Train a model (TPP, MMP-online or Oracle-svm) on a dataset's training scenarios, as eval's pretrained setting");
   train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
-  train->add_option("--learner", train_options.learner, "tpp, mmp-online or oracle-svm")
-      ->check(CLI::IsMember({"tpp", "mmp-online", "oracle-svm"}))
+  train->add_option("--learner", train_options.learner, "tpp, tpp-averaged, bayes, bayes-blocks, mmp-online or oracle-svm")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online", "oracle-svm"}))
       ->capture_default_str();
   train->add_option("--mmp-c", train_mmp_c, "MMP-online's regularisation C")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   train->add_option("--feedback", train_options.feedback,
-                    "click-one-to-replace-top, click-one-from-5, approximate-argmax, waypoint-correction or mixed")
-      ->check(CLI::IsMember(
-          {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}))
+                    "click-one-to-replace-top, click-one-from-5, approximate-argmax, approximate-argmax-robot, "
+                    "waypoint-correction or mixed")
+      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax",
+                             "approximate-argmax-robot", "waypoint-correction", "mixed"}))
       ->capture_default_str();
   train->add_option("--iterations", train_options.iterations, "Feedback rounds per task")
       ->check(CLI::Range(1, 100000))
@@ -311,8 +321,8 @@ int main(int argc, char** argv) {
   // The paper's experiments: the eval options plus where the results go.
   auto add_experiment_options = [&](CLI::App& command, cli::ExperimentCommandOptions& o) {
     command.add_option("--dataset", o.datasets, "Dataset directory (holding suite.json); report: repeatable")->required();
-    command.add_option("--protocol", o.eval.protocol, "online (the paper's) or held-out (docs/protocol.md)")
-        ->check(CLI::IsMember({"online", "held-out"}))
+    command.add_option("--protocol", o.eval.protocol, "online (one reading of the paper's), held-out or fresh-pool (docs/protocol.md)")
+        ->check(CLI::IsMember({"online", "held-out", "fresh-pool"}))
         ->capture_default_str();
     command.add_option("--iterations", o.eval.iterations,
                        "Feedback rounds per test scenario (online) or per task (held-out)")
@@ -341,9 +351,9 @@ int main(int argc, char** argv) {
   };
   cli::ExperimentCommandOptions experiment_options;
   CLI::App* experiment = app.add_subcommand("experiment", "One of the paper's experiments: JSON, SVG figures and Markdown");
-  experiment->add_option("name", experiment_options.name, "algorithms, generalization, feedback, oracle, regret, waypoint or noise")
+  experiment->add_option("name", experiment_options.name, "carry-over, algorithms, generalization, feedback, oracle, regret, waypoint or noise")
       ->required()
-      ->check(CLI::IsMember({"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"}));
+      ->check(CLI::IsMember({"carry-over", "algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"}));
   add_experiment_options(*experiment, experiment_options);
   experiment->add_option("--out", experiment_options.out, "Directory for <name>.json and the figures")->required();
   cli::ExperimentCommandOptions report_options;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <deque>
 #include <mutex>
 #include <tuple>
 
@@ -18,6 +19,7 @@
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
+#include "coactive/learning/preference_learners.h"
 #include "coactive/learning/svm_rank.h"
 
 namespace coactive {
@@ -26,12 +28,13 @@ FeedbackModel parse_feedback_model(const std::string& name, const std::string& f
   if (name == "click-one-to-replace-top") return FeedbackModel::kClickOneToReplaceTop;
   if (name == "click-one-from-5") return FeedbackModel::kClickOneFromFive;
   if (name == "approximate-argmax") return FeedbackModel::kApproximateArgmax;
+  if (name == "approximate-argmax-robot") return FeedbackModel::kApproximateArgmaxRobot;
   if (name == "waypoint-correction") return FeedbackModel::kWaypointCorrection;
   if (name == "mixed") return FeedbackModel::kMixed;
   throw InputError("", field,
                    "unknown feedback model '" + name +
                        "' (expected click-one-to-replace-top, click-one-from-5, approximate-argmax, "
-                       "waypoint-correction or mixed)");
+                       "approximate-argmax-robot, waypoint-correction or mixed)");
 }
 
 const char* feedback_model_name(FeedbackModel model) {
@@ -39,6 +42,7 @@ const char* feedback_model_name(FeedbackModel model) {
     case FeedbackModel::kClickOneToReplaceTop: return "click-one-to-replace-top";
     case FeedbackModel::kClickOneFromFive: return "click-one-from-5";
     case FeedbackModel::kApproximateArgmax: return "approximate-argmax";
+    case FeedbackModel::kApproximateArgmaxRobot: return "approximate-argmax-robot";
     case FeedbackModel::kWaypointCorrection: return "waypoint-correction";
     case FeedbackModel::kMixed: return "mixed";
   }
@@ -76,7 +80,8 @@ std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<
     }
     case FeedbackModel::kWaypointCorrection:
     case FeedbackModel::kMixed:
-      throw std::invalid_argument("user_feedback: not a re-rank feedback model");
+    case FeedbackModel::kApproximateArgmaxRobot:
+      throw std::invalid_argument("user_feedback: not a re-rank feedback model with the robot's top as y_t");
   }
   return std::nullopt;
 }
@@ -141,6 +146,11 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
   return out;
 }
 
+std::string pretraining_tasks(const EvalOptions& options) {
+  if (!options.pretraining.empty()) return options.pretraining;
+  return options.protocol == "online" ? "all-tasks" : "other-tasks";
+}
+
 namespace {
 
 /// A scenario ready for the loop: its scaled candidates and the user's judgement of them.
@@ -158,22 +168,39 @@ struct Shared {
   const Dataset& dataset;
   const EvalOptions& options;
   FeatureScaling scaling;
+  std::vector<std::string> feature_groups;  // FeatureInfo::group of every feature
   std::vector<std::vector<Prepared>> train, test;  // per task
+  /// fresh-pool: per task, the taught pool of each test scenario (aligned with `test`, which
+  /// then holds the measured pools); the pools' scenarios live in `pools`.
+  std::vector<std::vector<Prepared>> taught;
+  std::deque<Scenario> pools;
   std::mutex user_mutex;
   bool parallel = true;  // false: the user is not thread-safe, everything runs in turn
 };
 
-std::unique_ptr<Learner> make_learner(const std::string& name, std::size_t dimensions, double c) {
-  if (name == "tpp") return std::make_unique<TrajectoryPreferencePerceptron>(dimensions);
-  if (name == "mmp-online") return std::make_unique<MaxMarginPlanning>(dimensions, c);
-  if (name == "geometric") return std::make_unique<GeometricRanker>();
-  if (name == "manual") return std::make_unique<ManualRanker>();
-  throw InputError("", "--learner",
-                   "unknown learner '" + name + "' (available: tpp, mmp-online, oracle-svm, manual, geometric)");
+void check_learner_name(const std::string& name) {
+  if (name != "oracle-svm") make_learner(name, LearnerSettings{1.0, {"g"}});
 }
 
-void check_learner_name(const std::string& name) {
-  if (name != "oracle-svm") make_learner(name, 1, 1.0);
+
+/// The candidates `members` of a scenario as a scenario of their own (same scene and world).
+Scenario pool_of(const Scenario& scenario, const std::vector<std::size_t>& members, const std::string& suffix) {
+  Scenario pool;
+  pool.id = scenario.id + suffix;
+  pool.role = scenario.role;
+  pool.environment = scenario.environment;
+  pool.object = scenario.object;
+  pool.split = scenario.split;
+  pool.scene = scenario.scene;
+  pool.robot = scenario.robot;
+  pool.world = scenario.world;
+  pool.raw_features.resize(static_cast<Eigen::Index>(members.size()), scenario.raw_features.cols());
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    pool.trajectories.push_back(scenario.trajectories[members[i]]);
+    pool.labels.push_back(scenario.labels[members[i]]);
+    pool.raw_features.row(static_cast<Eigen::Index>(i)) = scenario.raw_features.row(static_cast<Eigen::Index>(members[i]));
+  }
+  return pool;
 }
 
 /// One scaling for the suite, fitted on the candidates of every training scenario.
@@ -196,24 +223,74 @@ FeatureScaling suite_scaling(const Dataset& dataset) {
   return FeatureScaling::fit(fitting, names);
 }
 
+Prepared prepared_of(const Scenario& s, const std::string& context, const FeatureScaling& scaling,
+                     std::vector<double> judgement) {
+  Prepared p;
+  p.scenario = &s;
+  auto phi = std::make_shared<const Eigen::MatrixXd>(scaling.apply_rows(s.raw_features));
+  p.set = CandidateSet{context, *phi, &s.trajectories, &s.scene, s.world.get()};
+  p.phi = std::move(phi);
+  p.judgement = std::move(judgement);
+  p.best = *std::max_element(p.judgement.begin(), p.judgement.end());
+  return p;
+}
+
 void prepare(Shared& shared, UserModel* user) {
   const Dataset& dataset = shared.dataset;
+  const EvalOptions& options = shared.options;
   shared.scaling = suite_scaling(dataset);
+  shared.feature_groups.clear();
+  for (const FeatureInfo& f : feature_table(dataset.vocabulary)) shared.feature_groups.push_back(f.group);
   shared.train.assign(dataset.tasks.size(), {});
   shared.test.assign(dataset.tasks.size(), {});
+  shared.taught.assign(dataset.tasks.size(), {});
+  shared.pools.clear();
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
     std::size_t tests = 0;
-    for (const Scenario& s : dataset.tasks[t].scenarios) {
-      Prepared p;
-      p.scenario = &s;
-      if (s.role == "test") p.test_index = tests++;
-      auto phi = std::make_shared<const Eigen::MatrixXd>(shared.scaling.apply_rows(s.raw_features));
-      p.set = CandidateSet{dataset.tasks[t].id + "/" + s.id, *phi, &s.trajectories, &s.scene, s.world.get()};
-      p.phi = std::move(phi);
-      p.judgement = user ? user->score(s, s.trajectories) : s.labels;
-      p.best = *std::max_element(p.judgement.begin(), p.judgement.end());
-      if (s.role == "test" && !shared.options.test_split.empty() && s.split != shared.options.test_split) continue;
-      (s.role == "train" ? shared.train[t] : shared.test[t]).push_back(std::move(p));
+    const std::vector<Scenario>& scenarios = dataset.tasks[t].scenarios;
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      const Scenario& s = scenarios[k];
+      std::vector<double> judgement = user ? user->score(s, s.trajectories) : s.labels;
+      // The control: the judgement permuted among the scenario's candidates (Fisher-Yates).
+      if (options.shuffle_labels) {
+        Rng shuffle(derive_seed(derive_seed(options.seed ^ 0x5b0ffULL, t), k));
+        for (std::size_t i = judgement.size(); i > 1; --i)
+          std::swap(judgement[i - 1], judgement[static_cast<std::size_t>(shuffle() % i)]);
+      }
+      const std::size_t test_index = s.role == "test" ? tests++ : 0;
+      if (s.role == "test" && !options.test_split.empty() && s.split != options.test_split) continue;
+      const std::string context = dataset.tasks[t].id + "/" + s.id;
+      if (s.role == "train") {
+        shared.train[t].push_back(prepared_of(s, context, shared.scaling, std::move(judgement)));
+        continue;
+      }
+      if (options.protocol != "fresh-pool" || s.trajectories.size() < 2) {
+        shared.test[t].push_back(prepared_of(s, context, shared.scaling, std::move(judgement)));
+        shared.test[t].back().test_index = test_index;
+        if (options.protocol == "fresh-pool") {  // a single candidate cannot be split: taught and measured alike
+          shared.taught[t].push_back(shared.test[t].back());
+        }
+        continue;
+      }
+      // fresh-pool: a seeded permutation of the candidates; the first ceil(n / 2) are taught,
+      // the others measured.
+      std::vector<std::size_t> order(s.trajectories.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      Rng split(derive_seed(derive_seed(options.seed ^ 0xf4e5bULL, t), test_index));
+      for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[static_cast<std::size_t>(split() % i)]);
+      const std::size_t half = (order.size() + 1) / 2;
+      for (const bool taught : {true, false}) {
+        std::vector<std::size_t> members(taught ? order.begin() : order.begin() + static_cast<std::ptrdiff_t>(half),
+                                         taught ? order.begin() + static_cast<std::ptrdiff_t>(half) : order.end());
+        std::sort(members.begin(), members.end());
+        std::vector<double> pool_judgement;
+        for (const std::size_t m : members) pool_judgement.push_back(judgement[m]);
+        const std::string suffix = taught ? "#taught" : "#measured";
+        shared.pools.push_back(pool_of(s, members, suffix));
+        Prepared p = prepared_of(shared.pools.back(), context + suffix, shared.scaling, std::move(pool_judgement));
+        p.test_index = test_index;
+        (taught ? shared.taught[t] : shared.test[t]).push_back(std::move(p));
+      }
     }
   }
 }
@@ -242,7 +319,21 @@ struct Episode {
 RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared, std::uint64_t seed, Rng& rng) {
   const EvalOptions& options = shared.options;
   const auto order = rank_by_score(learner.score(p.set), seed);
-  const std::size_t top = order.front();
+  std::size_t top = order.front();
+  // The paper's approximate-argmax: the robot cannot take the argmax over every candidate and
+  // presents its best of five drawn at random (partial Fisher-Yates on the ranking, as the
+  // user-side reading draws); the user then picks the best of the same five.
+  std::vector<std::size_t> drawn;
+  if (options.feedback == FeedbackModel::kApproximateArgmaxRobot) {
+    drawn = order;
+    const std::size_t draws = std::min<std::size_t>(5, drawn.size());
+    for (std::size_t i = 0; i < draws; ++i)
+      std::swap(drawn[i], drawn[i + static_cast<std::size_t>(rng() % (drawn.size() - i))]);
+    drawn.resize(draws);
+    std::vector<std::size_t> rank_of(order.size());
+    for (std::size_t r = 0; r < order.size(); ++r) rank_of[order[r]] = r;
+    top = *std::min_element(drawn.begin(), drawn.end(), [&](std::size_t a, std::size_t b) { return rank_of[a] < rank_of[b]; });
+  }
   const double u_top = p.judgement[top];
   RoundOutcome out;
   out.regret = p.best - u_top;
@@ -299,6 +390,14 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
       // Its score is the judgement, not what the user saw.
       if (correction.scored) u_bar = judged[*correction.scored];
     }
+  } else if (model == FeedbackModel::kApproximateArgmaxRobot) {
+    std::size_t best = drawn.front();
+    for (const std::size_t c : drawn)
+      if (perceived[c] > perceived[best]) best = c;
+    if (best != top && perceived[best] > perceived[top] + options.feedback_margin) {
+      phi_bar = p.phi->row(static_cast<Eigen::Index>(best)).transpose();
+      u_bar = p.judgement[best];
+    }
   } else if (model != FeedbackModel::kMixed) {
     if (const auto choice = user_feedback(model, order, perceived, rng, options.feedback_margin)) {
       phi_bar = p.phi->row(static_cast<Eigen::Index>(*choice)).transpose();
@@ -324,28 +423,32 @@ struct Run {
 };
 
 /// The curves of one task: per iteration, nDCG@1 and @3 averaged over its test scenarios,
-/// the same per split, and the running average regret.
+/// the same per split, the running average regret, the t = 0 point and the chance level.
 struct TaskCurves {
   std::vector<double> ndcg1, ndcg3, regret;
+  double initial1 = 0.0, initial3 = 0.0, chance1 = 0.0, chance3 = 0.0;
   std::map<std::string, std::tuple<std::vector<double>, std::vector<double>, std::size_t>> by_split;
-  std::size_t feedbacks = 0, corrections_failed = 0;
+  std::size_t feedbacks = 0, corrections_failed = 0, rounds = 0;
   double alpha_sum = 0.0;
   std::size_t alpha_samples = 0;
   std::vector<Episode> episodes;
 };
 
 /// A fresh learner for task t (Oracle-svm is trained on the task's training labels, and in
-/// the pretrained setting on every task's; it never learns from feedback).
+/// the pretrained setting on every task's, or every other task's when the setting leaves the
+/// task out; it never learns from feedback).
 std::unique_ptr<Learner> fresh_learner(const Shared& shared, std::size_t t, double c) {
   const EvalOptions& options = shared.options;
   if (options.learner == "oracle-svm") {
+    const bool pretrained = options.setting == "pretrained";
+    const bool leave_out = pretrained && pretraining_tasks(options) == "other-tasks";
     std::vector<LabelledSet> labelled;
     for (std::size_t other = 0; other < shared.dataset.tasks.size(); ++other)
-      if (other == t || options.setting == "pretrained")
+      if (pretrained ? !(leave_out && other == t) : other == t)
         for (const Prepared& s : shared.train[other]) labelled.push_back({*s.phi, s.judgement});
     return std::make_unique<OracleSvm>(labelled);
   }
-  return make_learner(options.learner, shared.scaling.names.size(), c);
+  return make_learner(options.learner, LearnerSettings{c, shared.feature_groups});
 }
 
 /// The pre-training loop: `iterations` coactive rounds on the training scenarios (in turn) of
@@ -373,11 +476,21 @@ void pretrain_loop(Learner& learner, Shared& shared, std::uint64_t seed, std::si
   if (mmp) mmp->set_deferred(false);
 }
 
+/// The learner task t starts from: fresh (untrained), or pre-trained by the loop on the other
+/// tasks (`rng` continues through it). Oracle-svm is trained, never pre-trained by the loop.
+std::unique_ptr<Learner> task_start(Shared& shared, std::size_t t, std::uint64_t seed, double c, Rng& rng) {
+  std::unique_ptr<Learner> learner = fresh_learner(shared, t, c);
+  if (shared.options.setting == "pretrained" && shared.options.learner != "oracle-svm")
+    pretrain_loop(*learner, shared, seed, pretraining_tasks(shared.options) == "other-tasks" ? t : shared.dataset.tasks.size(), rng);
+  return learner;
+}
+
 void add_round(TaskCurves& curves, const RoundOutcome& round) {
   curves.episodes.back().gap.push_back(round.gap);
   curves.episodes.back().gain.push_back(round.gain);
   curves.feedbacks += round.feedback ? 1 : 0;
   curves.corrections_failed += round.replan_failed ? 1 : 0;
+  ++curves.rounds;
   if (round.alpha) {
     curves.alpha_sum += *round.alpha;
     ++curves.alpha_samples;
@@ -407,16 +520,27 @@ void measure(TaskCurves& curves, const Learner& learner, const Prepared& s, std:
   if (i == 0) ++count;
 }
 
+/// The t = 0 point and the chance level of scenario s, weighted by 1 / `scenarios`.
+void measure_start(TaskCurves& curves, const Learner& learner, const Prepared& s, std::uint64_t tie_seed,
+                   double scenarios) {
+  const auto order = rank_by_score(learner.score(s.set), tie_seed);
+  curves.initial1 += ndcg_at_k(order, s.judgement, 1) / scenarios;
+  curves.initial3 += ndcg_at_k(order, s.judgement, 3) / scenarios;
+  curves.chance1 += expected_random_ndcg(s.judgement, 1) / scenarios;
+  curves.chance3 += expected_random_ndcg(s.judgement, 3) / scenarios;
+}
+
 /// Held-out protocol for task t: feedback on its training scenarios, nDCG on its test ones.
 TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
   TaskCurves curves = empty_curves(T);
   Rng rng(derive_seed(seed, t));
-  std::unique_ptr<Learner> learner = fresh_learner(shared, t, c);
-  if (options.setting == "pretrained" && options.learner != "oracle-svm") pretrain_loop(*learner, shared, seed, t, rng);
+  std::unique_ptr<Learner> learner = task_start(shared, t, seed, c, rng);
   double regret_sum = 0.0;
   const auto scenarios = static_cast<double>(shared.test[t].size());
+  for (const Prepared& s : shared.test[t])
+    measure_start(curves, *learner, s, derive_seed(derive_seed(seed ^ 0x1417ULL, t), s.test_index), scenarios);
   curves.episodes.push_back({1.0, {}, {}});
   for (std::size_t i = 0; i < T; ++i) {
     const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
@@ -430,29 +554,37 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
 }
 
 /// Online protocol for task t: each test scenario is a new task; the learner (a copy of
-/// `pretrained` when given, else of a fresh learner for the task) learns on it from the user's
-/// feedback, and nDCG is measured on it.
+/// `pretrained` when given, else of the task's own start: fresh, or pre-trained without the
+/// task) learns on it from the user's feedback, and nDCG is measured on it. fresh-pool: the
+/// same, but the feedback is on the scenario's taught pool and nDCG on its measured pool.
 TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
+  const bool pools = options.protocol == "fresh-pool";
   TaskCurves curves = empty_curves(T);
   const auto scenarios = static_cast<double>(shared.test[t].size());
-  std::unique_ptr<Learner> fresh;
-  if (!pretrained) fresh = fresh_learner(shared, t, c);  // Oracle-svm: trained once per task
-  const Learner& start = pretrained ? *pretrained : *fresh;
-  for (const Prepared& s : shared.test[t]) {
-    const std::uint64_t episode = derive_seed(derive_seed(seed, t), s.test_index);
+  std::unique_ptr<Learner> own;
+  if (!pretrained) {  // Oracle-svm: trained once per task; leave-the-task-out: pre-trained once per task
+    Rng rng(derive_seed(seed ^ 0x9a11ULL, t));
+    own = task_start(shared, t, seed, c, rng);
+  }
+  const Learner& start = pretrained ? *pretrained : *own;
+  for (std::size_t j = 0; j < shared.test[t].size(); ++j) {
+    const Prepared& measured = shared.test[t][j];
+    const Prepared& presented = pools ? shared.taught[t][j] : measured;
+    const std::uint64_t episode = derive_seed(derive_seed(seed, t), measured.test_index);
     Rng rng(episode);
     std::unique_ptr<Learner> learner = start.clone();
+    measure_start(curves, *learner, measured, derive_seed(episode ^ 0x1417ULL, 0), scenarios);
     double regret_sum = 0.0;
     curves.episodes.push_back({1.0 / scenarios, {}, {}});
     for (std::size_t i = 0; i < T; ++i) {
       const RoundOutcome round =
-          coactive_round(*learner, s, shared, derive_seed(episode ^ 0x5eedULL, i), rng);
+          coactive_round(*learner, presented, shared, derive_seed(episode ^ 0x5eedULL, i), rng);
       add_round(curves, round);
       regret_sum += round.regret;
       curves.regret[i] += regret_sum / static_cast<double>(i + 1) / scenarios;
-      measure(curves, *learner, s, derive_seed(episode, i), i, T, scenarios);
+      measure(curves, *learner, measured, derive_seed(episode, i), i, T, scenarios);
     }
   }
   return curves;
@@ -467,19 +599,20 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   result.ndcg1.assign(T, 0.0);
   result.ndcg3.assign(T, 0.0);
   result.regret.assign(T, 0.0);
-  std::map<std::string, std::pair<double, double>> category_sum;
+  std::map<std::string, std::pair<double, double>> category_sum, initial_sum;
   std::map<std::string, std::size_t> category_count;
   std::map<std::string, EvalResult::SplitCurves> split_task_sums;
   std::size_t active = 0;
   for (const auto& test : shared.test) active += test.empty() ? 0 : 1;
   result.tasks = active;
   const auto tasks = static_cast<double>(active);
-  const bool online = options.protocol == "online";
-  // Online and pretrained: one pre-training on every task's training scenarios (Oracle-svm:
-  // one training on every task's labels), copied for every test scenario.
+  const bool held_out = options.protocol == "held-out";
+  // Online (and fresh-pool), pretrained on all tasks: one pre-training on every task's
+  // training scenarios (Oracle-svm: one training on every task's labels), copied for every
+  // test scenario. Leaving the task out pre-trains once per task instead.
   std::unique_ptr<Learner> pretrained;
-  if (online && options.setting == "pretrained") {
-    pretrained = fresh_learner(shared, 0, c);
+  if (!held_out && options.setting == "pretrained" && pretraining_tasks(options) == "all-tasks") {
+    pretrained = fresh_learner(shared, dataset.tasks.size(), c);
     if (options.learner != "oracle-svm") {
       Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
       pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
@@ -490,7 +623,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   std::vector<TaskCurves> per_task(dataset.tasks.size());
   auto one_task = [&](std::size_t t) {
     if (!shared.test[t].empty())
-      per_task[t] = online ? online_task(shared, t, seed, c, pretrained.get()) : held_out_task(shared, t, seed, c);
+      per_task[t] = held_out ? held_out_task(shared, t, seed, c) : online_task(shared, t, seed, c, pretrained.get());
     if (task_done) task_done();
   };
   if (shared.parallel)
@@ -501,7 +634,12 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     if (shared.test[t].empty()) continue;
     const TaskCurves& curves = per_task[t];
     result.feedbacks += curves.feedbacks;
+    result.rounds += curves.rounds;
     result.corrections_failed += curves.corrections_failed;
+    result.initial_ndcg1 += curves.initial1 / tasks;
+    result.initial_ndcg3 += curves.initial3 / tasks;
+    result.chance_ndcg1 += curves.chance1 / tasks;
+    result.chance_ndcg3 += curves.chance3 / tasks;
     run.alpha_sum += curves.alpha_sum;
     run.alpha_samples += curves.alpha_samples;
     for (Episode episode : curves.episodes) {
@@ -526,18 +664,23 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
       }
       ++split_curves.tasks;
     }
-    auto& sum = category_sum[dataset.tasks[t].category];
+    const std::string& category = dataset.tasks[t].category;
+    auto& sum = category_sum[category];
     sum.first += n1_sum / static_cast<double>(T);
     sum.second += n3_sum / static_cast<double>(T);
-    ++category_count[dataset.tasks[t].category];
+    initial_sum[category].first += curves.initial1;
+    initial_sum[category].second += curves.initial3;
+    ++category_count[category];
   }
   for (std::size_t i = 0; i < T; ++i) {
     result.mean_ndcg1 += result.ndcg1[i] / static_cast<double>(T);
     result.mean_ndcg3 += result.ndcg3[i] / static_cast<double>(T);
   }
-  for (const auto& [category, sum] : category_sum)
-    result.by_category[category] = {sum.first / static_cast<double>(category_count[category]),
-                                    sum.second / static_cast<double>(category_count[category])};
+  for (const auto& [category, sum] : category_sum) {
+    const auto count = static_cast<double>(category_count[category]);
+    result.by_category[category] = {sum.first / count, sum.second / count};
+    result.initial_by_category[category] = {initial_sum[category].first / count, initial_sum[category].second / count};
+  }
   for (auto& [split, curves] : split_task_sums) {
     for (std::size_t i = 0; i < T; ++i) {
       curves.ndcg1[i] /= static_cast<double>(curves.tasks);
@@ -569,11 +712,20 @@ Run average(const std::vector<Run>& runs) {
     }
     r.mean_ndcg1 += x.mean_ndcg1 / n;
     r.mean_ndcg3 += x.mean_ndcg3 / n;
+    r.initial_ndcg1 += x.initial_ndcg1 / n;
+    r.initial_ndcg3 += x.initial_ndcg3 / n;
+    r.chance_ndcg1 += x.chance_ndcg1 / n;
+    r.chance_ndcg3 += x.chance_ndcg3 / n;
     for (const auto& [category, means] : x.by_category) {
       r.by_category[category].first += means.first / n;
       r.by_category[category].second += means.second / n;
     }
+    for (const auto& [category, means] : x.initial_by_category) {
+      r.initial_by_category[category].first += means.first / n;
+      r.initial_by_category[category].second += means.second / n;
+    }
     r.feedbacks += x.feedbacks;
+    r.rounds += x.rounds;
     r.tasks = x.tasks;
     for (const auto& [split, curves] : x.by_split) {
       auto& mean = r.by_split[split];
@@ -594,15 +746,20 @@ Run average(const std::vector<Run>& runs) {
     }
   }
   if (runs.size() > 1)
-    for (const Run& run : runs)
+    for (const Run& run : runs) {
       for (std::size_t i = 0; i < T; ++i) {
         r.ndcg1_std[i] += std::pow(run.result.ndcg1[i] - r.ndcg1[i], 2) / (n - 1);
         r.ndcg3_std[i] += std::pow(run.result.ndcg3[i] - r.ndcg3[i], 2) / (n - 1);
       }
+      r.mean_ndcg1_std += std::pow(run.result.mean_ndcg1 - r.mean_ndcg1, 2) / (n - 1);
+      r.mean_ndcg3_std += std::pow(run.result.mean_ndcg3 - r.mean_ndcg3, 2) / (n - 1);
+    }
   for (std::size_t i = 0; i < T; ++i) {
     r.ndcg1_std[i] = std::sqrt(r.ndcg1_std[i]);
     r.ndcg3_std[i] = std::sqrt(r.ndcg3_std[i]);
   }
+  r.mean_ndcg1_std = std::sqrt(r.mean_ndcg1_std);
+  r.mean_ndcg3_std = std::sqrt(r.mean_ndcg3_std);
   return out;
 }
 
@@ -660,8 +817,15 @@ RegretReference regret_reference(const Shared& shared, const Run& run, std::size
 void check_options(const Dataset& dataset, const EvalOptions& options) {
   if (options.setting != "untrained" && options.setting != "pretrained")
     throw InputError("", "--setting", "expected untrained or pretrained, got '" + options.setting + "'");
-  if (options.protocol != "online" && options.protocol != "held-out")
-    throw InputError("", "--protocol", "expected online or held-out, got '" + options.protocol + "'");
+  if (options.protocol != "online" && options.protocol != "held-out" && options.protocol != "fresh-pool")
+    throw InputError("", "--protocol", "expected online, held-out or fresh-pool, got '" + options.protocol + "'");
+  if (!options.pretraining.empty() && options.pretraining != "all-tasks" && options.pretraining != "other-tasks")
+    throw InputError("", "--pretrain-on", "expected all-tasks or other-tasks, got '" + options.pretraining + "'");
+  if (options.shuffle_labels && options.user && options.user->scores_new_trajectories() &&
+      (options.feedback == FeedbackModel::kWaypointCorrection || options.feedback == FeedbackModel::kMixed))
+    throw InputError("", "--shuffle-labels",
+                     "a scoring user judges re-planned corrections by its own score, which shuffled labels do not have "
+                     "(use re-rank feedback or the dataset's labels)");
   if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
   if (options.seeds == 0) throw InputError("", "--seeds", "must be at least 1");
   if (!(options.feedback_noise >= 0.0) || !std::isfinite(options.feedback_noise))
@@ -682,12 +846,15 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
 
 std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions& options, FeatureScaling& scaling) {
   if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
-  if (options.learner != "tpp" && options.learner != "mmp-online" && options.learner != "oracle-svm")
+  const auto& learners = feedback_learner_names();
+  if (options.learner != "oracle-svm" && std::find(learners.begin(), learners.end(), options.learner) == learners.end())
     throw InputError("", "--learner",
-                     "expected tpp, mmp-online or oracle-svm (the learners with a model), got '" + options.learner + "'");
+                     "expected tpp, tpp-averaged, bayes, bayes-blocks, mmp-online or oracle-svm (the learners with a "
+                     "model), got '" + options.learner + "'");
   EvalOptions pretrained = options;
   pretrained.setting = "pretrained";
-  Shared shared{dataset, pretrained, {}, {}, {}, {}};
+  pretrained.pretraining = "all-tasks";
+  Shared shared{dataset, pretrained, {}, {}, {}, {}, {}, {}, {}};
   prepare(shared, options.user);
   scaling = shared.scaling;
   const std::size_t none = dataset.tasks.size();  // no task left out
@@ -712,7 +879,7 @@ nlohmann::json regret_reference_to_json(const RegretReference& reference) {
 
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
   check_options(dataset, options);
-  Shared shared{dataset, options, {}, {}, {}, {}};
+  Shared shared{dataset, options, {}, {}, {}, {}, {}, {}, {}};
   prepare(shared, options.user);
   if (std::all_of(shared.test.begin(), shared.test.end(), [](const auto& test) { return test.empty(); }))
     throw InputError(dataset.directory.string(), "--split", "no test scenario has the split '" + options.test_split + "'");

@@ -140,7 +140,7 @@ std::string render_svg(const Figure& figure) {
 }
 
 std::vector<std::string> experiment_names() {
-  return {"algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"};
+  return {"carry-over", "algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"};
 }
 
 namespace {
@@ -152,6 +152,9 @@ struct Variant {
   FeedbackModel feedback;
   std::optional<double> feedback_noise = std::nullopt;  // nothing: the base options'
   std::optional<double> feedback_margin = std::nullopt;  // nothing: the base options'
+  std::optional<std::string> protocol = std::nullopt;    // nothing: the base options'
+  bool shuffle_labels = false;                           // the control
+  std::optional<std::vector<double>> mmp_c_grid = std::nullopt;  // nothing: the base options' (C in hindsight)
 };
 
 double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
@@ -165,6 +168,15 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
                         {"ndcg1_std", r.ndcg1_std}, {"ndcg3_std", r.ndcg3_std},      {"mean_ndcg1", r.mean_ndcg1},
                         {"mean_ndcg3", r.mean_ndcg3}, {"by_category", by_category}, {"regret", r.regret},
                         {"feedbacks", r.feedbacks}, {"corrections_failed", r.corrections_failed}, {"tasks", r.tasks}};
+  out["initial_ndcg1"] = r.initial_ndcg1;
+  out["initial_ndcg3"] = r.initial_ndcg3;
+  out["chance_ndcg1"] = r.chance_ndcg1;
+  out["chance_ndcg3"] = r.chance_ndcg3;
+  out["mean_ndcg1_std"] = r.mean_ndcg1_std;
+  out["mean_ndcg3_std"] = r.mean_ndcg3_std;
+  out["rounds"] = r.rounds;
+  if (v.protocol) out["protocol"] = *v.protocol;
+  if (v.shuffle_labels) out["shuffle_labels"] = true;
   if (v.feedback_noise) out["feedback_noise"] = *v.feedback_noise;
   if (v.feedback_margin) out["feedback_margin"] = *v.feedback_margin;
   if (r.hindsight)
@@ -175,9 +187,12 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
 }
 
 EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v, RunCache* cache) {
-  std::ostringstream noise;
-  noise << std::setprecision(17) << effective_noise(base, v) << "|" << effective_margin(base, v);
-  const std::string key = v.learner + "|" + v.setting + "|" + feedback_model_name(v.feedback) + "|" + noise.str();
+  std::ostringstream key_text;
+  key_text << v.learner << "|" << v.setting << "|" << feedback_model_name(v.feedback) << "|" << std::setprecision(17)
+           << effective_noise(base, v) << "|" << effective_margin(base, v) << "|" << v.protocol.value_or(base.protocol) << "|"
+           << (v.shuffle_labels ? "shuffled" : "labels");
+  for (const double c : v.mmp_c_grid.value_or(base.mmp_c_grid)) key_text << "|" << c;
+  const std::string key = key_text.str();
   if (cache)
     if (const auto found = cache->results.find(key); found != cache->results.end()) return found->second;
   EvalOptions options = base;
@@ -186,6 +201,9 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   options.feedback = v.feedback;
   options.feedback_noise = effective_noise(base, v);
   options.feedback_margin = effective_margin(base, v);
+  if (v.protocol) options.protocol = *v.protocol;
+  options.shuffle_labels = v.shuffle_labels;
+  if (v.mmp_c_grid) options.mmp_c_grid = *v.mmp_c_grid;
   EvalResult result = run_evaluation(dataset, options);
   if (cache) cache->results[key] = result;
   return result;
@@ -523,7 +541,148 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
   return out;
 }
 
+// The headline: how far what a learner is taught carries to scenes it has not seen
+// (docs/experiments.md, *Carry-over*). Every row has its control beside it: the same learner
+// with the labels shuffled within each scenario.
+ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
+  const std::vector<std::string> categories = {"manipulation", "environment", "human"};
+  const std::vector<double> fixed_c = {1.0};
+  struct Row {
+    std::string label, learner;
+    std::optional<std::vector<double>> grid;  // MMP-online: C fixed in advance, else in hindsight
+  };
+  const std::vector<Row> held_out_rows = {{"Geometric", "geometric", std::nullopt},
+                                          {"Manual", "manual", std::nullopt},
+                                          {"Oracle-svm (every training label of the task)", "oracle-svm", std::nullopt},
+                                          {"MMP-online (C in hindsight)", "mmp-online", std::nullopt},
+                                          {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
+                                          {"TPP", "tpp", std::nullopt},
+                                          {"TPP-averaged", "tpp-averaged", std::nullopt},
+                                          {"Bayes", "bayes", std::nullopt},
+                                          {"Bayes-blocks", "bayes-blocks", std::nullopt}};
+  const std::vector<Row> cross_task_rows = {{"Oracle-svm (every other task's training labels)", "oracle-svm", std::nullopt},
+                                            {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
+                                            {"TPP", "tpp", std::nullopt},
+                                            {"TPP-averaged", "tpp-averaged", std::nullopt},
+                                            {"Bayes", "bayes", std::nullopt},
+                                            {"Bayes-blocks", "bayes-blocks", std::nullopt}};
+  const std::vector<Row> fresh_pool_rows = {{"Geometric", "geometric", std::nullopt},
+                                            {"Manual", "manual", std::nullopt},
+                                            {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
+                                            {"TPP", "tpp", std::nullopt},
+                                            {"TPP-averaged", "tpp-averaged", std::nullopt},
+                                            {"Bayes", "bayes", std::nullopt},
+                                            {"Bayes-blocks", "bayes-blocks", std::nullopt}};
+  ExperimentOutput out;
+  out.name = "carry-over";
+  out.data = {{"experiment", out.name}, {"held_out", nlohmann::json::array()}, {"cross_task", nlohmann::json::array()},
+              {"fresh_pool", nlohmann::json::array()}};
+  auto variant = [&](const Row& row, const std::string& setting, const std::string& protocol, bool shuffled) {
+    Variant v{row.label, row.learner, setting, kRerank};
+    v.protocol = protocol;
+    v.shuffle_labels = shuffled;
+    v.mmp_c_grid = row.grid;
+    return v;
+  };
+  auto spread = [&](double mean, double sd) {
+    std::ostringstream text;
+    text << number(mean, 3);
+    if (base.seeds > 1) text << " +-" << number(sd, 3);
+    return text.str();
+  };
+  auto pair = [](double a, double b) {
+    std::ostringstream text;
+    text << number(a, 3) << " (" << number(b, 3) << ")";
+    return text.str();
+  };
+  std::ostringstream md;
+  md << "### Carry-over: held-out, cross-task and fresh-pool nDCG, each with its shuffled-label control\n\n"
+     << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
+     << " iterations per task (held-out, cross-task) or test scenario (fresh-pool), seed " << base.seed
+     << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds: mean +- sd over seeds)" : std::string())
+     << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels"))
+     << ", click-one-to-replace-top feedback. nDCG@1 (nDCG@3), averaged over the " << base.iterations
+     << " iterations (not over the feedbacks given, which are counted apart). *Control*: the same run with the user's "
+        "judgement shuffled among each scenario's candidates; a learner that only memorises scores as high there.\n\n";
+
+  // Held-out, untrained.
+  EvalResult chance_source;
+  md << "**Held-out, untrained** (feedback on the task's training scenarios, nDCG on its unseen test scenarios):\n\n"
+     << "| learner | manipulation | environment | human | mean nDCG@1 | mean (nDCG@3) | control: mean nDCG@1 (nDCG@3) | feedbacks / iterations |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const Row& row : held_out_rows) {
+    const EvalResult r = run(dataset, base, variant(row, "untrained", "held-out", false), cache);
+    const EvalResult control = run(dataset, base, variant(row, "untrained", "held-out", true), cache);
+    chance_source = r;
+    nlohmann::json entry = result_json(variant(row, "untrained", "held-out", false), r);
+    entry["control"] = result_json(variant(row, "untrained", "held-out", true), control);
+    out.data["held_out"].push_back(entry);
+    md << "| " << row.label;
+    for (const std::string& c : categories) {
+      const auto found = r.by_category.find(c);
+      md << " | " << (found == r.by_category.end() ? std::string("-") : pair(found->second.first, found->second.second));
+    }
+    md << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " | (" << number(r.mean_ndcg3, 3) << ") | "
+       << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " |\n";
+  }
+  md << "| chance (a uniformly random ranking) | | | | " << number(chance_source.chance_ndcg1, 3) << " | ("
+     << number(chance_source.chance_ndcg3, 3) << ") | | |\n\n";
+  out.data["chance_ndcg1"] = chance_source.chance_ndcg1;
+  out.data["chance_ndcg3"] = chance_source.chance_ndcg3;
+
+  // Cross-task: pre-trained on the other tasks, then taught on the new one.
+  if (dataset.tasks.size() >= 2) {
+    md << "**Cross-task** (pre-trained by the coactive loop on the suite's other tasks, the new task left out; then "
+          "feedback on the new task's training scenarios, nDCG on its test scenarios): nDCG@1 (nDCG@3)\n\n"
+       << "| learner | before any feedback (t = 0) | after iteration 1 | mean over iterations | control: t = 0 | control: mean | feedbacks / iterations |\n"
+       << "|---|---|---|---|---|---|---|\n";
+    for (const Row& row : cross_task_rows) {
+      const EvalResult r = run(dataset, base, variant(row, "pretrained", "held-out", false), cache);
+      const EvalResult control = run(dataset, base, variant(row, "pretrained", "held-out", true), cache);
+      nlohmann::json entry = result_json(variant(row, "pretrained", "held-out", false), r);
+      entry["control"] = result_json(variant(row, "pretrained", "held-out", true), control);
+      out.data["cross_task"].push_back(entry);
+      md << "| " << row.label << " | " << pair(r.initial_ndcg1, r.initial_ndcg3) << " | " << pair(r.ndcg1.front(), r.ndcg3.front())
+         << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3) << ") | "
+         << pair(control.initial_ndcg1, control.initial_ndcg3) << " | " << pair(control.mean_ndcg1, control.mean_ndcg3)
+         << " | " << r.feedbacks << " / " << r.rounds << " |\n";
+    }
+    md << "\n";
+  }
+
+  // Fresh pool: taught on half of each test scenario's candidates, measured on the other half.
+  md << "**Fresh pool, untrained** (each test scenario's candidates split at random into two halves; feedback on "
+        "one, nDCG on the other, which the learner never ranks for the user):\n\n"
+     << "| learner | mean nDCG@1 (nDCG@3) | control | feedbacks / iterations |\n|---|---|---|---|\n";
+  EvalResult pool_chance;
+  for (const Row& row : fresh_pool_rows) {
+    const EvalResult r = run(dataset, base, variant(row, "untrained", "fresh-pool", false), cache);
+    const EvalResult control = run(dataset, base, variant(row, "untrained", "fresh-pool", true), cache);
+    pool_chance = r;
+    nlohmann::json entry = result_json(variant(row, "untrained", "fresh-pool", false), r);
+    entry["control"] = result_json(variant(row, "untrained", "fresh-pool", true), control);
+    out.data["fresh_pool"].push_back(entry);
+    md << "| " << row.label << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3)
+       << ") | " << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " |\n";
+  }
+  md << "| chance | " << pair(pool_chance.chance_ndcg1, pool_chance.chance_ndcg3) << " | | |\n\n";
+
+  // The held-out curves with their t = 0 point.
+  Figure figure{"Held-out nDCG@1 against iterations (" + dataset.name + ")", "iterations", "nDCG@1", {}, {}};
+  for (const auto& entry : out.data["held_out"]) {
+    Series line{entry["label"].get<std::string>(), {0.0}, {entry["initial_ndcg1"].get<double>()}};
+    const auto y = entry["ndcg1"].get<std::vector<double>>();
+    for (std::size_t i = 0; i < y.size(); ++i) line.x.push_back(static_cast<double>(i + 1)), line.y.push_back(y[i]);
+    figure.series.push_back(line);
+  }
+  md << "![" << figure.title << "](carry-over.svg)\n\n";
+  out.figures.push_back({"carry-over", figure});
+  out.markdown = md.str();
+  return out;
+}
+
 ExperimentOutput dispatch(const std::string& name, const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
+  if (name == "carry-over") return carry_over(dataset, base, cache);
   if (name == "algorithms") return algorithms(dataset, base, cache);
   if (name == "generalization") return generalization(dataset, base, cache);
   if (name == "feedback")

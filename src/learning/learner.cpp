@@ -6,6 +6,7 @@
 
 #include "coactive/collision/geometry.h"
 #include "coactive/core/error.h"
+#include "coactive/learning/preference_learners.h"
 
 namespace coactive {
 
@@ -173,10 +174,70 @@ std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& 
   return tpp;
 }
 
+namespace {
+
+Eigen::VectorXd vector_of(const JsonField& field, std::size_t size, const char* what) {
+  const std::vector<double> values = field.as_number_array();
+  if (values.size() != size) field.fail(std::string("expected ") + what);
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+std::size_t count_of(const JsonField& field) {
+  const double value = field.as_number();
+  if (!(value >= 0.0) || value != std::floor(value) || value > 1e15) field.fail("expected a whole number >= 0");
+  return static_cast<std::size_t>(value);
+}
+
+std::unique_ptr<Learner> load_averaged_perceptron(const JsonField& model, const std::vector<std::string>& feature_names,
+                                                  FeatureScaling& scaling) {
+  const auto [learner, w] =
+      read_saved_weights(model, feature_names, scaling, {"tpp-averaged"}, {"w", "last", "sum", "updates", "dataset"});
+  const JsonField parameters = model.at("parameters");
+  const std::size_t n = feature_names.size();
+  auto out = std::make_unique<AveragedPerceptron>(n);
+  const std::size_t updates = count_of(parameters.at("updates"));
+  const Eigen::VectorXd sum = vector_of(parameters.at("sum"), n, "one value per feature");
+  if (updates > 0 && ((sum / static_cast<double>(updates)) - w).lpNorm<Eigen::Infinity>() > 1e-9 * (1.0 + w.lpNorm<Eigen::Infinity>()))
+    parameters.at("w").fail("is not sum / updates (the file was edited)");
+  out->set_state(vector_of(parameters.at("last"), n, "one value per feature"), sum, updates);
+  return out;
+}
+
+std::unique_ptr<Learner> load_bayesian(const JsonField& model, const std::vector<std::string>& feature_names,
+                                       FeatureScaling& scaling) {
+  const auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"bayes", "bayes-blocks"},
+                                               {"w", "covariance", "prior_variance", "noise", "updates", "dataset"});
+  const JsonField parameters = model.at("parameters");
+  const std::size_t n = feature_names.size();
+  BayesianPreferenceOptions options;
+  options.name = learner;
+  options.prior_variance = vector_of(parameters.at("prior_variance"), n, "one value per feature");
+  if (!(options.prior_variance.array() > 0.0).all()) parameters.at("prior_variance").fail("every variance must be positive");
+  options.noise = parameters.at("noise").as_number();
+  if (!(options.noise > 0.0)) parameters.at("noise").fail("must be a positive number");
+  const Eigen::VectorXd lower = vector_of(parameters.at("covariance"), n * (n + 1) / 2,
+                                          "the lower triangle of the covariance, n (n + 1) / 2 values row by row");
+  Eigen::MatrixXd covariance(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  Eigen::Index k = 0;
+  for (Eigen::Index r = 0; r < covariance.rows(); ++r)
+    for (Eigen::Index c = 0; c <= r; ++c) covariance(r, c) = covariance(c, r) = lower[k++];
+  if (!(covariance.diagonal().array() >= 0.0).all()) parameters.at("covariance").fail("a variance is negative");
+  auto out = std::make_unique<BayesianPreferenceLearner>(options);
+  out->set_belief(w, covariance, count_of(parameters.at("updates")));
+  return out;
+}
+
+}  // namespace
+
 std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<std::string>& feature_names,
                                     FeatureScaling& scaling) {
   if (model.has("learner") && model.at("learner").value() == "tpp") return load_tpp_model(model, feature_names, scaling);
-  auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"tpp", "mmp-online", "oracle-svm"},
+  if (model.has("learner") && model.at("learner").value() == "tpp-averaged")
+    return load_averaged_perceptron(model, feature_names, scaling);
+  if (model.has("learner") && (model.at("learner").value() == "bayes" || model.at("learner").value() == "bayes-blocks"))
+    return load_bayesian(model, feature_names, scaling);
+  auto [learner, w] = read_saved_weights(model, feature_names, scaling,
+                                         {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online", "oracle-svm"},
                                          {"w", "c", "epsilon", "samples", "dataset"});
   return std::make_unique<SavedLinearRanking>(learner, std::move(w), model.at("parameters").value());
 }

@@ -39,4 +39,19 @@ double ndcg_at_k(const std::vector<std::size_t>& order, const std::vector<double
   return best > 0.0 ? dcg(ranked) / best : 0.0;
 }
 
+double expected_random_ndcg(const std::vector<double>& labels, std::size_t k) {
+  if (labels.empty()) return 0.0;
+  const std::size_t n = std::min(k, labels.size());
+  std::vector<double> ideal = labels;
+  std::sort(ideal.begin(), ideal.end(), std::greater<>());
+  const double mean = std::accumulate(labels.begin(), labels.end(), 0.0) / static_cast<double>(labels.size());
+  double best = 0.0, expected = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double discount = 1.0 / std::log2(static_cast<double>(i) + 2.0);
+    best += ideal[i] * discount;
+    expected += mean * discount;
+  }
+  return best > 0.0 ? expected / best : 0.0;
+}
+
 }  // namespace coactive

@@ -10,6 +10,7 @@
 #include "coactive/features/features.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
+#include "coactive/learning/preference_learners.h"
 #include "coactive/suites/expert_user.h"
 #include "synthetic_suite.h"
 #include "test_support.h"
@@ -247,7 +248,7 @@ TEST_F(SyntheticSuite, OnlineProtocolRecomputedByHand) {
   EXPECT_EQ(held_out.ndcg3.size(), 3u);
   EXPECT_NE(held_out.ndcg3, online.ndcg3);
   options.protocol = "offline";
-  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--protocol: expected online or held-out, got 'offline'");
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--protocol: expected online, held-out or fresh-pool, got 'offline'");
 }
 
 TEST_F(SyntheticSuite, NoisyFeedbackRecomputedByHand) {
@@ -734,6 +735,203 @@ TEST_F(SyntheticSuite, ExperimentsAndSplits) {
   base.test_split = "new-object";
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, base), "--split: no test scenario has the split 'new-object'");
   COACTIVE_EXPECT_INPUT_ERROR(run_experiment("shout", dataset, base), "experiment: unknown experiment 'shout'");
+}
+
+TEST_F(SyntheticSuite, StartPointAndChanceLevelRecomputedByHand) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 3;
+  options.protocol = "held-out";
+  for (const std::string learner : {"tpp", "manual"}) {
+    options.learner = learner;
+    const EvalResult r = run_evaluation(dataset, options);
+    // t = 0, by hand: TPP starts at w = 0 (every score 0, the seeded tie rule orders them) and
+    // Manual at its fixed scores; each task's test scenarios ranked with the start seed.
+    double initial1 = 0.0, initial3 = 0.0, chance1 = 0.0, chance3 = 0.0;
+    for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+      const auto tests = test_scenarios(dataset.tasks[t]);
+      for (std::size_t j = 0; j < tests.size(); ++j) {
+        const Scenario& s = *tests[j];
+        const CandidateSet set{"", s.raw_features, &s.trajectories, &s.scene, s.world.get()};
+        const Eigen::VectorXd scores =
+            learner == "tpp" ? Eigen::VectorXd::Zero(s.raw_features.rows()) : ManualRanker().score(set);
+        const auto order = rank_by_score(scores, derive_seed(derive_seed(options.seed ^ 0x1417ULL, t), j));
+        const double weight = 1.0 / static_cast<double>(tests.size() * dataset.tasks.size());
+        initial1 += ndcg_at_k(order, s.labels, 1) * weight;
+        initial3 += ndcg_at_k(order, s.labels, 3) * weight;
+        chance1 += expected_random_ndcg(s.labels, 1) * weight;
+        chance3 += expected_random_ndcg(s.labels, 3) * weight;
+      }
+    }
+    EXPECT_NEAR(r.initial_ndcg1, initial1, 1e-12) << learner;
+    EXPECT_NEAR(r.initial_ndcg3, initial3, 1e-12) << learner;
+    EXPECT_NEAR(r.chance_ndcg1, chance1, 1e-12) << learner;
+    EXPECT_NEAR(r.chance_ndcg3, chance3, 1e-12) << learner;
+    EXPECT_EQ(r.rounds, 3u * dataset.tasks.size());
+    EXPECT_LE(r.feedbacks, r.rounds);
+    // Manual does not learn: its start is its curve.
+    if (learner == "manual") {
+      EXPECT_NEAR(r.ndcg1.front(), r.initial_ndcg1, 1e-12);
+    }
+  }
+}
+
+TEST_F(SyntheticSuite, ShuffledLabelsAreAPermutationOfEachScenariosJudgement) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 4;
+  options.protocol = "held-out";
+  options.learner = "manual";
+  const EvalResult real = run_evaluation(dataset, options);
+  options.shuffle_labels = true;
+  const EvalResult shuffled = run_evaluation(dataset, options);
+  const EvalResult again = run_evaluation(dataset, options);
+  EXPECT_EQ(shuffled.ndcg3, again.ndcg3);
+  // A permutation keeps each scenario's labels, so the chance level is the same; the fixed
+  // Manual ranking, which follows the real preference, scores differently.
+  EXPECT_NEAR(shuffled.chance_ndcg1, real.chance_ndcg1, 1e-12);
+  EXPECT_NEAR(shuffled.chance_ndcg3, real.chance_ndcg3, 1e-12);
+  EXPECT_NE(shuffled.ndcg3, real.ndcg3);
+  // By hand: the labels of test scenario j of task t permuted by Fisher-Yates with the
+  // generator seeded from (seed ^ 0x5b0ff, t, scenario index k).
+  double manual1 = 0.0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    const auto& scenarios = dataset.tasks[t].scenarios;
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      const Scenario& s = scenarios[k];
+      if (s.role != "test") continue;
+      std::vector<double> labels = s.labels;
+      Rng shuffle(derive_seed(derive_seed(options.seed ^ 0x5b0ffULL, t), k));
+      for (std::size_t i = labels.size(); i > 1; --i) std::swap(labels[i - 1], labels[static_cast<std::size_t>(shuffle() % i)]);
+      const CandidateSet set{"", s.raw_features, &s.trajectories, &s.scene, s.world.get()};
+      const auto order = rank_by_score(ManualRanker().score(set), derive_seed(derive_seed(options.seed, t), 0));
+      manual1 += ndcg_at_k(order, labels, 1) / static_cast<double>(dataset.tasks.size());
+    }
+  }
+  EXPECT_NEAR(shuffled.ndcg1.front(), manual1, 1e-12);
+}
+
+TEST_F(SyntheticSuite, FreshPoolMeasuresCandidatesTheLearnerWasNeverShown) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 3;
+  options.protocol = "fresh-pool";
+  options.learner = "manual";
+  const EvalResult r = run_evaluation(dataset, options);
+  // By hand: each test scenario's candidates permuted with the generator of (seed ^ 0xf4e5b,
+  // t, j); the last n - ceil(n / 2) are measured, ranked by Manual with the measurement seed.
+  std::vector<double> ndcg1(3, 0.0);
+  double chance1 = 0.0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    const auto tests = test_scenarios(dataset.tasks[t]);
+    ASSERT_EQ(tests.size(), 1u);
+    const Scenario& s = *tests[0];
+    std::vector<std::size_t> order(s.trajectories.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    Rng split(derive_seed(derive_seed(options.seed ^ 0xf4e5bULL, t), 0));
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[static_cast<std::size_t>(split() % i)]);
+    std::vector<std::size_t> measured(order.begin() + static_cast<std::ptrdiff_t>((order.size() + 1) / 2), order.end());
+    std::sort(measured.begin(), measured.end());
+    ASSERT_EQ(measured.size(), s.trajectories.size() / 2);
+    const CandidateSet whole{"", s.raw_features, &s.trajectories, &s.scene, s.world.get()};
+    const Eigen::VectorXd all_scores = ManualRanker().score(whole);
+    Eigen::VectorXd scores(static_cast<Eigen::Index>(measured.size()));
+    std::vector<double> labels;
+    for (std::size_t i = 0; i < measured.size(); ++i) {
+      scores[static_cast<Eigen::Index>(i)] = all_scores[static_cast<Eigen::Index>(measured[i])];
+      labels.push_back(s.labels[measured[i]]);
+    }
+    const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), 0);
+    for (std::size_t i = 0; i < 3; ++i)
+      ndcg1[i] += ndcg_at_k(rank_by_score(scores, derive_seed(episode, i)), labels, 1) / 2.0;
+    chance1 += expected_random_ndcg(labels, 1) / 2.0;
+  }
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(r.ndcg1[i], ndcg1[i], 1e-12) << i;
+  EXPECT_NEAR(r.chance_ndcg1, chance1, 1e-12);
+  // Every learner runs it, untrained and pre-trained, deterministically.
+  for (const std::string learner : {"tpp", "bayes-blocks", "oracle-svm"})
+    for (const std::string setting : {"untrained", "pretrained"}) {
+      options.learner = learner;
+      options.setting = setting;
+      const EvalResult a = run_evaluation(dataset, options);
+      const EvalResult b = run_evaluation(dataset, options);
+      EXPECT_EQ(a.ndcg1, b.ndcg1) << learner << " " << setting;
+      EXPECT_EQ(a.ndcg1.size(), 3u);
+    }
+}
+
+TEST_F(SyntheticSuite, ApproximateArgmaxInThePapersReadingPresentsTheRobotsBestOfFive) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 1;
+  options.learner = "geometric";
+  options.feedback = FeedbackModel::kApproximateArgmaxRobot;
+  const EvalResult r = run_evaluation(dataset, options);
+  // By hand: online, each test scenario's episode generator draws five candidates by partial
+  // Fisher-Yates on the presented ranking; y_t is the drawn one ranked highest, and the regret
+  // of round 1 is the best label minus y_t's.
+  double regret = 0.0;
+  std::size_t feedbacks = 0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+    const Scenario& s = *test_scenarios(dataset.tasks[t])[0];
+    const std::uint64_t episode = derive_seed(derive_seed(options.seed, t), 0);
+    Rng rng(episode);
+    const CandidateSet set{"", s.raw_features, &s.trajectories, &s.scene, s.world.get()};
+    const auto order = rank_by_score(GeometricRanker().score(set), derive_seed(episode ^ 0x5eedULL, 0));
+    std::vector<std::size_t> pool = order;
+    for (std::size_t i = 0; i < 5; ++i) std::swap(pool[i], pool[i + static_cast<std::size_t>(rng() % (pool.size() - i))]);
+    pool.resize(5);
+    std::size_t top = pool[0], best = pool[0];
+    for (const std::size_t c : pool) {
+      if (std::find(order.begin(), order.end(), c) < std::find(order.begin(), order.end(), top)) top = c;
+      if (s.labels[c] > s.labels[best]) best = c;
+    }
+    regret += (*std::max_element(s.labels.begin(), s.labels.end()) - s.labels[top]) / 2.0;
+    feedbacks += s.labels[best] > s.labels[top] ? 1 : 0;
+  }
+  EXPECT_NEAR(r.regret.front(), regret, 1e-12);
+  EXPECT_EQ(r.feedbacks, feedbacks);
+  EXPECT_EQ(parse_feedback_model("approximate-argmax-robot"), FeedbackModel::kApproximateArgmaxRobot);
+}
+
+TEST_F(SyntheticSuite, EveryLearnerRunsEveryProtocolAndBadOptionsAreNamed) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions options;
+  options.iterations = 2;
+  for (const std::string& learner : feedback_learner_names())
+    for (const std::string protocol : {"online", "held-out", "fresh-pool"}) {
+      options.learner = learner;
+      options.protocol = protocol;
+      options.mmp_c_grid = {1.0};
+      const EvalResult r = run_evaluation(dataset, options);
+      ASSERT_EQ(r.ndcg1.size(), 2u) << learner << " " << protocol;
+      for (const double v : r.ndcg1) EXPECT_TRUE(v >= 0.0 && v <= 1.0) << learner << " " << protocol;
+    }
+  // Online, pre-trained with the task left out: as many pre-trainings as tasks, each without
+  // the task; with two tasks it differs from pre-training on both.
+  options.learner = "tpp";
+  options.protocol = "online";
+  options.setting = "pretrained";
+  options.pretraining = "other-tasks";
+  EXPECT_EQ(pretraining_tasks(options), "other-tasks");
+  const EvalResult left_out = run_evaluation(dataset, options);
+  options.pretraining = "all-tasks";
+  const EvalResult all = run_evaluation(dataset, options);
+  EXPECT_EQ(left_out.ndcg1.size(), all.ndcg1.size());
+  options.pretraining = "";
+  EXPECT_EQ(pretraining_tasks(options), "all-tasks");
+  options.protocol = "held-out";
+  EXPECT_EQ(pretraining_tasks(options), "other-tasks");
+  options.pretraining = "some-tasks";
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--pretrain-on: expected all-tasks or other-tasks");
+  options.pretraining = "";
+  options.learner = "perceptron";
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--learner: unknown learner 'perceptron'");
 }
 
 TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {

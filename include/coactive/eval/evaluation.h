@@ -21,13 +21,16 @@ namespace coactive {
 enum class FeedbackModel {
   kClickOneToReplaceTop,  ///< scan from the top, click the first candidate better than the top one
   kClickOneFromFive,      ///< watch the top 5, pick the best
-  kApproximateArgmax,     ///< 5 candidates drawn at random, pick the best
+  kApproximateArgmax,     ///< 5 candidates drawn at random, pick the best; y_t stays the robot's top
+  /// The paper's reading of approximate-argmax: the robot's own argmax is approximate (its best
+  /// of 5 candidates drawn at random is y_t, what it presents); the user picks the best of the 5
+  kApproximateArgmaxRobot,
   kWaypointCorrection,    ///< move the most offending waypoint of the top one; the robot re-plans through it
   kMixed,                 ///< click-one-from-5 when one of the top 5 is better (by more than the margin), else a waypoint correction
 };
 
-/// "click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction"
-/// or "mixed".
+/// "click-one-to-replace-top", "click-one-from-5", "approximate-argmax",
+/// "approximate-argmax-robot", "waypoint-correction" or "mixed".
 /// @throws InputError naming `field` for other names
 FeedbackModel parse_feedback_model(const std::string& name, const std::string& field = "--feedback");
 const char* feedback_model_name(FeedbackModel model);
@@ -37,7 +40,7 @@ const char* feedback_model_name(FeedbackModel model);
 /// score go to the higher-ranked candidate (for approximate-argmax, to the first drawn).
 /// A candidate counts as preferred to the top only when its score is above the top's by more
 /// than `margin` (the user's indifference, >= 0).
-/// @pre model is not kWaypointCorrection or kMixed
+/// @pre model is not kWaypointCorrection, kMixed or kApproximateArgmaxRobot
 std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<std::size_t>& order,
                                          const std::vector<double>& user_scores, Rng& rng, double margin = 0.0);
 
@@ -65,14 +68,25 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
 
 /// An experiment of the coactive loop on a dataset (docs/protocol.md).
 struct EvalOptions {
-  std::string learner = "tpp";  ///< tpp, mmp-online, oracle-svm, manual or geometric
+  /// tpp, tpp-averaged, bayes, bayes-blocks, mmp-online, oracle-svm, manual or geometric
+  std::string learner = "tpp";
   FeedbackModel feedback = FeedbackModel::kClickOneToReplaceTop;
   std::string setting = "untrained";  ///< "untrained" or "pretrained"
   /// Where feedback is given and nDCG measured (docs/protocol.md):
   /// "online" (the paper's): every test scenario is a new task on which the learner takes the
   /// user's feedback, and nDCG is that of its ranking of the same scenario after each feedback;
-  /// "held-out": feedback on the task's training scenarios, nDCG on its test scenarios.
+  /// "held-out": feedback on the task's training scenarios, nDCG on its test scenarios;
+  /// "fresh-pool": every test scenario's candidates split at random (seeded) into two disjoint
+  /// pools; feedback on one, nDCG on the other, which the learner never sees.
   std::string protocol = "online";
+  /// Which tasks the pretrained setting pre-trains on: "all-tasks" (every task's training
+  /// scenarios) or "other-tasks" (every task's but the evaluated one: leave the task out).
+  /// Empty: the protocol's default, all-tasks online, other-tasks held-out and fresh-pool.
+  std::string pretraining;
+  /// The control of docs/protocol.md: the user's judgement of each scenario's candidates
+  /// permuted at random (seeded) among them, a preference with no structure. What a learner
+  /// scores with it is what memorising alone reaches.
+  bool shuffle_labels = false;
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
   std::size_t seeds = 1;  ///< runs with seeds seed, seed + 1, ...; the results are averaged
@@ -112,6 +126,10 @@ struct EvalOptions {
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
+/// The tasks the pretrained setting pre-trains on: options.pretraining, else the protocol's
+/// default ("all-tasks" online, "other-tasks" held-out and fresh-pool).
+std::string pretraining_tasks(const EvalOptions& options);
+
 /// The theoretical reference of the paper (Theorem 1): REG_T <= 2 C |w*| / (alpha sqrt(T))
 /// for alpha-informative feedback, here with estimates (docs/protocol.md).
 struct RegretReference {
@@ -141,11 +159,21 @@ struct HindsightChoice {
 
 struct EvalResult {
   std::vector<double> ndcg1, ndcg3;  ///< mean over tasks (and seeds), one per iteration (after its feedback)
+  /// nDCG before the first iteration (t = 0: the learner as it starts, untrained or pre-trained),
+  /// measured and averaged as the curves.
+  double initial_ndcg1 = 0.0, initial_ndcg3 = 0.0;
+  /// The chance level: the expected nDCG of a uniformly random ranking of the measured
+  /// scenarios, averaged as the curves.
+  double chance_ndcg1 = 0.0, chance_ndcg3 = 0.0;
+  /// Standard deviation over seeds of mean_ndcg1 and mean_ndcg3 (0 with one seed).
+  double mean_ndcg1_std = 0.0, mean_ndcg3_std = 0.0;
   std::vector<double> ndcg1_std, ndcg3_std;  ///< standard deviation over seeds of the task means
   double mean_ndcg1 = 0.0, mean_ndcg3 = 0.0;  ///< averaged over the iterations
   std::map<std::string, std::pair<double, double>> by_category;  ///< mean nDCG@1, nDCG@3 per category
+  std::map<std::string, std::pair<double, double>> initial_by_category;  ///< nDCG@1, @3 at t = 0 per category
   std::vector<double> regret;  ///< average regret REG_t of the presented top trajectories, per iteration
   std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks and seeds
+  std::size_t rounds = 0;      ///< iterations run (with or without feedback), over all tasks and seeds
   std::size_t corrections_failed = 0;  ///< waypoint corrections the robot could not re-plan
   std::size_t tasks = 0;               ///< tasks in the averages
   /// The same curves restricted to the test scenarios of each split ("new-object", ...): per

@@ -19,4 +19,10 @@ std::vector<std::size_t> rank_by_score(const Eigen::VectorXd& scores, std::uint6
 /// @pre order is a permutation of 0 .. labels.size()-1, k >= 1
 double ndcg_at_k(const std::vector<std::size_t>& order, const std::vector<double>& labels, std::size_t k);
 
+/// The chance level: the expected nDCG@k of a uniformly random ranking, exactly. Every rank
+/// i <= min(k, n) holds each candidate with probability 1 / n, so E[DCG@k] = mean(labels) x
+/// sum over i of 1 / log2(i + 1), divided by the ideal DCG@k. 0 when every label is 0.
+/// @pre k >= 1
+double expected_random_ndcg(const std::vector<double>& labels, std::size_t k);
+
 }  // namespace coactive

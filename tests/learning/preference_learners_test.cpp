@@ -1,0 +1,167 @@
+#include <cmath>
+#include <numeric>
+
+#include <gtest/gtest.h>
+
+#include "coactive/learning/metrics.h"
+#include "coactive/learning/preference_learners.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+FeedbackEvent pair_event(const Eigen::VectorXd& top, const Eigen::VectorXd& feedback) {
+  return {"task", top, feedback, "click-one-to-replace-top", nullptr};
+}
+
+TEST(AveragedPerceptron, RanksByTheAverageOfTheWeightsAfterEachUpdate) {
+  AveragedPerceptron learner(2);
+  Eigen::MatrixXd phi(2, 2);
+  phi << 1.0, 0.0,  //
+      0.0, 1.0;
+  const CandidateSet set{"task", phi, nullptr};
+  EXPECT_EQ(learner.score(set), Eigen::Vector2d(0, 0));
+  // w_1 = (0, 1) - (1, 0) = (-1, 1); w_2 = w_1 + (1, 0) - (0, 1) = (0, 0); w_3 = w_2 + (-1, 1) = (-1, 1).
+  learner.update(pair_event(phi.row(0).transpose(), phi.row(1).transpose()));
+  EXPECT_EQ(learner.weights(), Eigen::Vector2d(-1, 1));
+  learner.update(pair_event(phi.row(1).transpose(), phi.row(0).transpose()));
+  EXPECT_EQ(learner.weights(), Eigen::Vector2d(-0.5, 0.5));  // (w_1 + w_2) / 2
+  learner.update(pair_event(phi.row(0).transpose(), phi.row(1).transpose()));
+  // (w_1 + w_2 + w_3) / 3 = (-2, 2) / 3, while the plain perceptron's last weights are (-1, 1).
+  EXPECT_NEAR(learner.weights()[0], -2.0 / 3.0, 1e-15);
+  EXPECT_NEAR(learner.weights()[1], 2.0 / 3.0, 1e-15);
+  EXPECT_EQ(learner.updates(), 3u);
+  EXPECT_EQ(learner.parameters()["last"], (std::vector<double>{-1.0, 1.0}));
+}
+
+TEST(BayesianLearner, FirstUpdateIsTheProbitMomentMatchByHand) {
+  // Prior N(0, diag(1, 4)), noise beta = 1, one preference d = (1, 1).
+  BayesianPreferenceOptions options;
+  options.prior_variance = Eigen::Vector2d(1.0, 4.0);
+  options.noise = 1.0;
+  BayesianPreferenceLearner learner(options);
+  learner.update(pair_event(Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 1)));
+  // Sigma d = (1, 4); d' Sigma d = 5; s = sqrt(1 + 5) = sqrt 6; m = 0, z = 0;
+  // lambda = N(0) / Phi(0) = (1 / sqrt(2 pi)) / 0.5 = 2 / sqrt(2 pi).
+  const double lambda = 2.0 / std::sqrt(2.0 * M_PI), s = std::sqrt(6.0);
+  EXPECT_NEAR(learner.mean()[0], lambda / s * 1.0, 1e-14);
+  EXPECT_NEAR(learner.mean()[1], lambda / s * 4.0, 1e-14);
+  // Sigma' = Sigma - lambda^2 / s^2 (Sigma d)(Sigma d)'.
+  const double k = lambda * lambda / 6.0;
+  EXPECT_NEAR(learner.covariance()(0, 0), 1.0 - k * 1.0, 1e-14);
+  EXPECT_NEAR(learner.covariance()(0, 1), -k * 4.0, 1e-14);
+  EXPECT_NEAR(learner.covariance()(1, 1), 4.0 - k * 16.0, 1e-14);
+  // The preferred candidate now scores higher, with a smaller uncertainty than a priori.
+  Eigen::MatrixXd phi(2, 2);
+  phi << 0, 0, 1, 1;
+  const CandidateSet set{"task", phi, nullptr};
+  EXPECT_GT(learner.score(set)[1], learner.score(set)[0]);
+  EXPECT_NEAR(learner.score_deviation(set)[1], std::sqrt(5.0 - k * 25.0), 1e-12);
+  EXPECT_EQ(learner.score_deviation(set)[0], 0.0);
+}
+
+TEST(BayesianLearner, AgreesWithNumericalMomentsOfTheTiltedPosterior) {
+  // In one dimension the posterior p(w) ~ N(w; mu, v) Phi(w d / beta) can be integrated on a
+  // grid; ADF's mean and variance are its exact first two moments.
+  for (const double mu0 : {-2.0, 0.3, 3.0}) {
+    BayesianPreferenceOptions options;
+    options.prior_variance = Eigen::VectorXd::Constant(1, 0.7);
+    options.noise = 0.5;
+    BayesianPreferenceLearner learner(options);
+    learner.set_belief(Eigen::VectorXd::Constant(1, mu0), Eigen::MatrixXd::Constant(1, 1, 0.7), 0);
+    const double d = 1.3;
+    learner.update(pair_event(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, d)));
+    double z0 = 0, z1 = 0, z2 = 0;
+    for (double w = mu0 - 12.0; w <= mu0 + 12.0; w += 1e-4) {
+      const double density = std::exp(-0.5 * (w - mu0) * (w - mu0) / 0.7) * 0.5 * std::erfc(-(w * d / 0.5) / std::sqrt(2.0));
+      z0 += density, z1 += density * w, z2 += density * w * w;
+    }
+    const double mean = z1 / z0, variance = z2 / z0 - mean * mean;
+    EXPECT_NEAR(learner.mean()[0], mean, 1e-6) << mu0;
+    EXPECT_NEAR(learner.covariance()(0, 0), variance, 1e-6) << mu0;
+  }
+}
+
+TEST(BayesianLearner, AFarOutlierStillUpdatesFinitely) {
+  // A preference against a confident belief (z about -60): lambda from its asymptote.
+  BayesianPreferenceOptions options;
+  options.prior_variance = Eigen::VectorXd::Constant(1, 1e-4);
+  options.noise = 0.01;
+  BayesianPreferenceLearner learner(options);
+  learner.set_belief(Eigen::VectorXd::Constant(1, 1.0), Eigen::MatrixXd::Constant(1, 1, 1e-4), 0);
+  learner.update(pair_event(Eigen::VectorXd::Constant(1, 0.6), Eigen::VectorXd::Zero(1)));
+  EXPECT_TRUE(learner.mean().allFinite());
+  EXPECT_LT(learner.mean()[0], 1.0);
+  EXPECT_GT(learner.covariance()(0, 0), 0.0);
+}
+
+TEST(BayesianLearner, BlockPriorSharesTheVarianceByGroup) {
+  const std::vector<std::string> groups = {"oo", "oo", "oo", "arm"};
+  const BayesianPreferenceOptions blocks = block_prior(groups);
+  const BayesianPreferenceOptions flat = isotropic_prior(groups.size());
+  // The same total prior variance, 4 / (2 * 4) = 0.5, split half and half between the groups.
+  EXPECT_NEAR(blocks.prior_variance.sum(), flat.prior_variance.sum(), 1e-15);
+  EXPECT_NEAR(blocks.prior_variance.head(3).sum(), 0.25, 1e-15);
+  EXPECT_NEAR(blocks.prior_variance[3], 0.25, 1e-15);
+  EXPECT_EQ(flat.prior_variance[0], 1.0 / 8.0);
+}
+
+TEST(Registry, MakesEveryLearnerByNameAndRefusesOthers) {
+  LearnerSettings settings{1.0, {"a", "b", "c"}};
+  for (const std::string& name : feedback_learner_names()) EXPECT_EQ(make_learner(name, settings)->name(), name);
+  EXPECT_EQ(make_learner("manual", settings)->name(), "manual");
+  COACTIVE_EXPECT_INPUT_ERROR(make_learner("perceptron", settings), "--learner: unknown learner 'perceptron'");
+}
+
+TEST(Model, AveragedAndBayesianLearnersSaveLoadAndLearnOn) {
+  Eigen::MatrixXd rows(3, 2);
+  rows << 1, 2, 3, 5, -1, 0.5;
+  const FeatureScaling scaling = FeatureScaling::fit(rows, {"a", "b"});
+  const Eigen::MatrixXd phi = scaling.apply_rows(rows);
+  const CandidateSet set{"x", phi, nullptr, nullptr};
+  const LearnerSettings settings{1.0, {"g", "h"}};
+  for (const std::string name : {"tpp-averaged", "bayes", "bayes-blocks"}) {
+    auto learner = make_learner(name, settings);
+    learner->update(pair_event(phi.row(0).transpose(), phi.row(1).transpose()));
+    learner->update(pair_event(phi.row(1).transpose(), phi.row(2).transpose()));
+    const nlohmann::json saved = save_model(*learner, scaling);
+    FeatureScaling loaded_scaling;
+    auto loaded = load_model(JsonField(saved, "model.json"), {"a", "b"}, loaded_scaling);
+    EXPECT_EQ(loaded->name(), name);
+    EXPECT_EQ(loaded->score(set), learner->score(set)) << name;
+    // It learns on from where it was saved, exactly as the original.
+    const FeedbackEvent next = pair_event(phi.row(2).transpose(), phi.row(0).transpose());
+    learner->update(next);
+    loaded->update(next);
+    EXPECT_EQ(loaded->score(set), learner->score(set)) << name;
+  }
+  // A covariance of the wrong size is refused, naming the field.
+  auto bayes = make_learner("bayes", settings);
+  nlohmann::json saved = save_model(*bayes, scaling);
+  saved["parameters"]["covariance"] = {1.0, 0.0};
+  FeatureScaling unused;
+  COACTIVE_EXPECT_INPUT_ERROR(load_model(JsonField(saved, "m.json"), {"a", "b"}, unused),
+                              "m\\.json: parameters\\.covariance: expected the lower triangle");
+}
+
+TEST(Ndcg, ChanceLevelEqualsTheMeanOverEveryPermutation) {
+  const std::vector<double> labels = {5, 1, 3, 3, 2};
+  std::vector<std::size_t> order(labels.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  for (const std::size_t k : {std::size_t{1}, std::size_t{3}, std::size_t{7}}) {
+    double sum = 0.0;
+    std::size_t count = 0;
+    std::vector<std::size_t> permutation = order;
+    do {
+      sum += ndcg_at_k(permutation, labels, k);
+      ++count;
+    } while (std::next_permutation(permutation.begin(), permutation.end()));
+    EXPECT_NEAR(expected_random_ndcg(labels, k), sum / static_cast<double>(count), 1e-12) << k;
+  }
+  // nDCG@1 by hand: mean label 2.8 over the best label 5.
+  EXPECT_NEAR(expected_random_ndcg(labels, 1), 2.8 / 5.0, 1e-15);
+  EXPECT_EQ(expected_random_ndcg({0, 0}, 3), 0.0);
+}
+
+}  // namespace
+}  // namespace coactive
