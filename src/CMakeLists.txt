@@ -41,6 +41,7 @@ add_library(coactive::planning ALIAS coactive_planning)
 target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coactive_ompl TBB::tbb coactive_warnings)
 
 add_library(coactive_features
+  features/feature_sets.cpp
   features/features.cpp
   features/scaling.cpp
   features/spectrogram.cpp)

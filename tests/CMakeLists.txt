@@ -27,7 +27,7 @@ coactive_test(collision_test collision/collision_world_test.cpp collision/distan
 coactive_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test coactive_cli)
 coactive_test(planning_test planning/sampler_test.cpp)
-coactive_test(features_test features/features_test.cpp)
+coactive_test(features_test features/features_test.cpp features/feature_sets_test.cpp)
 coactive_test(learning_test learning/learning_test.cpp learning/preference_learners_test.cpp)
 coactive_test(eval_test eval/eval_test.cpp)
 add_dependencies(eval_test coactive_test_user)

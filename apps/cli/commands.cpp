@@ -17,11 +17,13 @@
 #include "coactive/collision/task_check.h"
 #include "coactive/eval/evaluation.h"
 #include "coactive/eval/experiments.h"
+#include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
+#include "coactive/learning/preference_learners.h"
 #include "coactive/planning/sampler.h"
 #include "coactive/core/error.h"
 #include "coactive/core/files.h"
@@ -761,6 +763,7 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
   eval.feedback_margin = options.feedback_margin;
   eval.pretraining = options.pretraining;
   eval.shuffle_labels = options.shuffle_labels;
+  eval.features = parse_feature_set(options.features);
   return eval;
 }
 
@@ -977,6 +980,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"mean_ndcg1_std", result.mean_ndcg1_std},
                           {"mean_ndcg3_std", result.mean_ndcg3_std},
                           {"shuffle_labels", options.shuffle_labels},
+                          {"features", options.features},
                           {"pretraining", options.setting == "pretrained" ? nlohmann::json(pretraining_tasks(eval))
                                                                           : nlohmann::json(nullptr)},
                           {"corrections_failed", result.corrections_failed},
@@ -990,6 +994,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   std::cout << "eval " << dataset.name << ": " << options.learner << ", " << options.feedback << ", " << options.setting
             << ", " << options.protocol << " protocol, " << dataset.tasks.size() << " tasks, seed " << options.seed;
   if (options.seeds > 1) std::cout << " (" << options.seeds << " seeds, mean +- sd)";
+  if (options.features != "paper") std::cout << ", " << options.features << " features";
   if (options.shuffle_labels) std::cout << ", labels shuffled within each scenario (the control)";
   std::cout << "\niteration   nDCG@1   nDCG@3   regret\n";
   std::cout << std::setw(9) << 0 << std::setw(9) << fixed(result.initial_ndcg1) << std::setw(9)
@@ -1038,13 +1043,23 @@ Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, con
                             const std::string& model_file, const std::string& learner, std::string& used) {
   const Eigen::MatrixXd raw = candidate_features(world, trajectories, FeatureOptions{});
   if (!model_file.empty()) {
-    std::vector<std::string> names;
-    for (const auto& f : feature_table(scene.vocabulary)) names.push_back(f.name);
     const nlohmann::json saved = read_json_file(model_file);
+    // The model's feature set is the one whose names its scaling has (else the paper's, and
+    // load_model names the mismatch).
+    FeatureSet set = FeatureSet::kPaper;
+    if (saved.is_object() && saved.contains("scaling") && saved["scaling"].is_object() && saved["scaling"].contains("names") &&
+        saved["scaling"]["names"].is_array()) {
+      std::vector<std::string> saved_names;
+      for (const auto& name : saved["scaling"]["names"])
+        if (name.is_string()) saved_names.push_back(name.get<std::string>());
+      set = feature_set_of(saved_names, scene.vocabulary).value_or(FeatureSet::kPaper);
+    }
+    std::vector<std::string> names;
+    for (const auto& f : feature_table(scene.vocabulary, set)) names.push_back(f.name);
     FeatureScaling scaling;
     const auto model = load_model(JsonField(saved, model_file), names, scaling);
     used = model->name() + " (" + model_file + ")";
-    const Eigen::MatrixXd phi = scaling.apply_rows(raw);
+    const Eigen::MatrixXd phi = scaling.apply_rows(extend_features(raw, scene, trajectories, set));
     for (Eigen::Index i = 0; i < phi.rows(); ++i)
       if (!phi.row(i).allFinite())
         throw InputError(model_file, "scaling",
@@ -1075,6 +1090,7 @@ int run_train(const EvalCommandOptions& options, const std::string& out, const C
   eval.iterations = options.iterations;
   eval.seed = options.seed;
   eval.mmp_c_grid = options.mmp_c_grid;
+  eval.features = parse_feature_set(options.features);
   FeatureScaling scaling;
   const auto learner = train_learner(dataset, eval, scaling);
   nlohmann::json model = save_model(*learner, scaling);
@@ -1086,6 +1102,12 @@ int run_train(const EvalCommandOptions& options, const std::string& out, const C
   if (const auto* tpp = dynamic_cast<const TrajectoryPreferencePerceptron*>(learner.get())) {
     summary["updates"] = tpp->updates();
     text = std::to_string(tpp->updates()) + " updates from ";
+  } else if (const auto* averaged = dynamic_cast<const AveragedPerceptron*>(learner.get())) {
+    summary["updates"] = averaged->updates();
+    text = std::to_string(averaged->updates()) + " updates from ";
+  } else if (const auto* bayes = dynamic_cast<const BayesianPreferenceLearner*>(learner.get())) {
+    summary["updates"] = bayes->updates();
+    text = std::to_string(bayes->updates()) + " updates from ";
   } else if (const auto* mmp = dynamic_cast<const MaxMarginPlanning*>(learner.get())) {
     summary["feedbacks"] = mmp->samples();
     text = std::to_string(mmp->samples()) + " feedbacks (C = " + nlohmann::json(mmp->c()).dump() + ") from ";

@@ -79,6 +79,7 @@ struct EvalCommandOptions {
   std::string protocol = "online";  ///< online (one reading of the paper's), held-out or fresh-pool (docs/protocol.md)
   std::string pretraining;          ///< EvalOptions::pretraining; empty: the protocol's default
   bool shuffle_labels = false;      ///< EvalOptions::shuffle_labels
+  std::string features = "paper";   ///< EvalOptions::features
   std::string split;                ///< only the test scenarios of this split (eval only); empty: all
   std::size_t iterations = 20;
   std::uint64_t seed = 1;

@@ -244,6 +244,9 @@ int main(int argc, char** argv) {
                    "Pretrained setting: all-tasks or other-tasks (leave the evaluated task out); default: all-tasks "
                    "online, other-tasks held-out and fresh-pool")
       ->check(CLI::IsMember({"all-tasks", "other-tasks"}));
+  eval->add_option("--features", eval_options.features, "The features the learners see: paper or task-conditioned (docs/features.md)")
+      ->check(CLI::IsMember({"paper", "task-conditioned"}))
+      ->capture_default_str();
   eval->add_flag("--shuffle-labels", eval_options.shuffle_labels,
                  "The control: the user's judgement of each scenario's candidates shuffled among them (docs/protocol.md)");
   eval->add_option("--split", eval_options.split,
@@ -298,6 +301,9 @@ int main(int argc, char** argv) {
                     "waypoint-correction or mixed")
       ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax",
                              "approximate-argmax-robot", "waypoint-correction", "mixed"}))
+      ->capture_default_str();
+  train->add_option("--features", train_options.features, "The features the model uses: paper or task-conditioned (docs/features.md)")
+      ->check(CLI::IsMember({"paper", "task-conditioned"}))
       ->capture_default_str();
   train->add_option("--iterations", train_options.iterations, "Feedback rounds per task")
       ->check(CLI::Range(1, 100000))

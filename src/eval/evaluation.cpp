@@ -203,31 +203,31 @@ Scenario pool_of(const Scenario& scenario, const std::vector<std::size_t>& membe
   return pool;
 }
 
-/// One scaling for the suite, fitted on the candidates of every training scenario.
-FeatureScaling suite_scaling(const Dataset& dataset) {
-  const std::size_t dims = object_feature_count(dataset.vocabulary) + kEnvironmentFeatureCount;
+/// One scaling for the suite, fitted on the candidates (`rows`, per task and scenario) of every
+/// training scenario.
+FeatureScaling suite_scaling(const Dataset& dataset, const std::vector<std::vector<Eigen::MatrixXd>>& rows, FeatureSet set) {
   std::vector<std::string> names;
-  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
-  Eigen::Index rows = 0;
-  for (const Task& task : dataset.tasks)
-    for (const Scenario& s : task.scenarios)
-      if (s.role == "train") rows += s.raw_features.rows();
-  Eigen::MatrixXd fitting(rows, static_cast<Eigen::Index>(dims));
-  rows = 0;
-  for (const Task& task : dataset.tasks)
-    for (const Scenario& s : task.scenarios)
-      if (s.role == "train") {
-        fitting.middleRows(rows, s.raw_features.rows()) = s.raw_features;
-        rows += s.raw_features.rows();
+  for (const auto& f : feature_table(dataset.vocabulary, set)) names.push_back(f.name);
+  Eigen::Index count = 0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
+    for (std::size_t k = 0; k < dataset.tasks[t].scenarios.size(); ++k)
+      if (dataset.tasks[t].scenarios[k].role == "train") count += rows[t][k].rows();
+  Eigen::MatrixXd fitting(count, static_cast<Eigen::Index>(names.size()));
+  count = 0;
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
+    for (std::size_t k = 0; k < dataset.tasks[t].scenarios.size(); ++k)
+      if (dataset.tasks[t].scenarios[k].role == "train") {
+        fitting.middleRows(count, rows[t][k].rows()) = rows[t][k];
+        count += rows[t][k].rows();
       }
   return FeatureScaling::fit(fitting, names);
 }
 
-Prepared prepared_of(const Scenario& s, const std::string& context, const FeatureScaling& scaling,
-                     std::vector<double> judgement) {
+Prepared prepared_of(const Scenario& s, const Eigen::MatrixXd& rows, const std::string& context,
+                     const FeatureScaling& scaling, std::vector<double> judgement) {
   Prepared p;
   p.scenario = &s;
-  auto phi = std::make_shared<const Eigen::MatrixXd>(scaling.apply_rows(s.raw_features));
+  auto phi = std::make_shared<const Eigen::MatrixXd>(scaling.apply_rows(rows));
   p.set = CandidateSet{context, *phi, &s.trajectories, &s.scene, s.world.get()};
   p.phi = std::move(phi);
   p.judgement = std::move(judgement);
@@ -238,9 +238,14 @@ Prepared prepared_of(const Scenario& s, const std::string& context, const Featur
 void prepare(Shared& shared, UserModel* user) {
   const Dataset& dataset = shared.dataset;
   const EvalOptions& options = shared.options;
-  shared.scaling = suite_scaling(dataset);
+  // The candidates' features in the chosen set, per task and scenario.
+  std::vector<std::vector<Eigen::MatrixXd>> rows(dataset.tasks.size());
+  for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
+    for (const Scenario& s : dataset.tasks[t].scenarios)
+      rows[t].push_back(extend_features(s.raw_features, s.scene, s.trajectories, options.features));
+  shared.scaling = suite_scaling(dataset, rows, options.features);
   shared.feature_groups.clear();
-  for (const FeatureInfo& f : feature_table(dataset.vocabulary)) shared.feature_groups.push_back(f.group);
+  for (const FeatureInfo& f : feature_table(dataset.vocabulary, options.features)) shared.feature_groups.push_back(f.group);
   shared.train.assign(dataset.tasks.size(), {});
   shared.test.assign(dataset.tasks.size(), {});
   shared.taught.assign(dataset.tasks.size(), {});
@@ -261,11 +266,11 @@ void prepare(Shared& shared, UserModel* user) {
       if (s.role == "test" && !options.test_split.empty() && s.split != options.test_split) continue;
       const std::string context = dataset.tasks[t].id + "/" + s.id;
       if (s.role == "train") {
-        shared.train[t].push_back(prepared_of(s, context, shared.scaling, std::move(judgement)));
+        shared.train[t].push_back(prepared_of(s, rows[t][k], context, shared.scaling, std::move(judgement)));
         continue;
       }
       if (options.protocol != "fresh-pool" || s.trajectories.size() < 2) {
-        shared.test[t].push_back(prepared_of(s, context, shared.scaling, std::move(judgement)));
+        shared.test[t].push_back(prepared_of(s, rows[t][k], context, shared.scaling, std::move(judgement)));
         shared.test[t].back().test_index = test_index;
         if (options.protocol == "fresh-pool") {  // a single candidate cannot be split: taught and measured alike
           shared.taught[t].push_back(shared.test[t].back());
@@ -287,7 +292,10 @@ void prepare(Shared& shared, UserModel* user) {
         for (const std::size_t m : members) pool_judgement.push_back(judgement[m]);
         const std::string suffix = taught ? "#taught" : "#measured";
         shared.pools.push_back(pool_of(s, members, suffix));
-        Prepared p = prepared_of(shared.pools.back(), context + suffix, shared.scaling, std::move(pool_judgement));
+        Eigen::MatrixXd pool_rows(static_cast<Eigen::Index>(members.size()), rows[t][k].cols());
+        for (std::size_t i = 0; i < members.size(); ++i)
+          pool_rows.row(static_cast<Eigen::Index>(i)) = rows[t][k].row(static_cast<Eigen::Index>(members[i]));
+        Prepared p = prepared_of(shared.pools.back(), pool_rows, context + suffix, shared.scaling, std::move(pool_judgement));
         p.test_index = test_index;
         (taught ? shared.taught[t] : shared.test[t]).push_back(std::move(p));
       }
@@ -385,8 +393,9 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
     out.replan_failed = correction.replan_failed;
     if (correction.trajectory) {
       CollisionWorkspace workspace = p.scenario->world->make_workspace();
+      const Eigen::VectorXd paper = trajectory_features(*p.scenario->world, *correction.trajectory, FeatureOptions{}, workspace);
       phi_bar = shared.scaling.apply(
-          trajectory_features(*p.scenario->world, *correction.trajectory, FeatureOptions{}, workspace));
+          extend_features(paper.transpose(), p.scenario->scene, {*correction.trajectory}, options.features).row(0).transpose());
       // Its score is the judgement, not what the user saw.
       if (correction.scored) u_bar = judged[*correction.scored];
     }

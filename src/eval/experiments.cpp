@@ -155,6 +155,7 @@ struct Variant {
   std::optional<std::string> protocol = std::nullopt;    // nothing: the base options'
   bool shuffle_labels = false;                           // the control
   std::optional<std::vector<double>> mmp_c_grid = std::nullopt;  // nothing: the base options' (C in hindsight)
+  std::optional<FeatureSet> features = std::nullopt;     // nothing: the base options'
 };
 
 double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
@@ -177,6 +178,7 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
   out["rounds"] = r.rounds;
   if (v.protocol) out["protocol"] = *v.protocol;
   if (v.shuffle_labels) out["shuffle_labels"] = true;
+  if (v.features) out["features"] = feature_set_name(*v.features);
   if (v.feedback_noise) out["feedback_noise"] = *v.feedback_noise;
   if (v.feedback_margin) out["feedback_margin"] = *v.feedback_margin;
   if (r.hindsight)
@@ -190,7 +192,7 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   std::ostringstream key_text;
   key_text << v.learner << "|" << v.setting << "|" << feedback_model_name(v.feedback) << "|" << std::setprecision(17)
            << effective_noise(base, v) << "|" << effective_margin(base, v) << "|" << v.protocol.value_or(base.protocol) << "|"
-           << (v.shuffle_labels ? "shuffled" : "labels");
+           << (v.shuffle_labels ? "shuffled" : "labels") << "|" << feature_set_name(v.features.value_or(base.features));
   for (const double c : v.mmp_c_grid.value_or(base.mmp_c_grid)) key_text << "|" << c;
   const std::string key = key_text.str();
   if (cache)
@@ -204,6 +206,7 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   if (v.protocol) options.protocol = *v.protocol;
   options.shuffle_labels = v.shuffle_labels;
   if (v.mmp_c_grid) options.mmp_c_grid = *v.mmp_c_grid;
+  if (v.features) options.features = *v.features;
   EvalResult result = run_evaluation(dataset, options);
   if (cache) cache->results[key] = result;
   return result;
@@ -550,7 +553,9 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
   struct Row {
     std::string label, learner;
     std::optional<std::vector<double>> grid;  // MMP-online: C fixed in advance, else in hindsight
+    FeatureSet features = FeatureSet::kPaper;
   };
+  constexpr FeatureSet kConditioned = FeatureSet::kTaskConditioned;
   const std::vector<Row> held_out_rows = {{"Geometric", "geometric", std::nullopt},
                                           {"Manual", "manual", std::nullopt},
                                           {"Oracle-svm (every training label of the task)", "oracle-svm", std::nullopt},
@@ -559,20 +564,28 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
                                           {"TPP", "tpp", std::nullopt},
                                           {"TPP-averaged", "tpp-averaged", std::nullopt},
                                           {"Bayes", "bayes", std::nullopt},
-                                          {"Bayes-blocks", "bayes-blocks", std::nullopt}};
+                                          {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                          {"Oracle-svm, task-conditioned features", "oracle-svm", std::nullopt, kConditioned},
+                                          {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
+                                          {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
   const std::vector<Row> cross_task_rows = {{"Oracle-svm (every other task's training labels)", "oracle-svm", std::nullopt},
                                             {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
                                             {"TPP", "tpp", std::nullopt},
                                             {"TPP-averaged", "tpp-averaged", std::nullopt},
                                             {"Bayes", "bayes", std::nullopt},
-                                            {"Bayes-blocks", "bayes-blocks", std::nullopt}};
+                                            {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                            {"Oracle-svm, task-conditioned features", "oracle-svm", std::nullopt, kConditioned},
+                                            {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
+                                            {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
   const std::vector<Row> fresh_pool_rows = {{"Geometric", "geometric", std::nullopt},
                                             {"Manual", "manual", std::nullopt},
                                             {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
                                             {"TPP", "tpp", std::nullopt},
                                             {"TPP-averaged", "tpp-averaged", std::nullopt},
                                             {"Bayes", "bayes", std::nullopt},
-                                            {"Bayes-blocks", "bayes-blocks", std::nullopt}};
+                                            {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                            {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
+                                            {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
   ExperimentOutput out;
   out.name = "carry-over";
   out.data = {{"experiment", out.name}, {"held_out", nlohmann::json::array()}, {"cross_task", nlohmann::json::array()},
@@ -582,6 +595,7 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
     v.protocol = protocol;
     v.shuffle_labels = shuffled;
     v.mmp_c_grid = row.grid;
+    v.features = row.features;
     return v;
   };
   auto spread = [&](double mean, double sd) {

@@ -481,6 +481,22 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const CliRun text = run("eval --iterations 3 --setting pretrained --dataset " + dir.path().string());
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("iteration   nDCG@1   nDCG@3   regret"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("(before any feedback)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("a uniformly random ranking"), std::string::npos) << text.out;
+  // The control, the fresh pool, leaving the task out and the other feature set, as JSON.
+  const CliRun control = run("eval --json --iterations 2 --protocol fresh-pool --shuffle-labels --setting pretrained "
+                             "--pretrain-on other-tasks --features task-conditioned --learner bayes --dataset " +
+                             dir.path().string());
+  ASSERT_EQ(control.code, 0) << control.err;
+  const auto doc = nlohmann::json::parse(control.out);
+  EXPECT_EQ(doc["shuffle_labels"], true);
+  EXPECT_EQ(doc["pretraining"], "other-tasks");
+  EXPECT_EQ(doc["features"], "task-conditioned");
+  EXPECT_EQ(doc["rounds"], 4u);
+  EXPECT_GT(doc["chance_ndcg1"].get<double>(), 0.0);
+  const CliRun bad_set = run("eval --features rich --dataset " + dir.path().string());
+  EXPECT_EQ(bad_set.code, 2);
+  EXPECT_NE(bad_set.err.find("--features"), std::string::npos) << bad_set.err;
   // train writes a model; rank applies it (and the baselines) to a candidate set.
   const auto model = dir.path() / "model.json";
   const CliRun trained = run("train --iterations 4 --dataset " + dir.path().string() + " --out " + model.string());
@@ -502,6 +518,19 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
     if (learner == "mmp-online") {
       EXPECT_EQ(written["parameters"]["c"], 0.5);
     }
+    models[learner] = file.string();
+  }
+  // The new learners, and a model on the task-conditioned features (4 M^2 + 78 (M + 1) = 820
+  // weights), which rank recognises by its feature names.
+  for (const std::string learner : {"tpp-averaged", "bayes-blocks"}) {
+    const auto file = dir.path() / (learner + ".json");
+    const CliRun r = run("train --json --iterations 4 --learner " + learner + " --features task-conditioned --dataset " +
+                         dir.path().string() + " --out " + file.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto written = nlohmann::json::parse(testing::read_text(file));
+    EXPECT_EQ(written["learner"], learner);
+    EXPECT_EQ(written["parameters"]["w"].size(), 820u);
+    EXPECT_EQ(written["scaling"]["names"][271], "motion.joint_length");
     models[learner] = file.string();
   }
   const CliRun no_model = run("train --learner manual --dataset " + dir.path().string() + " --out " + (dir.path() / "m").string());

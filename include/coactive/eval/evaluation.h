@@ -11,6 +11,7 @@
 #include "coactive/core/random.h"
 #include "coactive/eval/dataset.h"
 #include "coactive/eval/user_model.h"
+#include "coactive/features/feature_sets.h"
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/planning/sampler.h"
@@ -87,6 +88,8 @@ struct EvalOptions {
   /// permuted at random (seeded) among them, a preference with no structure. What a learner
   /// scores with it is what memorising alone reaches.
   bool shuffle_labels = false;
+  /// The features the learners see: the paper's, or the task-conditioned set (docs/features.md).
+  FeatureSet features = FeatureSet::kPaper;
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
   std::size_t seeds = 1;  ///< runs with seeds seed, seed + 1, ...; the results are averaged
