@@ -764,6 +764,7 @@ EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user
   eval.pretraining = options.pretraining;
   eval.shuffle_labels = options.shuffle_labels;
   eval.features = parse_feature_set(options.features);
+  eval.target_ndcg1 = options.target_ndcg1;
   return eval;
 }
 
@@ -981,6 +982,13 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
                           {"mean_ndcg3_std", result.mean_ndcg3_std},
                           {"shuffle_labels", options.shuffle_labels},
                           {"features", options.features},
+                          {"teaching_effort", {{"target_ndcg1", options.target_ndcg1},
+                                               {"sequences", result.sequences},
+                                               {"reached", result.sequences_reaching_target},
+                                               {"mean_feedbacks", result.sequences_reaching_target > 0
+                                                                      ? nlohmann::json(static_cast<double>(result.feedbacks_to_target_sum) /
+                                                                                       static_cast<double>(result.sequences_reaching_target))
+                                                                      : nlohmann::json(nullptr)}}},
                           {"pretraining", options.setting == "pretrained" ? nlohmann::json(pretraining_tasks(eval))
                                                                           : nlohmann::json(nullptr)},
                           {"corrections_failed", result.corrections_failed},
@@ -1010,7 +1018,13 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   if (options.seeds > 1) std::cout << " (+-" << fixed(result.mean_ndcg1_std) << " +-" << fixed(result.mean_ndcg3_std) << " over seeds)";
   std::cout << "\nchance    " << std::setw(8) << fixed(result.chance_ndcg1) << std::setw(9) << fixed(result.chance_ndcg3)
             << "   a uniformly random ranking\n"
-            << "feedbacks given " << result.feedbacks << " in " << result.rounds << " iterations\n";
+            << "feedbacks given " << result.feedbacks << " in " << result.rounds << " iterations\n"
+            << "nDCG@1 >= " << fixed(options.target_ndcg1) << " reached by " << result.sequences_reaching_target << " of "
+            << result.sequences << " learning sequences";
+  if (result.sequences_reaching_target > 0)
+    std::cout << ", after " << fixed(static_cast<double>(result.feedbacks_to_target_sum) / static_cast<double>(result.sequences_reaching_target))
+              << " feedbacks on average";
+  std::cout << "\n";
   for (const auto& [category, means] : result.by_category)
     std::cout << std::left << std::setw(14) << category << std::right << fixed(means.first) << "    " << fixed(means.second)
               << "\n";

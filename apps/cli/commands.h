@@ -80,6 +80,7 @@ struct EvalCommandOptions {
   std::string pretraining;          ///< EvalOptions::pretraining; empty: the protocol's default
   bool shuffle_labels = false;      ///< EvalOptions::shuffle_labels
   std::string features = "paper";   ///< EvalOptions::features
+  double target_ndcg1 = 0.9;        ///< EvalOptions::target_ndcg1
   std::string split;                ///< only the test scenarios of this split (eval only); empty: all
   std::size_t iterations = 20;
   std::uint64_t seed = 1;

@@ -222,8 +222,10 @@ int main(int argc, char** argv) {
   CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
   eval->add_option("--dataset", eval_options.dataset, "Dataset directory (holding suite.json)")->required();
   eval->add_option("--learner", eval_options.learner,
-                   "tpp, tpp-averaged, bayes, bayes-blocks, mmp-online, oracle-svm, manual or geometric (docs/learning.md)")
-      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online", "oracle-svm", "manual", "geometric"}))
+                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, oracle-svm, manual or geometric "
+                   "(docs/learning.md)")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm",
+                             "manual", "geometric"}))
       ->capture_default_str();
   eval->add_option("--feedback", eval_options.feedback,
                    "click-one-to-replace-top, click-one-from-5, approximate-argmax, approximate-argmax-robot, "
@@ -246,6 +248,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"all-tasks", "other-tasks"}));
   eval->add_option("--features", eval_options.features, "The features the learners see: paper or task-conditioned (docs/features.md)")
       ->check(CLI::IsMember({"paper", "task-conditioned"}))
+      ->capture_default_str();
+  eval->add_option("--target-ndcg1", eval_options.target_ndcg1,
+                   "Teaching effort: feedbacks given before a task's (held-out) or scenario's measured nDCG@1 reaches this")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   eval->add_flag("--shuffle-labels", eval_options.shuffle_labels,
                  "The control: the user's judgement of each scenario's candidates shuffled among them (docs/protocol.md)");
@@ -290,8 +296,9 @@ int main(int argc, char** argv) {
   CLI::App* train = app.add_subcommand(
       "train", "Train a model (TPP, MMP-online or Oracle-svm) on a dataset's training scenarios, as eval's pretrained setting");
   train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
-  train->add_option("--learner", train_options.learner, "tpp, tpp-averaged, bayes, bayes-blocks, mmp-online or oracle-svm")
-      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online", "oracle-svm"}))
+  train->add_option("--learner", train_options.learner,
+                    "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online or oracle-svm")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm"}))
       ->capture_default_str();
   train->add_option("--mmp-c", train_mmp_c, "MMP-online's regularisation C")
       ->check(CLI::PositiveNumber)

@@ -326,7 +326,7 @@ struct Episode {
 /// One coactive round on a scenario: rank, present the top, take the user's feedback, update.
 RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared, std::uint64_t seed, Rng& rng) {
   const EvalOptions& options = shared.options;
-  const auto order = rank_by_score(learner.score(p.set), seed);
+  const auto order = learner.presentation(p.set, seed);
   std::size_t top = order.front();
   // The paper's approximate-argmax: the robot cannot take the argmax over every candidate and
   // presents its best of five drawn at random (partial Fisher-Yates on the ranking, as the
@@ -438,6 +438,9 @@ struct TaskCurves {
   double initial1 = 0.0, initial3 = 0.0, chance1 = 0.0, chance3 = 0.0;
   std::map<std::string, std::tuple<std::vector<double>, std::vector<double>, std::size_t>> by_split;
   std::size_t feedbacks = 0, corrections_failed = 0, rounds = 0;
+  /// Learning sequences, those whose measured nDCG@1 reached the target, and the feedbacks
+  /// they had been given when they first did.
+  std::size_t sequences = 0, reached = 0, feedbacks_to_target = 0;
   double alpha_sum = 0.0;
   std::size_t alpha_samples = 0;
   std::vector<Episode> episodes;
@@ -515,9 +518,9 @@ TaskCurves empty_curves(std::size_t T) {
 }
 
 /// Adds the nDCG of the learner's ranking of scenario s after iteration i, weighted by
-/// 1 / `scenarios`, to the curves (and, unweighted, to its split's).
-void measure(TaskCurves& curves, const Learner& learner, const Prepared& s, std::uint64_t tie_seed, std::size_t i,
-             std::size_t T, double scenarios) {
+/// 1 / `scenarios`, to the curves (and, unweighted, to its split's); returns its nDCG@1.
+double measure(TaskCurves& curves, const Learner& learner, const Prepared& s, std::uint64_t tie_seed, std::size_t i,
+               std::size_t T, double scenarios) {
   const auto order = rank_by_score(learner.score(s.set), tie_seed);
   const double a = ndcg_at_k(order, s.judgement, 1), b = ndcg_at_k(order, s.judgement, 3);
   curves.ndcg1[i] += a / scenarios;
@@ -527,17 +530,34 @@ void measure(TaskCurves& curves, const Learner& learner, const Prepared& s, std:
   c1[i] += a;
   c3[i] += b;
   if (i == 0) ++count;
+  return a;
 }
 
-/// The t = 0 point and the chance level of scenario s, weighted by 1 / `scenarios`.
-void measure_start(TaskCurves& curves, const Learner& learner, const Prepared& s, std::uint64_t tie_seed,
-                   double scenarios) {
+/// The t = 0 point and the chance level of scenario s, weighted by 1 / `scenarios`; returns
+/// its nDCG@1.
+double measure_start(TaskCurves& curves, const Learner& learner, const Prepared& s, std::uint64_t tie_seed,
+                     double scenarios) {
   const auto order = rank_by_score(learner.score(s.set), tie_seed);
-  curves.initial1 += ndcg_at_k(order, s.judgement, 1) / scenarios;
+  const double a = ndcg_at_k(order, s.judgement, 1);
+  curves.initial1 += a / scenarios;
   curves.initial3 += ndcg_at_k(order, s.judgement, 3) / scenarios;
   curves.chance1 += expected_random_ndcg(s.judgement, 1) / scenarios;
   curves.chance3 += expected_random_ndcg(s.judgement, 3) / scenarios;
+  return a;
 }
+
+/// Follows one learning sequence towards the target nDCG@1: `ndcg1` is its measured nDCG@1
+/// (over its measured scenarios) after `feedbacks` feedbacks.
+struct TargetTracker {
+  double target;
+  bool reached = false;
+  void observe(TaskCurves& curves, double ndcg1, std::size_t feedbacks) {
+    if (reached || !(ndcg1 >= target - 1e-12)) return;
+    reached = true;
+    ++curves.reached;
+    curves.feedbacks_to_target += feedbacks;
+  }
+};
 
 /// Held-out protocol for task t: feedback on its training scenarios, nDCG on its test ones.
 TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c) {
@@ -548,8 +568,12 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
   std::unique_ptr<Learner> learner = task_start(shared, t, seed, c, rng);
   double regret_sum = 0.0;
   const auto scenarios = static_cast<double>(shared.test[t].size());
+  TargetTracker target{options.target_ndcg1};
+  double start = 0.0;
   for (const Prepared& s : shared.test[t])
-    measure_start(curves, *learner, s, derive_seed(derive_seed(seed ^ 0x1417ULL, t), s.test_index), scenarios);
+    start += measure_start(curves, *learner, s, derive_seed(derive_seed(seed ^ 0x1417ULL, t), s.test_index), scenarios) / scenarios;
+  ++curves.sequences;
+  target.observe(curves, start, 0);
   curves.episodes.push_back({1.0, {}, {}});
   for (std::size_t i = 0; i < T; ++i) {
     const RoundOutcome round = coactive_round(*learner, shared.train[t][i % shared.train[t].size()], shared,
@@ -557,7 +581,10 @@ TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, doub
     add_round(curves, round);
     regret_sum += round.regret;
     curves.regret[i] = regret_sum / static_cast<double>(i + 1);
-    for (const Prepared& s : shared.test[t]) measure(curves, *learner, s, derive_seed(derive_seed(seed, t), i), i, T, scenarios);
+    double now = 0.0;
+    for (const Prepared& s : shared.test[t])
+      now += measure(curves, *learner, s, derive_seed(derive_seed(seed, t), i), i, T, scenarios) / scenarios;
+    target.observe(curves, now, curves.feedbacks);
   }
   return curves;
 }
@@ -584,7 +611,10 @@ TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double
     const std::uint64_t episode = derive_seed(derive_seed(seed, t), measured.test_index);
     Rng rng(episode);
     std::unique_ptr<Learner> learner = start.clone();
-    measure_start(curves, *learner, measured, derive_seed(episode ^ 0x1417ULL, 0), scenarios);
+    TargetTracker target{options.target_ndcg1};
+    const std::size_t feedbacks_before = curves.feedbacks;
+    ++curves.sequences;
+    target.observe(curves, measure_start(curves, *learner, measured, derive_seed(episode ^ 0x1417ULL, 0), scenarios), 0);
     double regret_sum = 0.0;
     curves.episodes.push_back({1.0 / scenarios, {}, {}});
     for (std::size_t i = 0; i < T; ++i) {
@@ -593,7 +623,8 @@ TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double
       add_round(curves, round);
       regret_sum += round.regret;
       curves.regret[i] += regret_sum / static_cast<double>(i + 1) / scenarios;
-      measure(curves, *learner, measured, derive_seed(episode, i), i, T, scenarios);
+      target.observe(curves, measure(curves, *learner, measured, derive_seed(episode, i), i, T, scenarios),
+                     curves.feedbacks - feedbacks_before);
     }
   }
   return curves;
@@ -644,6 +675,9 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     const TaskCurves& curves = per_task[t];
     result.feedbacks += curves.feedbacks;
     result.rounds += curves.rounds;
+    result.sequences += curves.sequences;
+    result.sequences_reaching_target += curves.reached;
+    result.feedbacks_to_target_sum += curves.feedbacks_to_target;
     result.corrections_failed += curves.corrections_failed;
     result.initial_ndcg1 += curves.initial1 / tasks;
     result.initial_ndcg3 += curves.initial3 / tasks;
@@ -735,6 +769,9 @@ Run average(const std::vector<Run>& runs) {
     }
     r.feedbacks += x.feedbacks;
     r.rounds += x.rounds;
+    r.sequences += x.sequences;
+    r.sequences_reaching_target += x.sequences_reaching_target;
+    r.feedbacks_to_target_sum += x.feedbacks_to_target_sum;
     r.tasks = x.tasks;
     for (const auto& [split, curves] : x.by_split) {
       auto& mean = r.by_split[split];
@@ -841,6 +878,8 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
     throw InputError("", "--feedback-noise", "must be a finite number >= 0");
   if (!(options.feedback_margin >= 0.0) || !std::isfinite(options.feedback_margin))
     throw InputError("", "--feedback-margin", "must be a finite number >= 0");
+  if (!(options.target_ndcg1 >= 0.0 && options.target_ndcg1 <= 1.0))
+    throw InputError("", "--target-ndcg1", "must be a number from 0 to 1");
   check_learner_name(options.learner);
   if (options.learner == "mmp-online") {
     if (options.mmp_c_grid.empty()) throw InputError("", "--mmp-c", "the grid of C values is empty");

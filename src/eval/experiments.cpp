@@ -176,6 +176,9 @@ nlohmann::json result_json(const Variant& v, const EvalResult& r) {
   out["mean_ndcg1_std"] = r.mean_ndcg1_std;
   out["mean_ndcg3_std"] = r.mean_ndcg3_std;
   out["rounds"] = r.rounds;
+  out["teaching_effort"] = {{"sequences", r.sequences},
+                            {"reached", r.sequences_reaching_target},
+                            {"feedbacks_to_target_sum", r.feedbacks_to_target_sum}};
   if (v.protocol) out["protocol"] = *v.protocol;
   if (v.shuffle_labels) out["shuffle_labels"] = true;
   if (v.features) out["features"] = feature_set_name(*v.features);
@@ -565,6 +568,7 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
                                           {"TPP-averaged", "tpp-averaged", std::nullopt},
                                           {"Bayes", "bayes", std::nullopt},
                                           {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                          {"Bayes-active (Bayes-blocks choosing its questions)", "bayes-active", std::nullopt},
                                           {"Oracle-svm, task-conditioned features", "oracle-svm", std::nullopt, kConditioned},
                                           {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
                                           {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
@@ -574,6 +578,7 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
                                             {"TPP-averaged", "tpp-averaged", std::nullopt},
                                             {"Bayes", "bayes", std::nullopt},
                                             {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                            {"Bayes-active (Bayes-blocks choosing its questions)", "bayes-active", std::nullopt},
                                             {"Oracle-svm, task-conditioned features", "oracle-svm", std::nullopt, kConditioned},
                                             {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
                                             {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
@@ -604,6 +609,15 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
     if (base.seeds > 1) text << " +-" << number(sd, 3);
     return text.str();
   };
+  // Teaching effort: sequences reaching the target nDCG@1, and their mean feedbacks to it.
+  auto effort = [&](const EvalResult& r) {
+    std::ostringstream text;
+    text << r.sequences_reaching_target << " of " << r.sequences;
+    if (r.sequences_reaching_target > 0)
+      text << " (" << number(static_cast<double>(r.feedbacks_to_target_sum) / static_cast<double>(r.sequences_reaching_target), 1)
+           << ")";
+    return text.str();
+  };
   auto pair = [](double a, double b) {
     std::ostringstream text;
     text << number(a, 3) << " (" << number(b, 3) << ")";
@@ -622,8 +636,8 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
   // Held-out, untrained.
   EvalResult chance_source;
   md << "**Held-out, untrained** (feedback on the task's training scenarios, nDCG on its unseen test scenarios):\n\n"
-     << "| learner | manipulation | environment | human | mean nDCG@1 | mean (nDCG@3) | control: mean nDCG@1 (nDCG@3) | feedbacks / iterations |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << "| learner | manipulation | environment | human | mean nDCG@1 | mean (nDCG@3) | control: mean nDCG@1 (nDCG@3) | feedbacks / iterations | tasks reaching nDCG@1 >= " << number(base.target_ndcg1, 2) << " (mean feedbacks to it) |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& row : held_out_rows) {
     const EvalResult r = run(dataset, base, variant(row, "untrained", "held-out", false), cache);
     const EvalResult control = run(dataset, base, variant(row, "untrained", "held-out", true), cache);
@@ -637,10 +651,11 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
       md << " | " << (found == r.by_category.end() ? std::string("-") : pair(found->second.first, found->second.second));
     }
     md << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " | (" << number(r.mean_ndcg3, 3) << ") | "
-       << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " |\n";
+       << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " | " << effort(r)
+       << " |\n";
   }
   md << "| chance (a uniformly random ranking) | | | | " << number(chance_source.chance_ndcg1, 3) << " | ("
-     << number(chance_source.chance_ndcg3, 3) << ") | | |\n\n";
+     << number(chance_source.chance_ndcg3, 3) << ") | | | |\n\n";
   out.data["chance_ndcg1"] = chance_source.chance_ndcg1;
   out.data["chance_ndcg3"] = chance_source.chance_ndcg3;
 
@@ -648,8 +663,8 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
   if (dataset.tasks.size() >= 2) {
     md << "**Cross-task** (pre-trained by the coactive loop on the suite's other tasks, the new task left out; then "
           "feedback on the new task's training scenarios, nDCG on its test scenarios): nDCG@1 (nDCG@3)\n\n"
-       << "| learner | before any feedback (t = 0) | after iteration 1 | mean over iterations | control: t = 0 | control: mean | feedbacks / iterations |\n"
-       << "|---|---|---|---|---|---|---|\n";
+       << "| learner | before any feedback (t = 0) | after iteration 1 | mean over iterations | control: t = 0 | control: mean | feedbacks / iterations | tasks reaching nDCG@1 >= " << number(base.target_ndcg1, 2) << " (mean feedbacks to it) |\n"
+       << "|---|---|---|---|---|---|---|---|\n";
     for (const Row& row : cross_task_rows) {
       const EvalResult r = run(dataset, base, variant(row, "pretrained", "held-out", false), cache);
       const EvalResult control = run(dataset, base, variant(row, "pretrained", "held-out", true), cache);
@@ -659,7 +674,7 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
       md << "| " << row.label << " | " << pair(r.initial_ndcg1, r.initial_ndcg3) << " | " << pair(r.ndcg1.front(), r.ndcg3.front())
          << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3) << ") | "
          << pair(control.initial_ndcg1, control.initial_ndcg3) << " | " << pair(control.mean_ndcg1, control.mean_ndcg3)
-         << " | " << r.feedbacks << " / " << r.rounds << " |\n";
+         << " | " << r.feedbacks << " / " << r.rounds << " | " << effort(r) << " |\n";
     }
     md << "\n";
   }

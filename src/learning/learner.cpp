@@ -6,9 +6,14 @@
 
 #include "coactive/collision/geometry.h"
 #include "coactive/core/error.h"
+#include "coactive/learning/metrics.h"
 #include "coactive/learning/preference_learners.h"
 
 namespace coactive {
+
+std::vector<std::size_t> Learner::presentation(const CandidateSet& candidates, std::uint64_t tie_seed) const {
+  return rank_by_score(score(candidates), tie_seed);
+}
 
 TrajectoryPreferencePerceptron::TrajectoryPreferencePerceptron(std::size_t dimensions)
     : w_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(dimensions))) {}
@@ -205,12 +210,13 @@ std::unique_ptr<Learner> load_averaged_perceptron(const JsonField& model, const 
 
 std::unique_ptr<Learner> load_bayesian(const JsonField& model, const std::vector<std::string>& feature_names,
                                        FeatureScaling& scaling) {
-  const auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"bayes", "bayes-blocks"},
+  const auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"bayes", "bayes-blocks", "bayes-active"},
                                                {"w", "covariance", "prior_variance", "noise", "updates", "dataset"});
   const JsonField parameters = model.at("parameters");
   const std::size_t n = feature_names.size();
   BayesianPreferenceOptions options;
   options.name = learner;
+  options.active = learner == "bayes-active";
   options.prior_variance = vector_of(parameters.at("prior_variance"), n, "one value per feature");
   if (!(options.prior_variance.array() > 0.0).all()) parameters.at("prior_variance").fail("every variance must be positive");
   options.noise = parameters.at("noise").as_number();
@@ -234,10 +240,11 @@ std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<st
   if (model.has("learner") && model.at("learner").value() == "tpp") return load_tpp_model(model, feature_names, scaling);
   if (model.has("learner") && model.at("learner").value() == "tpp-averaged")
     return load_averaged_perceptron(model, feature_names, scaling);
-  if (model.has("learner") && (model.at("learner").value() == "bayes" || model.at("learner").value() == "bayes-blocks"))
+  if (model.has("learner") && (model.at("learner").value() == "bayes" || model.at("learner").value() == "bayes-blocks" ||
+                                 model.at("learner").value() == "bayes-active"))
     return load_bayesian(model, feature_names, scaling);
   auto [learner, w] = read_saved_weights(model, feature_names, scaling,
-                                         {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online", "oracle-svm"},
+                                         {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm"},
                                          {"w", "c", "epsilon", "samples", "dataset"});
   return std::make_unique<SavedLinearRanking>(learner, std::move(w), model.at("parameters").value());
 }

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "coactive/core/error.h"
+#include "coactive/core/random.h"
+#include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
 
 namespace coactive {
@@ -102,6 +104,40 @@ Eigen::VectorXd BayesianPreferenceLearner::score_deviation(const CandidateSet& c
   return (projected.array() * candidates.phi.array()).rowwise().sum().max(0.0).sqrt();
 }
 
+Eigen::VectorXd BayesianPreferenceLearner::information_gain(const CandidateSet& candidates, std::size_t reference) const {
+  const Eigen::Index n = candidates.phi.rows();
+  Eigen::VectorXd gain = Eigen::VectorXd::Zero(n);
+  if (static_cast<Eigen::Index>(reference) >= n) return gain;
+  const Eigen::MatrixXd d = candidates.phi.rowwise() - candidates.phi.row(static_cast<Eigen::Index>(reference));
+  const Eigen::VectorXd m = d * mu_ / options_.noise;
+  const Eigen::VectorXd v = ((d * sigma_).array() * d.array()).rowwise().sum().max(0.0) / (options_.noise * options_.noise);
+  const double c2 = M_PI * std::log(2.0) / 2.0;
+  auto entropy = [](double p) {
+    if (p <= 0.0 || p >= 1.0) return 0.0;
+    return -p * std::log2(p) - (1.0 - p) * std::log2(1.0 - p);
+  };
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (i == static_cast<Eigen::Index>(reference)) continue;
+    const double p = 0.5 * std::erfc(-(m[i] / std::sqrt(v[i] + 1.0)) / std::sqrt(2.0));
+    const double expected = std::sqrt(c2 / (v[i] + c2)) * std::exp(-m[i] * m[i] / (2.0 * (v[i] + c2)));
+    gain[i] = std::max(0.0, entropy(p) - expected);
+  }
+  return gain;
+}
+
+std::vector<std::size_t> BayesianPreferenceLearner::presentation(const CandidateSet& candidates,
+                                                                 std::uint64_t tie_seed) const {
+  std::vector<std::size_t> order = rank_by_score(score(candidates), tie_seed);
+  if (!options_.active || order.size() < 3) return order;
+  const Eigen::VectorXd gain = information_gain(candidates, order.front());
+  Eigen::VectorXd rest(static_cast<Eigen::Index>(order.size() - 1));
+  for (std::size_t r = 1; r < order.size(); ++r) rest[static_cast<Eigen::Index>(r - 1)] = gain[static_cast<Eigen::Index>(order[r])];
+  const std::vector<std::size_t> by_gain = rank_by_score(rest, derive_seed(tie_seed, 0xba1dULL));
+  std::vector<std::size_t> out = {order.front()};
+  for (const std::size_t k : by_gain) out.push_back(order[k + 1]);
+  return out;
+}
+
 void BayesianPreferenceLearner::update(const FeedbackEvent& event) {
   check_event(event, mu_.size(), options_.name.c_str());
   const Eigen::VectorXd d = event.phi_feedback - event.phi_top;
@@ -140,7 +176,7 @@ void BayesianPreferenceLearner::set_belief(const Eigen::VectorXd& mean, const Ei
 }
 
 const std::vector<std::string>& feedback_learner_names() {
-  static const std::vector<std::string> names = {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "mmp-online"};
+  static const std::vector<std::string> names = {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online"};
   return names;
 }
 
@@ -150,12 +186,19 @@ std::unique_ptr<Learner> make_learner(const std::string& name, const LearnerSett
   if (name == "tpp-averaged") return std::make_unique<AveragedPerceptron>(dimensions);
   if (name == "bayes") return std::make_unique<BayesianPreferenceLearner>(isotropic_prior(dimensions));
   if (name == "bayes-blocks") return std::make_unique<BayesianPreferenceLearner>(block_prior(settings.feature_groups));
+  if (name == "bayes-active") {
+    BayesianPreferenceOptions options = block_prior(settings.feature_groups);
+    options.name = "bayes-active";
+    options.active = true;
+    return std::make_unique<BayesianPreferenceLearner>(options);
+  }
   if (name == "mmp-online") return std::make_unique<MaxMarginPlanning>(dimensions, settings.mmp_c);
   if (name == "geometric") return std::make_unique<GeometricRanker>();
   if (name == "manual") return std::make_unique<ManualRanker>();
   throw InputError("", field,
                    "unknown learner '" + name +
-                       "' (available: tpp, tpp-averaged, bayes, bayes-blocks, mmp-online, oracle-svm, manual, geometric)");
+                       "' (available: tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, oracle-svm, manual, "
+                       "geometric)");
 }
 
 }  // namespace coactive

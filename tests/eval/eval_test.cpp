@@ -770,6 +770,34 @@ TEST_F(SyntheticSuite, StartPointAndChanceLevelRecomputedByHand) {
     EXPECT_NEAR(r.chance_ndcg3, chance3, 1e-12) << learner;
     EXPECT_EQ(r.rounds, 3u * dataset.tasks.size());
     EXPECT_LE(r.feedbacks, r.rounds);
+    // Teaching effort: one sequence per task; with a target of 0 every one reaches it before
+    // any feedback.
+    EXPECT_EQ(r.sequences, dataset.tasks.size());
+    EvalOptions easy = options;
+    easy.target_ndcg1 = 0.0;
+    const EvalResult at_once = run_evaluation(dataset, easy);
+    EXPECT_EQ(at_once.sequences_reaching_target, dataset.tasks.size());
+    EXPECT_EQ(at_once.feedbacks_to_target_sum, 0u);
+    // Manual does not learn: its start is its curve, and it reaches nDCG@1 = 1 at t = 0 or never.
+    if (learner == "manual") {
+      EvalOptions perfect = options;
+      perfect.target_ndcg1 = 1.0;
+      std::size_t reached = 0;
+      for (std::size_t t = 0; t < dataset.tasks.size(); ++t) {
+        const Scenario& s = *test_scenarios(dataset.tasks[t])[0];
+        const CandidateSet set{"", s.raw_features, &s.trajectories, &s.scene, s.world.get()};
+        bool at_one = false;
+        for (std::size_t i = 0; i <= 3; ++i) {
+          const std::uint64_t seed = i == 0 ? derive_seed(derive_seed(options.seed ^ 0x1417ULL, t), 0)
+                                            : derive_seed(derive_seed(options.seed, t), i - 1);
+          at_one = at_one || ndcg_at_k(rank_by_score(ManualRanker().score(set), seed), s.labels, 1) == 1.0;
+        }
+        reached += at_one ? 1 : 0;
+      }
+      const EvalResult strict = run_evaluation(dataset, perfect);
+      EXPECT_EQ(strict.sequences_reaching_target, reached);
+      EXPECT_EQ(strict.feedbacks_to_target_sum, 0u);
+    }
     // Manual does not learn: its start is its curve.
     if (learner == "manual") {
       EXPECT_NEAR(r.ndcg1.front(), r.initial_ndcg1, 1e-12);

@@ -106,6 +106,67 @@ TEST(BayesianLearner, BlockPriorSharesTheVarianceByGroup) {
   EXPECT_EQ(flat.prior_variance[0], 1.0 / 8.0);
 }
 
+TEST(BayesianLearner, InformationGainIsTheMutualInformationOfTheAnswer) {
+  // One feature: candidate 1 differs from the reference (0) by d; w ~ N(mu, v). The mutual
+  // information of the answer y ~ Bernoulli(Phi(w d / beta)) and w is H(E p) - E H(p), here by
+  // quadrature over w.
+  for (const double mu : {-1.0, 0.0, 0.4, 2.0})
+    for (const double v : {0.05, 1.0, 6.0}) {
+      BayesianPreferenceOptions options;
+      options.prior_variance = Eigen::VectorXd::Constant(1, v);
+      options.noise = 0.8;
+      BayesianPreferenceLearner learner(options);
+      learner.set_belief(Eigen::VectorXd::Constant(1, mu), Eigen::MatrixXd::Constant(1, 1, v), 0);
+      Eigen::MatrixXd phi(2, 1);
+      phi << 0.3, 1.5;  // d = 1.2
+      const CandidateSet set{"x", phi, nullptr};
+      const Eigen::VectorXd gain = learner.information_gain(set, 0);
+      auto h = [](double p) { return p <= 0.0 || p >= 1.0 ? 0.0 : -p * std::log2(p) - (1.0 - p) * std::log2(1.0 - p); };
+      double mass = 0.0, mean_p = 0.0, mean_h = 0.0;
+      const double sd = std::sqrt(v);
+      for (double w = mu - 10.0 * sd; w <= mu + 10.0 * sd; w += sd * 1e-4) {
+        const double density = std::exp(-0.5 * (w - mu) * (w - mu) / v);
+        const double p = 0.5 * std::erfc(-(w * 1.2 / 0.8) / std::sqrt(2.0));
+        mass += density, mean_p += density * p, mean_h += density * h(p);
+      }
+      const double exact = h(mean_p / mass) - mean_h / mass;
+      EXPECT_EQ(gain[0], 0.0);
+      // Houlsby et al.'s closed form approximates Phi by a Gaussian for E H(p): within 1e-2 bits.
+      EXPECT_NEAR(gain[1], exact, 1e-2) << mu << " " << v;
+      EXPECT_GE(gain[1], 0.0);
+    }
+}
+
+TEST(BayesianLearner, ActivePresentationKeepsTheBestFirstThenAsksWhatTellsMost) {
+  BayesianPreferenceOptions options = isotropic_prior(2);
+  options.active = true;
+  BayesianPreferenceLearner learner(options);
+  // Belief: w1 known to be about 1, w2 very uncertain.
+  Eigen::Matrix2d covariance;
+  covariance << 1e-4, 0.0, 0.0, 4.0;
+  learner.set_belief(Eigen::Vector2d(1.0, 0.0), covariance, 0);
+  Eigen::MatrixXd phi(4, 2);
+  phi << 2.0, 0.0,   // best by mean
+      1.5, 0.0,      // differs only along the known w1: nothing to learn
+      1.0, 1.0,      // differs along the uncertain w2
+      -3.0, 0.0;     // certainly worse
+  const CandidateSet set{"x", phi, nullptr};
+  const std::vector<std::size_t> shown = learner.presentation(set, 7);
+  EXPECT_EQ(rank_by_score(learner.score(set), 7), (std::vector<std::size_t>{0, 1, 2, 3}));
+  ASSERT_EQ(shown.size(), 4u);
+  EXPECT_EQ(shown[0], 0u);
+  EXPECT_EQ(shown[1], 2u);
+  // Where w is known, the answer is the user's noise alone: nothing to learn from it.
+  const Eigen::VectorXd gain = learner.information_gain(set, 0);
+  EXPECT_GT(gain[2], 0.1);
+  EXPECT_LT(gain[1], 1e-3);
+  EXPECT_LT(gain[3], 1e-3);
+  // Not active: the ranking by score.
+  BayesianPreferenceLearner passive(isotropic_prior(2));
+  passive.set_belief(Eigen::Vector2d(1.0, 0.0), covariance, 0);
+  EXPECT_EQ(passive.presentation(set, 7), (std::vector<std::size_t>{0, 1, 2, 3}));
+}
+
 TEST(Registry, MakesEveryLearnerByNameAndRefusesOthers) {
   LearnerSettings settings{1.0, {"a", "b", "c"}};
   for (const std::string& name : feedback_learner_names()) EXPECT_EQ(make_learner(name, settings)->name(), name);
@@ -120,7 +181,7 @@ TEST(Model, AveragedAndBayesianLearnersSaveLoadAndLearnOn) {
   const Eigen::MatrixXd phi = scaling.apply_rows(rows);
   const CandidateSet set{"x", phi, nullptr, nullptr};
   const LearnerSettings settings{1.0, {"g", "h"}};
-  for (const std::string name : {"tpp-averaged", "bayes", "bayes-blocks"}) {
+  for (const std::string name : {"tpp-averaged", "bayes", "bayes-blocks", "bayes-active"}) {
     auto learner = make_learner(name, settings);
     learner->update(pair_event(phi.row(0).transpose(), phi.row(1).transpose()));
     learner->update(pair_event(phi.row(1).transpose(), phi.row(2).transpose()));

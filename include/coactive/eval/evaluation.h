@@ -90,6 +90,10 @@ struct EvalOptions {
   bool shuffle_labels = false;
   /// The features the learners see: the paper's, or the task-conditioned set (docs/features.md).
   FeatureSet features = FeatureSet::kPaper;
+  /// The teaching effort is measured as the feedbacks a learning sequence (a task held-out, a
+  /// test scenario online and fresh-pool) is given before its measured nDCG@1 first reaches
+  /// this (t = 0 included).
+  double target_ndcg1 = 0.9;
   std::size_t iterations = 20;
   std::uint64_t seed = 1;
   std::size_t seeds = 1;  ///< runs with seeds seed, seed + 1, ...; the results are averaged
@@ -177,6 +181,10 @@ struct EvalResult {
   std::vector<double> regret;  ///< average regret REG_t of the presented top trajectories, per iteration
   std::size_t feedbacks = 0;   ///< iterations in which the user gave feedback, over all tasks and seeds
   std::size_t rounds = 0;      ///< iterations run (with or without feedback), over all tasks and seeds
+  /// Teaching effort (EvalOptions::target_ndcg1), over all tasks and seeds: the learning
+  /// sequences, those whose measured nDCG@1 reached the target within the iterations, and the
+  /// sum over those of the feedbacks given before they first did.
+  std::size_t sequences = 0, sequences_reaching_target = 0, feedbacks_to_target_sum = 0;
   std::size_t corrections_failed = 0;  ///< waypoint corrections the robot could not re-plan
   std::size_t tasks = 0;               ///< tasks in the averages
   /// The same curves restricted to the test scenarios of each split ("new-object", ...): per

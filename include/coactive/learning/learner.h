@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +52,11 @@ class Learner {
   virtual std::string name() const = 0;
   /// Score of every candidate (higher is better).
   virtual Eigen::VectorXd score(const CandidateSet& candidates) const = 0;
+  /// The order in which the candidates are shown to the user, the top (the trajectory the
+  /// robot proposes) first. By default the ranking by score (ties by the seeded rule of
+  /// rank_by_score); a learner that chooses its questions keeps the best-scored first and may
+  /// order the others by what their comparison with it would tell.
+  virtual std::vector<std::size_t> presentation(const CandidateSet& candidates, std::uint64_t tie_seed) const;
   /// Learns from one feedback event (no-op for learners that do not learn).
   virtual void update(const FeedbackEvent& event) = 0;
   /// Learns from a stored sequence of feedback events, in order (by default one update each).

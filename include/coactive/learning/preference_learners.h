@@ -44,8 +44,11 @@ struct BayesianPreferenceOptions {
   /// Standard deviation beta of the user's judgement noise in the probit likelihood
   /// P(y_bar preferred to y_t | w) = Phi(w . (phi(y_bar) - phi(y_t)) / beta).
   double noise = 1.0;
-  /// The name it reports ("bayes" or "bayes-blocks").
+  /// The name it reports ("bayes", "bayes-blocks" or "bayes-active").
   std::string name = "bayes";
+  /// Choose the questions: present the best-scored candidate first, then the others in
+  /// decreasing expected information gain of their comparison with it (presentation()).
+  bool active = false;
 };
 
 /// The prior of `bayes`: every weight with variance 1 / (2 d), d features. On standardised
@@ -73,6 +76,15 @@ class BayesianPreferenceLearner : public Learner {
   std::string name() const override { return options_.name; }
   std::unique_ptr<Learner> clone() const override { return std::make_unique<BayesianPreferenceLearner>(*this); }
   Eigen::VectorXd score(const CandidateSet& candidates) const override;
+  /// Active: the candidate of highest mean score first, then the others by decreasing
+  /// information_gain against it (ties by the seeded rule); otherwise the ranking by score.
+  std::vector<std::size_t> presentation(const CandidateSet& candidates, std::uint64_t tie_seed) const override;
+  /// The expected information gain, in bits, about w of the user's answer to "is candidate i
+  /// better than candidate `reference`?", for every i (0 for the reference itself): the BALD
+  /// criterion in closed form for the probit (Houlsby, Huszar, Ghahramani and Lengyel 2011):
+  /// with f = w . d / beta ~ N(m, v), I = h(Phi(m / sqrt(v + 1))) - C / sqrt(v + C^2)
+  /// exp(-m^2 / (2 (v + C^2))), C^2 = pi ln 2 / 2, h the binary entropy.
+  Eigen::VectorXd information_gain(const CandidateSet& candidates, std::size_t reference) const;
   void update(const FeedbackEvent& event) override;
   /// {"w": mu, "covariance": the lower triangle of Sigma row by row, "prior_variance", "noise", "updates"}.
   nlohmann::json parameters() const override;
@@ -102,7 +114,7 @@ struct LearnerSettings {
 };
 
 /// The learners that learn from feedback, in the order the CLI lists them: tpp, tpp-averaged,
-/// bayes, bayes-blocks, mmp-online.
+/// bayes, bayes-blocks, bayes-active (the block prior, choosing its questions), mmp-online.
 const std::vector<std::string>& feedback_learner_names();
 
 /// A fresh learner of a name among feedback_learner_names(), "manual" or "geometric"
