@@ -49,6 +49,7 @@ add_library(coactive::features ALIAS coactive_features)
 target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tbb coactive_warnings)
 
 add_library(coactive_learning
+  learning/explain.cpp
   learning/learner.cpp
   learning/mmp.cpp
   learning/metrics.cpp

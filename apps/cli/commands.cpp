@@ -22,6 +22,7 @@
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/explain.h"
 #include "coactive/learning/mmp.h"
 #include "coactive/learning/preference_learners.h"
 #include "coactive/planning/sampler.h"
@@ -1052,26 +1053,40 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
 namespace coactive::cli {
 namespace {
 
+/// A saved model with its scaling and the feature set its scaling's names are of.
+struct SavedModel {
+  std::unique_ptr<Learner> learner;
+  FeatureScaling scaling;
+  FeatureSet set = FeatureSet::kPaper;
+};
+
+SavedModel read_saved_model(const Scene& scene, const std::string& model_file) {
+  const nlohmann::json saved = read_json_file(model_file);
+  SavedModel out;
+  // The model's feature set is the one whose names its scaling has (else the paper's, and
+  // load_model names the mismatch).
+  if (saved.is_object() && saved.contains("scaling") && saved["scaling"].is_object() && saved["scaling"].contains("names") &&
+      saved["scaling"]["names"].is_array()) {
+    std::vector<std::string> saved_names;
+    for (const auto& name : saved["scaling"]["names"])
+      if (name.is_string()) saved_names.push_back(name.get<std::string>());
+    out.set = feature_set_of(saved_names, scene.vocabulary).value_or(FeatureSet::kPaper);
+  }
+  std::vector<std::string> names;
+  for (const auto& f : feature_table(scene.vocabulary, out.set)) names.push_back(f.name);
+  out.learner = load_model(JsonField(saved, model_file), names, out.scaling);
+  return out;
+}
+
 /// Scores of a candidate set by a saved model or a baseline ranking.
 Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, const std::vector<Trajectory>& trajectories,
                             const std::string& model_file, const std::string& learner, std::string& used) {
   const Eigen::MatrixXd raw = candidate_features(world, trajectories, FeatureOptions{});
   if (!model_file.empty()) {
-    const nlohmann::json saved = read_json_file(model_file);
-    // The model's feature set is the one whose names its scaling has (else the paper's, and
-    // load_model names the mismatch).
-    FeatureSet set = FeatureSet::kPaper;
-    if (saved.is_object() && saved.contains("scaling") && saved["scaling"].is_object() && saved["scaling"].contains("names") &&
-        saved["scaling"]["names"].is_array()) {
-      std::vector<std::string> saved_names;
-      for (const auto& name : saved["scaling"]["names"])
-        if (name.is_string()) saved_names.push_back(name.get<std::string>());
-      set = feature_set_of(saved_names, scene.vocabulary).value_or(FeatureSet::kPaper);
-    }
-    std::vector<std::string> names;
-    for (const auto& f : feature_table(scene.vocabulary, set)) names.push_back(f.name);
-    FeatureScaling scaling;
-    const auto model = load_model(JsonField(saved, model_file), names, scaling);
+    SavedModel saved = read_saved_model(scene, model_file);
+    const auto& model = saved.learner;
+    const FeatureScaling& scaling = saved.scaling;
+    const FeatureSet set = saved.set;
     used = model->name() + " (" + model_file + ")";
     const Eigen::MatrixXd phi = scaling.apply_rows(extend_features(raw, scene, trajectories, set));
     for (Eigen::Index i = 0; i < phi.rows(); ++i)
@@ -1133,6 +1148,64 @@ int run_train(const EvalCommandOptions& options, const std::string& out, const C
               << " tasks; model written to " << out << "\n";
   else
     std::cout << summary.dump(2) << "\n";
+  return 0;
+}
+
+int run_explain(const ExplainCommandOptions& options, const CommonOptions& common) {
+  SceneCommandOptions scene_options;
+  scene_options.scene_file = options.scene_file;
+  const LoadedTask task(load_scene(scene_options), common);
+  const nlohmann::json set = read_json_file(options.trajectories_file);
+  const std::vector<Trajectory> trajectories = trajectories_from_json(JsonField(set, options.trajectories_file), task.world);
+  auto find = [&](const std::string& id, const char* option) -> const Trajectory& {
+    for (const Trajectory& t : trajectories)
+      if (t.id == id) {
+        if (t.waypoints.size() < 3) throw InputError(options.trajectories_file, option, "trajectory '" + id + "' has fewer than 3 waypoints");
+        return t;
+      }
+    throw InputError(options.trajectories_file, option, "no trajectory '" + id + "' in the set");
+  };
+  const Trajectory& a = find(options.a, "--a");
+  const Trajectory& b = find(options.b, "--b");
+  SavedModel saved = read_saved_model(task.scene, options.model_file);
+  const nlohmann::json parameters = saved.learner->parameters();
+  if (!parameters.contains("w")) throw InputError(options.model_file, "parameters.w", "the model has no weights to explain");
+  const std::vector<double> weights = parameters["w"].get<std::vector<double>>();
+  const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(weights.data(), static_cast<Eigen::Index>(weights.size()));
+  const Eigen::MatrixXd raw = extend_features(candidate_features(task.world, {a, b}, FeatureOptions{}), task.scene, {a, b}, saved.set);
+  const Eigen::MatrixXd scaled = saved.scaling.apply_rows(raw);
+  const auto* bayes = dynamic_cast<const BayesianPreferenceLearner*>(saved.learner.get());
+  const PreferenceExplanation why =
+      explain_preference(w, scaled.row(0).transpose(), scaled.row(1).transpose(), raw.row(0).transpose(), raw.row(1).transpose(),
+                         feature_table(task.scene.vocabulary, saved.set), bayes ? &bayes->covariance() : nullptr);
+  const std::vector<std::string> sentences = explanation_sentences(why, a.id, b.id, options.groups);
+  if (common.json) {
+    nlohmann::json groups = nlohmann::json::array();
+    for (const GroupContribution& g : why.groups) {
+      nlohmann::json features = nlohmann::json::array();
+      for (const FeatureContribution& f : g.features)
+        features.push_back({{"name", f.name}, {"meaning", f.meaning}, {"unit", f.unit}, {"a", f.raw_a}, {"b", f.raw_b},
+                            {"contribution", f.contribution}});
+      groups.push_back({{"group", g.group}, {"description", g.description}, {"contribution", g.contribution}, {"features", features}});
+    }
+    nlohmann::json out = {{"scene", task.scene.name}, {"model", options.model_file}, {"learner", saved.learner->name()},
+                          {"features", feature_set_name(saved.set)}, {"a", a.id}, {"b", b.id},
+                          {"score_a", why.score_a}, {"score_b", why.score_b}, {"difference", why.score_a - why.score_b},
+                          {"sentences", sentences}, {"groups", groups}};
+    out["difference_deviation"] = why.difference_deviation ? nlohmann::json(*why.difference_deviation) : nlohmann::json(nullptr);
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  const double difference = why.score_a - why.score_b;
+  std::cout << saved.learner->name() << " (" << options.model_file << ") scores " << a.id << " " << fixed(why.score_a, 3)
+            << " and " << b.id << " " << fixed(why.score_b, 3) << ": it prefers " << (difference >= 0 ? a.id : b.id) << " by "
+            << fixed(std::abs(difference), 3);
+  if (why.difference_deviation) std::cout << " (+-" << fixed(*why.difference_deviation, 3) << " under its belief)";
+  std::cout << ".\n";
+  for (const std::string& sentence : sentences) std::cout << "- " << sentence << "\n";
+  if (why.groups.size() > options.groups)
+    std::cout << "(" << why.groups.size() - options.groups << " smaller reason" << (why.groups.size() - options.groups > 1 ? "s" : "")
+              << " left out; --groups N, or --json for all)\n";
   return 0;
 }
 

@@ -113,6 +113,15 @@ struct RankCommandOptions {
   std::uint64_t seed = 1;
 };
 
+/// `coactive explain`: why a model ranks candidate a above or below candidate b.
+struct ExplainCommandOptions {
+  std::string scene_file;
+  std::string trajectories_file;
+  std::string model_file;
+  std::string a, b;        ///< trajectory ids
+  std::size_t groups = 5;  ///< reasons printed
+};
+
 struct SuiteCommandOptions {
   std::string suite;  ///< "household", "grocery"; empty (list only): both
   std::uint64_t seed = 1;
@@ -165,6 +174,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
 /// Trains a TPP on a dataset and writes the model (`out`).
 int run_train(const EvalCommandOptions& options, const std::string& out, const CommonOptions& common);
 int run_rank(const RankCommandOptions& options, const CommonOptions& common);
+int run_explain(const ExplainCommandOptions& options, const CommonOptions& common);
 /// The feature table as text, JSON or the Markdown of docs/features.md.
 int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);

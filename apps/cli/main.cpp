@@ -331,6 +331,17 @@ int main(int argc, char** argv) {
   rank->add_option("--seed", rank_options.seed, "Seed of the tie-breaking")->check(kSeed)->capture_default_str();
   run->add_option("--model", run_options.model, "Rank the candidates with this model (default: the Manual ranking)");
 
+  cli::ExplainCommandOptions explain_options;
+  CLI::App* explain = app.add_subcommand("explain", "Why a saved model ranks one candidate above another, by feature group");
+  explain->add_option("--scene", explain_options.scene_file, "Scene file or built-in scene name")->required();
+  explain->add_option("--trajectories", explain_options.trajectories_file, "Trajectory set (as written by sample)")->required();
+  explain->add_option("--model", explain_options.model_file, "A model written by train or exported by the server")->required();
+  explain->add_option("--a", explain_options.a, "Id of the first trajectory")->required();
+  explain->add_option("--b", explain_options.b, "Id of the second trajectory")->required();
+  explain->add_option("--groups", explain_options.groups, "Reasons to print, strongest first")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+
   // The paper's experiments: the eval options plus where the results go.
   auto add_experiment_options = [&](CLI::App& command, cli::ExperimentCommandOptions& o) {
     command.add_option("--dataset", o.datasets, "Dataset directory (holding suite.json); report: repeatable")->required();
@@ -433,7 +444,8 @@ int main(int argc, char** argv) {
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
   for (CLI::App* command :
-       {run, sample, bench_sample, bench_serve, serve, features, feature_table, eval, train, rank, experiment, report, dataset_build, check,
+       {run, sample, bench_sample, bench_serve, serve, features, feature_table, eval, train, rank, explain, experiment, report,
+        dataset_build, check,
         suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
@@ -474,6 +486,7 @@ int main(int argc, char** argv) {
         return cli::run_train(train_options, train_out, common);
       }
       if (*rank) return cli::run_rank(rank_options, common);
+      if (*explain) return cli::run_explain(explain_options, common);
       if (*features) {
         if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
           throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");

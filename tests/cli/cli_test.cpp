@@ -41,7 +41,7 @@ CliRun run(const std::string& arguments) {
 
 TEST(Cli, HelpEverywhere) {
   for (const std::string command :
-       {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "experiment",
+       {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "explain", "experiment",
         "report", "dataset build", "scene check", "suite list", "suite scenes", "robot info", "fk", "serve",
         "bench serve"}) {
     const CliRun r = run(command + " --help");
@@ -550,6 +550,32 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
     ASSERT_EQ(doc["ranking"].size(), 10u);
     for (std::size_t r = 1; r < 10; ++r)
       EXPECT_GE(doc["ranking"][r - 1]["score"].get<double>(), doc["ranking"][r]["score"].get<double>());
+  }
+  // explain: the reasons add up to the difference of the two scores rank prints.
+  {
+    const auto ranked = nlohmann::json::parse(run("rank --json --scene " + scene + " --trajectories " + set + " --model " +
+                                                  models["bayes-blocks"]).out);
+    const std::string first = ranked["ranking"][0]["id"], last = ranked["ranking"][9]["id"];
+    const CliRun why = run("explain --json --scene " + scene + " --trajectories " + set + " --model " + models["bayes-blocks"] +
+                           " --a " + first + " --b " + last);
+    ASSERT_EQ(why.code, 0) << why.err;
+    const auto doc = nlohmann::json::parse(why.out);
+    EXPECT_NEAR(doc["difference"].get<double>(),
+                ranked["ranking"][0]["score"].get<double>() - ranked["ranking"][9]["score"].get<double>(), 1e-9);
+    double total = 0.0;
+    for (const auto& g : doc["groups"]) total += g["contribution"].get<double>();
+    EXPECT_NEAR(total, doc["difference"].get<double>(), 1e-9);
+    EXPECT_EQ(doc["features"], "task-conditioned");
+    EXPECT_TRUE(doc["difference_deviation"].is_number());
+    EXPECT_FALSE(doc["sentences"].empty());
+    const CliRun text = run("explain --scene " + scene + " --trajectories " + set + " --model " + models["tpp"] + " --a " + first +
+                            " --b " + last);
+    ASSERT_EQ(text.code, 0) << text.err;
+    EXPECT_NE(text.out.find("it prefers"), std::string::npos) << text.out;
+    const CliRun missing = run("explain --scene " + scene + " --trajectories " + set + " --model " + models["tpp"] +
+                               " --a nowhere --b " + last);
+    EXPECT_EQ(missing.code, 2);
+    EXPECT_NE(missing.err.find("--a: no trajectory 'nowhere' in the set"), std::string::npos) << missing.err;
   }
   const CliRun wrong_model = run("rank --scene " + scene + " --trajectories " + set + " --model " + set);
   EXPECT_EQ(wrong_model.code, 2);

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coactive/learning/explain.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/preference_learners.h"
 #include "test_support.h"
@@ -222,6 +223,52 @@ TEST(Ndcg, ChanceLevelEqualsTheMeanOverEveryPermutation) {
   // nDCG@1 by hand: mean label 2.8 over the best label 5.
   EXPECT_NEAR(expected_random_ndcg(labels, 1), 2.8 / 5.0, 1e-15);
   EXPECT_EQ(expected_random_ndcg({0, 0}, 3), 0.0);
+}
+
+}  // namespace
+}  // namespace coactive
+
+namespace coactive {
+namespace {
+
+TEST(Explain, GroupsSumToTheScoreDifferenceAndNameTheirFeatures) {
+  const AttributeVocabulary vocabulary = AttributeVocabulary::default_vocabulary();
+  const std::vector<FeatureInfo> table = feature_table(vocabulary);
+  const auto d = static_cast<Eigen::Index>(table.size());
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(d), a = Eigen::VectorXd::Zero(d), b = Eigen::VectorXd::Zero(d);
+  // Find a sharp-near-human pair feature and an arm feature by name.
+  Eigen::Index human_sharp = -1, arm = -1, tilt = -1;
+  for (const FeatureInfo& f : table) {
+    if (f.name == "oo.human-sharp.below") human_sharp = static_cast<Eigen::Index>(f.index);
+    if (f.name == "arm.p0.wrist_r_max") arm = static_cast<Eigen::Index>(f.index);
+    if (f.name == "object.max_tilt") tilt = static_cast<Eigen::Index>(f.index);
+  }
+  ASSERT_GE(human_sharp, 0);
+  ASSERT_GE(arm, 0);
+  ASSERT_GE(tilt, 0);
+  w[human_sharp] = -2.0, a[human_sharp] = 0.0, b[human_sharp] = 0.9;  // a is above a person less: +1.8 for a
+  w[arm] = 0.5, a[arm] = 1.0, b[arm] = 2.0;                          // -0.5 for a
+  w[tilt] = 1.0, a[tilt] = 0.3, b[tilt] = 0.1;                       // +0.2 for a
+  const Eigen::MatrixXd covariance = Eigen::MatrixXd::Identity(d, d) * 0.25;
+  const PreferenceExplanation why = explain_preference(w, a, b, a * 10.0, b * 10.0, table, &covariance);
+  EXPECT_NEAR(why.score_a - why.score_b, 1.8 - 0.5 + 0.2, 1e-12);
+  ASSERT_EQ(why.groups.size(), 3u);
+  EXPECT_EQ(why.groups[0].group, "oo.human-sharp");
+  EXPECT_NEAR(why.groups[0].contribution, 1.8, 1e-12);
+  EXPECT_EQ(why.groups[1].group, "arm");
+  EXPECT_EQ(why.groups[2].group, "object-orientation");
+  EXPECT_EQ(why.groups[0].features[0].raw_b, 9.0);  // the raw values, as given
+  double total = 0.0;
+  for (const auto& g : why.groups) total += g.contribution;
+  EXPECT_NEAR(total, why.score_a - why.score_b, 1e-12);
+  // sd of (a - b) . w under N(., 0.25 I): 0.5 |a - b|.
+  ASSERT_TRUE(why.difference_deviation);
+  EXPECT_NEAR(*why.difference_deviation, 0.5 * (a - b).norm(), 1e-12);
+  const std::vector<std::string> sentences = explanation_sentences(why, "A", "B", 2);
+  ASSERT_EQ(sentences.size(), 2u);
+  EXPECT_EQ(sentences[0].rfind("how the held 'sharp' object passes near and above 'human' objects: favours A by 1.80", 0), 0u)
+      << sentences[0];
+  EXPECT_NE(sentences[1].find("favours B by 0.50"), std::string::npos) << sentences[1];
 }
 
 }  // namespace
