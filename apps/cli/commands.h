@@ -103,6 +103,7 @@ struct ExperimentCommandOptions {
   std::string out;   ///< experiment: a directory; report: the Markdown file
   std::string figures;  ///< report: figure directory (default: beside the Markdown file)
   std::string discussion;  ///< report: a Markdown file appended after the tables; empty: none
+  std::size_t carry_over_seeds = 3;  ///< report: seeds of the carry-over experiment (the others take --seeds)
 };
 
 struct RankCommandOptions {

@@ -385,6 +385,10 @@ int main(int argc, char** argv) {
   add_experiment_options(*report, report_options);
   report->add_option("--out", report_options.out, "Markdown file to write (e.g. docs/results.md)")->required();
   report->add_option("--figures", report_options.figures, "Directory of the JSON and SVG files (default: results/ beside --out)");
+  report->add_option("--carry-over-seeds", report_options.carry_over_seeds,
+                     "Seeds of the carry-over experiment (the others take --seeds)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   report->add_option("--discussion", report_options.discussion,
                      "A Markdown file appended after the tables (scripts/results.sh: docs/discussion.md)");
 

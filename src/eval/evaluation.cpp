@@ -161,6 +161,11 @@ struct Prepared {
   std::vector<double> judgement;
   double best = 0.0;
   std::size_t test_index = 0;  ///< index among the task's test scenarios (before any split filter)
+  std::size_t task = 0, scenario_index = 0;  ///< where the scenario is in the dataset
+  /// The user's judgement of the whole scenario, and (a fresh-pool pool) the candidates of it
+  /// this one holds (empty: all), for the shuffled-label control.
+  std::shared_ptr<const std::vector<double>> full_judgement;
+  std::vector<std::size_t> members;
 };
 
 /// Everything the runs of one evaluation share (read-only, except the user behind its mutex).
@@ -174,7 +179,7 @@ struct Shared {
   /// then holds the measured pools); the pools' scenarios live in `pools`.
   std::vector<std::vector<Prepared>> taught;
   std::deque<Scenario> pools;
-  std::mutex user_mutex;
+  std::shared_ptr<std::mutex> user_mutex;  // one for every run: the user is asked by one run at a time
   bool parallel = true;  // false: the user is not thread-safe, everything runs in turn
 };
 
@@ -256,22 +261,24 @@ void prepare(Shared& shared, UserModel* user) {
     for (std::size_t k = 0; k < scenarios.size(); ++k) {
       const Scenario& s = scenarios[k];
       std::vector<double> judgement = user ? user->score(s, s.trajectories) : s.labels;
-      // The control: the judgement permuted among the scenario's candidates (Fisher-Yates).
-      if (options.shuffle_labels) {
-        Rng shuffle(derive_seed(derive_seed(options.seed ^ 0x5b0ffULL, t), k));
-        for (std::size_t i = judgement.size(); i > 1; --i)
-          std::swap(judgement[i - 1], judgement[static_cast<std::size_t>(shuffle() % i)]);
-      }
+      const auto full = std::make_shared<const std::vector<double>>(judgement);
+      auto locate = [&](Prepared& p) {
+        p.task = t;
+        p.scenario_index = k;
+        p.full_judgement = full;
+      };
       const std::size_t test_index = s.role == "test" ? tests++ : 0;
       if (s.role == "test" && !options.test_split.empty() && s.split != options.test_split) continue;
       const std::string context = dataset.tasks[t].id + "/" + s.id;
       if (s.role == "train") {
         shared.train[t].push_back(prepared_of(s, rows[t][k], context, shared.scaling, std::move(judgement)));
+        locate(shared.train[t].back());
         continue;
       }
       if (options.protocol != "fresh-pool" || s.trajectories.size() < 2) {
         shared.test[t].push_back(prepared_of(s, rows[t][k], context, shared.scaling, std::move(judgement)));
         shared.test[t].back().test_index = test_index;
+        locate(shared.test[t].back());
         if (options.protocol == "fresh-pool") {  // a single candidate cannot be split: taught and measured alike
           shared.taught[t].push_back(shared.test[t].back());
         }
@@ -297,10 +304,37 @@ void prepare(Shared& shared, UserModel* user) {
           pool_rows.row(static_cast<Eigen::Index>(i)) = rows[t][k].row(static_cast<Eigen::Index>(members[i]));
         Prepared p = prepared_of(shared.pools.back(), pool_rows, context + suffix, shared.scaling, std::move(pool_judgement));
         p.test_index = test_index;
+        locate(p);
+        p.members = members;
         (taught ? shared.taught[t] : shared.test[t]).push_back(std::move(p));
       }
     }
   }
+}
+
+/// The control of one run: a copy of `base` whose judgements are permuted among each
+/// scenario's candidates (Fisher-Yates, the generator seeded from the run's seed, the task and
+/// the scenario), every pool taking its members' share of its scenario's permutation.
+std::unique_ptr<Shared> with_shuffled_labels(const Shared& base, std::uint64_t seed) {
+  auto out = std::unique_ptr<Shared>(new Shared{base.dataset, base.options, base.scaling, base.feature_groups, base.train,
+                                                base.test, base.taught, {}, base.user_mutex});
+  out->parallel = base.parallel;
+  for (auto* group : {&out->train, &out->test, &out->taught})
+    for (auto& task : *group)
+      for (Prepared& p : task) {
+        std::vector<double> judgement = *p.full_judgement;
+        Rng shuffle(derive_seed(derive_seed(seed ^ 0x5b0ffULL, p.task), p.scenario_index));
+        for (std::size_t i = judgement.size(); i > 1; --i)
+          std::swap(judgement[i - 1], judgement[static_cast<std::size_t>(shuffle() % i)]);
+        if (!p.members.empty()) {
+          std::vector<double> pool;
+          for (const std::size_t m : p.members) pool.push_back(judgement[m]);
+          judgement = std::move(pool);
+        }
+        p.judgement = std::move(judgement);
+        p.best = *std::max_element(p.judgement.begin(), p.judgement.end());
+      }
+  return out;
 }
 
 struct RoundOutcome {
@@ -379,7 +413,7 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
       score_new = [&](const Trajectory& t) {
         double u = 0.0;
         {
-          std::lock_guard lock(shared.user_mutex);
+          std::lock_guard lock(*shared.user_mutex);
           u = options.user->score(*p.scenario, {t}).front();
         }
         judged.push_back(u);
@@ -902,7 +936,7 @@ std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions
   EvalOptions pretrained = options;
   pretrained.setting = "pretrained";
   pretrained.pretraining = "all-tasks";
-  Shared shared{dataset, pretrained, {}, {}, {}, {}, {}, {}, {}};
+  Shared shared{dataset, pretrained, {}, {}, {}, {}, {}, {}, std::make_shared<std::mutex>()};
   prepare(shared, options.user);
   scaling = shared.scaling;
   const std::size_t none = dataset.tasks.size();  // no task left out
@@ -927,7 +961,7 @@ nlohmann::json regret_reference_to_json(const RegretReference& reference) {
 
 EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
   check_options(dataset, options);
-  Shared shared{dataset, options, {}, {}, {}, {}, {}, {}, {}};
+  Shared shared{dataset, options, {}, {}, {}, {}, {}, {}, std::make_shared<std::mutex>()};
   prepare(shared, options.user);
   if (std::all_of(shared.test.begin(), shared.test.end(), [](const auto& test) { return test.empty(); }))
     throw InputError(dataset.directory.string(), "--split", "no test scenario has the split '" + options.test_split + "'");
@@ -943,11 +977,16 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
     ++finished;
     if (options.progress) options.progress(finished, total);
   };
-  auto job = [&](std::size_t k) {
-    runs[k] = run_single(shared, options.seed + k % options.seeds, grid[k / options.seeds], task_done);
-  };
   const bool parallel = !options.user || options.user->thread_safe();
   shared.parallel = parallel;
+  // The control draws its permutation afresh for every seed.
+  std::vector<std::unique_ptr<Shared>> shuffled;
+  if (options.shuffle_labels)
+    for (std::size_t k = 0; k < options.seeds; ++k) shuffled.push_back(with_shuffled_labels(shared, options.seed + k));
+  auto shared_of = [&](std::size_t seed_index) -> Shared& { return shuffled.empty() ? shared : *shuffled[seed_index]; };
+  auto job = [&](std::size_t k) {
+    runs[k] = run_single(shared_of(k % options.seeds), options.seed + k % options.seeds, grid[k / options.seeds], task_done);
+  };
   if (parallel) {
     const std::size_t threads =
         options.threads > 0 ? options.threads : static_cast<std::size_t>(tbb::info::default_concurrency());
@@ -975,7 +1014,7 @@ EvalResult run_evaluation(const Dataset& dataset, const EvalOptions& options) {
     choice.picked = grid[picked];
     result.hindsight = choice;
   }
-  result.regret_reference = regret_reference(shared, per_c[picked], options.iterations);
+  result.regret_reference = regret_reference(shared_of(0), per_c[picked], options.iterations);
   return result;
 }
 

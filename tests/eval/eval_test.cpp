@@ -839,6 +839,15 @@ TEST_F(SyntheticSuite, ShuffledLabelsAreAPermutationOfEachScenariosJudgement) {
     }
   }
   EXPECT_NEAR(shuffled.ndcg1.front(), manual1, 1e-12);
+  // Every seed draws its own permutation: seed 2 of a two-seed run is the run of seed 2 alone.
+  options.seeds = 2;
+  const EvalResult two = run_evaluation(dataset, options);
+  options.seeds = 1;
+  options.seed = 2;
+  const EvalResult second = run_evaluation(dataset, options);
+  ASSERT_EQ(two.per_seed.size(), 2u);
+  EXPECT_DOUBLE_EQ(two.per_seed[1].second.first, second.mean_ndcg1);
+  EXPECT_NE(second.ndcg3, shuffled.ndcg3);
 }
 
 TEST_F(SyntheticSuite, FreshPoolMeasuresCandidatesTheLearnerWasNeverShown) {
