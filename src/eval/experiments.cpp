@@ -224,11 +224,22 @@ std::vector<double> iterations_axis(std::size_t n) {
 std::string context_line(const Dataset& dataset, const EvalOptions& base, bool own_noise = false) {
   std::ostringstream s;
   s << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
-    << " feedback rounds per " << (base.protocol == "online" ? "test scenario" : "task") << ", seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
+    << " iterations per " << (base.protocol == "held-out" ? "task" : "test scenario") << ", seed " << base.seed << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds)" : "")
     << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels"))
     << (base.feedback_noise > 0.0 && !own_noise ? ", feedback noise " + tick_label(base.feedback_noise) : std::string())
     << (base.feedback_margin > 0.0 && !own_noise ? ", feedback margin " + tick_label(base.feedback_margin) : std::string())
-    << ", protocol: " << base.protocol << ".\n\n";
+    << ", protocol: " << base.protocol << "; pre-trained runs pre-train on "
+    << (pretraining_tasks(base) == "all-tasks" ? "every task's training scenarios (the evaluated task's included)"
+                                               : "the other tasks' training scenarios (the evaluated task left out)")
+    << ".\n\n";
+  return s.str();
+}
+
+/// The chance level under a table (every run of one protocol measures the same scenarios).
+std::string chance_line(const EvalResult& r) {
+  std::ostringstream s;
+  s << "\nChance level (the expected nDCG of a uniformly random ranking of the measured scenarios): nDCG@1 "
+    << number(r.chance_ndcg1, 3) << ", nDCG@3 " << number(r.chance_ndcg3, 3) << ".\n";
   return s.str();
 }
 
@@ -246,10 +257,10 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, Run
   out.data = {{"experiment", out.name}, {"runs", nlohmann::json::array()}};
   const std::vector<std::string> categories = {"manipulation", "environment", "human"};
   std::ostringstream md;
-  md << "### Algorithm comparison (nDCG@1 (nDCG@3), averaged over " << base.iterations << " feedbacks)\n\n"
+  md << "### Algorithm comparison (nDCG@1 (nDCG@3), averaged over " << base.iterations << " iterations)\n\n"
      << context_line(dataset, base)
      << "| algorithm | manipulation centric | environment centric | human centric | mean |\n|---|---|---|---|---|\n";
-  Figure figure{"Mean nDCG@3 over " + std::to_string(base.iterations) + " feedbacks, " + dataset.name, "category", "nDCG@3", {},
+  Figure figure{"Mean nDCG@3 over " + std::to_string(base.iterations) + " iterations, " + dataset.name, "category", "nDCG@3", {},
                 {"manipulation", "environment", "human", "mean"}};
   for (const Variant& v : variants) {
     const EvalResult r = run(dataset, base, v, cache);
@@ -276,6 +287,7 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, Run
       out.data["runs"].back()["hindsight_note"] = grid.str();
     }
   }
+  md << chance_line(run(dataset, base, variants.front(), cache));
   // The paper's Table 2 (untrained setting) for the suites built after it.
   struct PaperRow {
     const char* suite;
@@ -357,7 +369,7 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base,
   out.name = "generalization";
   out.data = {{"experiment", out.name}, {"splits", nlohmann::json::object()}};
   std::ostringstream md;
-  md << "### Generalization to new environments and objects (nDCG@3 against feedbacks)\n\n" << context_line(dataset, base)
+  md << "### Generalization to new environments and objects (nDCG@3 against iterations)\n\n" << context_line(dataset, base)
      << "| split | tasks |";
   for (const Variant& v : variants) md << " " << v.label << " |";
   md << "\n|---|---|";
@@ -375,7 +387,7 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base,
   }
   out.data["runs"] = runs;
   for (const auto& [split, title] : splits) {
-    Figure figure{title + " (" + dataset.name + ")", "feedbacks", "nDCG@3", {}, {}};
+    Figure figure{title + " (" + dataset.name + ")", "iterations", "nDCG@3", {}, {}};
     const auto found = results.front().by_split.find(split);
     if (found == results.front().by_split.end()) {
       md << "| " << split << " | 0 |";
@@ -395,7 +407,7 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base,
     out.data["splits"][split] = curves;
     out.figures.push_back({"generalization-" + split, figure});
   }
-  md << "\nCells: nDCG@3 after the first and after the last feedback.\n\n";
+  md << "\nCells: nDCG@3 after the first and after the last iteration.\n" << chance_line(results.front()) << "\n";
   for (const auto& [stem, figure] : out.figures) md << "![" << figure.title << "](" << stem << ".svg)\n\n";
   out.markdown = md.str();
   return out;
@@ -407,21 +419,29 @@ ExperimentOutput curves(const Dataset& dataset, const EvalOptions& base, const s
   out.name = name;
   out.data = {{"experiment", name}, {"runs", nlohmann::json::array()}};
   const std::string metric = ndcg1 ? "nDCG@1" : "nDCG@3";
-  Figure figure{title + " (" + dataset.name + ")", "feedbacks", metric, {}, {}};
+  Figure figure{title + " (" + dataset.name + ")", "iterations", metric, {}, {}};
   std::ostringstream md;
-  md << "### " << title << " (" << metric << " against feedbacks)\n\n" << context_line(dataset, base)
-     << "| run | first | 5th | 10th | last | mean | feedbacks given |\n|---|---|---|---|---|---|---|\n";
+  md << "### " << title << " (" << metric << " against iterations)\n\n" << context_line(dataset, base)
+     << "| run | t = 0 | 1st | 5th | 10th | last | mean | feedbacks given / iterations |\n|---|---|---|---|---|---|---|---|\n";
+  EvalResult last;
   for (const Variant& v : variants) {
     const EvalResult r = run(dataset, base, v, cache);
+    last = r;
     out.data["runs"].push_back(result_json(v, r));
     const auto& y = ndcg1 ? r.ndcg1 : r.ndcg3;
-    figure.series.push_back({v.label, iterations_axis(y.size()), y});
+    const double initial = ndcg1 ? r.initial_ndcg1 : r.initial_ndcg3;
+    // The curve from t = 0, before any feedback.
+    Series line{v.label, {0.0}, {initial}};
+    for (std::size_t i = 0; i < y.size(); ++i) line.x.push_back(static_cast<double>(i + 1)), line.y.push_back(y[i]);
+    figure.series.push_back(line);
     auto at = [&](std::size_t i) { return i < y.size() ? number(y[i], 3) : std::string("-"); };
-    md << "| " << v.label << " | " << at(0) << " | " << at(4) << " | " << at(9) << " | " << number(y.back(), 3) << " | "
-       << number(ndcg1 ? r.mean_ndcg1 : r.mean_ndcg3, 3) << " | " << r.feedbacks
+    md << "| " << v.label << " | " << number(initial, 3) << " | " << at(0) << " | " << at(4) << " | " << at(9) << " | "
+       << number(y.back(), 3) << " | " << number(ndcg1 ? r.mean_ndcg1 : r.mean_ndcg3, 3) << " | " << r.feedbacks << " / "
+       << r.rounds
        << (r.corrections_failed ? " (" + std::to_string(r.corrections_failed) + " corrections not re-planned)" : "")
        << " |\n";
   }
+  md << chance_line(last);
   md << "\n![" << figure.title << "](" << name << ".svg)\n\n";
   out.figures.push_back({name, figure});
   out.markdown = md.str();
@@ -436,16 +456,21 @@ ExperimentOutput oracle(const Dataset& dataset, const EvalOptions& base, RunCach
                                 false, cache);
   const auto& runs = out.data["runs"];
   const std::vector<double> oracle_curve = runs[2]["ndcg3"].get<std::vector<double>>();
+  const double oracle_start = runs[2]["initial_ndcg3"].get<double>();
   std::ostringstream md;
   for (std::size_t k = 0; k < 2; ++k) {
     const std::vector<double> tpp = runs[k]["ndcg3"].get<std::vector<double>>();
+    // The first iteration (0: before any feedback) at which TPP's nDCG@3 reaches Oracle-svm's.
     std::optional<std::size_t> passed;
+    if (runs[k]["initial_ndcg3"].get<double>() >= oracle_start) passed = 0;
     for (std::size_t i = 0; i < tpp.size() && !passed; ++i)
       if (tpp[i] >= oracle_curve[i]) passed = i + 1;
-    out.data["feedbacks_to_pass_oracle"][runs[k]["label"].get<std::string>()] =
+    out.data["iterations_to_pass_oracle"][runs[k]["label"].get<std::string>()] =
         passed ? nlohmann::json(*passed) : nlohmann::json(nullptr);
     md << runs[k]["label"].get<std::string>() << " reaches Oracle-svm's nDCG@3 "
-       << (passed ? "after " + std::to_string(*passed) + " feedbacks" : "not within " + std::to_string(tpp.size()) + " feedbacks")
+       << (!passed ? "not within " + std::to_string(tpp.size()) + " iterations"
+                   : *passed == 0 ? std::string("before any feedback (t = 0)")
+                                  : "at iteration " + std::to_string(*passed))
        << ". ";
   }
   out.markdown += md.str() + "\n\n";
@@ -459,7 +484,7 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
   out.name = "regret";
   out.data = {{"experiment", out.name}, {"run", result_json(v, r)}};
   const auto x = iterations_axis(r.regret.size());
-  Figure figure{"Average regret of TPP (" + dataset.name + ")", "feedbacks T", "REG_T (Likert points)", {}, {}};
+  Figure figure{"Average regret of TPP (" + dataset.name + ")", "iterations T", "REG_T (Likert points)", {}, {}};
   figure.series.push_back({"TPP average regret", x, r.regret});
   // The O(1/sqrt T) shape through the first point, for comparison of the decay.
   std::vector<double> shape;
@@ -467,7 +492,7 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
   figure.series.push_back({"REG_1 / sqrt(T)", x, shape, true});
   std::ostringstream md;
   md << "### Average regret\n\n" << context_line(dataset, base) << "REG_T after 1, 5, 10 and " << r.regret.size()
-     << " feedbacks: " << number(r.regret.front());
+     << " iterations: " << number(r.regret.front());
   for (const std::size_t t : {std::size_t{5}, std::size_t{10}})
     if (t <= r.regret.size()) md << ", " << number(r.regret[t - 1]);
   md << ", " << number(r.regret.back()) << " (Likert points).";
@@ -517,7 +542,7 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
         out.data["runs"].push_back(result_json(v, results[m][k].back()));
       }
   std::ostringstream md;
-  md << "### Noisy feedback (mean nDCG@1 (nDCG@3) over " << base.iterations << " feedbacks, re-rank feedback)\n\n"
+  md << "### Noisy feedback (mean nDCG@1 (nDCG@3) over " << base.iterations << " iterations, re-rank feedback)\n\n"
      << context_line(dataset, base, true)
      << "The user chooses its feedback from its judgement plus fresh normal noise of standard deviation sigma per "
         "candidate and round, preferring a candidate to the top only when it looks better by more than the margin; "
