@@ -61,10 +61,11 @@ target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::d
 add_library(coactive_eval
   eval/dataset.cpp
   eval/evaluation.cpp
+  eval/feature_arrays.cpp
   eval/experiments.cpp
   eval/user_model.cpp)
 add_library(coactive::eval ALIAS coactive_eval)
-target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE coactive_warnings)
+target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE TBB::tbb coactive_warnings)
 
 add_library(coactive_suites
   suites/dataset_build.cpp

@@ -16,6 +16,7 @@
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/task_check.h"
 #include "coactive/eval/evaluation.h"
+#include "coactive/eval/feature_arrays.h"
 #include "coactive/eval/experiments.h"
 #include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
@@ -799,6 +800,16 @@ ExperimentOutput experiment_to(const std::string& name, const Dataset& dataset, 
   return out;
 }
 
+/// The dataset's features, from the arrays beside it when they still hold; says on stderr
+/// when they were there but stale (and were not used).
+void featurize(Dataset& dataset) {
+  const FeaturizeReport report = featurize_dataset_cached(dataset);
+  if (!report.stale.empty())
+    std::cerr << "note: the feature arrays beside the dataset were not used (" << report.stale
+              << "); the features were computed again (coactive dataset featurize --dataset "
+              << dataset.directory.string() << " rewrites them)\n";
+}
+
 std::string machine_description() {
   std::string cpu = "unknown CPU";
   std::ifstream info("/proc/cpuinfo");
@@ -864,12 +875,39 @@ int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOpt
               << report.seconds << " s" << (short_count ? ", " + std::to_string(short_count) + " scenarios short" : "")
               << "\n";
   }
+  if (tasks_written > 0) {
+    // The features beside the dataset, for eval and for Python (numpy.load).
+    Dataset written = read_dataset(options.out, common.package_paths);
+    featurize_dataset(written);
+    write_feature_arrays(written);
+  }
   return tasks_written == 0 ? static_cast<int>(ExitCode::kInfeasible) : 0;
+}
+
+int run_dataset_featurize(const std::string& directory, const CommonOptions& common) {
+  Dataset dataset = read_dataset(directory, common.package_paths);
+  const auto started = std::chrono::steady_clock::now();
+  featurize_dataset(dataset);
+  write_feature_arrays(dataset);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::size_t rows = 0;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) rows += s.trajectories.size();
+  const std::size_t dims = feature_table(dataset.vocabulary).size();
+  if (common.json)
+    std::cout << nlohmann::json{{"dataset", directory}, {"rows", rows}, {"features", dims}, {"seconds", seconds},
+                                {"files", {"features.npy", "labels.npy", "features.json"}}}
+                     .dump(2)
+              << "\n";
+  else
+    std::cout << "features of " << rows << " candidates (" << dims << " each) written to " << directory
+              << "/features.npy, labels.npy and features.json (" << std::fixed << std::setprecision(1) << seconds << " s)\n";
+  return 0;
 }
 
 int run_experiment_command(const ExperimentCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.datasets.front(), common.package_paths);
-  featurize_dataset(dataset);
+  featurize(dataset);
   const auto user = make_user(options.eval);
   EvalOptions base = base_eval_options(options.eval, user.get());
   ProgressBar bar(!options.eval.quiet, options.name);
@@ -895,7 +933,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
                              .generic_string();
   for (const std::string& dir : options.datasets) {
     Dataset dataset = read_dataset(dir, common.package_paths);
-    featurize_dataset(dataset);
+    featurize(dataset);
     md << "## Suite `" << dataset.name << "`\n\n";
     RunCache cache;
     for (const std::string& name : experiment_names()) {
@@ -937,7 +975,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
 
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
-  featurize_dataset(dataset);
+  featurize(dataset);
   const std::unique_ptr<UserModel> user = make_user(options);
   EvalOptions eval = base_eval_options(options, user.get());
   eval.learner = options.learner;
@@ -1113,7 +1151,7 @@ Eigen::VectorXd rank_scores(const Scene& scene, const CollisionWorld& world, con
 
 int run_train(const EvalCommandOptions& options, const std::string& out, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
-  featurize_dataset(dataset);
+  featurize(dataset);
   EvalOptions eval;
   eval.learner = options.learner;
   eval.feedback = parse_feedback_model(options.feedback);

@@ -176,6 +176,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
 int run_train(const EvalCommandOptions& options, const std::string& out, const CommonOptions& common);
 int run_rank(const RankCommandOptions& options, const CommonOptions& common);
 int run_explain(const ExplainCommandOptions& options, const CommonOptions& common);
+int run_dataset_featurize(const std::string& directory, const CommonOptions& common);
 /// The feature table as text, JSON or the Markdown of docs/features.md.
 int run_feature_table(bool markdown, const CommonOptions& common);
 int run_scene_check(const SceneCommandOptions& options, const CommonOptions& common);

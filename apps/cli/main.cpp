@@ -410,6 +410,10 @@ int main(int argc, char** argv) {
   dataset_build->add_option("--tasks", dataset_options.tasks, "Only these task ids (comma separated)")->delimiter(',');
   dataset_build->add_option("--threads", dataset_options.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
   dataset_build->add_flag("--quiet", dataset_options.quiet, "No progress bar");
+  std::string featurize_directory;
+  CLI::App* dataset_featurize = dataset->add_subcommand(
+      "featurize", "Compute the features of every candidate of a dataset and keep them beside it (NumPy .npy)");
+  dataset_featurize->add_option("--dataset", featurize_directory, "Dataset directory (holding suite.json)")->required();
 
   CLI::App* scene = app.add_subcommand("scene", "Scene files");
   scene->require_subcommand(1);
@@ -449,7 +453,7 @@ int main(int argc, char** argv) {
 
   for (CLI::App* command :
        {run, sample, bench_sample, bench_serve, serve, features, feature_table, eval, train, rank, explain, experiment, report,
-        dataset_build, check,
+        dataset_build, dataset_featurize, check,
         suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
     command->add_option("--package-path", package_paths, "Directory searched for package:// URIs (repeatable)");
@@ -485,6 +489,7 @@ int main(int argc, char** argv) {
       }
       if (*report) return cli::run_report(report_options, common);
       if (*dataset_build) return cli::run_dataset_build(dataset_options, common);
+      if (*dataset_featurize) return cli::run_dataset_featurize(featurize_directory, common);
       if (*train) {
         train_options.mmp_c_grid = {train_mmp_c};
         return cli::run_train(train_options, train_out, common);

@@ -1,7 +1,10 @@
 #include "coactive/eval/dataset.h"
 
 #include <cmath>
+#include <exception>
 #include <set>
+
+#include <tbb/parallel_for.h>
 
 #include "coactive/core/error.h"
 #include "coactive/core/files.h"
@@ -15,6 +18,50 @@ std::filesystem::path existing(const std::filesystem::path& base, const JsonFiel
   if (const std::string problem = file_problem(path); !problem.empty())
     field.fail("the file '" + path.string() + "' " + problem);
   return path;
+}
+
+struct ScenarioFiles {
+  std::size_t task, scenario;
+  JsonField entry;
+};
+
+/// Reads a scenario's scene, robot, collision world, trajectories and labels (the files its
+/// entry `sf` names); one scenario's work, run in parallel with the others'.
+void load_scenario_files(Scenario& scenario, const std::filesystem::path& directory, const JsonField& sf,
+                         const SceneReadOptions& scene_options, const AttributeVocabulary& vocabulary,
+                         const std::vector<std::filesystem::path>& package_paths) {
+  scenario.scene = read_scene_file(existing(directory, sf.at("scene")), scene_options);
+  if (!(scenario.scene.vocabulary == vocabulary))
+    sf.at("scene").fail("the scene's attribute vocabulary differs from the suite's \"attributes\"");
+  scenario.robot = std::make_shared<const RobotModel>(RobotModel::load(scenario.scene.robot, scenario.scene.source, package_paths));
+  scenario.world = std::make_shared<const CollisionWorld>(scenario.scene, *scenario.robot);
+  const std::filesystem::path set_path = existing(directory, sf.at("trajectories"));
+  const nlohmann::json set = read_json_file(set_path);
+  scenario.trajectories = trajectories_from_json(JsonField(set, set_path.string()), *scenario.world);
+  if (scenario.trajectories.empty())
+    throw InputError(set_path.string(), "trajectories", "the candidate set is empty");
+  for (std::size_t i = 0; i < scenario.trajectories.size(); ++i)
+    if (scenario.trajectories[i].waypoints.size() < 3)
+      throw InputError(set_path.string(), "trajectories[" + std::to_string(i) + "].waypoints",
+                       "features need at least 3 waypoints");
+  const std::filesystem::path labels_path = existing(directory, sf.at("labels"));
+  const nlohmann::json labels_doc = read_json_file(labels_path);
+  const JsonField labels = JsonField(labels_doc, labels_path.string()).at("labels");
+  if (!labels.value().is_object()) labels.fail("expected an object {\"<trajectory id>\": label}");
+  {
+    std::set<std::string> ids;
+    for (const Trajectory& trajectory : scenario.trajectories) ids.insert(trajectory.id);
+    for (const auto& [id, unused] : labels.value().items())
+      if (!ids.count(id)) labels.at(id).fail("no trajectory of " + set_path.string() + " has this id");
+  }
+  for (const Trajectory& trajectory : scenario.trajectories) {
+    const auto entry = labels.find(trajectory.id);
+    if (!entry) throw InputError(labels_path.string(), "labels." + trajectory.id, "the trajectory has no label");
+    const double label = entry->as_number();
+    if (label < 1.0 || label > 5.0 || label != std::floor(label))
+      entry->fail("a label is a whole number from 1 to 5");
+    scenario.labels.push_back(label);
+  }
 }
 
 }  // namespace
@@ -38,6 +85,9 @@ Dataset read_dataset(const std::filesystem::path& directory, const std::vector<s
   const JsonField tasks = root.at("tasks");
   if (tasks.array_size() == 0) tasks.fail("a suite needs at least one task");
   std::set<std::string> task_ids;
+  // First the suite's structure, then every scenario's files, in parallel (the first error in
+  // suite order is reported).
+  std::vector<ScenarioFiles> jobs;
   for (std::size_t t = 0; t < tasks.array_size(); ++t) {
     const JsonField tf = tasks.at(t);
     Task task;
@@ -69,38 +119,7 @@ Dataset read_dataset(const std::filesystem::path& directory, const std::vector<s
           split->fail(scenario.role == "train" ? "a training scenario's split is \"train\""
                                                : "expected \"new-object\", \"new-environment\", \"new-both\" or \"same\"");
       }
-      scenario.scene = read_scene_file(existing(directory, sf.at("scene")), scene_options);
-      if (!(scenario.scene.vocabulary == dataset.vocabulary))
-        sf.at("scene").fail("the scene's attribute vocabulary differs from the suite's \"attributes\"");
-      scenario.robot = std::make_shared<const RobotModel>(RobotModel::load(scenario.scene.robot, scenario.scene.source, package_paths));
-      scenario.world = std::make_shared<const CollisionWorld>(scenario.scene, *scenario.robot);
-      const std::filesystem::path set_path = existing(directory, sf.at("trajectories"));
-      const nlohmann::json set = read_json_file(set_path);
-      scenario.trajectories = trajectories_from_json(JsonField(set, set_path.string()), *scenario.world);
-      if (scenario.trajectories.empty())
-        throw InputError(set_path.string(), "trajectories", "the candidate set is empty");
-      for (std::size_t i = 0; i < scenario.trajectories.size(); ++i)
-        if (scenario.trajectories[i].waypoints.size() < 3)
-          throw InputError(set_path.string(), "trajectories[" + std::to_string(i) + "].waypoints",
-                           "features need at least 3 waypoints");
-      const std::filesystem::path labels_path = existing(directory, sf.at("labels"));
-      const nlohmann::json labels_doc = read_json_file(labels_path);
-      const JsonField labels = JsonField(labels_doc, labels_path.string()).at("labels");
-      if (!labels.value().is_object()) labels.fail("expected an object {\"<trajectory id>\": label}");
-      {
-        std::set<std::string> ids;
-        for (const Trajectory& trajectory : scenario.trajectories) ids.insert(trajectory.id);
-        for (const auto& [id, unused] : labels.value().items())
-          if (!ids.count(id)) labels.at(id).fail("no trajectory of " + set_path.string() + " has this id");
-      }
-      for (const Trajectory& trajectory : scenario.trajectories) {
-        const auto entry = labels.find(trajectory.id);
-        if (!entry) throw InputError(labels_path.string(), "labels." + trajectory.id, "the trajectory has no label");
-        const double label = entry->as_number();
-        if (label < 1.0 || label > 5.0 || label != std::floor(label))
-          entry->fail("a label is a whole number from 1 to 5");
-        scenario.labels.push_back(label);
-      }
+      jobs.push_back({t, task.scenarios.size(), sf});
       task.scenarios.push_back(std::move(scenario));
     }
     if (!has_train || !has_test) scenarios.fail("a task needs at least one train and one test scenario");
@@ -124,6 +143,17 @@ Dataset read_dataset(const std::filesystem::path& directory, const std::vector<s
     }
     dataset.tasks.push_back(std::move(task));
   }
+  std::vector<std::exception_ptr> errors(jobs.size());
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t k) {
+    try {
+      load_scenario_files(dataset.tasks[jobs[k].task].scenarios[jobs[k].scenario], directory, jobs[k].entry, scene_options,
+                          dataset.vocabulary, package_paths);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
   return dataset;
 }
 

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 
 #include <gtest/gtest.h>
 
 #include "coactive/eval/experiments.h"
+#include "coactive/eval/feature_arrays.h"
 #include "coactive/features/features.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
@@ -985,6 +987,78 @@ TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {
   dir.write("t0s0/labels.json", doc.dump());
   std::filesystem::remove(dir.path() / "t1s1" / "trajectories.json");
   COACTIVE_EXPECT_INPUT_ERROR(read_dataset(dir.path()), "suite\\.json: tasks\\[1\\]\\.scenarios\\[1\\]\\.trajectories: the file .* does not exist");
+}
+
+}  // namespace
+}  // namespace coactive
+
+namespace coactive {
+namespace {
+
+TEST(FeatureArrays, NpyFilesFollowTheFormatAndReadBack) {
+  testing::TempDir dir;
+  Eigen::MatrixXd m(2, 3);
+  m << 1.5, -2.0, 3.25, 0.0, 1e-300, -7.0;
+  write_npy(dir.path() / "m.npy", m);
+  const std::string bytes = testing::read_text(dir.path() / "m.npy");
+  // The .npy format 1.0: magic, version, a little-endian header length, a header padded to a
+  // multiple of 64 bytes (with the 10 before it) ending in a newline, then the data.
+  ASSERT_GE(bytes.size(), 10u);
+  EXPECT_EQ(bytes.substr(0, 6), std::string("\x93NUMPY", 6));
+  EXPECT_EQ(bytes[6], '\x01');
+  EXPECT_EQ(bytes[7], '\x00');
+  const std::size_t length = static_cast<unsigned char>(bytes[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(bytes[9])) << 8);
+  EXPECT_EQ((10 + length) % 64, 0u);
+  EXPECT_EQ(bytes[10 + length - 1], '\n');
+  EXPECT_NE(bytes.find("'shape': (2, 3)"), std::string::npos);
+  EXPECT_EQ(bytes.size(), 10 + length + 6 * sizeof(double));
+  double first = 0.0, second = 0.0;  // row-major: m(0, 0), then m(0, 1)
+  std::memcpy(&first, bytes.data() + 10 + length, sizeof(double));
+  std::memcpy(&second, bytes.data() + 10 + length + sizeof(double), sizeof(double));
+  EXPECT_EQ(first, 1.5);
+  EXPECT_EQ(second, -2.0);
+  EXPECT_EQ(read_npy(dir.path() / "m.npy"), m);
+  dir.write("short.npy", bytes.substr(0, bytes.size() - 8));
+  COACTIVE_EXPECT_INPUT_ERROR(read_npy(dir.path() / "short.npy"), "short\\.npy: the file holds 40 bytes of data, the shape needs 48");
+  dir.write("text.npy", "hello");
+  COACTIVE_EXPECT_INPUT_ERROR(read_npy(dir.path() / "text.npy"), "text\\.npy: not a NumPy \\.npy file");
+}
+
+TEST(FeatureArrays, EvalReadsTheArraysBesideADatasetOnlyWhileTheyHold) {
+  testing::TempDir dir;
+  testing::write_synthetic_suite(dir);
+  Dataset computed = read_dataset(dir.path());
+  featurize_dataset(computed);
+  write_feature_arrays(computed);
+  const Eigen::MatrixXd all = read_npy(dir.path() / "features.npy");
+  EXPECT_EQ(all.rows(), 40);
+  EXPECT_EQ(all.cols(), 271);
+  EXPECT_EQ(read_npy(dir.path() / "labels.npy").col(0).head(10),
+            Eigen::Map<const Eigen::VectorXd>(computed.tasks[0].scenarios[0].labels.data(), 10));
+  Dataset cached = read_dataset(dir.path());
+  const FeaturizeReport report = featurize_dataset_cached(cached);
+  EXPECT_TRUE(report.from_arrays);
+  EXPECT_TRUE(report.stale.empty());
+  for (std::size_t t = 0; t < 2; ++t)
+    for (std::size_t s = 0; s < 2; ++s)
+      EXPECT_EQ(cached.tasks[t].scenarios[s].raw_features, computed.tasks[t].scenarios[s].raw_features);
+  // Arrays that are not what this build computes (here: the first candidate of the second
+  // scenario changed) are not used, and say why.
+  Eigen::MatrixXd tampered = all;
+  tampered(10, 5) += 1.0;
+  write_npy(dir.path() / "features.npy", tampered);
+  Dataset again = read_dataset(dir.path());
+  const FeaturizeReport stale = featurize_dataset_cached(again);
+  EXPECT_FALSE(stale.from_arrays);
+  EXPECT_NE(stale.stale.find("task0/t0s1: the stored features of trajectory"), std::string::npos) << stale.stale;
+  EXPECT_EQ(again.tasks[0].scenarios[1].raw_features, computed.tasks[0].scenarios[1].raw_features);
+  // Another layout (a label file changed the ids, or the code's feature table) is stale too.
+  auto index = nlohmann::json::parse(testing::read_text(dir.path() / "features.json"));
+  index["names"][0] = "something.else";
+  dir.write("features.json", index.dump());
+  write_npy(dir.path() / "features.npy", all);
+  Dataset renamed = read_dataset(dir.path());
+  EXPECT_NE(featurize_dataset_cached(renamed).stale.find("names: differs"), std::string::npos);
 }
 
 }  // namespace
