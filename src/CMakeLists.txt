@@ -62,6 +62,7 @@ add_library(coactive_eval
   eval/dataset.cpp
   eval/evaluation.cpp
   eval/feature_arrays.cpp
+  eval/linear_user.cpp
   eval/experiments.cpp
   eval/user_model.cpp)
 add_library(coactive::eval ALIAS coactive_eval)

@@ -17,6 +17,7 @@
 #include "coactive/collision/task_check.h"
 #include "coactive/eval/evaluation.h"
 #include "coactive/eval/feature_arrays.h"
+#include "coactive/eval/linear_user.h"
 #include "coactive/eval/experiments.h"
 #include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
@@ -743,10 +744,15 @@ namespace coactive::cli {
 namespace {
 
 /// The user of an experiment from --user / --user-command (nothing: the labels).
-std::unique_ptr<UserModel> make_user(const EvalCommandOptions& options) {
+std::unique_ptr<UserModel> make_user(const EvalCommandOptions& options, const Dataset* dataset = nullptr) {
   if (!options.user_command.empty() && !options.user.empty())
     throw InputError("", "--user", "give either --user or --user-command, not both");
   if (!options.user_command.empty()) return std::make_unique<ExternalUser>(options.user_command, options.user_timeout);
+  if (options.user == "linear") {
+    if (!dataset)
+      throw InputError("", "--user", "the linear user is fitted to one dataset: use it with eval or experiment");
+    return std::make_unique<LinearUser>(*dataset);
+  }
   if (!options.user.empty()) return std::make_unique<ExpertUser>(options.user, builtin_user(options.user, "--user"));
   return nullptr;
 }
@@ -908,7 +914,7 @@ int run_dataset_featurize(const std::string& directory, const CommonOptions& com
 int run_experiment_command(const ExperimentCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.datasets.front(), common.package_paths);
   featurize(dataset);
-  const auto user = make_user(options.eval);
+  const auto user = make_user(options.eval, &dataset);
   EvalOptions base = base_eval_options(options.eval, user.get());
   ProgressBar bar(!options.eval.quiet, options.name);
   base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
@@ -976,7 +982,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
   featurize(dataset);
-  const std::unique_ptr<UserModel> user = make_user(options);
+  const std::unique_ptr<UserModel> user = make_user(options, &dataset);
   EvalOptions eval = base_eval_options(options, user.get());
   eval.learner = options.learner;
   eval.feedback = parse_feedback_model(options.feedback);

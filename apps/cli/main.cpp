@@ -267,7 +267,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   eval->add_option("--user", eval_options.user,
-                   "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md)");
+                   "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md), or linear "
+                   "(Theorem 1's user, fitted to the labels, docs/protocol.md)");
   eval->add_option("--user-command", eval_options.user_command,
                    "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
   eval->add_option("--feedback-noise", eval_options.feedback_noise,

@@ -342,6 +342,9 @@ struct RoundOutcome {
   bool feedback = false;
   bool replan_failed = false;
   std::optional<double> alpha;
+  /// The same ratio over every round whose top is not the best, a round without feedback
+  /// counting 0 (unknown for a correction the user cannot score).
+  std::optional<double> alpha_all;
   /// Of the theorem's slack xi_t = max(0, alpha (u(y*) - u(y_t)) - (u(y_bar) - u(y_t))): the
   /// gap u(y*) - u(y_t) and the gain u(y_bar) - u(y_t) (0 without feedback; unknown for a
   /// correction the user cannot score).
@@ -451,17 +454,19 @@ RoundOutcome coactive_round(Learner& learner, const Prepared& p, Shared& shared,
     learner.update({p.set.context, p.phi->row(static_cast<Eigen::Index>(top)).transpose(), *phi_bar, kind, p.phi});
     out.feedback = true;
     if (u_bar && p.best > u_top) out.alpha = (*u_bar - u_top) / (std::max(p.best, *u_bar) - u_top);
+    out.alpha_all = out.alpha;
     out.gain = u_bar ? std::optional<double>(*u_bar - u_top) : std::nullopt;
     if (u_bar) out.gap = std::max(p.best, *u_bar) - u_top;
   }
+  if (!phi_bar && p.best > u_top) out.alpha_all = 0.0;
   return out;
 }
 
 /// The outcome of one run (one seed, one learner configuration).
 struct Run {
   EvalResult result;
-  double alpha_sum = 0.0;
-  std::size_t alpha_samples = 0;
+  double alpha_sum = 0.0, alpha_all_sum = 0.0;
+  std::size_t alpha_samples = 0, alpha_all_samples = 0;
   std::vector<Episode> episodes;  ///< weights sum to 1 over the run (or over the averaged runs)
 };
 
@@ -475,8 +480,8 @@ struct TaskCurves {
   /// Learning sequences, those whose measured nDCG@1 reached the target, and the feedbacks
   /// they had been given when they first did.
   std::size_t sequences = 0, reached = 0, feedbacks_to_target = 0;
-  double alpha_sum = 0.0;
-  std::size_t alpha_samples = 0;
+  double alpha_sum = 0.0, alpha_all_sum = 0.0;
+  std::size_t alpha_samples = 0, alpha_all_samples = 0;
   std::vector<Episode> episodes;
 };
 
@@ -537,6 +542,10 @@ void add_round(TaskCurves& curves, const RoundOutcome& round) {
   curves.feedbacks += round.feedback ? 1 : 0;
   curves.corrections_failed += round.replan_failed ? 1 : 0;
   ++curves.rounds;
+  if (round.alpha_all) {
+    curves.alpha_all_sum += *round.alpha_all;
+    ++curves.alpha_all_samples;
+  }
   if (round.alpha) {
     curves.alpha_sum += *round.alpha;
     ++curves.alpha_samples;
@@ -719,6 +728,8 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     result.chance_ndcg3 += curves.chance3 / tasks;
     run.alpha_sum += curves.alpha_sum;
     run.alpha_samples += curves.alpha_samples;
+    run.alpha_all_sum += curves.alpha_all_sum;
+    run.alpha_all_samples += curves.alpha_all_samples;
     for (Episode episode : curves.episodes) {
       episode.weight /= tasks;
       run.episodes.push_back(std::move(episode));
@@ -820,6 +831,8 @@ Run average(const std::vector<Run>& runs) {
     r.per_seed.insert(r.per_seed.end(), x.per_seed.begin(), x.per_seed.end());
     out.alpha_sum += run.alpha_sum;
     out.alpha_samples += run.alpha_samples;
+    out.alpha_all_sum += run.alpha_all_sum;
+    out.alpha_all_samples += run.alpha_all_samples;
     for (Episode episode : run.episodes) {
       episode.weight /= n;
       out.episodes.push_back(std::move(episode));
@@ -871,6 +884,8 @@ RegretReference regret_reference(const Shared& shared, const Run& run, std::size
   for (const auto& [x, y] : centred) residual += (y - x * w).squaredNorm();
   ref.w_star_norm = w.norm();
   ref.w_star_r2 = total > 0.0 ? 1.0 - residual / total : 0.0;
+  ref.alpha_all_rounds_samples = run.alpha_all_samples;
+  ref.alpha_all_rounds = run.alpha_all_samples > 0 ? run.alpha_all_sum / static_cast<double>(run.alpha_all_samples) : 0.0;
   ref.alpha_samples = run.alpha_samples;
   ref.alpha = run.alpha_samples > 0 ? run.alpha_sum / static_cast<double>(run.alpha_samples) : 0.0;
   if (!(ref.alpha > 0.0)) return ref;
@@ -954,6 +969,8 @@ nlohmann::json regret_reference_to_json(const RegretReference& reference) {
           {"w_star_r2", reference.w_star_r2},
           {"alpha", reference.alpha},
           {"alpha_samples", reference.alpha_samples},
+          {"alpha_all_rounds", reference.alpha_all_rounds},
+          {"alpha_all_rounds_samples", reference.alpha_all_rounds_samples},
           {"curve", reference.curve},
           {"slack", reference.slack},
           {"bound", reference.bound}};

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "coactive/core/error.h"
+#include "coactive/eval/linear_user.h"
 
 namespace coactive {
 namespace {
@@ -156,6 +157,7 @@ struct Variant {
   bool shuffle_labels = false;                           // the control
   std::optional<std::vector<double>> mmp_c_grid = std::nullopt;  // nothing: the base options' (C in hindsight)
   std::optional<FeatureSet> features = std::nullopt;     // nothing: the base options'
+  UserModel* user = nullptr;                             // nothing: the base options'
 };
 
 double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
@@ -195,7 +197,8 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   std::ostringstream key_text;
   key_text << v.learner << "|" << v.setting << "|" << feedback_model_name(v.feedback) << "|" << std::setprecision(17)
            << effective_noise(base, v) << "|" << effective_margin(base, v) << "|" << v.protocol.value_or(base.protocol) << "|"
-           << (v.shuffle_labels ? "shuffled" : "labels") << "|" << feature_set_name(v.features.value_or(base.features));
+           << (v.shuffle_labels ? "shuffled" : "labels") << "|" << feature_set_name(v.features.value_or(base.features)) << "|"
+           << (v.user ? v.user->name() : base.user ? base.user->name() : std::string("labels"));
   for (const double c : v.mmp_c_grid.value_or(base.mmp_c_grid)) key_text << "|" << c;
   const std::string key = key_text.str();
   if (cache)
@@ -210,6 +213,7 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   options.shuffle_labels = v.shuffle_labels;
   if (v.mmp_c_grid) options.mmp_c_grid = *v.mmp_c_grid;
   if (v.features) options.features = *v.features;
+  if (v.user) options.user = v.user;
   EvalResult result = run_evaluation(dataset, options);
   if (cache) cache->results[key] = result;
   return result;
@@ -508,8 +512,37 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
            << number(ref->slack.back(), 2) << " at T = " << ref->slack.size() << "), " << number(ref->bound.back(), 1);
       md << ". The bound is loose by orders of magnitude (the user is far from linear in phi); its 1/sqrt T shape is drawn "
             "through the first point.";
+      md << " Counting the rounds without feedback (ratio 0), alpha = " << number(ref->alpha_all_rounds, 2) << " over "
+         << ref->alpha_all_rounds_samples << " rounds whose top was not the best.";
     } else {
       md << "; alpha could not be estimated (no feedback with known scores).";
+    }
+  }
+  // The user for whom Theorem 1 holds: linear in phi (docs/protocol.md, *A linear user*).
+  {
+    LinearUser linear(dataset);
+    Variant lv{"TPP (untrained), linear user", "tpp", "untrained", kRerank};
+    lv.user = &linear;
+    const EvalResult l = run(dataset, base, lv, cache);
+    out.data["linear_user"] = result_json(lv, l);
+    out.data["linear_user"]["labels_r2"] = linear.labels_r2();
+    figure.series.push_back({"TPP average regret, linear user", x, l.regret});
+    if (const auto& ref = l.regret_reference; ref && !ref->bound.empty()) {
+      bool holds = true;
+      for (std::size_t t = 0; t < l.regret.size() && t < ref->bound.size(); ++t) holds = holds && l.regret[t] <= ref->bound[t];
+      md << "\n\n**A linear user** (s* = w* . phi', w* the least-squares fit of the labels, which it explains with R^2 = "
+         << number(linear.labels_r2(), 2) << ", scaled so that every scenario's candidates lie in [1, 5]): Theorem 1 holds "
+            "for it. REG_T after 1, 5, 10 and " << l.regret.size() << " iterations: " << number(l.regret.front());
+      for (const std::size_t t : {std::size_t{5}, std::size_t{10}})
+        if (t <= l.regret.size()) md << ", " << number(l.regret[t - 1]);
+      md << ", " << number(l.regret.back()) << "; its w* recovered with R^2 = " << number(ref->w_star_r2, 3) << ", |w*| = "
+         << number(ref->w_star_norm, 3) << ", alpha = " << number(ref->alpha, 2) << " over " << ref->alpha_samples
+         << " feedbacks (" << number(ref->alpha_all_rounds, 2) << " counting the " << ref->alpha_all_rounds_samples
+         << " rounds whose top was not the best), mean slack " << number(ref->slack.back(), 3) << " at T = " << ref->slack.size()
+         << ": the bound 2C|w*|/(alpha sqrt T) + slack / alpha is " << number(ref->bound.front(), 1) << " at T = 1 and "
+         << number(ref->bound.back(), 1) << " at T = " << ref->bound.size() << ", "
+         << (holds ? "above the regret at every T, as the theorem says." : "BELOW the regret at some T.");
+      out.data["linear_user"]["bound_holds"] = holds;
     }
   }
   md << "\n\n![" << figure.title << "](regret.svg)\n\n";

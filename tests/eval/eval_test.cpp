@@ -9,6 +9,7 @@
 
 #include "coactive/eval/experiments.h"
 #include "coactive/eval/feature_arrays.h"
+#include "coactive/eval/linear_user.h"
 #include "coactive/features/features.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
@@ -971,6 +972,59 @@ TEST_F(SyntheticSuite, EveryLearnerRunsEveryProtocolAndBadOptionsAreNamed) {
   options.pretraining = "";
   options.learner = "perceptron";
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, options), "--learner: unknown learner 'perceptron'");
+}
+
+TEST_F(SyntheticSuite, LinearUserIsLinearInTheFeaturesAndTheTheoremsReferenceRecoversIt) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  LinearUser linear(dataset);
+  std::vector<std::string> names;
+  const FeatureScaling scaling = training_scaling(dataset, names);
+  // Within a scenario, score differences are k w* . (phi'_i - phi'_j) for one k > 0, and the
+  // candidates span [1, 5] in the widest scenario.
+  double lowest = 5.0, highest = 1.0;
+  std::optional<double> k;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) {
+      const std::vector<double> u = linear.score(s, s.trajectories);
+      const Eigen::MatrixXd phi = scaling.apply_rows(s.raw_features);
+      for (std::size_t i = 1; i < u.size(); ++i) {
+        const double model = linear.weights().dot((phi.row(static_cast<Eigen::Index>(i)) - phi.row(0)).transpose());
+        if (!k && std::abs(model) > 1e-9) k = (u[i] - u[0]) / model;
+        if (k) {
+          EXPECT_NEAR(u[i] - u[0], *k * model, 1e-9);
+        }
+      }
+      for (const double v : u) lowest = std::min(lowest, v), highest = std::max(highest, v);
+      // A trajectory it has not seen (the same path under another id) gets the same score.
+      Trajectory renamed = s.trajectories[3];
+      renamed.id = "renamed";
+      EXPECT_NEAR(linear.score(s, {renamed}).front(), u[3], 1e-9);
+    }
+  ASSERT_TRUE(k && *k > 0.0);
+  EXPECT_NEAR(lowest, 1.0, 1e-12);
+  EXPECT_NEAR(highest, 5.0, 1e-12);
+  EXPECT_GT(linear.labels_r2(), 0.0);
+  EXPECT_LT(linear.labels_r2(), 1.0);
+  // The regret reference of a run with it recovers a linear judgement: R^2 = 1.
+  EvalOptions options;
+  options.iterations = 4;
+  options.user = &linear;
+  const EvalResult r = run_evaluation(dataset, options);
+  ASSERT_TRUE(r.regret_reference);
+  EXPECT_NEAR(r.regret_reference->w_star_r2, 1.0, 1e-6);
+  // With 40 candidates and 271 features many w fit; the reference's (nearly minimum-norm)
+  // one is no longer than the user's own k w*.
+  EXPECT_LE(r.regret_reference->w_star_norm, *k * linear.weights().norm() * (1.0 + 1e-6));
+  EXPECT_GT(r.regret_reference->w_star_norm, 0.0);
+  // alpha counting the rounds without feedback is never above alpha over the feedbacks alone.
+  EvalOptions labels;
+  labels.iterations = 6;
+  labels.feedback = FeedbackModel::kClickOneFromFive;
+  const EvalResult l = run_evaluation(dataset, labels);
+  ASSERT_TRUE(l.regret_reference);
+  EXPECT_GE(l.regret_reference->alpha_all_rounds_samples, l.regret_reference->alpha_samples);
+  EXPECT_LE(l.regret_reference->alpha_all_rounds, l.regret_reference->alpha + 1e-12);
 }
 
 TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {

@@ -145,6 +145,10 @@ struct RegretReference {
   double w_star_r2 = 0.0;       ///< how well that linear fit explains the scores (1 = exactly linear)
   double alpha = 0.0;           ///< mean of (u(y_bar) - u(y_t)) / (u(y*) - u(y_t)) over feedbacks
   std::size_t alpha_samples = 0;
+  /// The same mean over every round whose top is not the best, a round without feedback
+  /// counting 0 (rounds whose feedback has no known score left out).
+  double alpha_all_rounds = 0.0;
+  std::size_t alpha_all_rounds_samples = 0;
   std::vector<double> curve;    ///< 2 C |w*| / (alpha sqrt(t)), t = 1 .. iterations
   /// (1/t) sum_{s <= t} xi_s, xi_s = max(0, alpha (u(y*) - u(y_s)) - (u(y_bar) - u(y_s))),
   /// averaged over the learning sequences as the regret curve; empty when a feedback's score
@@ -154,7 +158,7 @@ struct RegretReference {
 };
 
 /// The reference as JSON: {"feature_bound", "w_star_norm", "w_star_r2", "alpha",
-/// "alpha_samples", "curve", "slack", "bound"}.
+/// "alpha_samples", "alpha_all_rounds", "alpha_all_rounds_samples", "curve", "slack", "bound"}.
 nlohmann::json regret_reference_to_json(const RegretReference& reference);
 
 /// MMP-online's choice of C in hindsight.

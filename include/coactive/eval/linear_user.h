@@ -1,0 +1,46 @@
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "coactive/eval/dataset.h"
+#include "coactive/eval/user_model.h"
+#include "coactive/features/scaling.h"
+
+namespace coactive {
+
+/// The user for whom the paper's Theorem 1 holds: its judgement is linear in the paper's
+/// features, s*(x, y) = w* . phi'(x, y) up to a constant per context (docs/protocol.md,
+/// *A linear user*). w* is the least-squares fit of the dataset's labels on the features,
+/// scaled with the suite's scaling (fitted on the training candidates, as eval does) and
+/// centred per scenario, with the regret reference's tiny ridge. Scores are
+/// 1 + k (w* . phi' - m_x): m_x the lowest w* . phi' among scenario x's candidates and k one
+/// factor for the whole dataset that puts every scenario's candidates within [1, 5]; a
+/// trajectory planned during the experiment is scored by the same formula (and may fall
+/// outside [1, 5]: clamping would break the linearity).
+class LinearUser : public UserModel {
+ public:
+  /// @pre featurize_dataset(dataset) was called; the dataset outlives the user
+  explicit LinearUser(const Dataset& dataset);
+  std::string name() const override { return "linear"; }
+  bool scores_new_trajectories() const override { return true; }
+  std::vector<double> score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) override;
+  const Eigen::VectorXd& weights() const { return w_; }
+  /// R^2 of the fit of the labels (centred per scenario): how far the labels are from linear.
+  double labels_r2() const { return r2_; }
+
+ private:
+  FeatureScaling scaling_;
+  Eigen::VectorXd w_;
+  double scale_ = 1.0, r2_ = 0.0;
+  struct Known {
+    double lowest = 0.0;
+    std::map<std::string, double> by_id;  ///< w* . phi' of the scenario's candidates
+  };
+  std::map<const Scenario*, Known> known_;
+};
+
+}  // namespace coactive

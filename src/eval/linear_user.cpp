@@ -1,0 +1,87 @@
+// The linear user of Theorem 1, fitted to a dataset's labels.
+#include "coactive/eval/linear_user.h"
+
+#include <algorithm>
+#include <limits>
+
+#include <Eigen/Cholesky>
+
+#include "coactive/core/error.h"
+#include "coactive/features/features.h"
+
+namespace coactive {
+
+LinearUser::LinearUser(const Dataset& dataset) {
+  std::vector<std::string> names;
+  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
+  const auto d = static_cast<Eigen::Index>(names.size());
+  Eigen::Index rows = 0;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios)
+      if (s.role == "train") rows += s.raw_features.rows();
+  Eigen::MatrixXd fitting(rows, d);
+  rows = 0;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios)
+      if (s.role == "train") {
+        fitting.middleRows(rows, s.raw_features.rows()) = s.raw_features;
+        rows += s.raw_features.rows();
+      }
+  scaling_ = FeatureScaling::fit(fitting, names);
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(d, d);
+  Eigen::VectorXd moment = Eigen::VectorXd::Zero(d);
+  double total = 0.0;
+  std::vector<std::pair<Eigen::MatrixXd, Eigen::VectorXd>> centred;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) {
+      const Eigen::MatrixXd phi = scaling_.apply_rows(s.raw_features);
+      Eigen::MatrixXd x = phi.rowwise() - phi.colwise().mean();
+      Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(s.labels.data(), static_cast<Eigen::Index>(s.labels.size()));
+      y.array() -= y.mean();
+      gram += x.transpose() * x;
+      moment += x.transpose() * y;
+      total += y.squaredNorm();
+      centred.emplace_back(std::move(x), std::move(y));
+    }
+  const double ridge = 1e-6 * (gram.trace() / static_cast<double>(d) + 1e-12);
+  w_ = (gram + ridge * Eigen::MatrixXd::Identity(d, d)).ldlt().solve(moment);
+  double residual = 0.0;
+  for (const auto& [x, y] : centred) residual += (y - x * w_).squaredNorm();
+  r2_ = total > 0.0 ? 1.0 - residual / total : 0.0;
+  double widest = 0.0;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) {
+      const Eigen::VectorXd values = scaling_.apply_rows(s.raw_features) * w_;
+      Known known;
+      known.lowest = values.size() ? values.minCoeff() : 0.0;
+      for (std::size_t i = 0; i < s.trajectories.size(); ++i) known.by_id[s.trajectories[i].id] = values[static_cast<Eigen::Index>(i)];
+      if (values.size()) widest = std::max(widest, values.maxCoeff() - values.minCoeff());
+      known_[&s] = std::move(known);
+    }
+  scale_ = widest > 0.0 ? 4.0 / widest : 1.0;
+}
+
+std::vector<double> LinearUser::score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) {
+  const auto found = known_.find(&scenario);
+  // A scenario of its own (a fresh-pool pool) has the same scene: its offset is that of the
+  // dataset's scenario with the same scene name, else its own candidates'.
+  const Known* known = found != known_.end() ? &found->second : nullptr;
+  if (!known)
+    for (const auto& [other, k] : known_)
+      if (other->scene.name == scenario.scene.name && other->id == scenario.id.substr(0, scenario.id.find('#'))) known = &k;
+  if (!known) throw InputError("", "user", "the linear user was fitted to another dataset (scenario '" + scenario.id + "')");
+  std::vector<double> out;
+  CollisionWorkspace workspace = scenario.world->make_workspace();
+  for (const Trajectory& t : trajectories) {
+    double value = 0.0;
+    if (const auto id = known->by_id.find(t.id); id != known->by_id.end()) {
+      value = id->second;
+    } else {
+      value = scaling_.apply(trajectory_features(*scenario.world, t, FeatureOptions{}, workspace)).dot(w_);
+    }
+    out.push_back(1.0 + scale_ * (value - known->lowest));
+  }
+  return out;
+}
+
+}  // namespace coactive
