@@ -911,7 +911,95 @@ int run_dataset_featurize(const std::string& directory, const CommonOptions& com
   return 0;
 }
 
+namespace {
+
+/// `experiment carry-over` on several datasets of one suite (built with different seeds): each
+/// into OUT/<dataset directory name>/, then the spread over the datasets of every row's mean
+/// nDCG@1 (OUT/carry-over-datasets.md and .json).
+int carry_over_over_datasets(const ExperimentCommandOptions& options, const CommonOptions& common) {
+  const auto user = make_user(options.eval);
+  std::vector<ExperimentOutput> outputs;
+  std::vector<std::string> names;
+  std::string suite;
+  for (const std::string& dir : options.datasets) {
+    Dataset dataset = read_dataset(dir, common.package_paths);
+    if (!suite.empty() && dataset.name != suite)
+      throw InputError(dir, "--dataset", "is of suite '" + dataset.name + "', the first of '" + suite + "': one suite at a time");
+    suite = dataset.name;
+    featurize(dataset);
+    EvalOptions base = base_eval_options(options.eval, user.get());
+    ProgressBar bar(!options.eval.quiet, std::filesystem::path(dir).filename().string());
+    base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
+    names.push_back(std::filesystem::path(dir).filename().string());
+    outputs.push_back(experiment_to("carry-over", dataset, base, std::filesystem::path(options.out) / names.back(), ""));
+    bar.finish();
+  }
+  std::ostringstream md;
+  md << "### Carry-over on " << outputs.size() << " datasets of suite `" << suite << "`\n\nDatasets:";
+  for (const auto& n : names) md << " `" << n << "`";
+  md << " (each built with its own seed: other scenes, candidates and labels), " << options.eval.seeds
+     << " seed(s) each. Mean nDCG@1 over the iterations per dataset, then the mean and sample standard deviation over "
+        "the datasets; the control's mean beside it.\n\n";
+  nlohmann::json data = {{"suite", suite}, {"datasets", names}, {"tables", nlohmann::json::object()}};
+  const std::vector<std::pair<std::string, std::string>> tables = {
+      {"held_out", "Held-out, untrained"}, {"cross_task", "Cross-task (t = 0 in brackets)"}, {"fresh_pool", "Fresh pool, untrained"},
+      {"held_out_noisy", "Held-out, untrained, a noisy and indifferent user"}};
+  for (const auto& [key, title] : tables) {
+    md << "**" << title << "**\n\n| learner |";
+    for (const auto& n : names) md << " " << n << " |";
+    md << " mean +- sd | control: mean |\n|---|";
+    for (std::size_t i = 0; i < names.size() + 2; ++i) md << "---|";
+    md << "\n";
+    const auto& first = outputs.front().data[key];
+    nlohmann::json rows = nlohmann::json::array();
+    for (std::size_t r = 0; r < first.size(); ++r) {
+      std::vector<double> values, initial, controls;
+      for (const ExperimentOutput& o : outputs) {
+        values.push_back(o.data[key][r]["mean_ndcg1"].get<double>());
+        initial.push_back(o.data[key][r]["initial_ndcg1"].get<double>());
+        controls.push_back(o.data[key][r]["control"]["mean_ndcg1"].get<double>());
+      }
+      auto mean = [](const std::vector<double>& v) {
+        double sum = 0.0;
+        for (const double x : v) sum += x;
+        return sum / static_cast<double>(v.size());
+      };
+      const double m = mean(values);
+      double var = 0.0;
+      for (const double x : values) var += (x - m) * (x - m);
+      const double sd = values.size() > 1 ? std::sqrt(var / static_cast<double>(values.size() - 1)) : 0.0;
+      md << "| " << first[r]["label"].get<std::string>() << " |";
+      for (std::size_t d = 0; d < values.size(); ++d) {
+        md << " " << fixed(values[d]);
+        if (key == "cross_task") md << " (" << fixed(initial[d]) << ")";
+        md << " |";
+      }
+      md << " " << fixed(m) << " +- " << fixed(sd) << " | " << fixed(mean(controls)) << " |\n";
+      rows.push_back({{"label", first[r]["label"]}, {"mean_ndcg1", values}, {"initial_ndcg1", initial},
+                      {"control_mean_ndcg1", controls}, {"mean", m}, {"sd", sd}});
+    }
+    std::vector<double> chance;
+    for (const ExperimentOutput& o : outputs) chance.push_back(o.data[key][0]["chance_ndcg1"].get<double>());
+    md << "| chance |";
+    for (const double c : chance) md << " " << fixed(c) << " |";
+    md << " | |\n\n";
+    data["tables"][key] = rows;
+  }
+  write_text_file(std::filesystem::path(options.out) / "carry-over-datasets.md", md.str());
+  write_text_file(std::filesystem::path(options.out) / "carry-over-datasets.json", data.dump(2) + "\n");
+  if (common.json)
+    std::cout << data.dump(2) << "\n";
+  else
+    std::cout << md.str();
+  return 0;
+}
+
+}  // namespace
+
 int run_experiment_command(const ExperimentCommandOptions& options, const CommonOptions& common) {
+  if (options.name == "carry-over" && options.datasets.size() > 1) return carry_over_over_datasets(options, common);
+  if (options.datasets.size() > 1)
+    throw InputError("", "--dataset", "experiment " + options.name + " takes one dataset (carry-over takes several of one suite)");
   Dataset dataset = read_dataset(options.datasets.front(), common.package_paths);
   featurize(dataset);
   const auto user = make_user(options.eval, &dataset);

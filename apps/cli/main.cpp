@@ -485,7 +485,6 @@ int main(int argc, char** argv) {
       if (*feature_table) return cli::run_feature_table(table_markdown, common);
       if (*eval) return cli::run_eval(eval_options, common);
       if (*experiment) {
-        if (experiment_options.datasets.size() != 1) throw InputError("", "--dataset", "an experiment runs on one dataset");
         return cli::run_experiment_command(experiment_options, common);
       }
       if (*report) return cli::run_report(report_options, common);

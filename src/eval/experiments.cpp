@@ -754,6 +754,37 @@ ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, Run
   }
   md << "| chance | " << pair(pool_chance.chance_ndcg1, pool_chance.chance_ndcg3) << " | | |\n\n";
 
+  // Under a noisy, indifferent user: does the lead over TPP survive?
+  {
+    const std::vector<Row> noisy_rows = {{"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
+                                         {"TPP", "tpp", std::nullopt},
+                                         {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                         {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
+                                         {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
+    constexpr double kSigma = 0.5, kMargin = 0.5;
+    md << "**Held-out, untrained, a noisy and indifferent user** (feedback chosen from the judgement plus normal noise of "
+          "sigma "
+       << tick_label(kSigma) << " Likert points, a candidate preferred only when it looks better by more than "
+       << tick_label(kMargin) << "; nDCG on the judgement itself):\n\n"
+       << "| learner | mean nDCG@1 (nDCG@3) | control | feedbacks / iterations |\n|---|---|---|---|\n";
+    out.data["held_out_noisy"] = nlohmann::json::array();
+    for (const Row& row : noisy_rows) {
+      Variant v = variant(row, "untrained", "held-out", false);
+      v.feedback_noise = kSigma;
+      v.feedback_margin = kMargin;
+      Variant c = v;
+      c.shuffle_labels = true;
+      const EvalResult r = run(dataset, base, v, cache);
+      const EvalResult control = run(dataset, base, c, cache);
+      nlohmann::json entry = result_json(v, r);
+      entry["control"] = result_json(c, control);
+      out.data["held_out_noisy"].push_back(entry);
+      md << "| " << row.label << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3) << ") | "
+         << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " |\n";
+    }
+    md << "\n";
+  }
+
   // The held-out curves with their t = 0 point.
   Figure figure{"Held-out nDCG@1 against iterations (" + dataset.name + ")", "iterations", "nDCG@1", {}, {}};
   for (const auto& entry : out.data["held_out"]) {

@@ -628,6 +628,36 @@ TEST(CliDataset, BuildIsDeterministicAndReadable) {
   EXPECT_NE(unknown.err.find("--labeller"), std::string::npos) << unknown.err;
 }
 
+TEST(CliExperiments, CarryOverOnSeveralDatasetsOfOneSuite) {
+  testing::TempDir a, b;
+  testing::write_synthetic_suite(a);
+  testing::write_synthetic_suite(b);
+  // The second dataset: another labelling (the labels reversed), as a rebuild with another seed would give.
+  for (const std::string id : {"t0s0", "t0s1", "t1s0", "t1s1"}) {
+    auto labels = nlohmann::json::parse(testing::read_text(b.path() / id / "labels.json"));
+    for (auto& [key, value] : labels["labels"].items()) value = 6 - value.get<int>();
+    b.write(id + "/labels.json", labels.dump());
+  }
+  const auto out = a.path() / "out";
+  const CliRun r = run("experiment carry-over --iterations 2 --dataset " + a.path().string() + " --dataset " + b.path().string() +
+                       " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("### Carry-over on 2 datasets of suite `synthetic`"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(testing::read_text(out / "carry-over-datasets.json"));
+  const auto& manual = summary["tables"]["held_out"][1];
+  ASSERT_EQ(manual["label"], "Manual");
+  const auto one = nlohmann::json::parse(testing::read_text(out / a.path().filename() / "carry-over.json"));
+  const auto two = nlohmann::json::parse(testing::read_text(out / b.path().filename() / "carry-over.json"));
+  const double x = one["held_out"][1]["mean_ndcg1"], y = two["held_out"][1]["mean_ndcg1"];
+  EXPECT_NEAR(manual["mean"].get<double>(), (x + y) / 2.0, 1e-12);
+  EXPECT_NEAR(manual["sd"].get<double>(), std::abs(x - y) / std::sqrt(2.0), 1e-12);
+  EXPECT_NE(x, y);  // the reversed labels rank Manual differently
+  const CliRun mixed = run("experiment feedback --dataset " + a.path().string() + " --dataset " + b.path().string() + " --out " +
+                           out.string());
+  EXPECT_EQ(mixed.code, 2);
+  EXPECT_NE(mixed.err.find("--dataset: experiment feedback takes one dataset"), std::string::npos) << mixed.err;
+}
+
 TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   testing::TempDir dir;
   testing::write_synthetic_suite(dir);
