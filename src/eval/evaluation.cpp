@@ -15,6 +15,7 @@
 
 #include "coactive/core/error.h"
 #include "coactive/features/features.h"
+#include "coactive/eval/linear_user.h"
 #include "coactive/features/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
@@ -862,28 +863,17 @@ Run average(const std::vector<Run>& runs) {
 RegretReference regret_reference(const Shared& shared, const Run& run, std::size_t iterations) {
   RegretReference ref;
   const auto dims = static_cast<Eigen::Index>(shared.scaling.names.size());
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(dims, dims);
-  Eigen::VectorXd moment = Eigen::VectorXd::Zero(dims);
-  double total = 0.0;
-  std::vector<std::pair<Eigen::MatrixXd, Eigen::VectorXd>> centred;
+  std::vector<std::pair<const Eigen::MatrixXd*, const std::vector<double>*>> contexts;
   for (const auto* group : {&shared.train, &shared.test})
     for (const auto& task : *group)
       for (const Prepared& p : task) {
         ref.feature_bound = std::max(ref.feature_bound, p.phi->rowwise().norm().maxCoeff());
-        Eigen::MatrixXd x = p.phi->rowwise() - p.phi->colwise().mean();
-        Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(p.judgement.data(), static_cast<Eigen::Index>(p.judgement.size()));
-        y.array() -= y.mean();
-        gram += x.transpose() * x;
-        moment += x.transpose() * y;
-        total += y.squaredNorm();
-        centred.emplace_back(std::move(x), std::move(y));
+        contexts.emplace_back(p.phi.get(), &p.judgement);
       }
-  const double ridge = 1e-6 * (gram.trace() / static_cast<double>(dims) + 1e-12);
-  const Eigen::VectorXd w = (gram + ridge * Eigen::MatrixXd::Identity(dims, dims)).ldlt().solve(moment);
-  double residual = 0.0;
-  for (const auto& [x, y] : centred) residual += (y - x * w).squaredNorm();
+  const CentredFit fit = fit_centred(contexts, dims);
+  const Eigen::VectorXd& w = fit.w;
   ref.w_star_norm = w.norm();
-  ref.w_star_r2 = total > 0.0 ? 1.0 - residual / total : 0.0;
+  ref.w_star_r2 = fit.r2;
   ref.alpha_all_rounds_samples = run.alpha_all_samples;
   ref.alpha_all_rounds = run.alpha_all_samples > 0 ? run.alpha_all_sum / static_cast<double>(run.alpha_all_samples) : 0.0;
   ref.alpha_samples = run.alpha_samples;

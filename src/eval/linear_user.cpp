@@ -11,6 +11,30 @@
 
 namespace coactive {
 
+CentredFit fit_centred(const std::vector<std::pair<const Eigen::MatrixXd*, const std::vector<double>*>>& contexts,
+                       Eigen::Index dimensions) {
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(dimensions, dimensions);
+  Eigen::VectorXd moment = Eigen::VectorXd::Zero(dimensions);
+  double total = 0.0;
+  std::vector<std::pair<Eigen::MatrixXd, Eigen::VectorXd>> centred;
+  for (const auto& [phi, scores] : contexts) {
+    Eigen::MatrixXd x = phi->rowwise() - phi->colwise().mean();
+    Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(scores->data(), static_cast<Eigen::Index>(scores->size()));
+    y.array() -= y.mean();
+    gram += x.transpose() * x;
+    moment += x.transpose() * y;
+    total += y.squaredNorm();
+    centred.emplace_back(std::move(x), std::move(y));
+  }
+  const double ridge = 1e-6 * (gram.trace() / static_cast<double>(dimensions) + 1e-12);
+  CentredFit fit;
+  fit.w = (gram + ridge * Eigen::MatrixXd::Identity(dimensions, dimensions)).ldlt().solve(moment);
+  double residual = 0.0;
+  for (const auto& [x, y] : centred) residual += (y - x * fit.w).squaredNorm();
+  fit.r2 = total > 0.0 ? 1.0 - residual / total : 0.0;
+  return fit;
+}
+
 LinearUser::LinearUser(const Dataset& dataset) {
   std::vector<std::string> names;
   for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
@@ -28,26 +52,16 @@ LinearUser::LinearUser(const Dataset& dataset) {
         rows += s.raw_features.rows();
       }
   scaling_ = FeatureScaling::fit(fitting, names);
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(d, d);
-  Eigen::VectorXd moment = Eigen::VectorXd::Zero(d);
-  double total = 0.0;
-  std::vector<std::pair<Eigen::MatrixXd, Eigen::VectorXd>> centred;
+  std::vector<Eigen::MatrixXd> scaled;
   for (const Task& task : dataset.tasks)
-    for (const Scenario& s : task.scenarios) {
-      const Eigen::MatrixXd phi = scaling_.apply_rows(s.raw_features);
-      Eigen::MatrixXd x = phi.rowwise() - phi.colwise().mean();
-      Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(s.labels.data(), static_cast<Eigen::Index>(s.labels.size()));
-      y.array() -= y.mean();
-      gram += x.transpose() * x;
-      moment += x.transpose() * y;
-      total += y.squaredNorm();
-      centred.emplace_back(std::move(x), std::move(y));
-    }
-  const double ridge = 1e-6 * (gram.trace() / static_cast<double>(d) + 1e-12);
-  w_ = (gram + ridge * Eigen::MatrixXd::Identity(d, d)).ldlt().solve(moment);
-  double residual = 0.0;
-  for (const auto& [x, y] : centred) residual += (y - x * w_).squaredNorm();
-  r2_ = total > 0.0 ? 1.0 - residual / total : 0.0;
+    for (const Scenario& s : task.scenarios) scaled.push_back(scaling_.apply_rows(s.raw_features));
+  std::vector<std::pair<const Eigen::MatrixXd*, const std::vector<double>*>> contexts;
+  std::size_t k = 0;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) contexts.emplace_back(&scaled[k++], &s.labels);
+  const CentredFit fit = fit_centred(contexts, d);
+  w_ = fit.w;
+  r2_ = fit.r2;
   double widest = 0.0;
   for (const Task& task : dataset.tasks)
     for (const Scenario& s : task.scenarios) {

@@ -12,6 +12,18 @@
 
 namespace coactive {
 
+/// A least-squares fit of scores on features where only differences within a context count:
+/// features and scores centred per context, w = (X'X + lambda I)^-1 X'y with the tiny ridge
+/// lambda = 1e-6 (trace(X'X) / d + 1e-12), and R^2 = 1 - |y - X w|^2 / |y|^2 on the centred
+/// scores (0 when no context's scores vary).
+struct CentredFit {
+  Eigen::VectorXd w;
+  double r2 = 0.0;
+};
+/// @pre every matrix has `dimensions` columns and one row per score of its context
+CentredFit fit_centred(const std::vector<std::pair<const Eigen::MatrixXd*, const std::vector<double>*>>& contexts,
+                       Eigen::Index dimensions);
+
 /// The user for whom the paper's Theorem 1 holds: its judgement is linear in the paper's
 /// features, s*(x, y) = w* . phi'(x, y) up to a constant per context (docs/protocol.md,
 /// *A linear user*). w* is the least-squares fit of the dataset's labels on the features,
