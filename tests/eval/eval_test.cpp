@@ -721,7 +721,10 @@ TEST_F(SyntheticSuite, ExperimentsAndSplits) {
   const ExperimentOutput regret = run_experiment("regret", dataset, base);
   ASSERT_EQ(regret.figures.size(), 1u);
   EXPECT_EQ(regret.data["run"]["regret"].size(), 3u);
-  EXPECT_EQ(regret.figures[0].second.series.size(), 2u);
+  // The labels' regret, its 1/sqrt(T) shape, and the linear user's regret (Theorem 1's user).
+  EXPECT_EQ(regret.figures[0].second.series.size(), 3u);
+  EXPECT_EQ(regret.data["linear_user"]["regret"].size(), 3u);
+  EXPECT_NEAR(regret.data["linear_user"]["regret_reference"]["w_star_r2"].get<double>(), 1.0, 1e-6);
   // No task has a new-object, new-environment or new-both test scenario: no figures, rows of 0.
   const ExperimentOutput generalization = run_experiment("generalization", dataset, base);
   EXPECT_TRUE(generalization.figures.empty());
