@@ -1313,19 +1313,9 @@ int run_explain(const ExplainCommandOptions& options, const CommonOptions& commo
                          feature_table(task.scene.vocabulary, saved.set), bayes ? &bayes->covariance() : nullptr);
   const std::vector<std::string> sentences = explanation_sentences(why, a.id, b.id, options.groups);
   if (common.json) {
-    nlohmann::json groups = nlohmann::json::array();
-    for (const GroupContribution& g : why.groups) {
-      nlohmann::json features = nlohmann::json::array();
-      for (const FeatureContribution& f : g.features)
-        features.push_back({{"name", f.name}, {"meaning", f.meaning}, {"unit", f.unit}, {"a", f.raw_a}, {"b", f.raw_b},
-                            {"contribution", f.contribution}});
-      groups.push_back({{"group", g.group}, {"description", g.description}, {"contribution", g.contribution}, {"features", features}});
-    }
     nlohmann::json out = {{"scene", task.scene.name}, {"model", options.model_file}, {"learner", saved.learner->name()},
-                          {"features", feature_set_name(saved.set)}, {"a", a.id}, {"b", b.id},
-                          {"score_a", why.score_a}, {"score_b", why.score_b}, {"difference", why.score_a - why.score_b},
-                          {"sentences", sentences}, {"groups", groups}};
-    out["difference_deviation"] = why.difference_deviation ? nlohmann::json(*why.difference_deviation) : nlohmann::json(nullptr);
+                          {"features", feature_set_name(saved.set)}};
+    out.update(explanation_to_json(why, a.id, b.id, options.groups));
     std::cout << out.dump(2) << "\n";
     return 0;
   }

@@ -106,4 +106,26 @@ std::vector<std::string> explanation_sentences(const PreferenceExplanation& expl
   return out;
 }
 
+nlohmann::json explanation_to_json(const PreferenceExplanation& explanation, const std::string& a, const std::string& b,
+                                   std::size_t groups) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const GroupContribution& g : explanation.groups) {
+    nlohmann::json features = nlohmann::json::array();
+    for (const FeatureContribution& f : g.features)
+      features.push_back({{"name", f.name}, {"meaning", f.meaning}, {"unit", f.unit}, {"a", f.raw_a}, {"b", f.raw_b},
+                          {"contribution", f.contribution}});
+    list.push_back({{"group", g.group}, {"description", g.description}, {"contribution", g.contribution}, {"features", features}});
+  }
+  nlohmann::json out = {{"a", a},
+                        {"b", b},
+                        {"score_a", explanation.score_a},
+                        {"score_b", explanation.score_b},
+                        {"difference", explanation.score_a - explanation.score_b},
+                        {"sentences", explanation_sentences(explanation, a, b, groups)},
+                        {"groups", list}};
+  out["difference_deviation"] =
+      explanation.difference_deviation ? nlohmann::json(*explanation.difference_deviation) : nlohmann::json(nullptr);
+  return out;
+}
+
 }  // namespace coactive

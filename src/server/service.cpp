@@ -23,6 +23,7 @@
 #include "coactive/core/scene.h"
 #include "coactive/features/features.h"
 #include "coactive/features/scaling.h"
+#include "coactive/learning/explain.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/planning/sampler.h"
@@ -1147,6 +1148,24 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     return response;
   }
   const std::string& action = parts[5];
+  if (n == 6 && action == "explain") {
+    allow("GET");
+    // Why the session's model ranks trajectory a above or below b (docs/learning.md).
+    for (const char* key : {"a", "b"})
+      if (!query.count(key)) throw ApiError(400, "name the two trajectories to compare: ?a=ID&b=ID", key);
+    const Trajectory& a = task.trajectory(query.at("a"), "a");
+    const Trajectory& b = task.trajectory(query.at("b"), "b");
+    const Eigen::MatrixXd raw = candidate_features(*task.world, {a, b}, s.feature_options, 1);
+    const Eigen::VectorXd scaled_a = task.phi.row(static_cast<Eigen::Index>(task.index.at(a.id))).transpose();
+    const Eigen::VectorXd scaled_b = task.phi.row(static_cast<Eigen::Index>(task.index.at(b.id))).transpose();
+    const PreferenceExplanation why = explain_preference(s.learner->weights(), scaled_a, scaled_b, raw.row(0).transpose(),
+                                                         raw.row(1).transpose(), feature_table(task.scene.vocabulary));
+    response.body = explanation_to_json(why, a.id, b.id);
+    response.body["session"] = id;
+    response.body["task"] = t;
+    response.body["model_version"] = s.learner->updates();
+    return response;
+  }
   if (n == 6 && action == "ranking") {
     allow("GET");
     response.body = {{"session", id}, {"task", t}, {"status", s.status(t)}, {"model_version", s.learner->updates()},

@@ -207,6 +207,17 @@ TEST(ServerApi, EveryRouteOfASession) {
   std::map<std::string, double> score;
   for (const auto& entry : r.second["ranking"]) score[entry["id"].get<std::string>()] = entry["score"].get<double>();
   EXPECT_GT(score[chosen], score[top]);
+  // Why: the reasons add up to the difference of the two scores the ranking shows.
+  const auto why = server.call("GET", "/api/sessions/" + id + "/tasks/0/explain?a=" + chosen + "&b=" + top);
+  ASSERT_EQ(why.first, 200) << why.second.dump();
+  EXPECT_NEAR(why.second["difference"].get<double>(), score[chosen] - score[top], 1e-9);
+  double total = 0.0;
+  for (const auto& g : why.second["groups"]) total += g["contribution"].get<double>();
+  EXPECT_NEAR(total, score[chosen] - score[top], 1e-9);
+  EXPECT_FALSE(why.second["sentences"].empty());
+  EXPECT_EQ(why.second["model_version"], 1);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/tasks/0/explain?a=" + chosen).first, 400);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/tasks/0/explain?a=nothing&b=" + top).first, 404);
 
   // Waypoint correction by joint values: the via configuration is kept exactly.
   ranked = r.second["ranking"];

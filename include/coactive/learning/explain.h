@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "coactive/features/features.h"
 
@@ -44,6 +45,13 @@ PreferenceExplanation explain_preference(const Eigen::VectorXd& w, const Eigen::
                                          const Eigen::VectorXd& scaled_b, const Eigen::VectorXd& raw_a,
                                          const Eigen::VectorXd& raw_b, const std::vector<FeatureInfo>& table,
                                          const Eigen::MatrixXd* covariance = nullptr);
+
+/// The explanation as JSON: {"a", "b", "score_a", "score_b", "difference",
+/// "difference_deviation" (null without a belief), "sentences": [the strongest `groups`],
+/// "groups": [{"group", "description", "contribution", "features": [{"name", "meaning",
+/// "unit", "a", "b", "contribution"}]}]} (every group).
+nlohmann::json explanation_to_json(const PreferenceExplanation& explanation, const std::string& a, const std::string& b,
+                                   std::size_t groups = 5);
 
 /// A sentence per group for a reader: "<description>: favours A by 1.80" (A and B named by
 /// `a` and `b`), the strongest `groups` groups.
