@@ -477,6 +477,7 @@ struct TaskCurves {
   std::vector<double> ndcg1, ndcg3, regret;
   double initial1 = 0.0, initial3 = 0.0, chance1 = 0.0, chance3 = 0.0;
   std::map<std::string, std::tuple<std::vector<double>, std::vector<double>, std::size_t>> by_split;
+  std::map<std::string, std::pair<double, double>> initial_by_split;  ///< sums of nDCG@1, @3 at t = 0
   std::size_t feedbacks = 0, corrections_failed = 0, rounds = 0;
   /// Learning sequences, those whose measured nDCG@1 reached the target, and the feedbacks
   /// they had been given when they first did.
@@ -583,6 +584,9 @@ double measure_start(TaskCurves& curves, const Learner& learner, const Prepared&
                      double scenarios) {
   const auto order = rank_by_score(learner.score(s.set), tie_seed);
   const double a = ndcg_at_k(order, s.judgement, 1);
+  auto& [split1, split3] = curves.initial_by_split[s.scenario->split];
+  split1 += a;
+  split3 += ndcg_at_k(order, s.judgement, 3);
   curves.initial1 += a / scenarios;
   curves.initial3 += ndcg_at_k(order, s.judgement, 3) / scenarios;
   curves.chance1 += expected_random_ndcg(s.judgement, 1) / scenarios;
@@ -751,6 +755,10 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
         split_curves.ndcg1[i] += c1[i] / static_cast<double>(count);
         split_curves.ndcg3[i] += c3[i] / static_cast<double>(count);
       }
+      if (const auto start = curves.initial_by_split.find(split); start != curves.initial_by_split.end()) {
+        split_curves.initial_ndcg1 += start->second.first / static_cast<double>(count);
+        split_curves.initial_ndcg3 += start->second.second / static_cast<double>(count);
+      }
       ++split_curves.tasks;
     }
     const std::string& category = dataset.tasks[t].category;
@@ -775,6 +783,8 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
       curves.ndcg1[i] /= static_cast<double>(curves.tasks);
       curves.ndcg3[i] /= static_cast<double>(curves.tasks);
     }
+    curves.initial_ndcg1 /= static_cast<double>(curves.tasks);
+    curves.initial_ndcg3 /= static_cast<double>(curves.tasks);
     result.by_split[split] = curves;
   }
   result.per_seed.push_back({seed, {result.mean_ndcg1, result.mean_ndcg3}});
@@ -827,6 +837,8 @@ Run average(const std::vector<Run>& runs) {
         mean.ndcg1[i] += curves.ndcg1[i] / n;
         mean.ndcg3[i] += curves.ndcg3[i] / n;
       }
+      mean.initial_ndcg1 += curves.initial_ndcg1 / n;
+      mean.initial_ndcg3 += curves.initial_ndcg3 / n;
     }
     r.corrections_failed += x.corrections_failed;
     r.per_seed.insert(r.per_seed.end(), x.per_seed.begin(), x.per_seed.end());

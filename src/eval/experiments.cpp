@@ -403,15 +403,19 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base,
     md << "| " << split << " | " << found->second.tasks << " |";
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const auto& c = results[k].by_split.at(split);
-      curves.push_back({{"label", variants[k].label}, {"ndcg1", c.ndcg1}, {"ndcg3", c.ndcg3}, {"tasks", c.tasks}});
-      figure.series.push_back({variants[k].label, iterations_axis(c.ndcg3.size()), c.ndcg3});
-      md << " " << number(c.ndcg3.front(), 2) << " -> " << number(c.ndcg3.back(), 2) << " |";
+      curves.push_back({{"label", variants[k].label}, {"ndcg1", c.ndcg1}, {"ndcg3", c.ndcg3}, {"tasks", c.tasks},
+                        {"initial_ndcg1", c.initial_ndcg1}, {"initial_ndcg3", c.initial_ndcg3}});
+      Series line{variants[k].label, {0.0}, {c.initial_ndcg3}};
+      for (std::size_t i = 0; i < c.ndcg3.size(); ++i) line.x.push_back(static_cast<double>(i + 1)), line.y.push_back(c.ndcg3[i]);
+      figure.series.push_back(line);
+      md << " " << number(c.initial_ndcg3, 2) << " / " << number(c.ndcg3.front(), 2) << " -> " << number(c.ndcg3.back(), 2) << " |";
     }
     md << "\n";
     out.data["splits"][split] = curves;
     out.figures.push_back({"generalization-" + split, figure});
   }
-  md << "\nCells: nDCG@3 after the first and after the last iteration.\n" << chance_line(results.front()) << "\n";
+  md << "\nCells: nDCG@3 before any feedback / after the first iteration -> after the last.\n" << chance_line(results.front())
+     << "\n";
   for (const auto& [stem, figure] : out.figures) md << "![" << figure.title << "](" << stem << ".svg)\n\n";
   out.markdown = md.str();
   return out;
@@ -807,7 +811,10 @@ ExperimentOutput dispatch(const std::string& name, const Dataset& dataset, const
     return curves(dataset, base, "feedback", "Weaker feedback: TPP (untrained)",
                   {{"click-one-to-replace-top", "tpp", "untrained", FeedbackModel::kClickOneToReplaceTop},
                    {"click-one-from-5", "tpp", "untrained", FeedbackModel::kClickOneFromFive},
-                   {"approximate-argmax", "tpp", "untrained", FeedbackModel::kApproximateArgmax}},
+                   {"approximate-argmax (the user sees 5 random; y_t the robot's top)", "tpp", "untrained",
+                    FeedbackModel::kApproximateArgmax},
+                   {"approximate-argmax-robot (the paper's reading: y_t the robot's best of 5 random)", "tpp", "untrained",
+                    FeedbackModel::kApproximateArgmaxRobot}},
                   true, cache);
   if (name == "oracle") return oracle(dataset, base, cache);
   if (name == "regret") return regret(dataset, base, cache);

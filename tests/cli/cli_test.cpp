@@ -666,8 +666,9 @@ TEST(CliExperiments, OneExperimentAndTheWholeReport) {
   ASSERT_EQ(one.code, 0) << one.err;
   EXPECT_NE(one.out.find("### Weaker feedback"), std::string::npos) << one.out;
   const auto data = nlohmann::json::parse(testing::read_text(out / "feedback.json"));
-  ASSERT_EQ(data["runs"].size(), 3u);
+  ASSERT_EQ(data["runs"].size(), 4u);
   EXPECT_EQ(data["runs"][1]["feedback"], "click-one-from-5");
+  EXPECT_EQ(data["runs"][3]["feedback"], "approximate-argmax-robot");
   EXPECT_EQ(data["runs"][1]["ndcg1"].size(), 3u);
   EXPECT_EQ(testing::read_text(out / "feedback.svg").rfind("<svg", 0), 0u);
   const auto markdown = dir.path() / "doc" / "results.md";

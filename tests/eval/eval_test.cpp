@@ -738,6 +738,8 @@ TEST_F(SyntheticSuite, ExperimentsAndSplits) {
     EXPECT_NEAR(same.ndcg1[i], all.ndcg1[i], 1e-12);
     EXPECT_NEAR(same.ndcg3[i], all.ndcg3[i], 1e-12);
   }
+  EXPECT_NEAR(same.initial_ndcg1, all.initial_ndcg1, 1e-12);
+  EXPECT_NEAR(same.initial_ndcg3, all.initial_ndcg3, 1e-12);
   base.test_split = "new-object";
   COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, base), "--split: no test scenario has the split 'new-object'");
   COACTIVE_EXPECT_INPUT_ERROR(run_experiment("shout", dataset, base), "experiment: unknown experiment 'shout'");

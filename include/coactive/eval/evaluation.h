@@ -195,6 +195,7 @@ struct EvalResult {
   /// iteration, the mean over the tasks that have test scenarios of that split.
   struct SplitCurves {
     std::vector<double> ndcg1, ndcg3;
+    double initial_ndcg1 = 0.0, initial_ndcg3 = 0.0;  ///< t = 0
     std::size_t tasks = 0;
   };
   std::map<std::string, SplitCurves> by_split;
