@@ -59,11 +59,14 @@ add_library(coactive::learning ALIAS coactive_learning)
 target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::dlib coactive_warnings)
 
 add_library(coactive_eval
+  eval/carry_over.cpp
   eval/dataset.cpp
   eval/evaluation.cpp
   eval/feature_arrays.cpp
+  eval/feedback_models.cpp
   eval/linear_user.cpp
   eval/experiments.cpp
+  eval/figures.cpp
   eval/user_model.cpp)
 add_library(coactive::eval ALIAS coactive_eval)
 target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE TBB::tbb coactive_warnings)

@@ -1067,6 +1067,62 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
   return 0;
 }
 
+/// eval's JSON output (docs/cli.md).
+nlohmann::json eval_json(const EvalCommandOptions& options, const Dataset& dataset, const EvalOptions& eval,
+                         const EvalResult& result, bool user) {
+  nlohmann::json by_category = nlohmann::json::object();
+  for (const auto& [category, means] : result.by_category)
+    by_category[category] = {{"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}};
+  nlohmann::json per_seed = nlohmann::json::array();
+  for (const auto& [seed, means] : result.per_seed)
+    per_seed.push_back({{"seed", seed}, {"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}});
+  nlohmann::json out = {{"dataset", dataset.name},
+                        {"learner", options.learner},
+                        {"feedback", options.feedback},
+                        {"setting", options.setting},
+                        {"protocol", options.protocol},
+                        {"split", options.split.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.split)},
+                        {"user", user ? (options.user.empty() ? "external" : options.user) : "labels"},
+                        {"feedback_noise", options.feedback_noise},
+                        {"feedback_margin", options.feedback_margin},
+                        {"iterations", options.iterations},
+                        {"seed", options.seed},
+                        {"seeds", options.seeds},
+                        {"ndcg1", result.ndcg1},
+                        {"ndcg3", result.ndcg3},
+                        {"ndcg1_std", result.ndcg1_std},
+                        {"ndcg3_std", result.ndcg3_std},
+                        {"mean_ndcg1", result.mean_ndcg1},
+                        {"mean_ndcg3", result.mean_ndcg3},
+                        {"by_category", by_category},
+                        {"regret", result.regret},
+                        {"feedbacks", result.feedbacks},
+                        {"rounds", result.rounds},
+                        {"initial_ndcg1", result.initial_ndcg1},
+                        {"initial_ndcg3", result.initial_ndcg3},
+                        {"chance_ndcg1", result.chance_ndcg1},
+                        {"chance_ndcg3", result.chance_ndcg3},
+                        {"mean_ndcg1_std", result.mean_ndcg1_std},
+                        {"mean_ndcg3_std", result.mean_ndcg3_std},
+                        {"shuffle_labels", options.shuffle_labels},
+                        {"features", options.features},
+                        {"teaching_effort", {{"target_ndcg1", options.target_ndcg1},
+                                             {"sequences", result.sequences},
+                                             {"reached", result.sequences_reaching_target},
+                                             {"mean_feedbacks", result.sequences_reaching_target > 0
+                                                                    ? nlohmann::json(static_cast<double>(result.feedbacks_to_target_sum) /
+                                                                                     static_cast<double>(result.sequences_reaching_target))
+                                                                    : nlohmann::json(nullptr)}}},
+                        {"pretraining", options.setting == "pretrained" ? nlohmann::json(pretraining_tasks(eval))
+                                                                        : nlohmann::json(nullptr)},
+                        {"corrections_failed", result.corrections_failed},
+                        {"per_seed", per_seed}};
+  if (const auto& ref = result.regret_reference) out["regret_reference"] = regret_reference_to_json(*ref);
+  if (const auto& h = result.hindsight)
+    out["hindsight"] = {{"grid", h->grid}, {"mean_ndcg1", h->mean_ndcg1}, {"mean_ndcg3", h->mean_ndcg3}, {"picked_c", h->picked}};
+  return out;
+}
+
 int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   Dataset dataset = read_dataset(options.dataset, common.package_paths);
   featurize(dataset);
@@ -1079,60 +1135,11 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   eval.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const EvalResult result = run_evaluation(dataset, eval);
   bar.finish();
-  nlohmann::json by_category = nlohmann::json::object();
-  for (const auto& [category, means] : result.by_category)
-    by_category[category] = {{"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}};
   if (common.json) {
-    nlohmann::json per_seed = nlohmann::json::array();
-    for (const auto& [seed, means] : result.per_seed)
-      per_seed.push_back({{"seed", seed}, {"mean_ndcg1", means.first}, {"mean_ndcg3", means.second}});
-    nlohmann::json out = {{"dataset", dataset.name},
-                          {"learner", options.learner},
-                          {"feedback", options.feedback},
-                          {"setting", options.setting},
-                          {"protocol", options.protocol},
-                          {"split", options.split.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.split)},
-                          {"user", user ? (options.user.empty() ? "external" : options.user) : "labels"},
-                          {"feedback_noise", options.feedback_noise},
-                          {"feedback_margin", options.feedback_margin},
-                          {"iterations", options.iterations},
-                          {"seed", options.seed},
-                          {"seeds", options.seeds},
-                          {"ndcg1", result.ndcg1},
-                          {"ndcg3", result.ndcg3},
-                          {"ndcg1_std", result.ndcg1_std},
-                          {"ndcg3_std", result.ndcg3_std},
-                          {"mean_ndcg1", result.mean_ndcg1},
-                          {"mean_ndcg3", result.mean_ndcg3},
-                          {"by_category", by_category},
-                          {"regret", result.regret},
-                          {"feedbacks", result.feedbacks},
-                          {"rounds", result.rounds},
-                          {"initial_ndcg1", result.initial_ndcg1},
-                          {"initial_ndcg3", result.initial_ndcg3},
-                          {"chance_ndcg1", result.chance_ndcg1},
-                          {"chance_ndcg3", result.chance_ndcg3},
-                          {"mean_ndcg1_std", result.mean_ndcg1_std},
-                          {"mean_ndcg3_std", result.mean_ndcg3_std},
-                          {"shuffle_labels", options.shuffle_labels},
-                          {"features", options.features},
-                          {"teaching_effort", {{"target_ndcg1", options.target_ndcg1},
-                                               {"sequences", result.sequences},
-                                               {"reached", result.sequences_reaching_target},
-                                               {"mean_feedbacks", result.sequences_reaching_target > 0
-                                                                      ? nlohmann::json(static_cast<double>(result.feedbacks_to_target_sum) /
-                                                                                       static_cast<double>(result.sequences_reaching_target))
-                                                                      : nlohmann::json(nullptr)}}},
-                          {"pretraining", options.setting == "pretrained" ? nlohmann::json(pretraining_tasks(eval))
-                                                                          : nlohmann::json(nullptr)},
-                          {"corrections_failed", result.corrections_failed},
-                          {"per_seed", per_seed}};
-    if (const auto& ref = result.regret_reference) out["regret_reference"] = regret_reference_to_json(*ref);
-    if (const auto& h = result.hindsight)
-      out["hindsight"] = {{"grid", h->grid}, {"mean_ndcg1", h->mean_ndcg1}, {"mean_ndcg3", h->mean_ndcg3}, {"picked_c", h->picked}};
-    std::cout << out.dump(2) << "\n";
+    std::cout << eval_json(options, dataset, eval, result, user != nullptr).dump(2) << "\n";
     return 0;
   }
+
   std::cout << "eval " << dataset.name << ": " << options.learner << ", " << options.feedback << ", " << options.setting
             << ", " << options.protocol << " protocol, " << dataset.tasks.size() << " tasks, seed " << options.seed;
   if (options.seeds > 1) std::cout << " (" << options.seeds << " seeds, mean +- sd)";

@@ -25,128 +25,6 @@
 
 namespace coactive {
 
-FeedbackModel parse_feedback_model(const std::string& name, const std::string& field) {
-  if (name == "click-one-to-replace-top") return FeedbackModel::kClickOneToReplaceTop;
-  if (name == "click-one-from-5") return FeedbackModel::kClickOneFromFive;
-  if (name == "approximate-argmax") return FeedbackModel::kApproximateArgmax;
-  if (name == "approximate-argmax-robot") return FeedbackModel::kApproximateArgmaxRobot;
-  if (name == "waypoint-correction") return FeedbackModel::kWaypointCorrection;
-  if (name == "mixed") return FeedbackModel::kMixed;
-  throw InputError("", field,
-                   "unknown feedback model '" + name +
-                       "' (expected click-one-to-replace-top, click-one-from-5, approximate-argmax, "
-                       "approximate-argmax-robot, waypoint-correction or mixed)");
-}
-
-const char* feedback_model_name(FeedbackModel model) {
-  switch (model) {
-    case FeedbackModel::kClickOneToReplaceTop: return "click-one-to-replace-top";
-    case FeedbackModel::kClickOneFromFive: return "click-one-from-5";
-    case FeedbackModel::kApproximateArgmax: return "approximate-argmax";
-    case FeedbackModel::kApproximateArgmaxRobot: return "approximate-argmax-robot";
-    case FeedbackModel::kWaypointCorrection: return "waypoint-correction";
-    case FeedbackModel::kMixed: return "mixed";
-  }
-  return "?";
-}
-
-std::optional<std::size_t> user_feedback(FeedbackModel model, const std::vector<std::size_t>& order,
-                                         const std::vector<double>& user_scores, Rng& rng, double margin) {
-  if (order.empty()) return std::nullopt;
-  const std::size_t top = order.front();
-  const double top_score = user_scores[top];
-  const double wanted = top_score + margin;  // what a candidate must beat to be preferred
-  switch (model) {
-    case FeedbackModel::kClickOneToReplaceTop:
-      for (std::size_t r = 1; r < order.size(); ++r)
-        if (user_scores[order[r]] > wanted) return order[r];
-      return std::nullopt;
-    case FeedbackModel::kClickOneFromFive: {
-      std::size_t best = top;
-      for (std::size_t r = 1; r < std::min<std::size_t>(5, order.size()); ++r)
-        if (user_scores[order[r]] > user_scores[best]) best = order[r];
-      if (best == top || !(user_scores[best] > wanted)) return std::nullopt;
-      return best;
-    }
-    case FeedbackModel::kApproximateArgmax: {
-      // Five distinct candidates uniformly at random (partial Fisher-Yates on the ranking).
-      std::vector<std::size_t> pool = order;
-      const std::size_t draws = std::min<std::size_t>(5, pool.size());
-      for (std::size_t i = 0; i < draws; ++i) std::swap(pool[i], pool[i + static_cast<std::size_t>(rng() % (pool.size() - i))]);
-      std::size_t best = pool[0];
-      for (std::size_t i = 1; i < draws; ++i)
-        if (user_scores[pool[i]] > user_scores[best]) best = pool[i];
-      if (!(user_scores[best] > wanted)) return std::nullopt;
-      return best;
-    }
-    case FeedbackModel::kWaypointCorrection:
-    case FeedbackModel::kMixed:
-    case FeedbackModel::kApproximateArgmaxRobot:
-      throw std::invalid_argument("user_feedback: not a re-rank feedback model with the robot's top as y_t");
-  }
-  return std::nullopt;
-}
-
-WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const std::vector<std::size_t>& order,
-                                                const std::vector<double>& user_scores,
-                                                const std::function<double(const Trajectory&)>& score_new,
-                                                const SamplerOptions& planner, std::size_t tries,
-                                                double margin) {
-  WaypointCorrection out;
-  if (order.empty()) return out;
-  const std::size_t top = order.front();
-  std::size_t best = top;
-  for (const std::size_t candidate : order)
-    if (user_scores[candidate] > user_scores[best]) best = candidate;
-  if (best == top || !(user_scores[best] > user_scores[top] + margin)) return out;
-  const Trajectory& a = scenario.trajectories[top];
-  const Trajectory& b = scenario.trajectories[best];
-  const std::size_t na = a.waypoints.size(), nb = b.waypoints.size();
-  if (na < 3 || nb < 2) return out;
-  // b's waypoint at the same fraction of the path.
-  auto partner = [&](std::size_t i) {
-    return static_cast<std::size_t>(std::lround(static_cast<double>(i) * static_cast<double>(nb - 1) / static_cast<double>(na - 1)));
-  };
-  std::vector<std::pair<double, std::size_t>> offence;
-  for (std::size_t i = 1; i + 1 < na; ++i)
-    offence.emplace_back((a.waypoints[i].object.translation() - b.waypoints[partner(i)].object.translation()).norm(), i);
-  std::stable_sort(offence.begin(), offence.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-  if (offence.front().first <= 1e-9) return out;  // the same path: nothing to move
-  // Up to `tries` waypoints, most offending first. The labels cannot score a correction: they
-  // give the first one the robot can plan, as a user whose moved waypoint cannot be planned
-  // moves the next one instead.
-  const std::size_t attempts = std::max<std::size_t>(1, std::min(tries, offence.size()));
-  std::size_t calls = 0;  // of score_new
-  for (std::size_t k = 0; k < attempts; ++k) {
-    const std::size_t index = offence[k].second;
-    SamplerOptions options = planner;
-    options.seed = derive_seed(planner.seed, index);
-    CorrectionReport report = replan_through_waypoint(*scenario.world, a, index, b.waypoints[partner(index)].q, options);
-    if (report.status != CorrectionStatus::kPlanned) continue;
-    if (!score_new) {
-      out.trajectory = std::move(report.trajectory);
-      return out;
-    }
-    const double s = score_new(report.trajectory);
-    if (!out.score || s > *out.score) {
-      out.scored = calls;
-      out.score = s;
-      out.trajectory = std::move(report.trajectory);
-    }
-    ++calls;
-  }
-  if (!out.trajectory) {
-    out.replan_failed = true;
-    return out;
-  }
-  if (out.score && !(*out.score > user_scores[top] + margin)) {  // the user would not give a worse trajectory
-    out.trajectory.reset();
-    out.score.reset();
-    out.scored.reset();
-  }
-  return out;
-}
-
 std::string pretraining_tasks(const EvalOptions& options) {
   if (!options.pretraining.empty()) return options.pretraining;
   return options.protocol == "online" ? "all-tasks" : "other-tasks";
@@ -678,6 +556,37 @@ TaskCurves online_task(Shared& shared, std::size_t t, std::uint64_t seed, double
   return curves;
 }
 
+/// Adds one task's per-split curves (each the mean over the task's test scenarios of that
+/// split) to the run's sums over tasks.
+void add_split_curves(std::map<std::string, EvalResult::SplitCurves>& sums, const TaskCurves& curves, std::size_t T) {
+  for (const auto& [split, task_sums] : curves.by_split) {
+    const auto& [c1, c3, count] = task_sums;
+    auto& split_curves = sums[split];
+    if (split_curves.ndcg1.empty()) split_curves.ndcg1.assign(T, 0.0), split_curves.ndcg3.assign(T, 0.0);
+    for (std::size_t i = 0; i < T; ++i) {
+      split_curves.ndcg1[i] += c1[i] / static_cast<double>(count);
+      split_curves.ndcg3[i] += c3[i] / static_cast<double>(count);
+    }
+    if (const auto start = curves.initial_by_split.find(split); start != curves.initial_by_split.end()) {
+      split_curves.initial_ndcg1 += start->second.first / static_cast<double>(count);
+      split_curves.initial_ndcg3 += start->second.second / static_cast<double>(count);
+    }
+    ++split_curves.tasks;
+  }
+}
+
+/// The per-split sums over tasks as means over the tasks that have the split.
+EvalResult::SplitCurves split_means(EvalResult::SplitCurves curves) {
+  const auto tasks = static_cast<double>(curves.tasks);
+  for (std::size_t i = 0; i < curves.ndcg1.size(); ++i) {
+    curves.ndcg1[i] /= tasks;
+    curves.ndcg3[i] /= tasks;
+  }
+  curves.initial_ndcg1 /= tasks;
+  curves.initial_ndcg3 /= tasks;
+  return curves;
+}
+
 Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function<void()>& task_done) {
   const Dataset& dataset = shared.dataset;
   const EvalOptions& options = shared.options;
@@ -747,20 +656,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
       n1_sum += curves.ndcg1[i];
       n3_sum += curves.ndcg3[i];
     }
-    for (const auto& [split, sums] : curves.by_split) {
-      const auto& [c1, c3, count] = sums;
-      auto& split_curves = split_task_sums[split];
-      if (split_curves.ndcg1.empty()) split_curves.ndcg1.assign(T, 0.0), split_curves.ndcg3.assign(T, 0.0);
-      for (std::size_t i = 0; i < T; ++i) {
-        split_curves.ndcg1[i] += c1[i] / static_cast<double>(count);
-        split_curves.ndcg3[i] += c3[i] / static_cast<double>(count);
-      }
-      if (const auto start = curves.initial_by_split.find(split); start != curves.initial_by_split.end()) {
-        split_curves.initial_ndcg1 += start->second.first / static_cast<double>(count);
-        split_curves.initial_ndcg3 += start->second.second / static_cast<double>(count);
-      }
-      ++split_curves.tasks;
-    }
+    add_split_curves(split_task_sums, curves, T);
     const std::string& category = dataset.tasks[t].category;
     auto& sum = category_sum[category];
     sum.first += n1_sum / static_cast<double>(T);
@@ -778,15 +674,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
     result.by_category[category] = {sum.first / count, sum.second / count};
     result.initial_by_category[category] = {initial_sum[category].first / count, initial_sum[category].second / count};
   }
-  for (auto& [split, curves] : split_task_sums) {
-    for (std::size_t i = 0; i < T; ++i) {
-      curves.ndcg1[i] /= static_cast<double>(curves.tasks);
-      curves.ndcg3[i] /= static_cast<double>(curves.tasks);
-    }
-    curves.initial_ndcg1 /= static_cast<double>(curves.tasks);
-    curves.initial_ndcg3 /= static_cast<double>(curves.tasks);
-    result.by_split[split] = curves;
-  }
+  for (auto& [split, curves] : split_task_sums) result.by_split[split] = split_means(curves);
   result.per_seed.push_back({seed, {result.mean_ndcg1, result.mean_ndcg3}});
   return run;
 }

@@ -8,157 +8,17 @@
 
 #include "coactive/core/error.h"
 #include "coactive/eval/linear_user.h"
+#include "experiment_runs.h"
 
 namespace coactive {
-namespace {
 
-const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-std::string number(double v, int precision = 3) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(precision) << v;
-  return s.str();
-}
-
-/// Tick values: about `count` round numbers covering [lo, hi].
-std::vector<double> ticks(double lo, double hi, int count) {
-  const double span = std::max(hi - lo, 1e-12);
-  const double raw = span / count;
-  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = magnitude;
-  for (const double m : {1.0, 2.0, 2.5, 5.0, 10.0})
-    if (m * magnitude >= raw) {
-      step = m * magnitude;
-      break;
-    }
-  std::vector<double> out;
-  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * span; v += step) out.push_back(std::abs(v) < 1e-12 ? 0.0 : v);
-  return out;
-}
-
-std::string tick_label(double v) {
-  std::ostringstream s;
-  s << std::setprecision(4) << v;
-  return s.str();
-}
-
-}  // namespace
-
-std::string render_svg(const Figure& figure) {
-  constexpr double kWidth = 720, kHeight = 440, kLeft = 70, kRight = 190, kTop = 40, kBottom = 60;
-  const double plot_w = kWidth - kLeft - kRight, plot_h = kHeight - kTop - kBottom;
-  const bool bars = !figure.bar_groups.empty();
-  double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
-  bool first = true;
-  for (const Series& s : figure.series)
-    for (std::size_t i = 0; i < s.y.size(); ++i) {
-      if (!std::isfinite(s.y[i])) continue;
-      const double x = bars ? static_cast<double>(i) : s.x[i];
-      if (first) x_lo = x_hi = x, y_lo = y_hi = s.y[i], first = false;
-      x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
-      y_lo = std::min(y_lo, s.y[i]), y_hi = std::max(y_hi, s.y[i]);
-    }
-  y_lo = std::min(y_lo, 0.0);
-  if (y_hi <= y_lo) y_hi = y_lo + 1.0;
-  y_hi += 0.05 * (y_hi - y_lo);
-  if (bars) x_lo = -0.5, x_hi = static_cast<double>(figure.bar_groups.size()) - 0.5;
-  if (x_hi <= x_lo) x_hi = x_lo + 1.0;
-  auto px = [&](double x) { return kLeft + (x - x_lo) / (x_hi - x_lo) * plot_w; };
-  auto py = [&](double y) { return kTop + (1.0 - (y - y_lo) / (y_hi - y_lo)) * plot_h; };
-
-  std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight << "\" viewBox=\"0 0 "
-      << kWidth << " " << kHeight << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(figure.title)
-      << "</text>\n";
-  for (const double y : ticks(y_lo, y_hi, 6)) {
-    svg << "<line x1=\"" << kLeft << "\" x2=\"" << kLeft + plot_w << "\" y1=\"" << py(y) << "\" y2=\"" << py(y)
-        << "\" stroke=\"#e0e0e0\"/>\n<text x=\"" << kLeft - 6 << "\" y=\"" << py(y) + 4 << "\" text-anchor=\"end\">"
-        << tick_label(y) << "</text>\n";
-  }
-  if (bars) {
-    for (std::size_t g = 0; g < figure.bar_groups.size(); ++g)
-      svg << "<text x=\"" << px(static_cast<double>(g)) << "\" y=\"" << kTop + plot_h + 18 << "\" text-anchor=\"middle\">"
-          << escape(figure.bar_groups[g]) << "</text>\n";
-  } else {
-    for (const double x : ticks(x_lo, x_hi, 8))
-      svg << "<text x=\"" << px(x) << "\" y=\"" << kTop + plot_h + 18 << "\" text-anchor=\"middle\">" << tick_label(x)
-          << "</text>\n";
-  }
-  svg << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << plot_w << "\" height=\"" << plot_h
-      << "\" fill=\"none\" stroke=\"black\"/>\n"
-      << "<text x=\"" << kLeft + plot_w / 2 << "\" y=\"" << kHeight - 18 << "\" text-anchor=\"middle\">"
-      << escape(figure.x_label) << "</text>\n"
-      << "<text transform=\"translate(18," << kTop + plot_h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << escape(figure.y_label) << "</text>\n";
-  const std::size_t n = figure.series.size();
-  for (std::size_t k = 0; k < n; ++k) {
-    const Series& s = figure.series[k];
-    const char* colour = kColours[k % 8];
-    if (bars) {
-      const double group_w = plot_w / static_cast<double>(figure.bar_groups.size()) * 0.8;
-      const double bar_w = group_w / static_cast<double>(n);
-      for (std::size_t g = 0; g < s.y.size() && g < figure.bar_groups.size(); ++g) {
-        if (!std::isfinite(s.y[g])) continue;
-        const double x = px(static_cast<double>(g)) - group_w / 2 + bar_w * static_cast<double>(k);
-        svg << "<rect x=\"" << x << "\" y=\"" << py(s.y[g]) << "\" width=\"" << bar_w * 0.9 << "\" height=\""
-            << py(y_lo) - py(s.y[g]) << "\" fill=\"" << colour << "\"><title>" << escape(s.name) << ": " << number(s.y[g])
-            << "</title></rect>\n";
-      }
-    } else {
-      svg << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\""
-          << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << " points=\"";
-      for (std::size_t i = 0; i < s.y.size(); ++i)
-        if (std::isfinite(s.y[i])) svg << px(s.x[i]) << "," << py(s.y[i]) << " ";
-      svg << "\"/>\n";
-      for (std::size_t i = 0; i < s.y.size(); ++i)
-        if (std::isfinite(s.y[i]))
-          svg << "<circle cx=\"" << px(s.x[i]) << "\" cy=\"" << py(s.y[i]) << "\" r=\"2.5\" fill=\"" << colour << "\"/>\n";
-    }
-    const double ly = kTop + 14 + 20 * static_cast<double>(k);
-    svg << "<line x1=\"" << kLeft + plot_w + 12 << "\" x2=\"" << kLeft + plot_w + 36 << "\" y1=\"" << ly - 4 << "\" y2=\""
-        << ly - 4 << "\" stroke=\"" << colour << "\" stroke-width=\"" << (bars ? 8 : 2) << "\""
-        << (s.dashed ? " stroke-dasharray=\"6,4\"" : "") << "/>\n<text x=\"" << kLeft + plot_w + 42 << "\" y=\"" << ly
-        << "\">" << escape(s.name) << "</text>\n";
-  }
-  svg << "</svg>\n";
-  return svg.str();
-}
+using namespace experiment_detail;
 
 std::vector<std::string> experiment_names() {
   return {"carry-over", "algorithms", "generalization", "feedback", "oracle", "regret", "waypoint", "noise"};
 }
 
-namespace {
-
-struct Variant {
-  std::string label;
-  std::string learner;
-  std::string setting;
-  FeedbackModel feedback;
-  std::optional<double> feedback_noise = std::nullopt;  // nothing: the base options'
-  std::optional<double> feedback_margin = std::nullopt;  // nothing: the base options'
-  std::optional<std::string> protocol = std::nullopt;    // nothing: the base options'
-  bool shuffle_labels = false;                           // the control
-  std::optional<std::vector<double>> mmp_c_grid = std::nullopt;  // nothing: the base options' (C in hindsight)
-  std::optional<FeatureSet> features = std::nullopt;     // nothing: the base options'
-  UserModel* user = nullptr;                             // nothing: the base options'
-};
+namespace experiment_detail {
 
 double effective_noise(const EvalOptions& base, const Variant& v) { return v.feedback_noise.value_or(base.feedback_noise); }
 double effective_margin(const EvalOptions& base, const Variant& v) { return v.feedback_margin.value_or(base.feedback_margin); }
@@ -219,6 +79,10 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   return result;
 }
 
+}  // namespace experiment_detail
+
+namespace {
+
 std::vector<double> iterations_axis(std::size_t n) {
   std::vector<double> x(n);
   for (std::size_t i = 0; i < n; ++i) x[i] = static_cast<double>(i + 1);
@@ -247,7 +111,6 @@ std::string chance_line(const EvalResult& r) {
   return s.str();
 }
 
-constexpr FeedbackModel kRerank = FeedbackModel::kClickOneToReplaceTop;
 
 ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
   const std::vector<Variant> variants = {{"Geometric", "geometric", "untrained", kRerank},
@@ -609,202 +472,8 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
   return out;
 }
 
-// The headline: how far what a learner is taught carries to scenes it has not seen
-// (docs/experiments.md, *Carry-over*). Every row has its control beside it: the same learner
-// with the labels shuffled within each scenario.
-ExperimentOutput carry_over(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
-  const std::vector<std::string> categories = {"manipulation", "environment", "human"};
-  const std::vector<double> fixed_c = {1.0};
-  struct Row {
-    std::string label, learner;
-    std::optional<std::vector<double>> grid;  // MMP-online: C fixed in advance, else in hindsight
-    FeatureSet features = FeatureSet::kPaper;
-  };
-  constexpr FeatureSet kConditioned = FeatureSet::kTaskConditioned;
-  const std::vector<Row> held_out_rows = {{"Geometric", "geometric", std::nullopt},
-                                          {"Manual", "manual", std::nullopt},
-                                          {"Oracle-svm (every training label of the task)", "oracle-svm", std::nullopt},
-                                          {"MMP-online (C in hindsight)", "mmp-online", std::nullopt},
-                                          {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
-                                          {"TPP", "tpp", std::nullopt},
-                                          {"TPP-averaged", "tpp-averaged", std::nullopt},
-                                          {"Bayes", "bayes", std::nullopt},
-                                          {"Bayes-blocks", "bayes-blocks", std::nullopt},
-                                          {"Bayes-active (Bayes-blocks choosing its questions)", "bayes-active", std::nullopt},
-                                          {"Oracle-svm, task-conditioned features", "oracle-svm", std::nullopt, kConditioned},
-                                          {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
-                                          {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
-  const std::vector<Row> cross_task_rows = {{"Oracle-svm (every other task's training labels)", "oracle-svm", std::nullopt},
-                                            {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
-                                            {"TPP", "tpp", std::nullopt},
-                                            {"TPP-averaged", "tpp-averaged", std::nullopt},
-                                            {"Bayes", "bayes", std::nullopt},
-                                            {"Bayes-blocks", "bayes-blocks", std::nullopt},
-                                            {"Bayes-active (Bayes-blocks choosing its questions)", "bayes-active", std::nullopt},
-                                            {"Oracle-svm, task-conditioned features", "oracle-svm", std::nullopt, kConditioned},
-                                            {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
-                                            {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
-  const std::vector<Row> fresh_pool_rows = {{"Geometric", "geometric", std::nullopt},
-                                            {"Manual", "manual", std::nullopt},
-                                            {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
-                                            {"TPP", "tpp", std::nullopt},
-                                            {"TPP-averaged", "tpp-averaged", std::nullopt},
-                                            {"Bayes", "bayes", std::nullopt},
-                                            {"Bayes-blocks", "bayes-blocks", std::nullopt},
-                                            {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
-                                            {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
-  ExperimentOutput out;
-  out.name = "carry-over";
-  out.data = {{"experiment", out.name}, {"held_out", nlohmann::json::array()}, {"cross_task", nlohmann::json::array()},
-              {"fresh_pool", nlohmann::json::array()}};
-  auto variant = [&](const Row& row, const std::string& setting, const std::string& protocol, bool shuffled) {
-    Variant v{row.label, row.learner, setting, kRerank};
-    v.protocol = protocol;
-    v.shuffle_labels = shuffled;
-    v.mmp_c_grid = row.grid;
-    v.features = row.features;
-    return v;
-  };
-  auto spread = [&](double mean, double sd) {
-    std::ostringstream text;
-    text << number(mean, 3);
-    if (base.seeds > 1) text << " +-" << number(sd, 3);
-    return text.str();
-  };
-  // Teaching effort: sequences reaching the target nDCG@1, and their mean feedbacks to it.
-  auto effort = [&](const EvalResult& r) {
-    std::ostringstream text;
-    text << r.sequences_reaching_target << " of " << r.sequences;
-    if (r.sequences_reaching_target > 0)
-      text << " (" << number(static_cast<double>(r.feedbacks_to_target_sum) / static_cast<double>(r.sequences_reaching_target), 1)
-           << ")";
-    return text.str();
-  };
-  auto pair = [](double a, double b) {
-    std::ostringstream text;
-    text << number(a, 3) << " (" << number(b, 3) << ")";
-    return text.str();
-  };
-  std::ostringstream md;
-  md << "### Carry-over: held-out, cross-task and fresh-pool nDCG, each with its shuffled-label control\n\n"
-     << "Dataset `" << dataset.name << "` (" << dataset.tasks.size() << " tasks), " << base.iterations
-     << " iterations per task (held-out, cross-task) or test scenario (fresh-pool), seed " << base.seed
-     << (base.seeds > 1 ? " (" + std::to_string(base.seeds) + " seeds: mean +- sd over seeds)" : std::string())
-     << ", user: " << (base.user ? base.user->name() : std::string("the dataset's labels"))
-     << ", click-one-to-replace-top feedback. nDCG@1 (nDCG@3), averaged over the " << base.iterations
-     << " iterations (not over the feedbacks given, which are counted apart). *Control*: the same run with the user's "
-        "judgement shuffled among each scenario's candidates; a learner that only memorises scores as high there.\n\n";
-
-  // Held-out, untrained.
-  EvalResult chance_source;
-  md << "**Held-out, untrained** (feedback on the task's training scenarios, nDCG on its unseen test scenarios):\n\n"
-     << "| learner | manipulation | environment | human | mean nDCG@1 | mean (nDCG@3) | control: mean nDCG@1 (nDCG@3) | feedbacks / iterations | tasks reaching nDCG@1 >= " << number(base.target_ndcg1, 2) << " (mean feedbacks to it) |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
-  for (const Row& row : held_out_rows) {
-    const EvalResult r = run(dataset, base, variant(row, "untrained", "held-out", false), cache);
-    const EvalResult control = run(dataset, base, variant(row, "untrained", "held-out", true), cache);
-    chance_source = r;
-    nlohmann::json entry = result_json(variant(row, "untrained", "held-out", false), r);
-    entry["control"] = result_json(variant(row, "untrained", "held-out", true), control);
-    out.data["held_out"].push_back(entry);
-    md << "| " << row.label;
-    for (const std::string& c : categories) {
-      const auto found = r.by_category.find(c);
-      md << " | " << (found == r.by_category.end() ? std::string("-") : pair(found->second.first, found->second.second));
-    }
-    md << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " | (" << number(r.mean_ndcg3, 3) << ") | "
-       << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " | " << effort(r)
-       << " |\n";
-  }
-  md << "| chance (a uniformly random ranking) | | | | " << number(chance_source.chance_ndcg1, 3) << " | ("
-     << number(chance_source.chance_ndcg3, 3) << ") | | | |\n\n";
-  out.data["chance_ndcg1"] = chance_source.chance_ndcg1;
-  out.data["chance_ndcg3"] = chance_source.chance_ndcg3;
-
-  // Cross-task: pre-trained on the other tasks, then taught on the new one.
-  if (dataset.tasks.size() >= 2) {
-    md << "**Cross-task** (pre-trained by the coactive loop on the suite's other tasks, the new task left out; then "
-          "feedback on the new task's training scenarios, nDCG on its test scenarios): nDCG@1 (nDCG@3)\n\n"
-       << "| learner | before any feedback (t = 0) | after iteration 1 | mean over iterations | control: t = 0 | control: mean | feedbacks / iterations | tasks reaching nDCG@1 >= " << number(base.target_ndcg1, 2) << " (mean feedbacks to it) |\n"
-       << "|---|---|---|---|---|---|---|---|\n";
-    for (const Row& row : cross_task_rows) {
-      const EvalResult r = run(dataset, base, variant(row, "pretrained", "held-out", false), cache);
-      const EvalResult control = run(dataset, base, variant(row, "pretrained", "held-out", true), cache);
-      nlohmann::json entry = result_json(variant(row, "pretrained", "held-out", false), r);
-      entry["control"] = result_json(variant(row, "pretrained", "held-out", true), control);
-      out.data["cross_task"].push_back(entry);
-      md << "| " << row.label << " | " << pair(r.initial_ndcg1, r.initial_ndcg3) << " | " << pair(r.ndcg1.front(), r.ndcg3.front())
-         << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3) << ") | "
-         << pair(control.initial_ndcg1, control.initial_ndcg3) << " | " << pair(control.mean_ndcg1, control.mean_ndcg3)
-         << " | " << r.feedbacks << " / " << r.rounds << " | " << effort(r) << " |\n";
-    }
-    md << "\n";
-  }
-
-  // Fresh pool: taught on half of each test scenario's candidates, measured on the other half.
-  md << "**Fresh pool, untrained** (each test scenario's candidates split at random into two halves; feedback on "
-        "one, nDCG on the other, which the learner never ranks for the user):\n\n"
-     << "| learner | mean nDCG@1 (nDCG@3) | control | feedbacks / iterations |\n|---|---|---|---|\n";
-  EvalResult pool_chance;
-  for (const Row& row : fresh_pool_rows) {
-    const EvalResult r = run(dataset, base, variant(row, "untrained", "fresh-pool", false), cache);
-    const EvalResult control = run(dataset, base, variant(row, "untrained", "fresh-pool", true), cache);
-    pool_chance = r;
-    nlohmann::json entry = result_json(variant(row, "untrained", "fresh-pool", false), r);
-    entry["control"] = result_json(variant(row, "untrained", "fresh-pool", true), control);
-    out.data["fresh_pool"].push_back(entry);
-    md << "| " << row.label << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3)
-       << ") | " << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " |\n";
-  }
-  md << "| chance | " << pair(pool_chance.chance_ndcg1, pool_chance.chance_ndcg3) << " | | |\n\n";
-
-  // Under a noisy, indifferent user: does the lead over TPP survive?
-  {
-    const std::vector<Row> noisy_rows = {{"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
-                                         {"TPP", "tpp", std::nullopt},
-                                         {"Bayes-blocks", "bayes-blocks", std::nullopt},
-                                         {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
-                                         {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
-    constexpr double kSigma = 0.5, kMargin = 0.5;
-    md << "**Held-out, untrained, a noisy and indifferent user** (feedback chosen from the judgement plus normal noise of "
-          "sigma "
-       << tick_label(kSigma) << " Likert points, a candidate preferred only when it looks better by more than "
-       << tick_label(kMargin) << "; nDCG on the judgement itself):\n\n"
-       << "| learner | mean nDCG@1 (nDCG@3) | control | feedbacks / iterations |\n|---|---|---|---|\n";
-    out.data["held_out_noisy"] = nlohmann::json::array();
-    for (const Row& row : noisy_rows) {
-      Variant v = variant(row, "untrained", "held-out", false);
-      v.feedback_noise = kSigma;
-      v.feedback_margin = kMargin;
-      Variant c = v;
-      c.shuffle_labels = true;
-      const EvalResult r = run(dataset, base, v, cache);
-      const EvalResult control = run(dataset, base, c, cache);
-      nlohmann::json entry = result_json(v, r);
-      entry["control"] = result_json(c, control);
-      out.data["held_out_noisy"].push_back(entry);
-      md << "| " << row.label << " | " << spread(r.mean_ndcg1, r.mean_ndcg1_std) << " (" << number(r.mean_ndcg3, 3) << ") | "
-         << pair(control.mean_ndcg1, control.mean_ndcg3) << " | " << r.feedbacks << " / " << r.rounds << " |\n";
-    }
-    md << "\n";
-  }
-
-  // The held-out curves with their t = 0 point.
-  Figure figure{"Held-out nDCG@1 against iterations (" + dataset.name + ")", "iterations", "nDCG@1", {}, {}};
-  for (const auto& entry : out.data["held_out"]) {
-    Series line{entry["label"].get<std::string>(), {0.0}, {entry["initial_ndcg1"].get<double>()}};
-    const auto y = entry["ndcg1"].get<std::vector<double>>();
-    for (std::size_t i = 0; i < y.size(); ++i) line.x.push_back(static_cast<double>(i + 1)), line.y.push_back(y[i]);
-    figure.series.push_back(line);
-  }
-  md << "![" << figure.title << "](carry-over.svg)\n\n";
-  out.figures.push_back({"carry-over", figure});
-  out.markdown = md.str();
-  return out;
-}
-
 ExperimentOutput dispatch(const std::string& name, const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
-  if (name == "carry-over") return carry_over(dataset, base, cache);
+  if (name == "carry-over") return carry_over_experiment(dataset, base, cache);
   if (name == "algorithms") return algorithms(dataset, base, cache);
   if (name == "generalization") return generalization(dataset, base, cache);
   if (name == "feedback")
