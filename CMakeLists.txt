@@ -20,6 +20,8 @@ include(CoactiveResources)
 
 add_subdirectory(src)
 add_subdirectory(apps)
+include(CoactiveInstall)
+include(CoactiveApiDocs)
 if(COACTIVE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

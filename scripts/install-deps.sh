@@ -12,6 +12,8 @@ packages=(
   libompl-dev libdlib-dev libtbb-dev libsqlite3-dev
   libcli11-dev libcpp-httplib-dev libkissfft-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  doxygen
+  python3-dev python3-pybind11 python3-numpy python3-pytest
   chromium
 )
 # node and npm build the browser interface; any installation of them will do (Debian's

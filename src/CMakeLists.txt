@@ -1,4 +1,4 @@
-# One library per module; dependencies point one way: core -> robot -> collision -> ...
+# One library per module (learning has two); dependencies point one way: core -> robot -> collision -> ...
 
 add_library(coactive_core
   core/attributes.cpp
@@ -12,7 +12,7 @@ add_library(coactive_core
 add_library(coactive::core ALIAS coactive_core)
 target_include_directories(coactive_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(coactive_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE coactive_warnings)
+target_link_libraries(coactive_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE $<BUILD_INTERFACE:coactive_warnings>)
 coactive_embed(coactive_core
   ${PROJECT_SOURCE_DIR}/robots/pr2.urdf
   ${PROJECT_SOURCE_DIR}/robots/baxter.urdf
@@ -25,38 +25,49 @@ add_library(coactive_robot
   robot/robot_model.cpp
   robot/urdf_messages.cpp)
 add_library(coactive::robot ALIAS coactive_robot)
-target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model coactive_warnings)
+target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_collision
   collision/collision_world.cpp
   collision/geometry.cpp
   collision/task_check.cpp)
 add_library(coactive::collision ALIAS coactive_collision)
-target_link_libraries(coactive_collision PUBLIC coactive_robot PRIVATE fcl assimp::assimp coactive_warnings)
+target_link_libraries(coactive_collision PUBLIC coactive_robot PRIVATE fcl assimp::assimp $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_planning
   planning/sampler.cpp
   planning/trajectory.cpp)
 add_library(coactive::planning ALIAS coactive_planning)
-target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coactive_ompl TBB::tbb coactive_warnings)
+target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coactive_ompl TBB::tbb $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_features
   features/feature_sets.cpp
   features/features.cpp
-  features/scaling.cpp
   features/spectrogram.cpp)
 add_library(coactive::features ALIAS coactive_features)
-target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tbb coactive_warnings)
+target_link_libraries(coactive_features PUBLIC coactive_planning PRIVATE TBB::tbb $<BUILD_INTERFACE:coactive_warnings>)
 
-add_library(coactive_learning
-  learning/explain.cpp
+# What learns and ranks from feature vectors alone: the Learner interface, TPP, the averaged
+# perceptron, the Bayesian learners, nDCG, the feature scaling and model files. It needs the core
+# only (Eigen, nlohmann-json), not the robot, collision, planning or dlib.
+add_library(coactive_learning_core
   learning/learner.cpp
-  learning/mmp.cpp
   learning/metrics.cpp
   learning/preference_learners.cpp
+  learning/scaling.cpp)
+add_library(coactive::learning_core ALIAS coactive_learning_core)
+target_link_libraries(coactive_learning_core PUBLIC coactive_core PRIVATE $<BUILD_INTERFACE:coactive_warnings>)
+
+# The rest of learning: MMP-online and Oracle-svm (dlib), the geometric baselines, the
+# explanations (feature groups) and the factory of every learner by name.
+add_library(coactive_learning
+  learning/baselines.cpp
+  learning/explain.cpp
+  learning/factory.cpp
+  learning/mmp.cpp
   learning/svm_rank.cpp)
 add_library(coactive::learning ALIAS coactive_learning)
-target_link_libraries(coactive_learning PUBLIC coactive_features PRIVATE dlib::dlib coactive_warnings)
+target_link_libraries(coactive_learning PUBLIC coactive_learning_core coactive_features PRIVATE dlib::dlib $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_eval
   eval/carry_over.cpp
@@ -65,11 +76,12 @@ add_library(coactive_eval
   eval/feature_arrays.cpp
   eval/feedback_models.cpp
   eval/linear_user.cpp
+  eval/rule_user.cpp
   eval/experiments.cpp
   eval/figures.cpp
   eval/user_model.cpp)
 add_library(coactive::eval ALIAS coactive_eval)
-target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE TBB::tbb coactive_warnings)
+target_link_libraries(coactive_eval PUBLIC coactive_learning PRIVATE TBB::tbb $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_suites
   suites/dataset_build.cpp
@@ -80,12 +92,12 @@ add_library(coactive_suites
   suites/scene_builder.cpp
   suites/suite.cpp)
 add_library(coactive::suites ALIAS coactive_suites)
-target_link_libraries(coactive_suites PUBLIC coactive_eval PRIVATE coactive_warnings)
+target_link_libraries(coactive_suites PUBLIC coactive_eval PRIVATE $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_store
   store/store.cpp)
 add_library(coactive::store ALIAS coactive_store)
-target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite3 coactive_warnings)
+target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite3 $<BUILD_INTERFACE:coactive_warnings>)
 
 # cpp-httplib is kept to the server's sources.
 add_library(coactive_server
@@ -93,7 +105,7 @@ add_library(coactive_server
   server/service.cpp)
 add_library(coactive::server ALIAS coactive_server)
 target_link_libraries(coactive_server PUBLIC coactive_store coactive_suites PRIVATE PkgConfig::HTTPLIB Threads::Threads
-  coactive_warnings)
+  $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_coactive INTERFACE)
 add_library(coactive::coactive ALIAS coactive_coactive)

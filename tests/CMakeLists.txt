@@ -51,3 +51,19 @@ else()
   add_test(NAME web_e2e COMMAND sh -c "echo 'SKIPPED: node not found'; exit 77")
 endif()
 set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS browser)
+
+# The installed package (cmake --install) used by an outside project: the examples/ programs.
+add_test(NAME install_package
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install_package)
+set_tests_properties(install_package PROPERTIES TIMEOUT 600 LABELS install)
+
+# The API reference builds from the public headers without a Doxygen warning.
+if(TARGET api_docs)
+  add_test(NAME api_reference
+           COMMAND sh -c "rm -f '${CMAKE_BINARY_DIR}/api/warnings.log' && '${CMAKE_COMMAND}' --build '${CMAKE_BINARY_DIR}' --target api_docs && test -f '${CMAKE_BINARY_DIR}/api/html/index.html' && if test -s '${CMAKE_BINARY_DIR}/api/warnings.log'; then cat '${CMAKE_BINARY_DIR}/api/warnings.log'; exit 1; fi")
+  set_tests_properties(api_reference PROPERTIES TIMEOUT 300 LABELS docs)
+else()
+  add_test(NAME api_reference COMMAND sh -c "echo 'SKIPPED: doxygen not found'; exit 77")
+  set_tests_properties(api_reference PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
+endif()

@@ -18,10 +18,12 @@
 #include "coactive/eval/evaluation.h"
 #include "coactive/eval/feature_arrays.h"
 #include "coactive/eval/linear_user.h"
+#include "coactive/eval/rule_user.h"
 #include "coactive/eval/experiments.h"
 #include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
-#include "coactive/features/scaling.h"
+#include "coactive/learning/baselines.h"
+#include "coactive/learning/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/explain.h"
@@ -753,8 +755,48 @@ std::unique_ptr<UserModel> make_user(const EvalCommandOptions& options, const Da
       throw InputError("", "--user", "the linear user is fitted to one dataset: use it with eval or experiment");
     return std::make_unique<LinearUser>(*dataset);
   }
+  if (const auto seed = rule_user_seed(options.user)) {
+    if (!dataset)
+      throw InputError("", "--user", "a rule user is drawn over one dataset's features: use it with eval or experiment");
+    return std::make_unique<RuleUser>(*dataset, *seed);
+  }
   if (!options.user.empty()) return std::make_unique<ExpertUser>(options.user, builtin_user(options.user, "--user"));
   return nullptr;
+}
+
+/// A user by name (--population, the study users): linear, rules-N or a built-in simulated user.
+std::unique_ptr<UserModel> named_user(const std::string& name, const Dataset& dataset, const std::string& field) {
+  if (name == "linear") return std::make_unique<LinearUser>(dataset);
+  if (const auto seed = rule_user_seed(name, field)) return std::make_unique<RuleUser>(dataset, *seed);
+  return std::make_unique<ExpertUser>(name, builtin_user(name, field));
+}
+
+/// The users of --population.
+std::vector<std::unique_ptr<UserModel>> make_population(const EvalCommandOptions& options, const Dataset& dataset) {
+  std::vector<std::unique_ptr<UserModel>> out;
+  for (const std::string& name : options.population) {
+    if (name == options.user)
+      throw InputError("", "--population", "'" + name + "' is the user itself: a population prior is other people's feedback");
+    out.push_back(named_user(name, dataset, "--population"));
+  }
+  return out;
+}
+
+/// The suite's simulated study users (docs/expert.md): h1, h2 on household, g1 .. g5 on
+/// grocery, none on other datasets.
+std::vector<std::unique_ptr<UserModel>> study_users(const Dataset& dataset) {
+  std::vector<std::string> names;
+  if (dataset.name == "household") names = {"h1", "h2"};
+  if (dataset.name == "grocery") names = {"g1", "g2", "g3", "g4", "g5"};
+  std::vector<std::unique_ptr<UserModel>> out;
+  for (const std::string& name : names) out.push_back(named_user(name, dataset, "--user"));
+  return out;
+}
+
+std::vector<UserModel*> pointers(const std::vector<std::unique_ptr<UserModel>>& users) {
+  std::vector<UserModel*> out;
+  for (const auto& u : users) out.push_back(u.get());
+  return out;
 }
 
 EvalOptions base_eval_options(const EvalCommandOptions& options, UserModel* user) {
@@ -1004,6 +1046,8 @@ int run_experiment_command(const ExperimentCommandOptions& options, const Common
   featurize(dataset);
   const auto user = make_user(options.eval, &dataset);
   EvalOptions base = base_eval_options(options.eval, user.get());
+  const auto study = study_users(dataset);
+  base.study_users = pointers(study);
   ProgressBar bar(!options.eval.quiet, options.name);
   base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const ExperimentOutput out = experiment_to(options.name, dataset, base, options.out, "");
@@ -1030,8 +1074,10 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
     featurize(dataset);
     md << "## Suite `" << dataset.name << "`\n\n";
     RunCache cache;
+    const auto study = study_users(dataset);
     for (const std::string& name : experiment_names()) {
       EvalOptions base = base_eval_options(options.eval, user.get());
+      base.study_users = pointers(study);
       if (name == "carry-over") base.seeds = options.carry_over_seeds;
       ProgressBar bar(!options.eval.quiet, dataset.name + " " + name);
       base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
@@ -1083,6 +1129,7 @@ nlohmann::json eval_json(const EvalCommandOptions& options, const Dataset& datas
                         {"protocol", options.protocol},
                         {"split", options.split.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.split)},
                         {"user", user ? (options.user.empty() ? "external" : options.user) : "labels"},
+                        {"population", options.population},
                         {"feedback_noise", options.feedback_noise},
                         {"feedback_margin", options.feedback_margin},
                         {"iterations", options.iterations},
@@ -1128,6 +1175,8 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   featurize(dataset);
   const std::unique_ptr<UserModel> user = make_user(options, &dataset);
   EvalOptions eval = base_eval_options(options, user.get());
+  const auto population = make_population(options, dataset);
+  eval.population = pointers(population);
   eval.learner = options.learner;
   eval.feedback = parse_feedback_model(options.feedback);
   eval.setting = options.setting;
@@ -1145,6 +1194,10 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   if (options.seeds > 1) std::cout << " (" << options.seeds << " seeds, mean +- sd)";
   if (options.features != "paper") std::cout << ", " << options.features << " features";
   if (options.shuffle_labels) std::cout << ", labels shuffled within each scenario (the control)";
+  if (!options.population.empty()) {
+    std::cout << ", pre-trained by the population";
+    for (const std::string& name : options.population) std::cout << " " << name;
+  }
   std::cout << "\niteration   nDCG@1   nDCG@3   regret\n";
   std::cout << std::setw(9) << 0 << std::setw(9) << fixed(result.initial_ndcg1) << std::setw(9)
             << fixed(result.initial_ndcg3) << "        -   (before any feedback)\n";

@@ -87,6 +87,7 @@ struct EvalCommandOptions {
   std::size_t seeds = 1;
   std::string user;                  ///< a built-in simulated user (docs/expert.md); empty: the labels
   std::string user_command;          ///< an external user program (docs/protocol.md); empty: the labels
+  std::vector<std::string> population;  ///< eval: EvalOptions::population, by user name
   double user_timeout = 300.0;       ///< s per answer of the user program
   double feedback_noise = 0.0;       ///< EvalOptions::feedback_noise
   double feedback_margin = 0.0;      ///< EvalOptions::feedback_margin

@@ -268,7 +268,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   eval->add_option("--user", eval_options.user,
                    "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md), or linear "
-                   "(Theorem 1's user, fitted to the labels, docs/protocol.md)");
+                   "(Theorem 1's user, fitted to the labels, docs/protocol.md), or rules-N (a rule user drawn with seed N, not linear in "
+                   "phi, docs/protocol.md)");
+  eval->add_option("--population", eval_options.population,
+                   "A population prior: these users (names as --user, comma-separated) pre-train the learner in the "
+                   "pretrained setting in place of the user (docs/protocol.md)")
+      ->delimiter(',');
   eval->add_option("--user-command", eval_options.user_command,
                    "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
   eval->add_option("--feedback-noise", eval_options.feedback_noise,
@@ -357,7 +362,9 @@ int main(int argc, char** argv) {
     command.add_option("--seeds", o.eval.seeds, "Runs with seeds seed, seed+1, ...; results averaged")
         ->check(CLI::Range(1, 1000))
         ->capture_default_str();
-    command.add_option("--user", o.eval.user, "A simulated user as the judge instead of the labels (docs/expert.md)");
+    command.add_option("--user", o.eval.user,
+                       "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md), linear "
+                       "or rules-N (docs/protocol.md)");
     command.add_option("--user-command", o.eval.user_command, "An external program as the user (docs/protocol.md)");
     command.add_option("--feedback-noise", o.eval.feedback_noise,
                        "Noise (Likert points) in the user's judgement when it chooses its feedback (docs/protocol.md)")

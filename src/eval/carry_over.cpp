@@ -1,8 +1,12 @@
 // The carry-over experiment (docs/experiments.md, *Carry-over*): what a learner is taught,
 // measured where it can fail, every row with its shuffled-label control beside it. One
 // function per table; they share the rows' description and the cell formats below.
+#include <deque>
 #include <sstream>
+#include <tuple>
 
+#include "coactive/eval/linear_user.h"
+#include "coactive/eval/rule_user.h"
 #include "experiment_runs.h"
 
 namespace coactive::experiment_detail {
@@ -32,6 +36,8 @@ struct Tables {
   void cross_task();
   void fresh_pool();
   void held_out_noisy();
+  void held_out_rule_users();
+  void population_prior();
 };
 
 Variant variant(const Row& row, const std::string& setting, const std::string& protocol, bool shuffled) {
@@ -198,6 +204,145 @@ void Tables::held_out_noisy() {
   md << "\n";
 }
 
+/// Held-out under the second family of simulated users: rule users, not linear in phi.
+void Tables::held_out_rule_users() {
+  const std::vector<Row> rows = {{"Geometric", "geometric", std::nullopt},
+                                 {"Manual", "manual", std::nullopt},
+                                 {"Oracle-svm (every training label of the task)", "oracle-svm", std::nullopt},
+                                 {"MMP-online (C = 1, fixed)", "mmp-online", fixed_c},
+                                 {"TPP", "tpp", std::nullopt},
+                                 {"TPP-averaged", "tpp-averaged", std::nullopt},
+                                 {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                 {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned},
+                                 {"Bayes-blocks, task-conditioned features", "bayes-blocks", std::nullopt, kConditioned}};
+  constexpr std::uint64_t kUsers = 3;
+  std::vector<RuleUser> users;
+  for (std::uint64_t k = 1; k <= kUsers; ++k) users.emplace_back(dataset, k);
+  std::vector<std::vector<double>> labels;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) labels.push_back(s.labels);
+  nlohmann::json section = {{"labels_linear_r2", linear_fit_r2(dataset, labels)}, {"users", nlohmann::json::array()}};
+  md << "**Held-out, untrained, rule users** (a second family of simulated users whose judgement is not linear in phi: "
+        "rules drawn at random over the features, with thresholds, interactions of two features and conditions on the "
+        "held object's attributes, the worst offence weighing most; docs/protocol.md, *Rule users*). nDCG@1 per user, "
+        "with the shuffled-label control in brackets:\n\n| learner";
+  for (const RuleUser& u : users) md << " | " << u.name();
+  md << " | mean nDCG@1 | mean control |\n|---|";
+  for (std::size_t k = 0; k < users.size(); ++k) md << "---|";
+  md << "---|---|\n";
+  std::vector<EvalResult> chance(users.size());
+  std::vector<nlohmann::json> entries(users.size(), nlohmann::json::array());
+  for (const Row& row : rows) {
+    md << "| " << row.label;
+    double sum = 0.0, control_sum = 0.0;
+    for (std::size_t k = 0; k < users.size(); ++k) {
+      Variant v = variant(row, "untrained", "held-out", false);
+      v.user = &users[k];
+      Variant c = v;
+      c.shuffle_labels = true;
+      const EvalResult r = run(dataset, base, v, cache);
+      const EvalResult control = run(dataset, base, c, cache);
+      chance[k] = r;
+      nlohmann::json entry = result_json(v, r);
+      entry["control"] = result_json(c, control);
+      entries[k].push_back(entry);
+      sum += r.mean_ndcg1;
+      control_sum += control.mean_ndcg1;
+      md << " | " << number(r.mean_ndcg1, 3) << " (" << number(control.mean_ndcg1, 3) << ")";
+    }
+    const auto n = static_cast<double>(users.size());
+    md << " | " << number(sum / n, 3) << " | " << number(control_sum / n, 3) << " |\n";
+  }
+  md << "| chance (a uniformly random ranking)";
+  for (const EvalResult& r : chance) md << " | " << number(r.chance_ndcg1, 3);
+  md << " | | |\n| linear fit R^2 of the user's scores on phi";
+  for (std::size_t k = 0; k < users.size(); ++k) {
+    RuleUser& u = users[k];
+    std::vector<std::vector<double>> scores;
+    for (const Task& task : dataset.tasks)
+      for (const Scenario& s : task.scenarios) scores.push_back(u.score(s, s.trajectories));
+    const double r2 = linear_fit_r2(dataset, scores);
+    nlohmann::json described = nlohmann::json::array();
+    for (const PreferenceRule& rule : u.rules()) described.push_back(rule.describe());
+    section["users"].push_back({{"name", u.name()}, {"linear_r2", r2}, {"rules", described},
+                                {"chance_ndcg1", chance[k].chance_ndcg1}, {"runs", entries[k]}});
+    md << " | " << number(r2, 2);
+  }
+  md << " | | |\n\nThe dataset's own labels have a linear fit R^2 of " << number(section["labels_linear_r2"].get<double>(), 2)
+     << " on the same features. The rules (penalty, condition):\n\n";
+  for (const RuleUser& u : users) {
+    md << "- `" << u.name() << "`: ";
+    for (std::size_t i = 0; i < u.rules().size(); ++i) md << (i ? "; " : "") << u.rules()[i].describe();
+    md << "\n";
+  }
+  md << "\n";
+  out.data["held_out_rule_users"] = section;
+}
+
+/// A population prior: each study user in turn is the new user, taught from a learner the
+/// other study users pre-trained.
+void Tables::population_prior() {
+  if (base.study_users.size() < 2 || dataset.tasks.size() < 2) return;
+  // Every run asks each study user about every scenario: scored once.
+  std::deque<MemoizedUser> memoized;
+  std::vector<UserModel*> users;
+  for (UserModel* user : base.study_users) users.push_back(&memoized.emplace_back(*user));
+  const std::vector<Row> rows = {{"TPP", "tpp", std::nullopt},
+                                 {"Bayes-blocks", "bayes-blocks", std::nullopt},
+                                 {"TPP, task-conditioned features", "tpp", std::nullopt, kConditioned}};
+  md << "**Population prior** (each of the suite's simulated study users (docs/expert.md: ";
+  for (std::size_t k = 0; k < users.size(); ++k) md << (k ? ", " : "") << users[k]->name();
+  md << ") in turn is the new user; the others are the population. Held-out: feedback from the new user on each task's "
+        "training scenarios, nDCG of the new user's judgement on its test scenarios, averaged over the new users). "
+        "nDCG@1, t = 0 / mean over iterations:\n\n"
+     << "| learner | untrained | own other tasks (cross-task) | population, every task | population, task left out | "
+        "control: population, every task, the new user's judgement shuffled |\n|---|---|---|---|---|---|\n";
+  nlohmann::json section = nlohmann::json::array();
+  for (const Row& row : rows) {
+    struct Cell {
+      double initial = 0.0, mean = 0.0;
+    };
+    Cell untrained, own, everywhere, left_out, control;
+    nlohmann::json per_user = nlohmann::json::array();
+    for (UserModel* user : users) {
+      std::vector<UserModel*> others;
+      for (UserModel* other : users)
+        if (other != user) others.push_back(other);
+      Variant u = variant(row, "untrained", "held-out", false);
+      u.user = user;
+      Variant o = variant(row, "pretrained", "held-out", false);
+      o.user = user;
+      o.pretraining = "other-tasks";
+      Variant e = o;
+      e.population = others;
+      e.pretraining = "all-tasks";
+      Variant l = e;
+      l.pretraining = "other-tasks";
+      Variant c = e;
+      c.shuffle_labels = true;
+      const auto n = static_cast<double>(users.size());
+      nlohmann::json entry = {{"user", user->name()}};
+      for (auto [variant_of, cell, key] : {std::tuple{&u, &untrained, "untrained"}, std::tuple{&o, &own, "own_other_tasks"},
+                                           std::tuple{&e, &everywhere, "population_every_task"},
+                                           std::tuple{&l, &left_out, "population_task_left_out"},
+                                           std::tuple{&c, &control, "control"}}) {
+        const EvalResult r = run(dataset, base, *variant_of, cache);
+        cell->initial += r.initial_ndcg1 / n;
+        cell->mean += r.mean_ndcg1 / n;
+        entry[key] = result_json(*variant_of, r);
+      }
+      per_user.push_back(entry);
+    }
+    section.push_back({{"label", row.label}, {"learner", row.learner}, {"features", feature_set_name(row.features)},
+                       {"users", per_user}});
+    auto cell = [](const Cell& c) { return number(c.initial, 3) + " / " + number(c.mean, 3); };
+    md << "| " << row.label << " | " << cell(untrained) << " | " << cell(own) << " | " << cell(everywhere) << " | "
+       << cell(left_out) << " | " << cell(control) << " |\n";
+  }
+  md << "\n";
+  out.data["population_prior"] = section;
+}
+
 }  // namespace
 
 ExperimentOutput carry_over_experiment(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
@@ -219,6 +364,8 @@ ExperimentOutput carry_over_experiment(const Dataset& dataset, const EvalOptions
   tables.cross_task();
   tables.fresh_pool();
   tables.held_out_noisy();
+  tables.held_out_rule_users();
+  tables.population_prior();
   // The held-out curves with their t = 0 point.
   Figure figure{"Held-out nDCG@1 against iterations (" + dataset.name + ")", "iterations", "nDCG@1", {}, {}};
   for (const auto& entry : out.data["held_out"]) {

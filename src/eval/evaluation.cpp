@@ -16,7 +16,8 @@
 #include "coactive/core/error.h"
 #include "coactive/features/features.h"
 #include "coactive/eval/linear_user.h"
-#include "coactive/features/scaling.h"
+#include "coactive/learning/factory.h"
+#include "coactive/learning/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
@@ -60,6 +61,9 @@ struct Shared {
   std::deque<Scenario> pools;
   std::shared_ptr<std::mutex> user_mutex;  // one for every run: the user is asked by one run at a time
   bool parallel = true;  // false: the user is not thread-safe, everything runs in turn
+  /// The population prior: per population user, per task, the training scenarios (as `train`)
+  /// with that user's judgement.
+  std::vector<std::vector<std::vector<Prepared>>> population_train = {};
 };
 
 void check_learner_name(const std::string& name) {
@@ -189,6 +193,15 @@ void prepare(Shared& shared, UserModel* user) {
       }
     }
   }
+  shared.population_train.clear();
+  for (UserModel* member : options.population) {
+    auto& by_task = shared.population_train.emplace_back(shared.train);
+    for (auto& task : by_task)
+      for (Prepared& p : task) {
+        p.judgement = member->score(*p.scenario, p.scenario->trajectories);
+        p.best = *std::max_element(p.judgement.begin(), p.judgement.end());
+      }
+  }
 }
 
 /// The control of one run: a copy of `base` whose judgements are permuted among each
@@ -198,6 +211,7 @@ std::unique_ptr<Shared> with_shuffled_labels(const Shared& base, std::uint64_t s
   auto out = std::unique_ptr<Shared>(new Shared{base.dataset, base.options, base.scaling, base.feature_groups, base.train,
                                                 base.test, base.taught, {}, base.user_mutex});
   out->parallel = base.parallel;
+  out->population_train = base.population_train;  // the population's judgement is not the user's: kept
   for (auto* group : {&out->train, &out->test, &out->taught})
     for (auto& task : *group)
       for (Prepared& p : task) {
@@ -374,9 +388,15 @@ std::unique_ptr<Learner> fresh_learner(const Shared& shared, std::size_t t, doub
     const bool pretrained = options.setting == "pretrained";
     const bool leave_out = pretrained && pretraining_tasks(options) == "other-tasks";
     std::vector<LabelledSet> labelled;
+    // Pre-trained with a population prior: the population's labels in place of the user's.
+    const bool population = pretrained && !shared.population_train.empty();
     for (std::size_t other = 0; other < shared.dataset.tasks.size(); ++other)
-      if (pretrained ? !(leave_out && other == t) : other == t)
-        for (const Prepared& s : shared.train[other]) labelled.push_back({*s.phi, s.judgement});
+      if (pretrained ? !(leave_out && other == t) : other == t) {
+        if (!population)
+          for (const Prepared& s : shared.train[other]) labelled.push_back({*s.phi, s.judgement});
+        for (const auto& member : shared.population_train)
+          for (const Prepared& s : member[other]) labelled.push_back({*s.phi, s.judgement});
+      }
     return std::make_unique<OracleSvm>(labelled);
   }
   return make_learner(options.learner, LearnerSettings{c, shared.feature_groups});
@@ -394,9 +414,13 @@ void pretrain_loop(Learner& learner, Shared& shared, std::uint64_t seed, std::si
   std::size_t block = 0;
   for (std::size_t other = 0; other < tasks; ++other) {
     if (other == excluded) continue;
-    for (std::size_t i = 0; i < options.iterations; ++i)
-      coactive_round(learner, shared.train[other][i % shared.train[other].size()], shared,
-                     derive_seed(derive_seed(seed ^ 0x9a11ULL, other), i), rng);
+    for (std::size_t i = 0; i < options.iterations; ++i) {
+      // With a population prior, round i asks population member i mod P instead of the user.
+      const auto& source = shared.population_train.empty()
+                               ? shared.train[other]
+                               : shared.population_train[i % shared.population_train.size()][other];
+      coactive_round(learner, source[i % source.size()], shared, derive_seed(derive_seed(seed ^ 0x9a11ULL, other), i), rng);
+    }
     ++block;
     // MMP-online retrains at `retrains` evenly spaced points of the loop.
     if (mmp && (block * retrains / blocks != (block - 1) * retrains / blocks || block == blocks)) {
@@ -485,13 +509,15 @@ struct TargetTracker {
   }
 };
 
-/// Held-out protocol for task t: feedback on its training scenarios, nDCG on its test ones.
-TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c) {
+/// Held-out protocol for task t: feedback on its training scenarios, nDCG on its test ones; the
+/// learner is a copy of `pretrained` when given (pre-trained on every task), else the task's own
+/// start.
+TaskCurves held_out_task(Shared& shared, std::size_t t, std::uint64_t seed, double c, const Learner* pretrained) {
   const EvalOptions& options = shared.options;
   const std::size_t T = options.iterations;
   TaskCurves curves = empty_curves(T);
   Rng rng(derive_seed(seed, t));
-  std::unique_ptr<Learner> learner = task_start(shared, t, seed, c, rng);
+  std::unique_ptr<Learner> learner = pretrained ? pretrained->clone() : task_start(shared, t, seed, c, rng);
   double regret_sum = 0.0;
   const auto scenarios = static_cast<double>(shared.test[t].size());
   TargetTracker target{options.target_ndcg1};
@@ -604,11 +630,11 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   result.tasks = active;
   const auto tasks = static_cast<double>(active);
   const bool held_out = options.protocol == "held-out";
-  // Online (and fresh-pool), pretrained on all tasks: one pre-training on every task's
-  // training scenarios (Oracle-svm: one training on every task's labels), copied for every
-  // test scenario. Leaving the task out pre-trains once per task instead.
+  // Pretrained on all tasks: one pre-training on every task's training scenarios (Oracle-svm:
+  // one training on every task's labels), copied for every task (held-out) or test scenario
+  // (online, fresh-pool). Leaving the task out pre-trains once per task instead.
   std::unique_ptr<Learner> pretrained;
-  if (!held_out && options.setting == "pretrained" && pretraining_tasks(options) == "all-tasks") {
+  if (options.setting == "pretrained" && pretraining_tasks(options) == "all-tasks") {
     pretrained = fresh_learner(shared, dataset.tasks.size(), c);
     if (options.learner != "oracle-svm") {
       Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
@@ -620,7 +646,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   std::vector<TaskCurves> per_task(dataset.tasks.size());
   auto one_task = [&](std::size_t t) {
     if (!shared.test[t].empty())
-      per_task[t] = held_out ? held_out_task(shared, t, seed, c) : online_task(shared, t, seed, c, pretrained.get());
+      per_task[t] = held_out ? held_out_task(shared, t, seed, c, pretrained.get()) : online_task(shared, t, seed, c, pretrained.get());
     if (task_done) task_done();
   };
   if (shared.parallel)
@@ -824,6 +850,15 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
     if (options.mmp_c_grid.empty()) throw InputError("", "--mmp-c", "the grid of C values is empty");
     for (const double c : options.mmp_c_grid)
       if (!(c > 0.0) || !std::isfinite(c)) throw InputError("", "--mmp-c", "every C must be a positive number");
+  }
+  if (!options.population.empty()) {
+    if (options.setting != "pretrained")
+      throw InputError("", "--population", "a population pre-trains the learner: use it with --setting pretrained");
+    if (options.feedback == FeedbackModel::kWaypointCorrection || options.feedback == FeedbackModel::kMixed)
+      throw InputError("", "--population",
+                       "the population's feedback is re-rank feedback on the candidates: use a re-rank feedback model");
+    for (const UserModel* member : options.population)
+      if (!member) throw InputError("", "--population", "a member of the population is missing");
   }
   if (options.setting == "pretrained" && dataset.tasks.size() < 2)
     throw InputError(dataset.directory.string(), "tasks", "the pretrained setting needs at least two tasks");

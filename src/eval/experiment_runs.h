@@ -25,6 +25,9 @@ struct Variant {
   std::optional<std::vector<double>> mmp_c_grid = std::nullopt;  // nothing: the base options' (C in hindsight)
   std::optional<FeatureSet> features = std::nullopt;     // nothing: the base options'
   UserModel* user = nullptr;                             // nothing: the base options'
+  std::vector<UserModel*> population = {};               // the population prior (empty: none; the base's is not used)
+  std::optional<std::string> pretraining = std::nullopt; // nothing: the base options'
+
 };
 
 inline constexpr FeedbackModel kRerank = FeedbackModel::kClickOneToReplaceTop;

@@ -60,6 +60,14 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
            << (v.shuffle_labels ? "shuffled" : "labels") << "|" << feature_set_name(v.features.value_or(base.features)) << "|"
            << (v.user ? v.user->name() : base.user ? base.user->name() : std::string("labels"));
   for (const double c : v.mmp_c_grid.value_or(base.mmp_c_grid)) key_text << "|" << c;
+  {
+    EvalOptions effective = base;
+    effective.protocol = v.protocol.value_or(base.protocol);
+    if (v.pretraining) effective.pretraining = *v.pretraining;
+    key_text << "|" << pretraining_tasks(effective);
+  }
+  key_text << "|population";
+  for (const UserModel* member : v.population) key_text << "|" << member->name();
   const std::string key = key_text.str();
   if (cache)
     if (const auto found = cache->results.find(key); found != cache->results.end()) return found->second;
@@ -74,6 +82,8 @@ EvalResult run(const Dataset& dataset, const EvalOptions& base, const Variant& v
   if (v.mmp_c_grid) options.mmp_c_grid = *v.mmp_c_grid;
   if (v.features) options.features = *v.features;
   if (v.user) options.user = v.user;
+  options.population = v.population;
+  if (v.pretraining) options.pretraining = *v.pretraining;
   EvalResult result = run_evaluation(dataset, options);
   if (cache) cache->results[key] = result;
   return result;

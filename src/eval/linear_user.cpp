@@ -35,7 +35,7 @@ CentredFit fit_centred(const std::vector<std::pair<const Eigen::MatrixXd*, const
   return fit;
 }
 
-LinearUser::LinearUser(const Dataset& dataset) {
+FeatureScaling training_candidates_scaling(const Dataset& dataset) {
   std::vector<std::string> names;
   for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
   const auto d = static_cast<Eigen::Index>(names.size());
@@ -51,7 +51,12 @@ LinearUser::LinearUser(const Dataset& dataset) {
         fitting.middleRows(rows, s.raw_features.rows()) = s.raw_features;
         rows += s.raw_features.rows();
       }
-  scaling_ = FeatureScaling::fit(fitting, names);
+  return FeatureScaling::fit(fitting, names);
+}
+
+LinearUser::LinearUser(const Dataset& dataset) {
+  scaling_ = training_candidates_scaling(dataset);
+  const auto d = static_cast<Eigen::Index>(scaling_.names.size());
   std::vector<Eigen::MatrixXd> scaled;
   for (const Task& task : dataset.tasks)
     for (const Scenario& s : task.scenarios) scaled.push_back(scaling_.apply_rows(s.raw_features));

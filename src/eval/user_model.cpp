@@ -1,5 +1,6 @@
 #include "coactive/eval/user_model.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -34,6 +35,21 @@ std::vector<double> LabelUser::score(const Scenario& scenario, const std::vector
     out.push_back(found->second);
   }
   return out;
+}
+
+std::vector<double> MemoizedUser::score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) {
+  const bool own_set = trajectories.size() == scenario.trajectories.size() &&
+                       std::equal(trajectories.begin(), trajectories.end(), scenario.trajectories.begin(),
+                                  [](const Trajectory& a, const Trajectory& b) { return a.id == b.id; });
+  if (!own_set) return inner_.score(scenario, trajectories);
+  {
+    std::lock_guard lock(mutex_);
+    if (const auto found = known_.find(&scenario); found != known_.end()) return found->second;
+  }
+  std::vector<double> scores = inner_.score(scenario, trajectories);
+  std::lock_guard lock(mutex_);
+  known_[&scenario] = scores;
+  return scores;
 }
 
 ExternalUser::ExternalUser(std::string command, double timeout_seconds)

@@ -10,7 +10,6 @@
 #include "coactive/core/error.h"
 #include "coactive/core/random.h"
 #include "coactive/learning/metrics.h"
-#include "coactive/learning/mmp.h"
 
 namespace coactive {
 
@@ -175,12 +174,12 @@ void BayesianPreferenceLearner::set_belief(const Eigen::VectorXd& mean, const Ei
   updates_ = updates;
 }
 
-const std::vector<std::string>& feedback_learner_names() {
-  static const std::vector<std::string> names = {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online"};
+const std::vector<std::string>& linear_learner_names() {
+  static const std::vector<std::string> names = {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active"};
   return names;
 }
 
-std::unique_ptr<Learner> make_learner(const std::string& name, const LearnerSettings& settings, const std::string& field) {
+std::unique_ptr<Learner> make_linear_learner(const std::string& name, const LearnerSettings& settings, const std::string& field) {
   const std::size_t dimensions = settings.feature_groups.size();
   if (name == "tpp") return std::make_unique<TrajectoryPreferencePerceptron>(dimensions);
   if (name == "tpp-averaged") return std::make_unique<AveragedPerceptron>(dimensions);
@@ -192,13 +191,7 @@ std::unique_ptr<Learner> make_learner(const std::string& name, const LearnerSett
     options.active = true;
     return std::make_unique<BayesianPreferenceLearner>(options);
   }
-  if (name == "mmp-online") return std::make_unique<MaxMarginPlanning>(dimensions, settings.mmp_c);
-  if (name == "geometric") return std::make_unique<GeometricRanker>();
-  if (name == "manual") return std::make_unique<ManualRanker>();
-  throw InputError("", field,
-                   "unknown learner '" + name +
-                       "' (available: tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, oracle-svm, manual, "
-                       "geometric)");
+  throw InputError("", field, "unknown learner '" + name + "' (available: tpp, tpp-averaged, bayes, bayes-blocks, bayes-active)");
 }
 
 }  // namespace coactive

@@ -22,7 +22,7 @@
 #include "coactive/core/resources.h"
 #include "coactive/core/scene.h"
 #include "coactive/features/features.h"
-#include "coactive/features/scaling.h"
+#include "coactive/learning/scaling.h"
 #include "coactive/learning/explain.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"

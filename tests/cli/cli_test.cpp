@@ -457,6 +457,19 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   EXPECT_EQ(expert_doc["user"], "g2");
   EXPECT_EQ(expert_doc["per_seed"].size(), 2u);
   EXPECT_EQ(expert_doc["ndcg1_std"].size(), 3u);
+  // A rule user as the judge, and a population prior of two other users.
+  const CliRun rules = run("eval --json --iterations 2 --user rules-4 --protocol held-out --setting pretrained "
+                           "--population g1,g3 --dataset " + dir.path().string());
+  ASSERT_EQ(rules.code, 0) << rules.err;
+  const auto rules_doc = nlohmann::json::parse(rules.out);
+  EXPECT_EQ(rules_doc["user"], "rules-4");
+  EXPECT_EQ(rules_doc["population"], (nlohmann::json{"g1", "g3"}));
+  const CliRun bad_rules = run("eval --user rules-four --dataset " + dir.path().string());
+  EXPECT_EQ(bad_rules.code, 2);
+  EXPECT_NE(bad_rules.err.find("--user: 'rules-four': a rule user is rules-N"), std::string::npos) << bad_rules.err;
+  const CliRun bad_population = run("eval --setting pretrained --population g1,nobody --dataset " + dir.path().string());
+  EXPECT_EQ(bad_population.code, 2);
+  EXPECT_NE(bad_population.err.find("--population"), std::string::npos) << bad_population.err;
   // --split keeps the test scenarios of one split (every one of this suite's is "same").
   const CliRun same = run("eval --json --iterations 2 --split same --dataset " + dir.path().string());
   ASSERT_EQ(same.code, 0) << same.err;

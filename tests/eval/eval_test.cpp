@@ -10,7 +10,10 @@
 #include "coactive/eval/experiments.h"
 #include "coactive/eval/feature_arrays.h"
 #include "coactive/eval/linear_user.h"
+#include "coactive/eval/rule_user.h"
 #include "coactive/features/features.h"
+#include "coactive/learning/factory.h"
+#include "coactive/learning/baselines.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"
 #include "coactive/learning/preference_learners.h"
@@ -1030,6 +1033,170 @@ TEST_F(SyntheticSuite, LinearUserIsLinearInTheFeaturesAndTheTheoremsReferenceRec
   ASSERT_TRUE(l.regret_reference);
   EXPECT_GE(l.regret_reference->alpha_all_rounds_samples, l.regret_reference->alpha_samples);
   EXPECT_LE(l.regret_reference->alpha_all_rounds, l.regret_reference->alpha + 1e-12);
+}
+
+TEST(RuleUser, TermsAndRulesRecomputedByHand) {
+  RuleTerm larger{0, "a", true, 1.0, 2.0};
+  EXPECT_DOUBLE_EQ(larger.violation(0.5), 0.0);
+  EXPECT_DOUBLE_EQ(larger.violation(1.0), 0.0);
+  EXPECT_DOUBLE_EQ(larger.violation(2.0), 0.5);
+  EXPECT_DOUBLE_EQ(larger.violation(9.0), 1.0);
+  RuleTerm smaller{1, "b", false, 0.0, 0.5};
+  EXPECT_DOUBLE_EQ(smaller.violation(0.1), 0.0);
+  EXPECT_DOUBLE_EQ(smaller.violation(-0.125), 0.25);
+  // An interaction offends only as far as both terms do, and a condition on the held object
+  // switches the rule off for other objects.
+  PreferenceRule rule{{larger, smaller}, std::size_t{4}, "liquid", 0.8};
+  Eigen::RowVectorXd phi(2);
+  phi << 2.0, -0.125;
+  const AttributeMask liquid = AttributeMask{1} << 4;
+  EXPECT_DOUBLE_EQ(rule.penalty(phi, liquid), 0.8 * 0.5 * 0.25);
+  EXPECT_DOUBLE_EQ(rule.penalty(phi, AttributeMask{1}), 0.0);
+  phi << 2.0, 0.3;
+  EXPECT_DOUBLE_EQ(rule.penalty(phi, liquid), 0.0);
+  EXPECT_EQ(rule.describe(), "0.8 when a > 1 (full at 3) and b < 0 (full at -0.5), only when holding liquid");
+}
+
+TEST(RuleUser, NamesCarryTheSeed) {
+  EXPECT_EQ(rule_user_seed("rules-12"), 12u);
+  EXPECT_FALSE(rule_user_seed("expert").has_value());
+  COACTIVE_EXPECT_INPUT_ERROR(rule_user_seed("rules-x"), "--user: 'rules-x': a rule user is rules-N, N a whole number");
+  COACTIVE_EXPECT_INPUT_ERROR(rule_user_seed("rules-"), "--user: 'rules-': a rule user is rules-N");
+}
+
+TEST_F(SyntheticSuite, RuleUsersAreSeededNotLinearAndScoreNewTrajectoriesAlike) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  RuleUser user(dataset, 5), again(dataset, 5), other(dataset, 6);
+  EXPECT_EQ(user.name(), "rules-5");
+  ASSERT_EQ(user.rules().size(), 7u);
+  std::vector<std::string> described, described_other;
+  for (const PreferenceRule& r : user.rules()) described.push_back(r.describe());
+  for (const PreferenceRule& r : other.rules()) described_other.push_back(r.describe());
+  EXPECT_NE(described, described_other);
+  const std::vector<FeatureInfo> table = feature_table(dataset.vocabulary);
+  for (std::size_t k = 0; k < user.rules().size(); ++k) {
+    const PreferenceRule& r = user.rules()[k];
+    EXPECT_EQ(r.describe(), again.rules()[k].describe());
+    EXPECT_EQ(r.terms.size(), k < 4 ? 1u : 2u);
+    EXPECT_GE(r.weight, 0.4);
+    EXPECT_LE(r.weight, 1.0);
+    for (const RuleTerm& t : r.terms) {
+      EXPECT_EQ(t.feature, table[static_cast<std::size_t>(t.dimension)].name);
+      EXPECT_GT(t.width, 0.0);
+    }
+  }
+  std::vector<std::vector<double>> scores, linear_scores;
+  LinearUser linear(dataset);
+  bool spread = false;
+  for (const Task& task : dataset.tasks)
+    for (const Scenario& s : task.scenarios) {
+      const std::vector<double> u = user.score(s, s.trajectories);
+      EXPECT_EQ(again.score(s, s.trajectories), u);
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        // The worst offence weighs 3, the mean of all 1: recomputed from the rules.
+        double worst = 0.0, sum = 0.0;
+        for (const PreferenceRule& r : user.rules()) {
+          const double p = r.penalty(s.raw_features.row(static_cast<Eigen::Index>(i)), s.scene.manipulated.attributes);
+          worst = std::max(worst, p);
+          sum += p;
+        }
+        EXPECT_NEAR(u[i], 5.0 - 3.0 * worst - sum / 7.0, 1e-12);
+        EXPECT_GE(u[i], 1.0);
+        EXPECT_LE(u[i], 5.0);
+      }
+      spread = spread || *std::max_element(u.begin(), u.end()) > *std::min_element(u.begin(), u.end());
+      // A trajectory it has not seen (the same path under another id) is featurised anew and
+      // gets the same score.
+      Trajectory renamed = s.trajectories[2];
+      renamed.id = "renamed";
+      EXPECT_NEAR(user.score(s, {renamed}).front(), u[2], 1e-9);
+      scores.push_back(u);
+      linear_scores.push_back(linear.score(s, s.trajectories));
+    }
+  EXPECT_TRUE(spread);
+  // The linear user is exactly linear in phi. (With 40 candidates and 271 features any
+  // judgement fits here, the rule user's too; the report measures its R^2 on the suites.)
+  EXPECT_NEAR(linear_fit_r2(dataset, linear_scores), 1.0, 1e-6);
+  EXPECT_GT(linear_fit_r2(dataset, scores), 0.0);
+  // It is a user of the evaluation like any other.
+  EvalOptions options;
+  options.iterations = 3;
+  options.protocol = "held-out";
+  options.user = &user;
+  const EvalResult r = run_evaluation(dataset, options);
+  EXPECT_EQ(r.ndcg1.size(), 3u);
+  EXPECT_GT(r.chance_ndcg1, 0.0);
+}
+
+TEST_F(SyntheticSuite, APopulationPriorPreTrainsWithOtherUsersFeedback) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  EvalOptions own;
+  own.iterations = 4;
+  own.protocol = "held-out";
+  own.setting = "pretrained";
+  own.pretraining = "all-tasks";
+  const EvalResult reference = run_evaluation(dataset, own);
+  // A population of one whose judgement is the user's own (the labels) pre-trains exactly as
+  // the user does: the same numbers.
+  LabelUser labels;
+  EvalOptions same = own;
+  same.population = {&labels};
+  const EvalResult r = run_evaluation(dataset, same);
+  EXPECT_EQ(r.initial_ndcg1, reference.initial_ndcg1);
+  EXPECT_EQ(r.ndcg1, reference.ndcg1);
+  EXPECT_EQ(r.ndcg3, reference.ndcg3);
+  // Another population (a rule user) starts the learner elsewhere; the user's own feedback
+  // and the measure are unchanged, so only the pre-training can differ.
+  RuleUser rules(dataset, 2);
+  EvalOptions other = own;
+  other.population = {&rules};
+  const EvalResult o = run_evaluation(dataset, other);
+  EXPECT_EQ(o.chance_ndcg1, reference.chance_ndcg1);
+  EXPECT_NE(o.ndcg1, reference.ndcg1);
+  // Oracle-svm pre-trained on the population's labels is the Oracle-svm trained on them.
+  EvalOptions oracle = same;
+  oracle.learner = "oracle-svm";
+  EvalOptions oracle_own = own;
+  oracle_own.learner = "oracle-svm";
+  EXPECT_EQ(run_evaluation(dataset, oracle).ndcg1, run_evaluation(dataset, oracle_own).ndcg1);
+  // Refused: untrained, and corrections (the population answers re-rank feedback only).
+  EvalOptions untrained = same;
+  untrained.setting = "untrained";
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, untrained), "--population: a population pre-trains the learner");
+  EvalOptions corrections = same;
+  corrections.feedback = FeedbackModel::kWaypointCorrection;
+  COACTIVE_EXPECT_INPUT_ERROR(run_evaluation(dataset, corrections), "--population: the population's feedback is re-rank");
+}
+
+TEST_F(SyntheticSuite, AMemoizedUserScoresEachScenarioOnce) {
+  Dataset dataset = read_dataset(dir.path());
+  featurize_dataset(dataset);
+  struct Counting : UserModel {
+    std::size_t calls = 0;
+    std::string name() const override { return "counting"; }
+    bool scores_new_trajectories() const override { return true; }
+    std::vector<double> score(const Scenario& s, const std::vector<Trajectory>& trajectories) override {
+      ++calls;
+      std::vector<double> out;
+      for (const Trajectory& t : trajectories) out.push_back(1.0 + static_cast<double>(t.waypoints.size() % 5) + (s.role == "test"));
+      return out;
+    }
+  } inner;
+  MemoizedUser user(inner);
+  EXPECT_EQ(user.name(), "counting");
+  const Scenario& s = dataset.tasks[0].scenarios[0];
+  const std::vector<double> first = user.score(s, s.trajectories);
+  EXPECT_EQ(user.score(s, s.trajectories), first);
+  EXPECT_EQ(inner.calls, 1u);
+  // Anything but the scenario's own set, in order, is passed on each time.
+  user.score(s, {s.trajectories[1]});
+  user.score(s, {s.trajectories[1]});
+  EXPECT_EQ(inner.calls, 3u);
+  const Scenario& other = dataset.tasks[1].scenarios[1];
+  EXPECT_EQ(user.score(other, other.trajectories), inner.score(other, other.trajectories));
+  EXPECT_EQ(inner.calls, 5u);
 }
 
 TEST_F(SyntheticSuite, BadInputNamesTheFileAndEntry) {

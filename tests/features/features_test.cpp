@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "coactive/features/scaling.h"
+#include "coactive/learning/scaling.h"
 #include "coactive/features/spectrogram.h"
 #include "test_support.h"
 

@@ -3,6 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include "coactive/collision/collision_world.h"
+#include "coactive/core/random.h"
+#include "coactive/core/scene.h"
+#include "coactive/learning/baselines.h"
+#include "coactive/planning/trajectory.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/mmp.h"

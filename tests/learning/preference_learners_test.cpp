@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coactive/learning/factory.h"
 #include "coactive/learning/explain.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/preference_learners.h"

@@ -11,7 +11,7 @@
 
 #include "coactive/collision/task_check.h"
 #include "coactive/features/features.h"
-#include "coactive/features/scaling.h"
+#include "coactive/learning/scaling.h"
 #include "coactive/planning/sampler.h"
 #include "test_support.h"
 

@@ -12,7 +12,7 @@
 #include "coactive/eval/dataset.h"
 #include "coactive/eval/user_model.h"
 #include "coactive/features/feature_sets.h"
-#include "coactive/features/scaling.h"
+#include "coactive/learning/scaling.h"
 #include "coactive/learning/learner.h"
 #include "coactive/planning/sampler.h"
 
@@ -105,6 +105,16 @@ struct EvalOptions {
   std::string test_split;
   /// The user; nullptr: the dataset's labels.
   UserModel* user = nullptr;
+  /// A population prior (docs/protocol.md, *Population prior*): in the pretrained setting the
+  /// pre-training loop takes these users' feedback in place of the user's own (round i on a
+  /// task asks member i mod P; Oracle-svm pre-trains on their labels), so that the learner a
+  /// new user meets has been taught by other people. Re-rank feedback models only. Empty:
+  /// the user itself pre-trains it.
+  std::vector<UserModel*> population;
+  /// Experiments only: the simulated study users of the suite (the CLI gives h1, h2 on
+  /// household, g1 .. g5 on grocery). The carry-over experiment's population table takes each
+  /// in turn as the new user and the others as the population.
+  std::vector<UserModel*> study_users;
   /// Inconsistency of the user's feedback (docs/protocol.md, *Noisy feedback*): in every round
   /// the user chooses its feedback from its judgement plus independent normal noise of this
   /// standard deviation (Likert points) per candidate, drawn afresh; nDCG, regret and alpha

@@ -32,7 +32,7 @@ struct ExperimentOutput {
   std::string name;
   nlohmann::json data;                                ///< every number behind the tables and figures
   std::vector<std::pair<std::string, Figure>> figures;  ///< file stem, figure
-  std::string markdown;                               ///< tables and figure links (figures as <stem>.svg)
+  std::string markdown;                               ///< tables and figure links (figures as `STEM.svg`)
 };
 
 /// Names of the experiments: "algorithms", "generalization", "feedback", "oracle", "regret",

@@ -8,7 +8,7 @@
 
 #include "coactive/eval/dataset.h"
 #include "coactive/eval/user_model.h"
-#include "coactive/features/scaling.h"
+#include "coactive/learning/scaling.h"
 
 namespace coactive {
 
@@ -23,6 +23,10 @@ struct CentredFit {
 /// @pre every matrix has `dimensions` columns and one row per score of its context
 CentredFit fit_centred(const std::vector<std::pair<const Eigen::MatrixXd*, const std::vector<double>*>>& contexts,
                        Eigen::Index dimensions);
+
+/// The scaling eval gives the paper's features: fitted on the candidates of every task's
+/// training scenarios. @pre featurize_dataset(dataset) was called
+FeatureScaling training_candidates_scaling(const Dataset& dataset);
 
 /// The user for whom the paper's Theorem 1 holds: its judgement is linear in the paper's
 /// features, s*(x, y) = w* . phi'(x, y) up to a constant per context (docs/protocol.md,

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <sys/types.h>
@@ -33,6 +35,26 @@ class LabelUser : public UserModel {
   std::string name() const override { return "labels"; }
   bool scores_new_trajectories() const override { return false; }
   std::vector<double> score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) override;
+};
+
+/// A user whose judgement of a scenario's own candidates is computed once: the first call for
+/// the scenario's whole candidate set (in its order) is passed to `inner` and remembered (per
+/// scenario object); every other call is passed on. For users whose judgement is a function of
+/// the trajectories (the simulated users, the rule and linear users), so that experiments which
+/// ask the same user about the same dataset in many runs score it once.
+class MemoizedUser : public UserModel {
+ public:
+  /// @pre inner outlives this user
+  explicit MemoizedUser(UserModel& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  bool scores_new_trajectories() const override { return inner_.scores_new_trajectories(); }
+  bool thread_safe() const override { return inner_.thread_safe(); }
+  std::vector<double> score(const Scenario& scenario, const std::vector<Trajectory>& trajectories) override;
+
+ private:
+  UserModel& inner_;
+  std::mutex mutex_;
+  std::map<const Scenario*, std::vector<double>> known_;
 };
 
 /// An external program as the user, spoken to by the JSON-lines protocol of docs/protocol.md:

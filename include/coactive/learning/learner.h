@@ -9,15 +9,20 @@
 #include <nlohmann/json.hpp>
 
 #include "coactive/core/json_input.h"
-#include "coactive/collision/collision_world.h"
-#include "coactive/core/scene.h"
-#include "coactive/features/scaling.h"
-#include "coactive/planning/trajectory.h"
+#include "coactive/learning/scaling.h"
 
 namespace coactive {
 
+// The context a candidate set may point to. Only the baselines that rank from geometry
+// (learning/baselines.h) look into them; the learners of this header need the features alone.
+struct Trajectory;
+struct Scene;
+class CollisionWorld;
+
 /// A candidate set of one context x as the learners see it: the scaled features of every
-/// candidate (one row each) and the trajectories themselves.
+/// candidate (one row each) and, for the rankers that look at geometry (the Manual and
+/// Geometric baselines), the trajectories and their scene. A learner of this header uses phi
+/// alone, so a program that only has feature vectors leaves the pointers null.
 struct CandidateSet {
   std::string context;  ///< task or scenario id
   Eigen::MatrixXd phi;  ///< scaled features, one row per candidate
@@ -87,30 +92,6 @@ class TrajectoryPreferencePerceptron : public Learner {
  private:
   Eigen::VectorXd w_;
   std::size_t updates_ = 0;
-};
-
-/// The paper's Geometric baseline as a ranking: shorter joint-space paths first, independent
-/// of the task. It does not learn.
-class GeometricRanker : public Learner {
- public:
-  std::string name() const override { return "geometric"; }
-  std::unique_ptr<Learner> clone() const override { return std::make_unique<GeometricRanker>(*this); }
-  Eigen::VectorXd score(const CandidateSet& candidates) const override;
-  void update(const FeedbackEvent&) override {}
-  nlohmann::json parameters() const override { return nlohmann::json::object(); }
-};
-
-/// The paper's Manual baseline: a fixed, hand-written score from the preferences the paper
-/// describes (docs/learning.md), computed from the trajectories' geometry, never tuned to any
-/// labels. It does not learn.
-class ManualRanker : public Learner {
- public:
-  std::string name() const override { return "manual"; }
-  std::unique_ptr<Learner> clone() const override { return std::make_unique<ManualRanker>(*this); }
-  /// @pre candidates.scene and candidates.trajectories are set
-  Eigen::VectorXd score(const CandidateSet& candidates) const override;
-  void update(const FeedbackEvent&) override {}
-  nlohmann::json parameters() const override { return nlohmann::json::object(); }
 };
 
 /// A linear ranking restored from a saved MMP-online or Oracle-svm model: w . phi. Their files

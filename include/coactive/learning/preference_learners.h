@@ -113,14 +113,13 @@ struct LearnerSettings {
   std::vector<std::string> feature_groups;
 };
 
-/// The learners that learn from feedback, in the order the CLI lists them: tpp, tpp-averaged,
-/// bayes, bayes-blocks, bayes-active (the block prior, choosing its questions), mmp-online.
-const std::vector<std::string>& feedback_learner_names();
+/// The learners of this header and TPP, which need nothing but feature vectors: tpp,
+/// tpp-averaged, bayes, bayes-blocks, bayes-active.
+const std::vector<std::string>& linear_learner_names();
 
-/// A fresh learner of a name among feedback_learner_names(), "manual" or "geometric"
-/// (Oracle-svm needs labelled data and is made by its trainer).
+/// A fresh learner of a name among linear_learner_names() (learning/factory.h makes the others).
 /// @throws InputError naming `field` for another name
-std::unique_ptr<Learner> make_learner(const std::string& name, const LearnerSettings& settings,
-                                      const std::string& field = "--learner");
+std::unique_ptr<Learner> make_linear_learner(const std::string& name, const LearnerSettings& settings,
+                                             const std::string& field = "--learner");
 
 }  // namespace coactive

@@ -60,7 +60,7 @@ struct RobotLoadOptions {
   LandmarkSpec landmarks;
   std::map<std::string, double> locked_joints;
   Pose base_pose = Pose::Identity();
-  /// Directories searched for package://<pkg>/<rest> as <dir>/<pkg>/<rest>, then <dir>/<rest>.
+  /// Directories searched for `package://PKG/REST` as `DIR/PKG/REST`, then `DIR/REST`.
   std::vector<std::filesystem::path> package_paths;
   std::filesystem::path urdf_directory;  ///< relative mesh paths resolve against it
   std::string spec_source;  ///< scene file that asked for this robot, for messages

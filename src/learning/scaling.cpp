@@ -1,4 +1,4 @@
-#include "coactive/features/scaling.h"
+#include "coactive/learning/scaling.h"
 
 #include <cmath>
 #include <limits>
