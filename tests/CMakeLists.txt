@@ -67,3 +67,14 @@ else()
   add_test(NAME api_reference COMMAND sh -c "echo 'SKIPPED: doxygen not found'; exit 77")
   set_tests_properties(api_reference PROPERTIES SKIP_RETURN_CODE 77 LABELS docs)
 endif()
+
+# The Python module's tests (pytest), with the module from the build tree.
+if(TARGET coactive_python)
+  add_test(NAME python_module
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${COACTIVE_PYTHON_DIR} PYTHONDONTWRITEBYTECODE=1
+                   ${COACTIVE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 600 LABELS python)
+else()
+  add_test(NAME python_module COMMAND sh -c "echo 'SKIPPED: the Python module was not built'; exit 77")
+  set_tests_properties(python_module PROPERTIES SKIP_RETURN_CODE 77 LABELS python)
+endif()

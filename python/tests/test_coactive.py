@@ -1,0 +1,199 @@
+"""Tests of the Python module against the library's own behaviour and hand-computed values."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import coactive
+
+
+@pytest.fixture(scope="module")
+def world():
+    return coactive.World(coactive.builtin_scene("default"))
+
+
+@pytest.fixture(scope="module")
+def candidates(world):
+    return world.sample(count=6, seed=3)
+
+
+def test_scenes():
+    names = coactive.builtin_scene_names()
+    assert "default" in names and "baxter-checkout" in names
+    scene = coactive.builtin_scene("default")
+    assert scene.name == "kitchen-cup-past-laptop"
+    assert scene.held_attributes == ["liquid"]
+    assert [o["name"] for o in scene.objects][:2] == ["kitchen_table", "laptop"]
+    assert scene.objects[1]["attributes"] == ["electronic"]
+    # The file format round-trips through a dict.
+    again = coactive.parse_scene(scene.to_json())
+    assert again.to_json() == scene.to_json()
+    with pytest.raises(coactive.InputError, match="moon-base: no such scene file or built-in scene"):
+        coactive.builtin_scene("moon-base")
+    document = scene.to_json()
+    document["objects"][0]["pose"]["orientation"] = [0, 0, 0, 2]
+    with pytest.raises(coactive.InputError, match=r"objects\[0\]\.pose\.orientation"):
+        coactive.parse_scene(document)
+    assert issubclass(coactive.InputError, ValueError)
+
+
+def test_world_robot_and_task(world):
+    assert world.robot_name == "pr2"
+    assert world.dof == 7
+    assert len(world.joint_names) == 7 and world.joint_names[0].startswith("r_")
+    start = world.start()
+    assert start.shape == (7,)
+    assert world.is_valid(start)
+    tool = world.tool_pose(start)
+    assert tool.shape == (4, 4)
+    np.testing.assert_allclose(tool[:3, :3] @ tool[:3, :3].T, np.eye(3), atol=1e-9)
+    check = world.check_task()
+    assert check["goal_reachable"]
+    assert check["start_clearance"] > 0
+    with pytest.raises(coactive.InputError, match="expected 7 joint values"):
+        world.tool_pose(np.zeros(3))
+
+
+def test_sampling_is_seeded(world, candidates):
+    assert len(candidates) == 6
+    again = world.sample(count=6, seed=3)
+    for a, b in zip(candidates, again):
+        assert a.id == b.id
+        np.testing.assert_array_equal(a.positions, b.positions)
+    t = candidates[0]
+    assert t.positions.shape == (50, 7)
+    assert t.times[0] == 0.0 and math.isclose(t.times[-1], t.duration)
+    assert np.all(np.diff(t.times) >= 0)
+    # Joint-space length is the polyline length of the waypoints.
+    assert math.isclose(t.joint_length, np.linalg.norm(np.diff(t.positions, axis=0), axis=1).sum(), rel_tol=1e-9)
+    # A trajectory set written and read back gives the same waypoints.
+    read = world.read_trajectories(world.trajectory_set(candidates))
+    np.testing.assert_allclose(read[2].positions, candidates[2].positions, atol=1e-12)
+
+
+def test_features(world, candidates):
+    phi = world.features(candidates)
+    names = world.feature_names()
+    assert phi.shape == (6, 271) and len(names) == 271
+    assert names[0] == "oo.heavy-heavy.dx"
+    assert len(set(world.feature_groups())) == 4
+    # The object's largest deviation from its final orientation (the last feature of the
+    # object group) recomputed from the trajectory is in [0, pi].
+    tilt = phi[:, names.index("object.max_tilt")]
+    assert np.all((tilt >= 0) & (tilt <= math.pi))
+    conditioned = world.features(candidates, set="task-conditioned")
+    np.testing.assert_array_equal(conditioned[:, :271], phi)
+    assert conditioned.shape[1] == len(world.feature_names("task-conditioned"))
+    with pytest.raises(coactive.InputError, match="set"):
+        world.features(candidates, set="shiny")
+
+
+def test_ranking_and_ndcg():
+    assert coactive.rank_by_score(np.array([0.1, 0.9, 0.5])) == [1, 2, 0]
+    labels = [1.0, 5.0, 3.0]
+    # DCG@k = sum of l_(i) / log2(i + 1) (docs/learning.md): putting the 3 first gives 3 / 5 at 1,
+    # and (3 + 5 / log2 3 + 1 / 2) / (5 + 3 / log2 3 + 1 / 2) at 3.
+    assert math.isclose(coactive.ndcg_at_k([2, 1, 0], labels, 1), 3 / 5)
+    assert math.isclose(coactive.ndcg_at_k([2, 1, 0], labels, 3),
+                        (3 + 5 / math.log2(3) + 1 / 2) / (5 + 3 / math.log2(3) + 1 / 2))
+    assert coactive.ndcg_at_k([1, 2, 0], labels, 3) == 1.0
+    assert math.isclose(coactive.expected_random_ndcg(labels, 1), (1 + 5 + 3) / 3 / 5)
+    with pytest.raises(coactive.InputError, match="out of range"):
+        coactive.ndcg_at_k([0, 1, 7], labels, 1)
+
+
+def test_learners_update_score_save_load(world, candidates):
+    phi = world.features(candidates)
+    names = world.feature_names()
+    scaling = coactive.FeatureScaling.fit(phi, names)
+    scaled = scaling.apply(phi)
+    groups = world.feature_groups()
+    assert set(coactive.learner_names()) >= {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active",
+                                              "mmp-online", "oracle-svm", "manual", "geometric"}
+    for name in ["tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online"]:
+        learner = coactive.make_learner(name, groups)
+        assert learner.name == name
+        order = learner.presentation(scaled)
+        top, better = order[0], order[-1]
+        learner.update(scaled[top], scaled[better], candidates=scaled)
+        scores = learner.score(scaled)
+        # After one preference of `better` over `top` every learner scores it higher.
+        assert scores[better] > scores[top], name
+        model = coactive.save_model(learner, scaling)
+        assert model["format"] == "coactive-model" and model["learner"] == name
+        restored, restored_scaling = coactive.load_model(json.loads(json.dumps(model)), names)
+        np.testing.assert_allclose(restored.score(scaled), scores, rtol=1e-9, atol=1e-12)
+        assert restored_scaling.names == names
+    # TPP's update is w = phi(y_bar) - phi(y_t): its scores are phi . w.
+    tpp = coactive.make_learner("tpp", groups)
+    tpp.update(scaled[0], scaled[1])
+    np.testing.assert_allclose(tpp.score(scaled), scaled @ (scaled[1] - scaled[0]), atol=1e-9)
+    np.testing.assert_allclose(tpp.parameters()["w"], scaled[1] - scaled[0], atol=1e-12)
+    # The geometric baselines need the trajectories (and the world).
+    geometric = coactive.make_learner("geometric", groups)
+    np.testing.assert_allclose(geometric.score(scaled, candidates), [-t.joint_length for t in candidates])
+    manual = coactive.make_learner("manual", groups)
+    assert manual.score(scaled, candidates, world).shape == (6,)
+    with pytest.raises(coactive.InputError, match="give the world"):
+        manual.score(scaled, candidates)
+    with pytest.raises(coactive.InputError, match="unknown learner 'perceptron'"):
+        coactive.make_learner("perceptron", groups)
+    with pytest.raises(coactive.InputError, match="expected 271 feature columns"):
+        tpp.score(scaled[:, :10])
+    # Oracle-svm trained on one labelled set ranks its best first.
+    labels = list(world.expert_scores(candidates))
+    oracle = coactive.train_oracle_svm([(scaled, labels)])
+    assert int(np.argmax(oracle.score(scaled))) == int(np.argmax(labels))
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory, world):
+    """A two-task suite on the default scene, labelled by the simulated expert."""
+    root = tmp_path_factory.mktemp("suite")
+    base = coactive.builtin_scene("default").to_json()
+    tasks = []
+    for t in range(2):
+        scenarios = []
+        for s in range(2):
+            document = json.loads(json.dumps(base))
+            for k in (1, 2):  # the laptop and its screen move
+                document["objects"][k]["pose"]["position"][1] -= 0.04 * (2 * t + s)
+            scene = coactive.parse_scene(document)
+            here = coactive.World(scene)
+            trajectories = here.sample(count=8, seed=10 + 2 * t + s)
+            utilities = here.expert_scores(trajectories)
+            sid = f"t{t}s{s}"
+            (root / sid).mkdir()
+            (root / sid / "scene.json").write_text(json.dumps(scene.to_json()))
+            (root / sid / "trajectories.json").write_text(json.dumps(here.trajectory_set(trajectories)))
+            labels = {tr.id: int(min(5, max(1, round(u)))) for tr, u in zip(trajectories, utilities)}
+            (root / sid / "labels.json").write_text(json.dumps({"labels": labels}))
+            scenarios.append({"id": sid, "role": "train" if s == 0 else "test", "environment": "kitchen",
+                              "object": "cup", "scene": f"{sid}/scene.json",
+                              "trajectories": f"{sid}/trajectories.json", "labels": f"{sid}/labels.json"})
+        tasks.append({"id": f"task{t}", "category": "manipulation" if t == 0 else "environment",
+                      "scenarios": scenarios})
+    (root / "suite.json").write_text(json.dumps({"name": "python-suite", "attributes": base.get(
+        "attribute_vocabulary", ["heavy", "fragile", "sharp", "hot", "liquid", "electronic", "human"]), "tasks": tasks}))
+    return coactive.read_dataset(root)
+
+
+def test_dataset_and_evaluation(dataset, world):
+    assert dataset.name == "python-suite"
+    assert [t.id for t in dataset.tasks] == ["task0", "task1"]
+    scenario = dataset.tasks[0].scenarios[0]
+    assert scenario.role == "train" and len(scenario.trajectories) == 8
+    assert scenario.raw_features.shape == (8, 271)
+    result = coactive.evaluate(dataset, learner="tpp", iterations=3)
+    assert len(result["ndcg1"]) == 3
+    assert 0.0 <= result["chance_ndcg1"] <= 1.0
+    assert result["rounds"] == 3 * 2  # one test scenario per task
+    again = coactive.evaluate(dataset, learner="tpp", iterations=3)
+    assert again["ndcg1"] == result["ndcg1"]
+    held_out = coactive.evaluate(dataset, learner="bayes-blocks", protocol="held-out", iterations=2, user="rules-1")
+    assert len(held_out["ndcg3"]) == 2
+    with pytest.raises(coactive.InputError, match="--protocol|protocol"):
+        coactive.evaluate(dataset, protocol="sideways")
+    with pytest.raises(coactive.InputError, match="no built-in user|user"):
+        coactive.evaluate(dataset, user="nobody")
