@@ -32,7 +32,9 @@
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/scaling.h"
 #include "coactive/learning/svm_rank.h"
+#include "coactive/planning/ros_formats.h"
 #include "coactive/planning/sampler.h"
+#include "coactive/planning/time_parameterization.h"
 #include "coactive/planning/trajectory.h"
 #include "coactive/robot/robot_model.h"
 #include "coactive/suites/expert.h"
@@ -283,6 +285,40 @@ PYBIND11_MODULE(coactive, m) {
              return to_python(trajectory_set_to_json(w.world->scene().name, w.world->robot(), trajectories, nlohmann::json::object()));
            },
            py::arg("trajectories"), "A trajectory-set document (dict) of these trajectories")
+      .def("time_parameterize",
+           [](const World& w, const Trajectory& trajectory, double acceleration, double velocity_scale,
+              double acceleration_scale, double sample_period) {
+             TimeParameterizationOptions options;
+             options.acceleration = acceleration;
+             options.velocity_scale = velocity_scale;
+             options.acceleration_scale = acceleration_scale;
+             options.sample_period = sample_period;
+             const TimedTrajectory timed = coactive::time_parameterize(trajectory, w.world->robot(), options);
+             const auto n = static_cast<Eigen::Index>(timed.samples.size());
+             const auto dof = static_cast<Eigen::Index>(w.world->robot().dof());
+             Eigen::VectorXd t(n);
+             Eigen::MatrixXd q(n, dof), qd(n, dof), qdd(n, dof);
+             for (Eigen::Index k = 0; k < n; ++k) {
+               const TimedSample& s = timed.samples[static_cast<std::size_t>(k)];
+               t[k] = s.t;
+               q.row(k) = s.position.transpose();
+               qd.row(k) = s.velocity.transpose();
+               qdd.row(k) = s.acceleration.transpose();
+             }
+             py::dict out;
+             out["t"] = t;
+             out["positions"] = q;
+             out["velocities"] = qd;
+             out["accelerations"] = qdd;
+             out["duration"] = timed.duration;
+             out["max_tool_deviation"] = timed.max_tool_deviation;
+             out["joint_trajectory"] = to_python(joint_trajectory_to_json(w.world->robot().joint_names(), timed));
+             return out;
+           },
+           py::arg("trajectory"), py::arg("acceleration") = 1.5, py::arg("velocity_scale") = 1.0,
+           py::arg("acceleration_scale") = 1.0, py::arg("sample_period") = 0.01,
+           "The trajectory timed within the joint limits, rest to rest (docs/planning.md): t, positions, velocities, "
+           "accelerations, and the ROS 2 JointTrajectory message as a dict")
       .def("expert_scores",
            [](const World& w, const std::vector<Trajectory>& trajectories, const std::string& user) {
              const SimulatedExpert expert(builtin_user(user, "user"));

@@ -35,7 +35,9 @@ add_library(coactive::collision ALIAS coactive_collision)
 target_link_libraries(coactive_collision PUBLIC coactive_robot PRIVATE fcl assimp::assimp $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_planning
+  planning/ros_formats.cpp
   planning/sampler.cpp
+  planning/time_parameterization.cpp
   planning/trajectory.cpp)
 add_library(coactive::planning ALIAS coactive_planning)
 target_link_libraries(coactive_planning PUBLIC coactive_collision PRIVATE coactive_ompl TBB::tbb $<BUILD_INTERFACE:coactive_warnings>)

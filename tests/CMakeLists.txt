@@ -26,7 +26,7 @@ coactive_test(robot_test robot/robot_model_test.cpp robot/vendor_fk_test.cpp rob
 coactive_test(collision_test collision/collision_world_test.cpp collision/distance_test.cpp collision/segment_check_test.cpp)
 coactive_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test coactive_cli)
-coactive_test(planning_test planning/sampler_test.cpp)
+coactive_test(planning_test planning/sampler_test.cpp planning/time_parameterization_test.cpp)
 coactive_test(features_test features/features_test.cpp features/feature_sets_test.cpp)
 coactive_test(learning_test learning/learning_test.cpp learning/preference_learners_test.cpp)
 coactive_test(eval_test eval/eval_test.cpp)

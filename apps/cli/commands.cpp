@@ -29,7 +29,9 @@
 #include "coactive/learning/explain.h"
 #include "coactive/learning/mmp.h"
 #include "coactive/learning/preference_learners.h"
+#include "coactive/planning/ros_formats.h"
 #include "coactive/planning/sampler.h"
+#include "coactive/planning/time_parameterization.h"
 #include "coactive/core/error.h"
 #include "coactive/core/files.h"
 #include "coactive/core/scene.h"
@@ -394,6 +396,60 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
   return static_cast<int>(ExitCode::kOk);
 }
 
+namespace {
+
+/// The candidates timed within the joint limits as ROS 2 JointTrajectory messages
+/// (docs/planning.md, *Executable trajectories*): one JSON document, or YAML documents.
+void write_joint_trajectories(const SampleCommandOptions& options, const CollisionWorld& world,
+                              const std::vector<Trajectory>& trajectories, const nlohmann::json& info) {
+  const RobotModel& robot = world.robot();
+  const JointLimits limits = joint_limits(robot, options.timing);
+  const std::vector<std::string> names = robot.joint_names();
+  nlohmann::json entries = nlohmann::json::array();
+  std::ostringstream yaml;
+  CollisionWorkspace workspace = world.make_workspace();
+  for (const Trajectory& t : trajectories) {
+    const TimedTrajectory timed = time_parameterize(t, robot, options.timing);
+    std::size_t invalid = 0;
+    for (const TimedSample& s : timed.samples) invalid += world.is_valid(robot.wrap(s.position), workspace) ? 0 : 1;
+    const LimitCheck check = check_limits(timed, limits);
+    entries.push_back({{"id", t.id},
+                       {"duration", timed.duration},
+                       {"time_scale", timed.time_scale},
+                       {"max_tool_deviation", timed.max_tool_deviation},
+                       {"samples_in_collision", invalid},
+                       {"largest_velocity_ratio", std::max(check.velocity_ratio, check.reported_velocity_ratio)},
+                       {"largest_acceleration_ratio", std::max(check.acceleration_ratio, check.reported_acceleration_ratio)},
+                       {"joint_trajectory", joint_trajectory_to_json(names, timed, robot.frames().front().link)}});
+    yaml << "# coactive trajectory " << t.id << ": " << timed.duration << " s, tool within " << timed.max_tool_deviation * 1000.0
+         << " mm of the planned path, " << invalid << " samples in collision\n"
+         << joint_trajectory_to_yaml(names, timed, robot.frames().front().link) << "---\n";
+  }
+  std::string text;
+  if (options.format == "joint-trajectory") {
+    const nlohmann::json document = {{"format", "coactive-joint-trajectories"},
+                                     {"version", 1},
+                                     {"scene", world.scene().name},
+                                     {"robot", robot.name()},
+                                     {"limits", {{"velocity", std::vector<double>(limits.velocity.data(), limits.velocity.data() + limits.velocity.size())},
+                                                 {"acceleration", std::vector<double>(limits.acceleration.data(), limits.acceleration.data() + limits.acceleration.size())}}},
+                                     {"sample_period", options.timing.sample_period},
+                                     {"sampling", info},
+                                     {"trajectories", entries}};
+    text = document.dump() + "\n";
+  } else {
+    text = yaml.str();
+  }
+  if (options.out.empty()) {
+    std::cout << text << std::flush;
+    if (!std::cout) throw std::runtime_error("writing the trajectories to stdout failed");
+  } else {
+    write_file_atomically(options.out, text, "--out");
+  }
+}
+
+}  // namespace
+
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common) {
   SceneCommandOptions scene_options;
   scene_options.scene_file = options.scene_file;
@@ -416,6 +472,11 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
   }
   const Eigen::VectorXd start = validate_task(world);
   const SamplerOptions sampler = sampler_options(options);
+  if (options.format != "coactive") {  // bad timing options fail before the sampling
+    joint_limits(robot, options.timing);
+    if (!(options.timing.sample_period > 0.0) || !std::isfinite(options.timing.sample_period))
+      throw InputError("", "--sample-period", "must be a positive number");
+  }
   SampleReport report;
   {
     ProgressBar bar(!options.quiet && !options.geometric);
@@ -429,7 +490,7 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
     info["planner"] = "geometric";
     info["requested"] = 1;
   }
-  if (write) {
+  if (write && options.format == "coactive") {
     const nlohmann::json document = trajectory_set_to_json(scene.name, robot, report.trajectories, info);
     if (options.out.empty()) {
       std::cout << document.dump() << "\n" << std::flush;
@@ -437,6 +498,8 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
     } else {
       write_json_file(options.out, document);
     }
+  } else if (write) {
+    write_joint_trajectories(options, world, report.trajectories, info);
   }
   if (common.json && !options.out.empty()) std::cout << info.dump(2) << "\n";
   if (!complete) {

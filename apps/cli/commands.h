@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+
+#include "coactive/planning/time_parameterization.h"
 #include <vector>
 
 namespace coactive::cli {
@@ -48,6 +50,10 @@ struct SampleCommandOptions {
   bool no_block_waypoints = false;
   bool no_level = false;
   bool sampled_segments = false;
+  /// "coactive" (the trajectory set), "joint-trajectory" (ROS 2 JointTrajectory messages in
+  /// JSON, timed within the joint limits) or "joint-trajectory-yaml".
+  std::string format = "coactive";
+  TimeParameterizationOptions timing;
 };
 
 struct BenchSampleOptions {

@@ -128,6 +128,24 @@ int main(int argc, char** argv) {
   sample->add_option("--level-focus-sigma", sample_options.level_focus_sigma,
                      "Standard deviation per joint (rad) of those samples around their point on the path, in (0, 10]")
       ->capture_default_str();
+  sample->add_option("--format", sample_options.format,
+                     "coactive (the trajectory set), joint-trajectory (ROS 2 JointTrajectory messages as JSON, timed "
+                     "within the joint limits) or joint-trajectory-yaml (the same as YAML documents)")
+      ->check(CLI::IsMember({"coactive", "joint-trajectory", "joint-trajectory-yaml"}))
+      ->capture_default_str();
+  sample->add_option("--max-acceleration", sample_options.timing.acceleration,
+                     "Every joint's acceleration limit for the timed formats (rad/s^2; URDF gives none)")
+      ->capture_default_str();
+  sample->add_option("--default-velocity", sample_options.timing.default_velocity,
+                     "Velocity limit (rad/s) of a joint the URDF gives none")
+      ->capture_default_str();
+  sample->add_option("--velocity-scale", sample_options.timing.velocity_scale, "Share of the velocity limits used, in (0, 1]")
+      ->capture_default_str();
+  sample->add_option("--acceleration-scale", sample_options.timing.acceleration_scale,
+                     "Share of the acceleration limits used, in (0, 1]")
+      ->capture_default_str();
+  sample->add_option("--sample-period", sample_options.timing.sample_period, "Seconds between the timed formats' points")
+      ->capture_default_str();
 
   CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
   bench->require_subcommand(1);

@@ -72,6 +72,24 @@ def test_sampling_is_seeded(world, candidates):
     np.testing.assert_allclose(read[2].positions, candidates[2].positions, atol=1e-12)
 
 
+def test_time_parameterization(world, candidates):
+    timed = world.time_parameterize(candidates[0], acceleration=1.0, sample_period=0.02)
+    t, q, qd = timed["t"], timed["positions"], timed["velocities"]
+    assert t[0] == 0.0 and math.isclose(t[-1], timed["duration"])
+    np.testing.assert_allclose(q[0], candidates[0].positions[0], atol=1e-9)
+    assert np.all(qd[0] == 0) and np.all(qd[-1] == 0)
+    # Finite differences of the positions stay within 1 rad/s^2.
+    v = np.diff(q, axis=0) / np.diff(t)[:, None]
+    a = np.diff(v, axis=0) / ((t[2:] - t[:-2]) / 2)[:, None]
+    assert np.abs(a).max() <= 1.0 + 1e-9
+    assert timed["max_tool_deviation"] <= 1e-3
+    message = timed["joint_trajectory"]
+    assert message["joint_names"] == world.joint_names
+    assert len(message["points"]) == len(t)
+    with pytest.raises(coactive.InputError, match="--velocity-scale: must be at most 1"):
+        world.time_parameterize(candidates[0], velocity_scale=3.0)
+
+
 def test_features(world, candidates):
     phi = world.features(candidates)
     names = world.feature_names()

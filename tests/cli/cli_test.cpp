@@ -260,6 +260,35 @@ TEST(CliSample, WritesAValidatedTrajectorySet) {
   EXPECT_EQ(doc["level_focus"], (nlohmann::json{{"fraction", 0.9}, {"sigma", 1.0}}));
 }
 
+TEST(CliSample, JointTrajectoryFormats) {
+  testing::TempDir dir;
+  const auto out = dir.path() / "timed.json";
+  const CliRun r = run("sample --count 2 --quiet --format joint-trajectory --max-acceleration 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(testing::read_text(out));
+  EXPECT_EQ(doc["format"], "coactive-joint-trajectories");
+  EXPECT_EQ(doc["limits"]["acceleration"], (nlohmann::json{1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0}));
+  ASSERT_EQ(doc["trajectories"].size(), 2u);
+  for (const auto& t : doc["trajectories"]) {
+    EXPECT_EQ(t["samples_in_collision"], 0);
+    EXPECT_LE(t["max_tool_deviation"].get<double>(), 1e-3);
+    EXPECT_LE(t["largest_acceleration_ratio"].get<double>(), 1.0);
+    const auto& message = t["joint_trajectory"];
+    EXPECT_EQ(message["joint_names"].size(), 7u);
+    EXPECT_EQ(message["header"]["frame_id"], "torso_lift_link");
+    EXPECT_EQ(message["points"].front()["velocities"], nlohmann::json(std::vector<double>(7, 0.0)));
+    EXPECT_EQ(message["points"].back()["velocities"], nlohmann::json(std::vector<double>(7, 0.0)));
+    EXPECT_EQ(message["points"][1]["time_from_start"], (nlohmann::json{{"sec", 0}, {"nanosec", 10000000}}));
+  }
+  const CliRun yaml = run("sample --count 1 --quiet --format joint-trajectory-yaml");
+  ASSERT_EQ(yaml.code, 0) << yaml.err;
+  EXPECT_EQ(yaml.out.rfind("# coactive trajectory c00: ", 0), 0u) << yaml.out.substr(0, 200);
+  EXPECT_NE(yaml.out.find("\njoint_names:\n- \"r_shoulder_pan_joint\"\n"), std::string::npos);
+  const CliRun bad = run("sample --count 1 --quiet --format joint-trajectory --acceleration-scale 0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--acceleration-scale: must be a positive number"), std::string::npos) << bad.err;
+}
+
 TEST(CliSample, LevelFocusOptions) {
   testing::TempDir dir;
   const auto out = dir.path() / "set.json";

@@ -1,0 +1,93 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "coactive/planning/trajectory.h"
+#include "coactive/robot/robot_model.h"
+
+namespace coactive {
+
+/// Joint velocity and acceleration limits (rad/s, rad/s^2; m/s, m/s^2 for prismatic joints),
+/// one entry per chain joint.
+struct JointLimits {
+  Eigen::VectorXd velocity;
+  Eigen::VectorXd acceleration;
+};
+
+/// How a path is timed (docs/planning.md, *Executable trajectories*).
+struct TimeParameterizationOptions {
+  /// Used when the URDF gives a joint no velocity limit (rad/s or m/s).
+  double default_velocity = 1.0;
+  /// Every joint's acceleration limit (URDF has none): rad/s^2 or m/s^2.
+  double acceleration = 1.5;
+  double velocity_scale = 1.0;      ///< in (0, 1]: the share of the velocity limits used
+  double acceleration_scale = 1.0;  ///< in (0, 1]: the share of the acceleration limits used
+  std::size_t grid_per_segment = 8; ///< path grid points per waypoint interval (the reachability analysis)
+  double sample_period = 0.01;      ///< s between output samples (the last one ends at the duration)
+  /// m: how far the tool frame's origin may stray from the waypoints' polyline (the path that
+  /// was checked for collisions); the Trajectory overload subdivides the waypoint intervals
+  /// (2, 4, 8, 16 pieces) until it holds and reports what it reached.
+  double tool_tolerance = 0.001;
+};
+
+/// The limits a robot's chain has under `options`: the URDF's velocity limits (the default
+/// where it gives none) and the acceleration limit, each times its scale.
+/// @throws InputError naming the option for a non-positive or non-finite limit or scale
+JointLimits joint_limits(const RobotModel& robot, const TimeParameterizationOptions& options);
+
+/// One sample of a timed trajectory.
+struct TimedSample {
+  double t = 0.0;  ///< s from the start
+  Eigen::VectorXd position, velocity, acceleration;
+  double path = 0.0;  ///< joint-space arc length of the waypoints' polyline at this sample (rad)
+};
+
+/// A path timed within joint limits, from rest to rest.
+struct TimedTrajectory {
+  std::vector<TimedSample> samples;  ///< every sample_period, the last at `duration`
+  double duration = 0.0;             ///< s
+  /// The time scaling applied after the reachability analysis so that no sample exceeds a
+  /// limit (1: none needed).
+  double time_scale = 1.0;
+  /// The largest distance (m) between the tool frame's origin at a sample and on the
+  /// waypoints' polyline at the same arc length (the path that was checked for collisions):
+  /// filled by the Trajectory overload, 0 otherwise.
+  double max_tool_deviation = 0.0;
+};
+
+/// Times the path through `waypoints` (joint configurations) as fast as the limits allow,
+/// starting and ending at rest with continuous velocity: a cubic spline through the waypoints
+/// in joint-space arc length (with zero slope at both ends), timed by reachability analysis
+/// on a grid along it (TOPP-RA: Pham and Pham, "A new approach to time-optimal path
+/// parameterization based on reachability analysis", IEEE T-RO 2018), then checked at every
+/// output sample and slowed down uniformly when a sample exceeds a limit. Continuous joints
+/// are unwrapped (no step of more than pi between waypoints). Consecutive identical waypoints
+/// are merged; a single configuration gives one sample at rest.
+/// @pre every waypoint has limits.velocity.size() entries
+/// @throws InputError naming "waypoints" for no waypoints or non-finite values
+TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints, const JointLimits& limits,
+                                  const TimeParameterizationOptions& options = {},
+                                  const std::vector<bool>& continuous = {});
+
+/// A trajectory's waypoints timed by time_parameterize for its robot's limits, the waypoint
+/// intervals subdivided along the polyline until the tool is within options.tool_tolerance of
+/// it (at most 16 pieces; max_tool_deviation says what was reached).
+TimedTrajectory time_parameterize(const Trajectory& trajectory, const RobotModel& robot,
+                                  const TimeParameterizationOptions& options = {});
+
+/// The largest |velocity| / limit and |acceleration| / limit over the samples, measured by
+/// finite differences of the positions (central differences; one-sided at the ends), and the
+/// samples' own velocities and accelerations: a check independent of how they were computed.
+struct LimitCheck {
+  double velocity_ratio = 0.0;      ///< from finite differences of the positions
+  double acceleration_ratio = 0.0;  ///< from finite differences of the positions
+  double reported_velocity_ratio = 0.0;
+  double reported_acceleration_ratio = 0.0;
+};
+LimitCheck check_limits(const TimedTrajectory& timed, const JointLimits& limits);
+
+}  // namespace coactive

@@ -1,0 +1,150 @@
+#include "coactive/planning/time_parameterization.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "coactive/collision/collision_world.h"
+#include "coactive/collision/task_check.h"
+#include "coactive/core/scene.h"
+#include "coactive/planning/ros_formats.h"
+#include "coactive/planning/sampler.h"
+#include "test_support.h"
+
+namespace coactive {
+namespace {
+
+/// The time-optimal rest-to-rest motion over a straight line of length d with speed limit v
+/// and acceleration limit a: trapezoidal when d >= v^2 / a, else triangular.
+double bang_bang_duration(double d, double v, double a) {
+  return d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
+}
+
+TimeParameterizationOptions fine() {
+  TimeParameterizationOptions o;
+  o.grid_per_segment = 400;
+  o.sample_period = 0.001;
+  return o;
+}
+
+TEST(TimeParameterization, StraightLineIsTheBangBangProfile) {
+  JointLimits limits{Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Constant(1, 2.0)};
+  for (const double d : {2.0, 0.05}) {  // trapezoidal, then triangular
+    const TimedTrajectory timed =
+        time_parameterize({Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, d)}, limits, fine());
+    EXPECT_NEAR(timed.duration, bang_bang_duration(d, 0.5, 2.0), 0.01 * bang_bang_duration(d, 0.5, 2.0)) << d;
+    EXPECT_DOUBLE_EQ(timed.samples.front().position[0], 0.0);
+    EXPECT_NEAR(timed.samples.back().position[0], d, 1e-9);
+    EXPECT_EQ(timed.samples.front().velocity[0], 0.0);
+    EXPECT_EQ(timed.samples.back().velocity[0], 0.0);
+    // The peak speed is the limit (trapezoid) or sqrt(a d) (triangle).
+    double peak = 0.0;
+    for (const TimedSample& s : timed.samples) peak = std::max(peak, s.velocity[0]);
+    EXPECT_NEAR(peak, std::min(0.5, std::sqrt(2.0 * d)), 0.01 * std::min(0.5, std::sqrt(2.0 * d))) << d;
+  }
+}
+
+TEST(TimeParameterization, TheSlowestJointGovernsAStraightLine) {
+  // Along direction (3, 4) / 5 over 1 rad: joint 2 moves 0.8 rad at most 0.4 rad/s and 1 rad/s^2,
+  // joint 1 0.6 rad at most 1 rad/s and 0.5 rad/s^2: path speed <= min(1 / 0.6, 0.4 / 0.8) = 0.5,
+  // path acceleration <= min(0.5 / 0.6, 1 / 0.8) = 0.833.
+  JointLimits limits{Eigen::Vector2d(1.0, 0.4), Eigen::Vector2d(0.5, 1.0)};
+  const TimedTrajectory timed = time_parameterize({Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.6, 0.8)}, limits, fine());
+  EXPECT_NEAR(timed.duration, bang_bang_duration(1.0, 0.5, 0.5 / 0.6), 0.01 * timed.duration);
+}
+
+TEST(TimeParameterization, ContinuousJointsAreUnwrappedAndBadInputIsNamed) {
+  JointLimits limits{Eigen::VectorXd::Constant(1, 1.0), Eigen::VectorXd::Constant(1, 1.0)};
+  // From 3.1 to -3.1 rad the short way round is 0.083 rad, not 6.2.
+  const TimedTrajectory timed = time_parameterize({Eigen::VectorXd::Constant(1, 3.1), Eigen::VectorXd::Constant(1, -3.1)},
+                                                  limits, fine(), {true});
+  EXPECT_NEAR(timed.samples.back().position[0], 2.0 * std::numbers::pi - 3.1, 1e-9);
+  EXPECT_NEAR(timed.duration, bang_bang_duration(2.0 * std::numbers::pi - 6.2, 1.0, 1.0), 0.01);
+  // One configuration: one sample at rest.
+  EXPECT_EQ(time_parameterize({Eigen::VectorXd::Constant(1, 0.3)}, limits).samples.size(), 1u);
+  COACTIVE_EXPECT_INPUT_ERROR(time_parameterize({}, limits), "waypoints: a path needs at least one configuration");
+  COACTIVE_EXPECT_INPUT_ERROR(time_parameterize({Eigen::VectorXd::Constant(2, 0.0)}, limits), "waypoints: every configuration needs 1");
+  const RobotModel robot = RobotModel::load("pr2");
+  TimeParameterizationOptions bad;
+  bad.velocity_scale = 1.5;
+  COACTIVE_EXPECT_INPUT_ERROR(joint_limits(robot, bad), "--velocity-scale: must be at most 1");
+  bad = {};
+  bad.acceleration = 0.0;
+  COACTIVE_EXPECT_INPUT_ERROR(joint_limits(robot, bad), "--max-acceleration: must be a positive number");
+}
+
+TEST(TimeParameterization, SampledCandidatesRunWithinTheLimits) {
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions options;
+  options.count = 4;
+  options.seed = 5;
+  const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
+  ASSERT_EQ(report.trajectories.size(), 4u);
+  TimeParameterizationOptions timing;
+  const JointLimits limits = joint_limits(robot, timing);
+  // The URDF's velocity limits are used.
+  for (std::size_t j = 0; j < robot.dof(); ++j)
+    if (robot.joints()[j].velocity > 0.0) {
+      EXPECT_DOUBLE_EQ(limits.velocity[static_cast<Eigen::Index>(j)], robot.joints()[j].velocity);
+    }
+  CollisionWorkspace workspace = world.make_workspace();
+  for (const Trajectory& t : report.trajectories) {
+    const TimedTrajectory timed = time_parameterize(t, robot, timing);
+    ASSERT_GE(timed.samples.size(), 3u);
+    // Rest to rest, from the first waypoint to the last.
+    EXPECT_EQ(timed.samples.front().velocity.norm(), 0.0);
+    EXPECT_EQ(timed.samples.back().velocity.norm(), 0.0);
+    EXPECT_LT((timed.samples.front().position - t.waypoints.front().q).norm(), 1e-9);
+    // (continuous joints compared modulo 2 pi)
+    const Eigen::VectorXd end = timed.samples.back().position - t.waypoints.back().q;
+    for (Eigen::Index j = 0; j < end.size(); ++j)
+      EXPECT_NEAR(robot.joints()[static_cast<std::size_t>(j)].continuous() ? std::remainder(end[j], 2.0 * std::numbers::pi) : end[j], 0.0,
+                  1e-9);
+    // Re-checked here by finite differences of the positions: no joint over a limit.
+    const auto& s = timed.samples;
+    for (std::size_t k = 0; k + 1 < s.size(); ++k) {
+      const double dt = s[k + 1].t - s[k].t;
+      ASSERT_GT(dt, 0.0);
+      const Eigen::VectorXd v = (s[k + 1].position - s[k].position) / dt;
+      for (Eigen::Index j = 0; j < v.size(); ++j) EXPECT_LE(std::abs(v[j]), limits.velocity[j] * (1.0 + 1e-9)) << t.id << " " << k;
+      if (k > 0) {
+        const double h0 = s[k].t - s[k - 1].t;
+        const Eigen::VectorXd a = 2.0 * (v - (s[k].position - s[k - 1].position) / h0) / (h0 + dt);
+        for (Eigen::Index j = 0; j < a.size(); ++j) EXPECT_LE(std::abs(a[j]), limits.acceleration[j] * (1.0 + 1e-9)) << t.id << " " << k;
+      }
+      // Continuous velocity: consecutive samples differ by at most a_max dt (plus rounding).
+      for (Eigen::Index j = 0; j < v.size(); ++j)
+        EXPECT_LE(std::abs(s[k + 1].velocity[j] - s[k].velocity[j]), limits.acceleration[j] * dt * 1.05 + 1e-9) << t.id << " " << k;
+    }
+    // The tool stays within 1 mm of the planned (collision-checked) polyline.
+    EXPECT_LE(timed.max_tool_deviation, 1e-3) << t.id;
+    for (const TimedSample& sample : s) EXPECT_TRUE(world.is_valid(robot.wrap(sample.position), workspace)) << t.id << " " << sample.t;
+  }
+}
+
+TEST(RosFormats, JointTrajectoryMessage) {
+  JointLimits limits{Eigen::VectorXd::Constant(2, 1.0), Eigen::VectorXd::Constant(2, 1.0)};
+  TimeParameterizationOptions o;
+  o.sample_period = 0.25;
+  const TimedTrajectory timed = time_parameterize({Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.0)}, limits, o);
+  const nlohmann::json message = joint_trajectory_to_json({"a", "b"}, timed, "base");
+  EXPECT_EQ(message["joint_names"], (nlohmann::json{"a", "b"}));
+  EXPECT_EQ(message["header"]["frame_id"], "base");
+  ASSERT_EQ(message["points"].size(), timed.samples.size());
+  EXPECT_EQ(message["points"][1]["time_from_start"], (nlohmann::json{{"sec", 0}, {"nanosec", 250000000}}));
+  // 1 rad at 1 rad/s^2 from rest to rest: 2 s exactly in the closed form.
+  const auto& last = message["points"].back();
+  EXPECT_NEAR(last["time_from_start"]["sec"].get<double>() + last["time_from_start"]["nanosec"].get<double>() * 1e-9,
+              timed.duration, 1e-9);
+  EXPECT_NEAR(timed.duration, 2.0, 0.05);
+  EXPECT_EQ(last["velocities"], (nlohmann::json{0.0, 0.0}));
+  const std::string yaml = joint_trajectory_to_yaml({"a", "b"}, timed, "base");
+  EXPECT_NE(yaml.find("joint_names:\n- \"a\"\n- \"b\"\npoints:\n- positions: [0, 0]\n  velocities: [0, 0]"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("  time_from_start:\n    sec: 0\n    nanosec: 250000000\n"), std::string::npos) << yaml;
+}
+
+}  // namespace
+}  // namespace coactive
