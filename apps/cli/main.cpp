@@ -197,7 +197,8 @@ int main(int argc, char** argv) {
   serve->add_option("--candidates", serve_options.candidates, "Candidates per task when a session does not say")
       ->check(CLI::Range(2, 200))
       ->capture_default_str();
-  serve->add_option("--scene", serve_options.scene, "Scene of the session created when the database has none")
+  serve->add_option("--scene", serve_options.scene,
+                    "Scene (a built-in name or a scene file) of the session created when the database has none")
       ->capture_default_str();
   serve->add_flag("--no-default-session", serve_options.no_default_session, "Do not create that session");
   serve->add_option("--synchronous", serve_options.synchronous,

@@ -100,9 +100,14 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
     std::cerr << "coactive: session " << id << " could not be restored and is answered 503 until a restart finds what it needs: "
               << why << "\n";
   if (service.session_count() == 0 && !options.no_default_session) {
+    // A built-in scene by name, else a scene file, read here (its relative paths resolve
+    // against its own directory) and given to the session inline.
+    nlohmann::json scene = options.scene;
+    const auto builtin = builtin_scene_names();
+    if (std::find(builtin.begin(), builtin.end(), options.scene) == builtin.end()) scene = scene_to_json(read_scene(options.scene));
     nlohmann::json created;
     try {
-      created = service.create_session({{"user", "guest"}, {"scene", options.scene}, {"candidates", options.candidates}});
+      created = service.create_session({{"user", "guest"}, {"scene", scene}, {"candidates", options.candidates}});
     } catch (const ApiError& e) {
       if (e.status() == 422) {  // valid, but the scene's task cannot be sampled
         std::cerr << "coactive: the default session on " << options.scene << " cannot be created: " << e.what() << "\n";

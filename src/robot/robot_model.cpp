@@ -143,32 +143,10 @@ void validate_model(const urdf::ModelInterface& model, const std::string& source
 }
 
 std::string resolve_mesh(const std::string& uri, const RobotLoadOptions& options, const std::string& field) {
-  std::vector<std::filesystem::path> candidates;
-  std::error_code error;
-  if (uri.rfind("package://", 0) == 0) {
-    const std::string rest = uri.substr(10);
-    const auto slash = rest.find('/');
-    const std::string package = rest.substr(0, slash);
-    const std::string inner = slash == std::string::npos ? "" : rest.substr(slash + 1);
-    std::vector<std::filesystem::path> roots = options.package_paths;
-    if (!options.urdf_directory.empty()) {
-      roots.push_back(options.urdf_directory);
-      roots.push_back(options.urdf_directory.parent_path());
-    }
-    for (const auto& root : roots) {
-      candidates.push_back(root / package / inner);
-      candidates.push_back(root / inner);
-    }
-  } else {
-    std::filesystem::path path(uri.rfind("file://", 0) == 0 ? uri.substr(7) : uri);
-    if (path.is_relative()) path = options.urdf_directory / path;
-    candidates.push_back(path);
-  }
-  for (const auto& candidate : candidates)
-    if (std::filesystem::is_regular_file(candidate, error))
-      return std::filesystem::absolute(candidate).lexically_normal().string();
+  if (const auto found = resolve_mesh_uri(uri, options.package_paths, options.urdf_directory)) return found->string();
   std::string searched;
-  for (const auto& candidate : candidates) searched += (searched.empty() ? "" : ", ") + candidate.string();
+  for (const auto& candidate : mesh_uri_candidates(uri, options.package_paths, options.urdf_directory))
+    searched += (searched.empty() ? "" : ", ") + candidate.string();
   throw InputError(options.source, field,
                    "mesh '" + uri + "' not found" + (searched.empty() ? "" : " (searched: " + searched + ")") +
                        "; add its package root with --package-path or COACTIVE_PACKAGE_PATH");
@@ -247,6 +225,12 @@ std::optional<RobotPreset> robot_preset(const std::string& robot_name, const std
 }
 
 RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOptions& options) {
+  // A xacro file is a macro source, not a URDF: its unexpanded ${...} and $(find ...) would
+  // otherwise surface as misleading mesh or geometry errors.
+  if (urdf_xml.find("xmlns:xacro") != std::string::npos || urdf_xml.find("<xacro:") != std::string::npos)
+    throw InputError(options.source, "",
+                     "is a xacro file, not a URDF: expand it first (xacro FILE.urdf.xacro > FILE.urdf, from ROS's xacro "
+                     "package) and give the expanded file");
   urdf::ModelInterfaceSharedPtr urdf;
   {
     detail::UrdfMessageCapture capture;
@@ -627,6 +611,41 @@ Eigen::VectorXd RobotModel::checked_configuration(const std::vector<double>& val
     q[static_cast<Eigen::Index>(i)] = values[i];
   }
   return wrap(q);
+}
+
+std::vector<std::filesystem::path> mesh_uri_candidates(const std::string& uri,
+                                                       const std::vector<std::filesystem::path>& package_paths,
+                                                       const std::filesystem::path& urdf_directory) {
+  std::vector<std::filesystem::path> candidates;
+  if (uri.rfind("package://", 0) == 0) {
+    const std::string rest = uri.substr(10);
+    const auto slash = rest.find('/');
+    const std::string package = rest.substr(0, slash);
+    const std::string inner = slash == std::string::npos ? "" : rest.substr(slash + 1);
+    std::vector<std::filesystem::path> roots = package_paths;
+    if (!urdf_directory.empty()) {
+      roots.push_back(urdf_directory);
+      roots.push_back(urdf_directory.parent_path());
+    }
+    for (const auto& root : roots) {
+      candidates.push_back(root / package / inner);
+      candidates.push_back(root / inner);
+    }
+  } else {
+    std::filesystem::path path(uri.rfind("file://", 0) == 0 ? uri.substr(7) : uri);
+    if (path.is_relative()) path = urdf_directory / path;
+    candidates.push_back(path);
+  }
+  return candidates;
+}
+
+std::optional<std::filesystem::path> resolve_mesh_uri(const std::string& uri,
+                                                      const std::vector<std::filesystem::path>& package_paths,
+                                                      const std::filesystem::path& urdf_directory) {
+  std::error_code error;
+  for (const auto& candidate : mesh_uri_candidates(uri, package_paths, urdf_directory))
+    if (std::filesystem::is_regular_file(candidate, error)) return std::filesystem::absolute(candidate).lexically_normal();
+  return std::nullopt;
 }
 
 }  // namespace coactive

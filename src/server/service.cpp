@@ -1094,19 +1094,11 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       if (robot.urdf_path.empty()) continue;
       const std::string urdf = read_file_bytes(robot.urdf_path);
       if (urdf.find(uri) == std::string::npos) continue;
-      std::vector<std::filesystem::path> candidates;
-      for (const auto& dir : options_.package_paths) {
-        candidates.push_back(dir / parts[4] / rest);
-        candidates.push_back(dir / rest);
+      // The robot loader's resolver: the same file the robot was loaded with.
+      if (const auto path = resolve_mesh_uri(uri, options_.package_paths, std::filesystem::path(robot.urdf_path).parent_path())) {
+        set_file_body(*path, response.raw, response.content_type);
+        return response;
       }
-      const auto urdf_dir = std::filesystem::path(robot.urdf_path).parent_path();
-      candidates.push_back(urdf_dir / parts[4] / rest);
-      candidates.push_back(urdf_dir / rest);
-      for (const auto& path : candidates)
-        if (std::filesystem::is_regular_file(path)) {
-          set_file_body(path, response.raw, response.content_type);
-          return response;
-        }
       throw ApiError(404, uri + " is not found in the package paths", "path");
     }
     throw ApiError(404, "the session's URDFs name no mesh " + uri, "path");

@@ -236,6 +236,36 @@ TEST(RobotBadInput, UrdfSyntaxError) {
                               "^planar\\.urdf: not a valid URDF");
 }
 
+TEST(RobotBadInput, XacroIsRefusedWithWhatToDo) {
+  RobotLoadOptions options = planar_options();
+  COACTIVE_EXPECT_INPUT_ERROR(
+      RobotModel::from_urdf("<robot name='x' xmlns:xacro='http://www.ros.org/wiki/xacro'><xacro:include filename='$(find "
+                            "arm)/arm.xacro'/></robot>",
+                            options),
+      "^planar\\.urdf: is a xacro file, not a URDF: expand it first \\(xacro FILE\\.urdf\\.xacro > FILE\\.urdf");
+}
+
+TEST(MeshUris, OneResolverSearchesThePackagePathsThenBesideTheUrdf) {
+  testing::TempDir dir;
+  dir.write("pkgs/arm_description/meshes/a.stl", "solid a\nendsolid a\n");
+  dir.write("robot/urdf/arm.urdf", "<robot name='r'/>");
+  dir.write("robot/meshes/b.stl", "solid b\nendsolid b\n");
+  const auto urdf_dir = dir.path() / "robot" / "urdf";
+  const std::vector<std::filesystem::path> packages = {dir.path() / "pkgs"};
+  const auto candidates = mesh_uri_candidates("package://arm_description/meshes/a.stl", packages, urdf_dir);
+  ASSERT_EQ(candidates.size(), 6u);
+  EXPECT_EQ(candidates[0], dir.path() / "pkgs" / "arm_description" / "meshes/a.stl");
+  EXPECT_EQ(candidates[2], urdf_dir / "arm_description" / "meshes/a.stl");
+  EXPECT_EQ(candidates[5], urdf_dir.parent_path() / "meshes/a.stl");
+  EXPECT_EQ(resolve_mesh_uri("package://arm_description/meshes/a.stl", packages, urdf_dir),
+            std::filesystem::absolute(dir.path() / "pkgs/arm_description/meshes/a.stl").lexically_normal());
+  // Beside the URDF: the package's root is the URDF directory's parent.
+  EXPECT_EQ(resolve_mesh_uri("package://robot_description/meshes/b.stl", {}, urdf_dir),
+            std::filesystem::absolute(dir.path() / "robot/meshes/b.stl").lexically_normal());
+  EXPECT_EQ(resolve_mesh_uri("../meshes/b.stl", {}, urdf_dir)->filename(), "b.stl");
+  EXPECT_FALSE(resolve_mesh_uri("package://nothing/here.stl", packages, urdf_dir).has_value());
+}
+
 TEST(RobotBadInput, KinematicLoopIsRefusedNotWalkedForever) {
   // A root link, and a loop of three joints hanging off nothing: urdfdom accepts it.
   const char* loop = R"(<robot name="loop">

@@ -862,8 +862,9 @@ TEST(ServerApi, ModelEqualsReplayOfTheEventLogAfterEveryEvent) {
   EXPECT_EQ(server.store().models(id).size(), server.store().events(id).size() + 1);
 }
 
-/// Starts `coactive serve` on a free port; returns its pid and port.
-std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db) {
+/// Starts `coactive serve` on a free port (with `scene` for its default session when given);
+/// returns its pid and port.
+std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db, const std::string& scene = "default") {
   int out[2];
   EXPECT_EQ(pipe(out), 0);
   const pid_t pid = fork();
@@ -872,7 +873,7 @@ std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db) {
     close(out[0]);
     close(out[1]);
     execl(COACTIVE_CLI_PATH, COACTIVE_CLI_PATH, "serve", "--port", "0", "--db", db.c_str(), "--candidates", "10",
-          "--synchronous", "normal", "--json", static_cast<char*>(nullptr));
+          "--synchronous", "normal", "--scene", scene.c_str(), "--json", static_cast<char*>(nullptr));
     _exit(127);
   }
   close(out[1]);
@@ -883,6 +884,33 @@ std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db) {
   const json started = json::parse(line, nullptr, false);
   EXPECT_FALSE(started.is_discarded()) << line;
   return {pid, started.is_discarded() ? 0 : started.value("port", 0)};
+}
+
+TEST(ServerCli, ServesASceneFileWhoseRobotSitsBesideIt) {
+  // A scene file naming its URDF by a relative path, in a folder of its own: serve reads it
+  // as run does, and the browser gets the robot's files from beside the URDF.
+  testing::TempDir dir;
+  nlohmann::json scene = scene_to_json(builtin_scene("baxter-checkout"));
+  scene["name"] = "my-checkout";
+  const std::string urdf(*embedded_resource("robots/baxter.urdf"));
+  dir.write("task/robot/baxter.urdf", urdf);
+  scene["robot"]["model"] = "robot/baxter.urdf";
+  dir.write("task/scene.json", scene.dump());
+  const auto [pid, port] = start_cli_server(dir.path() / "s.db", (dir.path() / "task" / "scene.json").string());
+  struct Stop {  // the server ends with the test, whatever fails
+    pid_t pid;
+    ~Stop() {
+      int status = 0;
+      kill(pid, SIGTERM);
+      waitpid(pid, &status, 0);
+    }
+  } stop{pid};
+  ASSERT_GT(port, 0);
+  httplib::Client client("127.0.0.1", port);
+  auto r = client.Get("/api/sessions/s1/tasks/0");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(json::parse(r->body)["scene"], "my-checkout");
 }
 
 TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {

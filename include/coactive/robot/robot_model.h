@@ -156,6 +156,18 @@ struct RobotPreset {
   std::vector<double> ready;  ///< default start configuration of the preset chain
 };
 /// The preset of `robot_name` for `arm`, if the robot is known.
+/// Where a mesh URI of a URDF may be, in the order searched: `package://PKG/REST` as
+/// DIR/PKG/REST then DIR/REST for every DIR of `package_paths`, then for the URDF's directory
+/// and its parent; `file://PATH` and plain paths as they are, relative ones against the URDF's
+/// directory. The robot loader and the server's mesh route both use it.
+std::vector<std::filesystem::path> mesh_uri_candidates(const std::string& uri,
+                                                       const std::vector<std::filesystem::path>& package_paths,
+                                                       const std::filesystem::path& urdf_directory);
+/// The first of mesh_uri_candidates that is a regular file (absolute, normalised), if any.
+std::optional<std::filesystem::path> resolve_mesh_uri(const std::string& uri,
+                                                      const std::vector<std::filesystem::path>& package_paths,
+                                                      const std::filesystem::path& urdf_directory);
+
 std::optional<RobotPreset> robot_preset(const std::string& robot_name, const std::string& arm);
 
 }  // namespace coactive
