@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <optional>
 #include <set>
+#include <sstream>
 
 #include "coactive/collision/collision_world.h"
 
@@ -104,7 +107,105 @@ double object_path_distance(const Trajectory& a, const Trajectory& b) {
   return sum / static_cast<double>(n);
 }
 
+namespace {
+
+/// A trajectory from a ROS 2 trajectory_msgs/JointTrajectory message: joints matched to the
+/// chain by name (any order), positions wrapped as the robot wraps them, time from
+/// time_from_start, frames by forward kinematics.
+Trajectory joint_trajectory_message(const JsonField& message, const CollisionWorld& world, const std::string& id) {
+  const RobotModel& robot = world.robot();
+  message.allow_only({"header", "joint_names", "points"});
+  const JsonField names_field = message.at("joint_names");
+  const std::vector<std::string> names = names_field.as_string_array();
+  const std::vector<std::string> chain = robot.joint_names();
+  std::vector<std::size_t> column(chain.size());
+  for (const std::string& name : names)
+    if (std::find(chain.begin(), chain.end(), name) == chain.end())
+      names_field.fail("names joint '" + name + "', which is not on the scene robot's chain");
+  for (std::size_t j = 0; j < chain.size(); ++j) {
+    const auto found = std::find(names.begin(), names.end(), chain[j]);
+    if (found == names.end()) names_field.fail("the chain's joint '" + chain[j] + "' is missing");
+    column[j] = static_cast<std::size_t>(found - names.begin());
+  }
+  if (names.size() != chain.size()) names_field.fail("a joint is named twice");
+  const JsonField points = message.at("points");
+  if (points.array_size() < 2) points.fail("a trajectory needs at least 2 points");
+  Trajectory trajectory;
+  trajectory.id = id;
+  trajectory.method = "joint-trajectory";
+  std::vector<Pose> frames;
+  for (std::size_t k = 0; k < points.array_size(); ++k) {
+    const JsonField p = points.at(k);
+    p.allow_only({"positions", "velocities", "accelerations", "effort", "time_from_start"});
+    const JsonField positions = p.at("positions");
+    const std::vector<double> values = positions.as_number_array();
+    if (values.size() != names.size()) positions.fail("expected " + std::to_string(names.size()) + " positions");
+    Waypoint w;
+    w.q.resize(static_cast<Eigen::Index>(chain.size()));
+    for (std::size_t j = 0; j < chain.size(); ++j) w.q[static_cast<Eigen::Index>(j)] = values[column[j]];
+    w.q = robot.wrap(w.q);
+    if (!robot.within_limits(w.q, 1e-9)) positions.fail("a joint value is outside its limits");
+    const JsonField time = p.at("time_from_start");
+    time.allow_only({"sec", "nanosec"});
+    const double sec = time.at("sec").as_number(), nanosec = time.at("nanosec").as_number();
+    if (sec != std::floor(sec) || nanosec != std::floor(nanosec) || nanosec < 0 || nanosec >= 1e9)
+      time.fail("expected whole sec and nanosec in [0, 1e9)");
+    w.t = sec + nanosec * 1e-9;
+    if (!trajectory.waypoints.empty() && w.t < trajectory.waypoints.back().t) time.fail("time stamps must not decrease");
+    set_frames(world, w, frames);
+    if (!trajectory.waypoints.empty()) {
+      trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
+      trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
+    }
+    trajectory.waypoints.push_back(std::move(w));
+  }
+  trajectory.duration = trajectory.waypoints.back().t - trajectory.waypoints.front().t;
+  return trajectory;
+}
+
+/// Trajectories in one of the ROS formats (docs/planning.md, *Candidates planned elsewhere*),
+/// or nothing when the document is a coactive trajectory set.
+std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& document, const CollisionWorld& world) {
+  const nlohmann::json& value = document.value();
+  std::vector<Trajectory> out;
+  auto id_of = [](std::size_t i) {
+    std::ostringstream text;
+    text << "jt" << std::setw(2) << std::setfill('0') << i;
+    return text.str();
+  };
+  if (value.is_array()) {  // JointTrajectory or RobotTrajectory messages
+    for (std::size_t i = 0; i < document.array_size(); ++i) {
+      const JsonField entry = document.at(i);
+      out.push_back(joint_trajectory_message(entry.has("joint_trajectory") && !entry.has("points") ? entry.at("joint_trajectory") : entry,
+                                             world, id_of(i)));
+    }
+    return out;
+  }
+  if (!value.is_object()) return std::nullopt;
+  if (value.contains("points")) return std::vector<Trajectory>{joint_trajectory_message(document, world, id_of(0))};
+  if (value.contains("joint_trajectory") && !value.contains("trajectories"))  // moveit_msgs/RobotTrajectory
+    return std::vector<Trajectory>{joint_trajectory_message(document.at("joint_trajectory"), world, id_of(0))};
+  if (value.value("format", "") == "coactive-joint-trajectories") {
+    if (const auto robot = document.find("robot"); robot && robot->as_string() != world.robot().name())
+      robot->fail("the trajectories were timed for robot '" + robot->as_string() + "', not for the scene's robot ('" +
+                  world.robot().name() + "')");
+    const JsonField list = document.at("trajectories");
+    std::set<std::string> ids;
+    for (std::size_t i = 0; i < list.array_size(); ++i) {
+      const JsonField entry = list.at(i);
+      const std::string id = entry.at("id").as_nonempty_string();
+      if (!ids.insert(id).second) entry.at("id").fail("the id '" + id + "' is used twice");
+      out.push_back(joint_trajectory_message(entry.at("joint_trajectory"), world, id));
+    }
+    return out;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world) {
+  if (auto ros = ros_trajectories(document, world)) return std::move(*ros);
   const RobotModel& robot = world.robot();
   // A set planned for another scene or robot would be featurised and ranked against the wrong
   // objects without any error: the names, when the set has them, must match.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <numbers>
 
 #include "coactive/collision/collision_world.h"
@@ -144,6 +145,51 @@ TEST(RosFormats, JointTrajectoryMessage) {
   const std::string yaml = joint_trajectory_to_yaml({"a", "b"}, timed, "base");
   EXPECT_NE(yaml.find("joint_names:\n- \"a\"\n- \"b\"\npoints:\n- positions: [0, 0]\n  velocities: [0, 0]"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("  time_from_start:\n    sec: 0\n    nanosec: 250000000\n"), std::string::npos) << yaml;
+}
+
+TEST(RosFormats, CandidatesPlannedElsewhereReadAsTrajectories) {
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions options;
+  options.count = 1;
+  options.seed = 2;
+  const Trajectory planned = sample_trajectories(world, start_configuration(scene, robot), options).trajectories.front();
+  const TimedTrajectory timed = time_parameterize(planned, robot);
+  nlohmann::json message = joint_trajectory_to_json(robot.joint_names(), timed);
+  const std::vector<Trajectory> read = trajectories_from_json(JsonField(message, "msg.json"), world);
+  ASSERT_EQ(read.size(), 1u);
+  EXPECT_EQ(read[0].id, "jt00");
+  EXPECT_EQ(read[0].method, "joint-trajectory");
+  ASSERT_EQ(read[0].waypoints.size(), timed.samples.size());
+  for (std::size_t k = 0; k < timed.samples.size(); ++k) {
+    EXPECT_LT((read[0].waypoints[k].q - robot.wrap(timed.samples[k].position)).norm(), 1e-12);
+    EXPECT_NEAR(read[0].waypoints[k].t, timed.samples[k].t, 1e-9);
+  }
+  // Frames by forward kinematics: the tool at the last point is the planned one's.
+  EXPECT_LT((read[0].waypoints.back().tool.translation() - planned.waypoints.back().tool.translation()).norm(), 1e-9);
+  // Joints in another order are matched by name; a RobotTrajectory and a list of them read alike.
+  nlohmann::json reordered = message;
+  std::reverse(reordered["joint_names"].begin(), reordered["joint_names"].end());
+  for (auto& p : reordered["points"]) std::reverse(p["positions"].begin(), p["positions"].end());
+  const nlohmann::json list = nlohmann::json::array({nlohmann::json{{"joint_trajectory", reordered}}, message});
+  const std::vector<Trajectory> both = trajectories_from_json(JsonField(list, "list.json"), world);
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_EQ(both[1].id, "jt01");
+  for (std::size_t k = 0; k < both[0].waypoints.size(); ++k) EXPECT_LT((both[0].waypoints[k].q - both[1].waypoints[k].q).norm(), 1e-12);
+  // Bad input names the field.
+  nlohmann::json bad = message;
+  bad["joint_names"][0] = "l_elbow_flex_joint";
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
+                              "bad\\.json: joint_names: names joint 'l_elbow_flex_joint', which is not on the scene robot's chain");
+  bad = message;
+  bad["points"][3]["time_from_start"]["nanosec"] = 2e9;
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
+                              "bad\\.json: points\\[3\\]\\.time_from_start: expected whole sec and nanosec");
+  bad = message;
+  bad["points"][2]["positions"].erase(0);
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
+                              "bad\\.json: points\\[2\\]\\.positions: expected 7 positions");
 }
 
 }  // namespace

@@ -73,7 +73,12 @@ double object_path_distance(const Trajectory& a, const Trajectory& b);
 /// Joint-space polyline length (rad) of a configuration sequence.
 double joint_path_length(const std::vector<Eigen::VectorXd>& path);
 
-/// Reads the trajectories of a trajectory-set document (docs/planning.md). Of each trajectory
+/// Reads the trajectories of a trajectory-set document (docs/planning.md), or of candidates
+/// planned elsewhere in a ROS format: a trajectory_msgs/JointTrajectory message, a
+/// moveit_msgs/RobotTrajectory (its joint_trajectory), a list of either (ids jt00, jt01, ...), or
+/// the coactive-joint-trajectories document `sample --format joint-trajectory` writes. A
+/// message's joints are matched to the chain by name in any order; its positions are wrapped as
+/// the robot wraps configurations and its times come from time_from_start. Of each trajectory
 /// only `id`, the waypoints' `t` and `q` are read; every frame is recomputed from q by forward
 /// kinematics, so sets written by other planners need no frames. The set's `scene` and `robot`
 /// names are optional and, when present, must be strings naming the world's scene and robot.
