@@ -109,6 +109,15 @@ double object_path_distance(const Trajectory& a, const Trajectory& b) {
 
 namespace {
 
+/// Appends a read waypoint, adding to the trajectory's joint and object path lengths.
+void append_waypoint(Trajectory& trajectory, Waypoint w) {
+  if (!trajectory.waypoints.empty()) {
+    trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
+    trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
+  }
+  trajectory.waypoints.push_back(std::move(w));
+}
+
 /// A trajectory from a ROS 2 trajectory_msgs/JointTrajectory message: joints matched to the
 /// chain by name (any order), positions wrapped as the robot wraps them, time from
 /// time_from_start, frames by forward kinematics.
@@ -153,11 +162,7 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
     w.t = sec + nanosec * 1e-9;
     if (!trajectory.waypoints.empty() && w.t < trajectory.waypoints.back().t) time.fail("time stamps must not decrease");
     set_frames(world, w, frames);
-    if (!trajectory.waypoints.empty()) {
-      trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
-      trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
-    }
-    trajectory.waypoints.push_back(std::move(w));
+    append_waypoint(trajectory, std::move(w));
   }
   trajectory.duration = trajectory.waypoints.back().t - trajectory.waypoints.front().t;
   return trajectory;
@@ -250,11 +255,7 @@ std::vector<Trajectory> trajectories_from_json(const JsonField& document, const 
       w.q = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
       if (!robot.within_limits(w.q, 1e-9)) q.fail("a joint value is outside its limits");
       set_frames(world, w, frames);
-      if (!trajectory.waypoints.empty()) {
-        trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
-        trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
-      }
-      trajectory.waypoints.push_back(std::move(w));
+      append_waypoint(trajectory, std::move(w));
     }
     trajectory.duration = trajectory.waypoints.back().t - trajectory.waypoints.front().t;
     out.push_back(std::move(trajectory));
