@@ -136,7 +136,10 @@ nlohmann::json robot_json(const RobotModel& robot) {
 }
 
 void print_robot(const RobotModel& robot) {
-  std::cout << "robot      " << robot.name() << " (" << robot.source() << "), " << robot.arm() << " arm\n"
+  // Which arm is said only of the robots with a preset per arm (PR2, Baxter); another robot's
+  // chain is the one its scene or --chain names.
+  const std::string arm = robot_preset(robot.name(), robot.arm()) ? ", " + robot.arm() + " arm" : std::string(", chain as given");
+  std::cout << "robot      " << robot.name() << " (" << robot.source() << ")" << arm << "\n"
             << "chain      " << robot.frames().front().link << " -> " << robot.frames().back().link << ", "
             << robot.dof() << " joints; tool frame " << robot.frames()[robot.tool_frame()].link << "\n"
             << "landmarks  shoulder " << robot.frames()[robot.shoulder_frame()].link << ", elbow "
@@ -731,10 +734,20 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
 namespace coactive::cli {
 
 int run_features(const FeaturesCommandOptions& options, const CommonOptions& common) {
+  const nlohmann::json set = read_json_file(options.trajectories_file);
   SceneCommandOptions scene_options;
   scene_options.scene_file = options.scene_file;
+  if (scene_options.scene_file.empty()) {
+    // Without --scene: the built-in scene the set names (by its scene name).
+    const std::string named = set.is_object() && set.contains("scene") && set["scene"].is_string() ? set["scene"].get<std::string>() : "";
+    for (const std::string& builtin : builtin_scene_names())
+      if (!named.empty() && builtin_scene(builtin).name == named) scene_options.scene_file = builtin;
+    if (scene_options.scene_file.empty())
+      throw InputError(options.trajectories_file, "scene",
+                       named.empty() ? "the set names no scene: give --scene"
+                                     : "the set names scene '" + named + "', which is not a built-in one: give --scene FILE");
+  }
   const LoadedTask task(load_scene(scene_options), common);
-  const nlohmann::json set = read_json_file(options.trajectories_file);
   const std::vector<Trajectory> trajectories =
       trajectories_from_json(JsonField(set, options.trajectories_file), task.world);
   if (trajectories.empty()) throw InputError(options.trajectories_file, "trajectories", "the candidate set is empty");

@@ -523,8 +523,8 @@ int main(int argc, char** argv) {
       if (*rank) return cli::run_rank(rank_options, common);
       if (*explain) return cli::run_explain(explain_options, common);
       if (*features) {
-        if (features_options.scene_file.empty() || features_options.trajectories_file.empty())
-          throw InputError("", "--scene/--trajectories", "features needs both a scene and a trajectory set");
+        if (features_options.trajectories_file.empty())
+          throw InputError("", "--trajectories", "features needs a trajectory set (and its scene, unless the set names a built-in one)");
         return cli::run_features(features_options, common);
       }
       if (*suite_list) return cli::run_suite_list(suite_list_options, common);

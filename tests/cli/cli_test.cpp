@@ -173,6 +173,24 @@ TEST(Cli, RobotInfoJson) {
   EXPECT_DOUBLE_EQ(doc["joints"][3]["lower"].get<double>(), -0.05);
 }
 
+TEST(Cli, RobotInfoNamesAnArmOnlyForTwoArmedPresets) {
+  testing::TempDir dir;
+  const auto urdf = dir.write("arm.urdf", R"(<robot name="one_arm">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tool"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="fixed"><parent link="l2"/><child link="tool"/><origin xyz="0.3 0 0"/></joint>
+</robot>)");
+  const CliRun one = run("robot info --robot " + urdf.string() + " --chain base:tool");
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(one.out.rfind("robot      one_arm (" + urdf.string() + "), chain as given\n", 0), 0u) << one.out;
+  const CliRun pr2 = run("robot info --robot pr2 --arm left");
+  ASSERT_EQ(pr2.code, 0) << pr2.err;
+  EXPECT_EQ(pr2.out.rfind("robot      pr2 (<built-in pr2>), left arm\n", 0), 0u) << pr2.out;
+}
+
 TEST(Cli, MainJobOnTheDefaultScene) {
   const CliRun r = run("--json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -407,6 +425,18 @@ TEST(CliFeatures, FeaturesOfASampledSet) {
   ASSERT_EQ(doc["features"].size(), 4u);
   EXPECT_EQ(doc["features"]["c00"].size(), 271u);
   EXPECT_FALSE(doc.contains("scaling"));
+  // Without --scene, the built-in scene the set names; the same numbers.
+  const CliRun named = run("features --raw --trajectories " + set.string());
+  ASSERT_EQ(named.code, 0) << named.err;
+  EXPECT_EQ(nlohmann::json::parse(named.out)["features"], doc["features"]);
+  auto elsewhere = nlohmann::json::parse(testing::read_text(set));
+  elsewhere["scene"] = "my-own-kitchen";
+  const auto elsewhere_file = dir.write("elsewhere.json", elsewhere.dump());
+  const CliRun not_builtin = run("features --trajectories " + elsewhere_file.string());
+  EXPECT_EQ(not_builtin.code, 2);
+  EXPECT_NE(not_builtin.err.find("scene: the set names scene 'my-own-kitchen', which is not a built-in one: give --scene FILE"),
+            std::string::npos)
+      << not_builtin.err;
   const CliRun scaled = run("features --scene default --trajectories " + set.string());
   ASSERT_EQ(scaled.code, 0) << scaled.err;
   const auto s = nlohmann::json::parse(scaled.out);
