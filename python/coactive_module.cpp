@@ -113,20 +113,9 @@ std::unique_ptr<UserModel> named_user(const std::string& name, const Dataset& da
   return std::make_unique<ExpertUser>(name, builtin_user(name, "user"));
 }
 
-}  // namespace
+// The bindings, one function per area of the library.
 
-PYBIND11_MODULE(coactive, m) {
-  m.doc() = "coactive: learning preferences for manipulation from coactive feedback";
-  m.attr("__version__") = "0.1.0";
-  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const InputError& e) {
-      input_error(e.what());
-    }
-  });
-
+void bind_scenes_and_trajectories(py::module_& m) {
   // Scenes.
   py::class_<Scene>(m, "Scene", "A task context: robot, objects, the held object and its goal")
       .def_readonly("name", &Scene::name)
@@ -190,9 +179,12 @@ PYBIND11_MODULE(coactive, m) {
                              "The held object's positions (m, world frame), one row per waypoint")
       .def("to_json", [](const Trajectory& t) { return to_python(trajectory_to_json(t)); })
       .def("__repr__", [](const Trajectory& t) { return "<coactive.Trajectory '" + t.id + "'>"; });
+}
 
+py::class_<World> bind_world(py::module_& m) {
   // The world: scene, robot, collision.
-  py::class_<World>(m, "World", "A scene with its robot (from its URDF) and collision world")
+  py::class_<World> world(m, "World", "A scene with its robot (from its URDF) and collision world");
+  world
       .def(py::init<const Scene&, const std::vector<std::filesystem::path>&>(), py::arg("scene"),
            py::arg("package_paths") = std::vector<std::filesystem::path>{})
       .def_property_readonly("scene", [](const World& w) { return w.world->scene(); })
@@ -228,7 +220,13 @@ PYBIND11_MODULE(coactive, m) {
              out["goal_arm_clearance"] = check.goal_arm_clearance;
              return out;
            },
-           "Whether the task can be done: the start's clearance, the goal's IK")
+           "Whether the task can be done: the start's clearance, the goal's IK");
+  return world;
+}
+
+/// What runs in a world: sampling, features, timing, trajectory sets, the simulated expert.
+void bind_world_planning(py::class_<World>& world) {
+  world
       .def("sample",
            [](const World& w, std::size_t count, std::uint64_t seed, std::size_t waypoints, std::size_t threads,
               const std::string& planner, double time_budget) {
@@ -327,6 +325,9 @@ PYBIND11_MODULE(coactive, m) {
            py::arg("trajectories"), py::arg("user") = "expert",
            "A simulated user's noiseless utilities (1..5) of a candidate set (docs/expert.md)");
 
+}
+
+void bind_learning(py::module_& m) {
   // Feature scaling.
   py::class_<FeatureScaling>(m, "FeatureScaling", "Per-dimension standardisation of features, saved with every model")
       .def_static("fit", &FeatureScaling::fit, py::arg("features"), py::arg("names"))
@@ -416,6 +417,9 @@ PYBIND11_MODULE(coactive, m) {
         },
         py::arg("model"), py::arg("feature_names"), "(learner, scaling) from a model document");
 
+}
+
+void bind_ranking_datasets_and_evaluation(py::module_& m) {
   // Ranking and metrics.
   m.def("rank_by_score", &rank_by_score, py::arg("scores"), py::arg("tie_seed") = 0,
         "Indices by decreasing score, ties broken by a seeded rule");
@@ -491,4 +495,25 @@ PYBIND11_MODULE(coactive, m) {
         py::arg("feedback") = "click-one-to-replace-top", py::arg("iterations") = 20, py::arg("seed") = 1, py::arg("seeds") = 1,
         py::arg("shuffle_labels") = false, py::arg("features") = "paper", py::arg("user") = "", py::arg("threads") = 0,
         "The coactive-loop evaluation (docs/protocol.md), as `coactive eval`: nDCG curves, t = 0, chance level");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(coactive, m) {
+  m.doc() = "coactive: learning preferences for manipulation from coactive feedback";
+  m.attr("__version__") = "0.1.0";
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      input_error(e.what());
+    }
+  });
+
+  bind_scenes_and_trajectories(m);
+  py::class_<World> world = bind_world(m);
+  bind_world_planning(world);
+  bind_learning(m);
+  bind_ranking_datasets_and_evaluation(m);
 }

@@ -22,6 +22,7 @@ coactive_embed(coactive_core
 add_library(coactive_robot
   robot/ik.cpp
   robot/kinematics.cpp
+  robot/mesh_uris.cpp
   robot/robot_model.cpp
   robot/urdf_messages.cpp)
 add_library(coactive::robot ALIAS coactive_robot)

@@ -4,9 +4,12 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "coactive/planning/time_parameterization.h"
-#include <vector>
+#include "coactive/planning/trajectory.h"
 
 namespace coactive::cli {
 
@@ -55,6 +58,11 @@ struct SampleCommandOptions {
   std::string format = "coactive";
   TimeParameterizationOptions timing;
 };
+
+/// The candidates of `sample --format joint-trajectory|joint-trajectory-yaml` timed within the
+/// joint limits (joint_trajectories.cpp), to options.out or stdout.
+void write_joint_trajectories(const SampleCommandOptions& options, const CollisionWorld& world,
+                              const std::vector<Trajectory>& trajectories, const nlohmann::json& info);
 
 struct BenchSampleOptions {
   std::vector<std::string> scenes = {"default", "baxter-checkout"};
