@@ -2,6 +2,7 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(tinyxml2 REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(assimp REQUIRED)

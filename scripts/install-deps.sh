@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev nlohmann-json3-dev
-  liburdfdom-dev liborocos-kdl-dev
+  liburdfdom-dev libtinyxml2-dev liborocos-kdl-dev
   libfcl-dev libccd-dev libassimp-dev
   libompl-dev libdlib-dev libtbb-dev libsqlite3-dev
   libcli11-dev libcpp-httplib-dev libkissfft-dev

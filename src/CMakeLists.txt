@@ -5,6 +5,7 @@ add_library(coactive_core
   core/error.cpp
   core/files.cpp
   core/json_input.cpp
+  core/moveit_scene.cpp
   core/pose.cpp
   core/resources.cpp
   core/scene.cpp
@@ -16,17 +17,22 @@ target_link_libraries(coactive_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann
 coactive_embed(coactive_core
   ${PROJECT_SOURCE_DIR}/robots/pr2.urdf
   ${PROJECT_SOURCE_DIR}/robots/baxter.urdf
+  ${PROJECT_SOURCE_DIR}/robots/panda.urdf
+  ${PROJECT_SOURCE_DIR}/robots/panda.srdf
   ${PROJECT_SOURCE_DIR}/scenes/default.json
-  ${PROJECT_SOURCE_DIR}/scenes/baxter-checkout.json)
+  ${PROJECT_SOURCE_DIR}/scenes/baxter-checkout.json
+  ${PROJECT_SOURCE_DIR}/scenes/panda-kitchen.json)
 
 add_library(coactive_robot
   robot/ik.cpp
   robot/kinematics.cpp
   robot/mesh_uris.cpp
   robot/robot_model.cpp
+  robot/srdf.cpp
+  robot/srdf_groups.cpp
   robot/urdf_messages.cpp)
 add_library(coactive::robot ALIAS coactive_robot)
-target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model $<BUILD_INTERFACE:coactive_warnings>)
+target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_collision
   collision/collision_world.cpp

@@ -61,7 +61,8 @@ std::optional<ChainSpec> parse_chain(const std::string& text) {
 }
 
 RobotModel load_selected(const RobotSelection& selection, const CommonOptions& common) {
-  return RobotModel::load(selection.robot, selection.arm, parse_chain(selection.chain), common.package_paths);
+  return RobotModel::load(selection.robot, selection.arm, parse_chain(selection.chain), common.package_paths,
+                          selection.srdf, selection.group);
 }
 
 /// Finite numbers as numbers; infinity (no such surface) as null.
@@ -116,6 +117,10 @@ nlohmann::json robot_json(const RobotModel& robot) {
   }
   nlohmann::json links = nlohmann::json::array();
   for (const ChainFrame& frame : robot.frames()) links.push_back(frame.link);
+  nlohmann::json states = nlohmann::json::object();
+  for (const auto& [name, q] : robot.named_states()) states[name] = to_std(q);
+  nlohmann::json allowed = nlohmann::json::array();
+  for (const auto& [a, b] : robot.allowed_collisions()) allowed.push_back({a, b});
   nlohmann::json collisions = nlohmann::json::array();
   for (const LinkCollision& c : robot.collisions())
     collisions.push_back({{"label", c.label}, {"shape", shape_type_name(c.shape)}, {"moving", c.frame >= 0}});
@@ -132,18 +137,30 @@ nlohmann::json robot_json(const RobotModel& robot) {
             {"wrist", robot.frames()[robot.wrist_frame()].link}}},
           {"locked_joints", robot.locked_joints()},
           {"default_start", to_std(robot.default_start())},
+          {"srdf", robot.srdf_source().empty() ? nlohmann::json() : nlohmann::json(robot.srdf_source())},
+          {"group", robot.group().empty() ? nlohmann::json() : nlohmann::json(robot.group())},
+          {"named_states", states},
+          {"allowed_collisions", allowed},
           {"collision_elements", collisions}};
 }
 
 void print_robot(const RobotModel& robot) {
   // Which arm is said only of the robots with a preset per arm (PR2, Baxter); another robot's
   // chain is the one its scene or --chain names.
-  const std::string arm = robot_preset(robot.name(), robot.arm()) ? ", " + robot.arm() + " arm" : std::string(", chain as given");
+  const std::string arm = !robot.group().empty()                     ? ", SRDF group " + robot.group()
+                          : robot_preset(robot.name(), robot.arm()) ? ", " + robot.arm() + " arm"
+                                                                    : std::string(", chain as given");
   std::cout << "robot      " << robot.name() << " (" << robot.source() << ")" << arm << "\n"
             << "chain      " << robot.frames().front().link << " -> " << robot.frames().back().link << ", "
             << robot.dof() << " joints; tool frame " << robot.frames()[robot.tool_frame()].link << "\n"
             << "landmarks  shoulder " << robot.frames()[robot.shoulder_frame()].link << ", elbow "
             << robot.frames()[robot.elbow_frame()].link << ", wrist " << robot.frames()[robot.wrist_frame()].link << "\n";
+  if (!robot.srdf_source().empty()) {
+    std::string states;
+    for (const auto& [name, q] : robot.named_states()) states += (states.empty() ? "" : ", ") + name;
+    std::cout << "srdf       " << robot.srdf_source() << ": " << robot.allowed_collisions().size()
+              << " disabled link pairs; start states " << (states.empty() ? "none" : states) << "\n";
+  }
 }
 
 nlohmann::json task_json(const Scene& scene, const RobotModel& robot, const TaskCheck& check) {
@@ -413,7 +430,7 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
     const Eigen::VectorXd start = start_configuration(scene, robot);
     auto workspace = world.make_workspace();
     if (const auto contacts = world.contacts(start, workspace); !contacts.empty()) {
-      std::cerr << "error: " << scene.source << ": " << (scene.robot.start ? "robot.start" : "robot.start (default)")
+      std::cerr << "error: " << scene.source << ": " << (scene.robot.start || !scene.robot.start_state.empty() ? "robot.start" : "robot.start (default)")
                 << ": cannot plan from a start configuration in collision: " << contacts.front().first << " with "
                 << contacts.front().second << "\n";
       return static_cast<int>(ExitCode::kInfeasible);

@@ -23,6 +23,8 @@ struct RobotSelection {
   std::string robot = "pr2";
   std::string arm = "right";
   std::string chain;  ///< "BASE:TIP" or empty
+  std::string srdf;   ///< SRDF file or empty
+  std::string group;  ///< SRDF planning group or empty
 };
 
 struct SceneCommandOptions {

@@ -53,12 +53,14 @@ const CLI::Validator kSeed(
     "SEED");
 
 void add_robot_options(CLI::App& command, coactive::cli::RobotSelection& selection) {
-  command.add_option("--robot", selection.robot, "Robot: pr2, baxter (built-in models) or the path of a URDF file")
+  command.add_option("--robot", selection.robot, "Robot: pr2, baxter, panda (built-in models) or the path of a URDF file")
       ->capture_default_str();
   command.add_option("--arm", selection.arm, "Arm whose chain is used: right or left")
       ->check(CLI::IsMember({"right", "left"}))
       ->capture_default_str();
   command.add_option("--chain", selection.chain, "Arm chain as BASE:TIP link names (default: the robot's preset)");
+  command.add_option("--srdf", selection.srdf, "The robot's SRDF (MoveIt semantic description): group, allowed pairs, states");
+  command.add_option("--group", selection.group, "SRDF planning group used as the arm chain (default: its only arm group)");
 }
 
 }  // namespace

@@ -564,6 +564,10 @@ CollisionWorld::CollisionWorld(const Scene& scene, const RobotModel& robot, cons
     allowed.insert({a, b});
     allowed.insert({b, a});
   }
+  for (const auto& [a, b] : robot_.allowed_collisions()) {  // the SRDF's disabled pairs
+    allowed.insert({a, b});
+    allowed.insert({b, a});
+  }
 
   const int tool_group = robot_.frames().back().group;
   for (int i = 0; i < static_cast<int>(d.moving.size()); ++i) {

@@ -20,6 +20,16 @@ std::string describe(const std::vector<Contact>& contacts) {
 
 Eigen::VectorXd start_configuration(const Scene& scene, const RobotModel& robot) {
   if (scene.robot.start) return robot.checked_configuration(*scene.robot.start, scene.source, "robot.start");
+  if (!scene.robot.start_state.empty()) {
+    if (const auto q = robot.named_state(scene.robot.start_state)) return *q;
+    std::string names;
+    for (const auto& [name, unused] : robot.named_states()) names += (names.empty() ? "" : ", ") + name;
+    throw InputError(scene.source, "robot.start",
+                     robot.srdf_source().empty()
+                         ? "'" + scene.robot.start_state + "' names an SRDF group state, but the robot has no SRDF"
+                         : "no group state '" + scene.robot.start_state + "' of " + robot.srdf_source() +
+                               " covers the chain's joints (states that do: " + (names.empty() ? "none" : names) + ")");
+  }
   return robot.default_start();
 }
 
@@ -30,7 +40,7 @@ Eigen::VectorXd validate_task(const CollisionWorld& world) {
   const Eigen::VectorXd start = start_configuration(scene, world.robot());
   CollisionWorkspace workspace = world.make_workspace();
   if (const auto contacts = world.contacts(start, workspace); !contacts.empty())
-    throw InputError(scene.source, scene.robot.start ? "robot.start" : "robot.start (default)",
+    throw InputError(scene.source, scene.robot.start || !scene.robot.start_state.empty() ? "robot.start" : "robot.start (default)",
                      "the start configuration is in collision: " + describe(contacts));
   if (const auto contacts = world.held_object_contacts(scene.manipulated.goal, workspace); !contacts.empty())
     throw InputError(scene.source, "manipulated.goal",

@@ -1,10 +1,12 @@
 #include "coactive/core/scene.h"
 
+#include <map>
 #include <set>
 #include <system_error>
 
 #include "coactive/core/error.h"
 #include "coactive/core/files.h"
+#include "coactive/core/moveit_scene.h"
 #include "coactive/core/resources.h"
 
 namespace coactive {
@@ -37,17 +39,30 @@ std::string read_name(const JsonField& field) {
 }
 
 RobotSpec read_robot(const JsonField& field, const std::filesystem::path& directory) {
-  field.allow_only({"model", "arm", "chain", "base_pose", "start", "locked_joints", "landmarks",
+  field.allow_only({"model", "srdf", "group", "arm", "chain", "base_pose", "start", "locked_joints", "landmarks",
                     "allowed_collisions"});
   RobotSpec robot;
   const JsonField model = field.at("model");
   robot.model = model.as_nonempty_string();
-  if (robot.model != "pr2" && robot.model != "baxter") {
+  if (!is_builtin_robot(robot.model)) {
     std::filesystem::path path(robot.model);
     if (path.is_relative()) path = directory / path;
     if (const std::string problem = file_problem(path); !problem.empty())
-      model.fail("expected \"pr2\", \"baxter\" or the path of a URDF file; '" + path.string() + "' " + problem);
+      model.fail("expected \"pr2\", \"baxter\", \"panda\" or the path of a URDF file; '" + path.string() + "' " + problem);
     robot.urdf_path = std::filesystem::absolute(path).lexically_normal().string();
+  }
+  if (const auto srdf = field.find("srdf")) {
+    std::filesystem::path path(srdf->as_nonempty_string());
+    if (path.is_relative()) path = directory / path;
+    if (const std::string problem = file_problem(path); !problem.empty())
+      srdf->fail("expected the path of an SRDF file; '" + path.string() + "' " + problem);
+    robot.srdf_path = std::filesystem::absolute(path).lexically_normal().string();
+  }
+  if (const auto group = field.find("group")) {
+    robot.group = group->as_nonempty_string();
+    if (field.find("chain")) group->fail("give either a chain or an SRDF group, not both");
+    if (robot.srdf_path.empty() && robot.model != "panda")
+      group->fail("a planning group needs the robot's SRDF: name it in robot.srdf");
   }
   if (const auto arm = field.find("arm")) {
     robot.arm = arm->as_string();
@@ -65,7 +80,12 @@ RobotSpec read_robot(const JsonField& field, const std::filesystem::path& direct
     if (const auto f = landmarks->find("wrist")) robot.landmarks.wrist = f->as_nonempty_string();
   }
   if (const auto base_pose = field.find("base_pose")) robot.base_pose = pose_from_json(*base_pose);
-  if (const auto start = field.find("start")) robot.start = start->as_number_array();
+  if (const auto start = field.find("start")) {
+    if (start->value().is_string())
+      robot.start_state = start->as_nonempty_string();
+    else
+      robot.start = start->as_number_array();
+  }
   if (const auto locked = field.find("locked_joints")) {
     if (!locked->value().is_object()) locked->fail("expected an object {\"joint\": value}");
     for (const auto& [joint, unused] : locked->value().items())
@@ -82,7 +102,61 @@ RobotSpec read_robot(const JsonField& field, const std::filesystem::path& direct
   return robot;
 }
 
+/// The objects of a MoveIt `.scene` file (docs/scene-format.md), with the attributes and
+/// surfaces the scene gives them by id, placed by the robot's base pose (the `.scene` frame is
+/// the robot's planning frame, its URDF root).
+void read_moveit_objects(const JsonField& field, const std::filesystem::path& directory, Scene& scene,
+                         std::set<std::string>& names) {
+  field.allow_only({"file", "attributes", "surfaces"});
+  const JsonField file = field.at("file");
+  std::filesystem::path path(file.as_nonempty_string());
+  if (path.is_relative()) path = directory / path;
+  if (const std::string problem = file_problem(path); !problem.empty())
+    file.fail("expected the path of a MoveIt .scene file; '" + path.string() + "' " + problem);
+  const MoveItScene moveit = parse_moveit_scene(read_text_file(path, "", "a MoveIt .scene file"), path.string());
+  // An id names every shape of its object; "<id>/<k>" one shape of an object of several.
+  auto matches = [](const MoveItSceneShape& shape, const std::string& key) {
+    return shape.name == key || shape.name.rfind(key + "/", 0) == 0;
+  };
+  auto check_key = [&](const JsonField& at, const std::string& key) {
+    for (const MoveItSceneShape& shape : moveit.shapes)
+      if (matches(shape, key)) return;
+    at.fail("no object of " + path.string() + " has the id '" + key + "'");
+  };
+  std::map<std::string, AttributeMask> attributes;
+  if (const auto given = field.find("attributes")) {
+    if (!given->value().is_object()) given->fail("expected an object {\"<object id>\": [attributes]}");
+    for (const auto& [key, unused] : given->value().items()) {
+      check_key(given->at(key), key);
+      attributes[key] = read_attributes(given->at(key), scene.vocabulary);
+    }
+  }
+  std::set<std::string> surfaces;
+  if (const auto given = field.find("surfaces")) {
+    const auto list = given->as_string_array();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      check_key(given->at(i), list[i]);
+      surfaces.insert(list[i]);
+    }
+  }
+  for (const MoveItSceneShape& shape : moveit.shapes) {
+    SceneObject object;
+    object.name = shape.name;
+    if (object.name.empty()) file.fail(path.string() + " has an object without an id");
+    if (!names.insert(object.name).second)
+      file.fail("the object '" + object.name + "' of " + path.string() + " has the name of another object");
+    object.shape = shape.shape;
+    object.pose = scene.robot.base_pose * shape.pose;
+    for (const auto& [key, mask] : attributes)
+      if (matches(shape, key)) object.attributes |= mask;
+    for (const std::string& key : surfaces) object.surface = object.surface || matches(shape, key);
+    scene.objects.push_back(std::move(object));
+  }
+}
+
 }  // namespace
+
+bool is_builtin_robot(const std::string& model) { return model == "pr2" || model == "baxter" || model == "panda"; }
 
 std::optional<std::size_t> Scene::find_object(const std::string& object_name) const {
   for (std::size_t i = 0; i < objects.size(); ++i)
@@ -93,7 +167,7 @@ std::optional<std::size_t> Scene::find_object(const std::string& object_name) co
 Scene parse_scene(const nlohmann::json& document, const std::string& source,
                   const std::filesystem::path& directory, const SceneReadOptions& options) {
   const JsonField root(document, source);
-  root.allow_only({"name", "description", "robot", "objects", "manipulated", "table",
+  root.allow_only({"name", "description", "robot", "objects", "moveit_scene", "manipulated", "table",
                    "attribute_vocabulary", "meta"});
   Scene scene;
   scene.source = source;
@@ -141,12 +215,14 @@ Scene parse_scene(const nlohmann::json& document, const std::string& source,
     scene.objects.push_back(std::move(object));
   }
 
+  const std::size_t json_objects = scene.objects.size();
+  if (const auto moveit = root.find("moveit_scene")) read_moveit_objects(*moveit, directory, scene, names);
+
   if (const auto table = root.find("table")) {
     const std::string table_name = table->as_nonempty_string();
     const auto index = scene.find_object(table_name);
     if (!index) table->fail("no object is named '" + table_name + "'");
-    const JsonField entry = objects.at(*index);
-    if (entry.has("surface") && !scene.objects[*index].surface)
+    if (*index < json_objects && objects.at(*index).has("surface") && !scene.objects[*index].surface)
       table->fail("the table '" + table_name + "' is marked \"surface\": false");
     scene.objects[*index].surface = true;
     scene.table = table_name;
@@ -191,6 +267,9 @@ nlohmann::json scene_to_json(const Scene& scene) {
   nlohmann::json robot = {{"model", scene.robot.urdf_path.empty() ? scene.robot.model : scene.robot.urdf_path},
                           {"arm", scene.robot.arm},
                           {"base_pose", pose_to_json(scene.robot.base_pose)}};
+  if (!scene.robot.srdf_path.empty()) robot["srdf"] = scene.robot.srdf_path;
+  if (!scene.robot.group.empty()) robot["group"] = scene.robot.group;
+  if (!scene.robot.start_state.empty()) robot["start"] = scene.robot.start_state;
   if (scene.robot.chain) robot["chain"] = {{"base", scene.robot.chain->base}, {"tip", scene.robot.chain->tip}};
   if (scene.robot.start) robot["start"] = *scene.robot.start;
   if (!scene.robot.locked_joints.empty()) robot["locked_joints"] = scene.robot.locked_joints;

@@ -14,6 +14,7 @@
 #include "coactive/core/error.h"
 #include "coactive/core/files.h"
 #include "coactive/core/resources.h"
+#include "srdf_groups.h"
 #include "urdf_messages.h"
 
 namespace coactive {
@@ -253,9 +254,20 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
   model.base_pose_ = options.base_pose;
 
   const auto preset = robot_preset(model.name_, options.arm);
+  const std::string group_field = options.group_field.empty() ? spec_field(options, "group") : options.group_field;
+  if (!options.group.empty() && !options.srdf)
+    throw InputError(options.spec_source, group_field, "a planning group needs the robot's SRDF");
+  if (options.srdf) {
+    model.srdf_source_ = options.srdf->source;
+    model.allowed_ = detail::srdf_disabled_pairs(*options.srdf, *urdf, options.source);
+  }
   ChainSpec chain;
   if (options.chain) {
+    if (!options.group.empty())
+      throw InputError(options.spec_source, group_field, "give either a chain or an SRDF group, not both");
     chain = *options.chain;
+  } else if (options.srdf) {
+    chain = detail::srdf_group_chain(*options.srdf, *urdf, options.group, options.spec_source, group_field, model.group_);
   } else if (preset) {
     chain = preset->chain;
   } else {
@@ -423,6 +435,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
   model.shoulder_ = landmark(options.landmarks.shoulder, n >= 2 ? 1 : 0, "shoulder");
   model.elbow_ = landmark(options.landmarks.elbow, (n - 1) / 2, "elbow");
   model.wrist_ = landmark(options.landmarks.wrist, n >= 2 ? n - 2 : 0, "wrist");
+  if (options.srdf) model.named_states_ = detail::srdf_named_states(*options.srdf, model);
   model.default_start_ = model.middle_configuration();
   const bool preset_chain =
       preset && (!options.chain || (options.chain->base == preset->chain.base && options.chain->tip == preset->chain.tip));
@@ -433,7 +446,8 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
 }
 
 RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_source,
-                            const std::vector<std::filesystem::path>& package_paths, const std::string& chain_field) {
+                            const std::vector<std::filesystem::path>& package_paths, const std::string& chain_field,
+                            const std::string& group_field) {
   RobotLoadOptions options;
   options.arm = spec.arm;
   options.chain = spec.chain;
@@ -444,13 +458,18 @@ RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_sour
   options.spec_source = scene_source;
   options.spec_field = "robot";
   options.chain_field = chain_field;
+  options.group = spec.group;
+  options.group_field = group_field;
   std::string xml;
   if (spec.urdf_path.empty()) {
     const auto text = embedded_resource("robots/" + spec.model + ".urdf");
     if (!text)
-      throw InputError(scene_source, "robot.model", "unknown built-in robot '" + spec.model + "' (expected pr2 or baxter)");
+      throw InputError(scene_source, "robot.model",
+                       "unknown built-in robot '" + spec.model + "' (expected pr2, baxter or panda)");
     xml = std::string(*text);
     options.source = "<built-in " + spec.model + ">";
+    if (const auto srdf = embedded_resource("robots/" + spec.model + ".srdf"); srdf && spec.srdf_path.empty())
+      options.srdf = parse_srdf(std::string(*srdf), "<built-in " + spec.model + " srdf>");
   } else {
     std::ifstream in(spec.urdf_path, std::ios::binary);
     if (!in) throw InputError(spec.urdf_path, "", "cannot open URDF file for reading");
@@ -460,21 +479,35 @@ RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_sour
     options.source = spec.urdf_path;
     options.urdf_directory = std::filesystem::path(spec.urdf_path).parent_path();
   }
+  if (!spec.srdf_path.empty()) options.srdf = read_srdf_file(spec.srdf_path);
   return from_urdf(xml, options);
 }
 
 RobotModel RobotModel::load(const std::string& model, const std::string& arm, const std::optional<ChainSpec>& chain,
-                            const std::vector<std::filesystem::path>& package_paths) {
+                            const std::vector<std::filesystem::path>& package_paths, const std::string& srdf,
+                            const std::string& group) {
   RobotSpec spec;
   spec.model = model;
   spec.arm = arm;
   spec.chain = chain;
-  if (model != "pr2" && model != "baxter") {
+  spec.group = group;
+  if (!is_builtin_robot(model)) {
     if (const std::string problem = file_problem(model); !problem.empty())
-      throw InputError("", "--robot", "expected pr2, baxter or the path of a URDF file; '" + model + "' " + problem);
+      throw InputError("", "--robot", "expected pr2, baxter, panda or the path of a URDF file; '" + model + "' " + problem);
     spec.urdf_path = std::filesystem::absolute(model).lexically_normal().string();
   }
-  return load(spec, "", package_paths, "--chain");
+  if (!srdf.empty()) {
+    if (const std::string problem = file_problem(srdf); !problem.empty())
+      throw InputError("", "--srdf", "expected the path of an SRDF file; '" + srdf + "' " + problem);
+    spec.srdf_path = std::filesystem::absolute(srdf).lexically_normal().string();
+  }
+  return load(spec, "", package_paths, "--chain", "--group");
+}
+
+std::optional<Eigen::VectorXd> RobotModel::named_state(const std::string& name) const {
+  for (const auto& [state, q] : named_states_)
+    if (state == name) return q;
+  return std::nullopt;
 }
 
 std::vector<std::string> RobotModel::joint_names() const {

@@ -191,6 +191,117 @@ TEST(Cli, RobotInfoNamesAnArmOnlyForTwoArmedPresets) {
   EXPECT_EQ(pr2.out.rfind("robot      pr2 (<built-in pr2>), left arm\n", 0), 0u) << pr2.out;
 }
 
+TEST(Cli, APandaFromItsUrdfAndSrdfFilesDrivesTheMainJobAndSampling) {
+  // A robot description as MoveIt users have it: a URDF and its SRDF, side by side, with no
+  // chain, collision pairs or start configuration written in the scene.
+  testing::TempDir dir;
+  const std::filesystem::path source(COACTIVE_SOURCE_DIR);
+  dir.write("description/panda.urdf", testing::read_text(source / "robots/panda.urdf"));
+  dir.write("description/panda.srdf", testing::read_text(source / "robots/panda.srdf"));
+  nlohmann::json scene = nlohmann::json::parse(testing::read_text(source / "scenes/panda-kitchen.json"));
+  scene["robot"] = {{"model", "description/panda.urdf"}, {"srdf", "description/panda.srdf"}, {"start", "ready"}};
+  const auto file = dir.write("scene.json", scene.dump());
+  const CliRun r = run("run --scene " + file.string() + " --count 4 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["robot"]["group"], "panda_arm");
+  EXPECT_EQ(doc["robot"]["chain"]["tip"], "panda_link8");
+  EXPECT_EQ(doc["robot"]["allowed_collisions"].size(), 16u);
+  EXPECT_EQ(doc["start"]["q"], nlohmann::json::parse("[0, -0.785, 0, -2.356, 0, 1.571, 0.785]"));
+  EXPECT_TRUE(doc["goal"]["reachable"].get<bool>());
+  EXPECT_EQ(doc["candidates"].size(), 4u);
+  const CliRun sampled = run("sample --scene " + file.string() + " --count 3 --quiet");
+  ASSERT_EQ(sampled.code, 0) << sampled.err;
+  EXPECT_EQ(nlohmann::json::parse(sampled.out)["trajectories"].size(), 3u);
+  // The kitchen's objects from a MoveIt .scene file, their attributes and the counter's role
+  // given beside it: the same task, the same distances.
+  dir.write("kitchen.scene", R"(kitchen
+* counter
+0.35 0 -0.455
+0 0 0 1
+1
+box
+0.8 1.6 0.9
+0 0 0
+0 0 0 1
+0 0 0 0
+0
+* laptop
+0.55 -0.12 0.006
+0 0 0 1
+1
+box
+0.24 0.32 0.02
+0 0 0
+0 0 0 1
+0 0 0 0
+0
+* knife
+0.45 0.3 0.006
+0 0 0 1
+1
+box
+0.03 0.22 0.02
+0 0 0
+0 0 0 1
+0 0 0 0
+0
+* bowl_of_soup
+0.3 -0.25 0.031
+0 0 0 1
+1
+cylinder
+0.08 0.07
+0 0 0
+0 0 0 1
+0 0 0 0
+0
+* person
+1.05 -0.1 -0.05
+0 0 0 1
+1
+cylinder
+0.2 1.7
+0 0 0
+0 0 0 1
+0 0 0 0
+0
+.
+)");
+  nlohmann::json from_moveit = scene;
+  from_moveit["objects"] = nlohmann::json::array();
+  from_moveit["moveit_scene"] = {{"file", "kitchen.scene"},
+                                 {"attributes", {{"laptop", {"electronic"}}, {"knife", {"sharp"}},
+                                                 {"bowl_of_soup", {"liquid", "hot"}}, {"person", {"human"}}}},
+                                 {"surfaces", {"counter"}}};
+  const CliRun moveit = run("run --scene " + dir.write("moveit.json", from_moveit.dump()).string() + " --count 4 --json");
+  ASSERT_EQ(moveit.code, 0) << moveit.err;
+  EXPECT_EQ(nlohmann::json::parse(moveit.out)["goal"]["object_distances"], doc["goal"]["object_distances"]);
+  // The same robot by --robot and --srdf.
+  const CliRun info = run("robot info --robot " + (dir.path() / "description/panda.urdf").string() + " --srdf " +
+                          (dir.path() / "description/panda.srdf").string() + " --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["named_states"]["extended"].size(), 7u);
+  // A state the SRDF lacks, a group it lacks, a group without an SRDF: bad input, named.
+  scene["robot"]["start"] = "home";
+  const CliRun home = run("run --scene " + dir.write("home.json", scene.dump()).string());
+  EXPECT_EQ(home.code, 2);
+  EXPECT_NE(home.err.find("robot.start: no group state 'home' of " + (dir.path() / "description/panda.srdf").string() +
+                          " covers the chain's joints (states that do: ready, extended)"),
+            std::string::npos)
+      << home.err;
+  const CliRun group = run("robot info --robot panda --group arm");
+  EXPECT_EQ(group.code, 2);
+  EXPECT_NE(group.err.find("--group: the SRDF <built-in panda srdf> has no group 'arm' (it has: panda_arm, hand, panda_arm_hand)"),
+            std::string::npos)
+      << group.err;
+  scene["robot"] = {{"model", "description/panda.urdf"}, {"group", "panda_arm"}};
+  const CliRun no_srdf = run("run --scene " + dir.write("no-srdf.json", scene.dump()).string());
+  EXPECT_EQ(no_srdf.code, 2);
+  EXPECT_NE(no_srdf.err.find("robot.group: a planning group needs the robot's SRDF: name it in robot.srdf"), std::string::npos)
+      << no_srdf.err;
+}
+
 TEST(Cli, MainJobOnTheDefaultScene) {
   const CliRun r = run("--json");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -151,7 +151,7 @@ TEST(SceneBadInput, WrongArm) {
 TEST(SceneBadInput, MissingUrdfFile) {
   auto doc = minimal_scene();
   doc["robot"]["model"] = "robots/nothing-here.urdf";
-  COACTIVE_EXPECT_INPUT_ERROR(parse(doc), "robot\\.model: expected \"pr2\", \"baxter\" or the path of a URDF file");
+  COACTIVE_EXPECT_INPUT_ERROR(parse(doc), "robot\\.model: expected \"pr2\", \"baxter\", \"panda\" or the path of a URDF file");
 }
 
 TEST(SceneBadInput, MissingMeshFile) {

@@ -913,6 +913,37 @@ TEST(ServerCli, ServesASceneFileWhoseRobotSitsBesideIt) {
   EXPECT_EQ(json::parse(r->body)["scene"], "my-checkout");
 }
 
+TEST(ServerCli, ServesAPandaSceneFromItsUrdfAndSrdf) {
+  testing::TempDir dir;
+  nlohmann::json scene = scene_to_json(builtin_scene("panda-kitchen"));
+  dir.write("task/panda.urdf", std::string(*embedded_resource("robots/panda.urdf")));
+  dir.write("task/panda.srdf", std::string(*embedded_resource("robots/panda.srdf")));
+  scene["robot"]["model"] = "panda.urdf";
+  scene["robot"]["srdf"] = "panda.srdf";
+  dir.write("task/scene.json", scene.dump());
+  const auto [pid, port] = start_cli_server(dir.path() / "s.db", (dir.path() / "task" / "scene.json").string());
+  struct Stop {
+    pid_t pid;
+    ~Stop() {
+      int status = 0;
+      kill(pid, SIGTERM);
+      waitpid(pid, &status, 0);
+    }
+  } stop{pid};
+  ASSERT_GT(port, 0);
+  httplib::Client client("127.0.0.1", port);
+  auto r = client.Get("/api/sessions/s1/tasks/0");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json task = json::parse(r->body);
+  EXPECT_EQ(task["joint_names"].size(), 7u);
+  EXPECT_EQ(task["scene_json"]["robot"]["start"], "ready");
+  auto urdf = client.Get("/api/sessions/s1/robot.urdf");
+  ASSERT_TRUE(urdf);
+  EXPECT_EQ(urdf->status, 200);
+  EXPECT_NE(urdf->body.find("<robot name=\"panda\">"), std::string::npos);
+}
+
 TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
   testing::TempDir dir;
   const auto db = dir.path() / "crash.db";

@@ -31,18 +31,24 @@ struct LandmarkSpec {
 
 /// The robot part of a scene: which model, which arm, where it stands, where it starts.
 struct RobotSpec {
-  std::string model = "pr2";  ///< "pr2", "baxter" or a path to a .urdf file
+  std::string model = "pr2";  ///< "pr2", "baxter", "panda" or a path to a .urdf file
   std::string urdf_path;      ///< absolute path when `model` is a file, else empty
+  std::string srdf_path;      ///< absolute path of the robot's SRDF file, if the scene names one
+  std::string group;          ///< SRDF planning group used as the chain (empty: its only arm group)
   std::string arm = "right";  ///< "right" or "left"
   std::optional<ChainSpec> chain;
   LandmarkSpec landmarks;
   Pose base_pose = Pose::Identity();  ///< URDF root in the world frame
   std::optional<std::vector<double>> start;  ///< one value per chain joint
+  std::string start_state;  ///< or the name of an SRDF group state ("start": "ready")
   /// Values of movable joints that are not on the chain (PR2 torso, the other arm, head).
   std::map<std::string, double> locked_joints;
   /// Pairs of link names whose contact is ignored in self-collision checks.
   std::vector<std::pair<std::string, std::string>> allowed_collisions;
 };
+
+/// True for the names of the built-in robot models: "pr2", "baxter" and "panda".
+bool is_builtin_robot(const std::string& model);
 
 /// An object of the environment (the context x): never moved by the robot.
 struct SceneObject {

@@ -12,6 +12,7 @@
 #include "coactive/core/random.h"
 #include "coactive/core/scene.h"
 #include "coactive/core/shape.h"
+#include "coactive/robot/srdf.h"
 
 namespace coactive {
 
@@ -66,6 +67,12 @@ struct RobotLoadOptions {
   std::string spec_source;  ///< scene file that asked for this robot, for messages
   std::string spec_field = "robot";
   std::string chain_field;  ///< names the chain in messages when it did not come from a scene (e.g. "--chain")
+  /// A MoveIt semantic description of the robot: its planning group gives the chain (unless
+  /// `chain` is set), its disabled collision pairs are allowed to touch, and its group states
+  /// covering the chain become named start configurations (docs/robots.md).
+  std::optional<SemanticRobotDescription> srdf;
+  std::string group;        ///< the SRDF planning group used as the chain; empty: its only arm group
+  std::string group_field;  ///< names the group in messages when it did not come from a scene (e.g. "--group")
 };
 
 /// A robot arm read from URDF: the chain from a base link to a tool link, the collision
@@ -79,19 +86,34 @@ class RobotModel {
  public:
   /// @throws InputError for malformed URDF, unknown links, bad limits or missing meshes
   static RobotModel from_urdf(const std::string& urdf_xml, const RobotLoadOptions& options);
-  /// Loads "pr2", "baxter" (built-in models) or a URDF file, as a scene asks for it.
+  /// Loads "pr2", "baxter", "panda" (built-in models) or a URDF file, with the SRDF the scene
+  /// names (the built-in Panda has its own), as a scene asks for it.
   /// @throws InputError naming the scene field or the URDF file
   static RobotModel load(const RobotSpec& spec, const std::string& scene_source,
                          const std::vector<std::filesystem::path>& package_paths = {},
-                         const std::string& chain_field = "");
-  /// Loads a built-in model ("pr2", "baxter") or a URDF file by path, with defaults.
+                         const std::string& chain_field = "", const std::string& group_field = "");
+  /// Loads a built-in model ("pr2", "baxter", "panda") or a URDF file by path, with defaults;
+  /// `srdf` (a file path) and `group` as a scene's robot.srdf and robot.group, named in messages
+  /// as --srdf and --group.
   static RobotModel load(const std::string& model, const std::string& arm = "right",
                          const std::optional<ChainSpec>& chain = std::nullopt,
-                         const std::vector<std::filesystem::path>& package_paths = {});
+                         const std::vector<std::filesystem::path>& package_paths = {}, const std::string& srdf = "",
+                         const std::string& group = "");
 
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }
   const std::string& arm() const { return arm_; }
+  /// The SRDF planning group that gave the chain; empty when the chain came otherwise.
+  const std::string& group() const { return group_; }
+  /// Where the SRDF came from (empty without one).
+  const std::string& srdf_source() const { return srdf_source_; }
+  /// Link pairs the SRDF disables, each once; the collision world lets them touch.
+  const std::vector<std::pair<std::string, std::string>>& allowed_collisions() const { return allowed_; }
+  /// The SRDF's group states that give a value to every chain joint, in file order, as chain
+  /// configurations.
+  const std::vector<std::pair<std::string, Eigen::VectorXd>>& named_states() const { return named_states_; }
+  /// The named state `name`, if there is one.
+  std::optional<Eigen::VectorXd> named_state(const std::string& name) const;
   std::size_t dof() const { return joints_.size(); }
   const std::vector<ChainJoint>& joints() const { return joints_; }
   std::vector<std::string> joint_names() const;
@@ -136,6 +158,10 @@ class RobotModel {
   std::string name_;
   std::string source_;
   std::string arm_;
+  std::string group_;
+  std::string srdf_source_;
+  std::vector<std::pair<std::string, std::string>> allowed_;
+  std::vector<std::pair<std::string, Eigen::VectorXd>> named_states_;
   std::vector<ChainJoint> joints_;
   std::vector<ChainFrame> frames_;
   std::vector<signed char> coordinate_axis_;  // per frame: k when its joint's axis is exactly +-e_k, else -1
