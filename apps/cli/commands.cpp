@@ -39,6 +39,8 @@
 #include "coactive/suites/expert.h"
 #include "coactive/suites/expert_user.h"
 #include "coactive/suites/suite.h"
+#include "errors.h"
+#include "progress.h"
 
 namespace coactive::cli {
 namespace {
@@ -264,39 +266,10 @@ int check_scene(const SceneCommandOptions& options, const CommonOptions& common)
     print_task(scene, check);
   }
   if (!check.goal.success) {
-    if (!common.json) std::cerr << "error: " << scene.source << ": manipulated.goal: unreachable: " << check.goal.reason << "\n";
-    return static_cast<int>(ExitCode::kInfeasible);
+    return report_error(common.json, ExitCode::kInfeasible, scene.source, "manipulated.goal", "unreachable: " + check.goal.reason);
   }
   return static_cast<int>(ExitCode::kOk);
 }
-
-/// A one-line progress bar on stderr, drawn only when stderr is a terminal.
-class ProgressBar {
- public:
-  explicit ProgressBar(bool enabled, std::string label = "sampling")
-      : enabled_(enabled && isatty(STDERR_FILENO)), label_(std::move(label)) {}
-  ~ProgressBar() {
-    if (drawn_) std::cerr << "\r\033[K" << std::flush;
-  }
-  /// Clears the bar before the command prints its result.
-  void finish() {
-    if (drawn_) std::cerr << "\r\033[K" << std::flush;
-    drawn_ = false;
-  }
-  void operator()(std::size_t done, std::size_t total) {
-    if (!enabled_ || total == 0) return;
-    constexpr int kWidth = 30;
-    const int filled = static_cast<int>(kWidth * done / total);
-    std::cerr << "\r" << label_ << " [" << std::string(static_cast<std::size_t>(filled), '#')
-              << std::string(static_cast<std::size_t>(kWidth - filled), '.') << "] " << done << "/" << total << std::flush;
-    drawn_ = true;
-  }
-
- private:
-  bool enabled_;
-  std::string label_;
-  bool drawn_ = false;
-};
 
 SamplerOptions sampler_options(const SampleCommandOptions& options) {
   SamplerOptions sampler;
@@ -377,8 +350,7 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
   if (!check.goal.success) {
     if (common.json) std::cout << task_json(scene, robot, check).dump(2) << "\n";
     else print_task(scene, check);
-    std::cerr << "error: " << scene.source << ": manipulated.goal: unreachable: " << check.goal.reason << "\n";
-    return static_cast<int>(ExitCode::kInfeasible);
+    return report_error(common.json, ExitCode::kInfeasible, scene.source, "manipulated.goal", "unreachable: " + check.goal.reason);
   }
   SampleCommandOptions sample;
   sample.count = options.count;
@@ -386,7 +358,7 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
   const SamplerOptions sampler = sampler_options(sample);
   SampleReport report;
   {
-    ProgressBar bar(!common.json);
+    Progress bar(!common.json);
     report = sample_trajectories(world, check.start, sampler, [&](std::size_t d, std::size_t t) { bar(d, t); });
   }
   std::string ranker;
@@ -409,10 +381,8 @@ int run_main_job(const SceneCommandOptions& options, const CommonOptions& common
     print_task(scene, check);
     print_candidates(world, report, order, scores, ranker);
   }
-  if (report.status != SampleStatus::kComplete) {
-    std::cerr << "error: " << scene.source << ": " << report.message << "\n";
-    return static_cast<int>(ExitCode::kInfeasible);
-  }
+  if (report.status != SampleStatus::kComplete)
+    return report_error(common.json, ExitCode::kInfeasible, scene.source, "", report.message);
   return static_cast<int>(ExitCode::kOk);
 }
 
@@ -430,22 +400,18 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
     const Eigen::VectorXd start = start_configuration(scene, robot);
     auto workspace = world.make_workspace();
     if (const auto contacts = world.contacts(start, workspace); !contacts.empty()) {
-      std::cerr << "error: " << scene.source << ": " << (scene.robot.start || !scene.robot.start_state.empty() ? "robot.start" : "robot.start (default)")
-                << ": cannot plan from a start configuration in collision: " << contacts.front().first << " with "
-                << contacts.front().second << "\n";
-      return static_cast<int>(ExitCode::kInfeasible);
+      return report_error(common.json, ExitCode::kInfeasible, scene.source,
+                          scene.robot.start || !scene.robot.start_state.empty() ? "robot.start" : "robot.start (default)",
+                          "cannot plan from a start configuration in collision: " + contacts.front().first + " with " +
+                              contacts.front().second);
     }
   }
   const Eigen::VectorXd start = validate_task(world);
   const SamplerOptions sampler = sampler_options(options);
-  if (options.format != "coactive") {  // bad timing options fail before the sampling
-    joint_limits(robot, options.timing);
-    if (!(options.timing.sample_period > 0.0) || !std::isfinite(options.timing.sample_period))
-      throw InputError("", "--sample-period", "must be a positive number");
-  }
+  if (options.format != "coactive") check_timing_options(robot, options.timing);  // before the sampling
   SampleReport report;
   {
-    ProgressBar bar(!options.quiet && !options.geometric);
+    Progress bar(!options.quiet && !options.geometric);
     report = options.geometric ? geometric_trajectory(world, start, sampler)
                                : sample_trajectories(world, start, sampler, [&](std::size_t d, std::size_t t) { bar(d, t); });
   }
@@ -465,11 +431,11 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
       write_json_file(options.out, document);
     }
   } else if (write) {
-    write_joint_trajectories(options, world, report.trajectories, info);
+    write_joint_trajectories({options.format, options.out, options.timing}, world, report.trajectories, {{"sampling", info}});
   }
   if (common.json && !options.out.empty()) std::cout << info.dump(2) << "\n";
   if (!complete) {
-    std::cerr << "error: " << scene.source << ": " << report.message << (write ? " (partial set written)" : "") << "\n";
+    report_error(common.json, ExitCode::kInfeasible, scene.source, "", report.message + (write ? " (partial set written)" : ""));
   } else if (!options.quiet && !options.out.empty() && !common.json) {
     std::cerr << scene.source << ": sampled " << report.trajectories.size() << " trajectories in " << fixed(report.seconds, 2)
               << " s\n";
@@ -600,9 +566,20 @@ int run_fk(const RobotSelection& selection, const std::string& joint_values, con
   const Eigen::VectorXd q = robot.checked_configuration(values, "", "--q");
   const auto frames = robot.forward_kinematics(q);
   if (common.json) {
-    nlohmann::json out = nlohmann::json::object();
-    for (std::size_t i = 0; i < frames.size(); ++i) out[robot.frames()[i].link] = pose_to_json(frames[i]);
-    std::cout << nlohmann::json{{"robot", robot.name()}, {"frames", out}}.dump(2) << "\n";
+    // Frames in chain order, base first, each with the joint that moves it; the joints as read.
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const ChainFrame& frame = robot.frames()[i];
+      nlohmann::json entry = pose_to_json(frames[i]);
+      entry["link"] = frame.link;
+      entry["joint"] = frame.joint >= 0 ? nlohmann::json(robot.joints()[static_cast<std::size_t>(frame.joint)].name)
+                                        : nlohmann::json();
+      out.push_back(entry);
+    }
+    nlohmann::json joints = nlohmann::json::array();
+    for (std::size_t j = 0; j < robot.dof(); ++j)
+      joints.push_back({{"name", robot.joints()[j].name}, {"value", q[static_cast<Eigen::Index>(j)]}});
+    std::cout << nlohmann::json{{"robot", robot.name()}, {"joints", joints}, {"frames", out}}.dump(2) << "\n";
     return 0;
   }
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -657,8 +634,7 @@ int run_bench_sample(const BenchSampleOptions& options, const CommonOptions& com
       const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
       if (plain.trajectories.empty() || one.trajectories.empty() || all.trajectories.empty()) {
         const std::string reason = !one.message.empty() ? one.message : !plain.message.empty() ? plain.message : all.message;
-        std::cerr << "error: " << scene.source << ": bench sample found no trajectory: " << reason << "\n";
-        return static_cast<int>(ExitCode::kInfeasible);
+        return report_error(common.json, ExitCode::kInfeasible, scene.source, "", "bench sample found no trajectory: " + reason);
       }
       plain_per.push_back(plain.seconds / static_cast<double>(plain.trajectories.size()));
       // How many of the plain trajectories are distinct by the sampler's own criterion.
@@ -930,7 +906,7 @@ int run_dataset_build(const DatasetBuildCommandOptions& options, const CommonOpt
   // sampling, so the same seed gives the same dataset on a loaded or a slow machine.
   build.sampler.time_per_trajectory = 600.0;
   build.sampler.time_budget = 36000.0;
-  ProgressBar bar(!options.quiet && !common.json, "dataset " + options.suite);
+  Progress bar(!options.quiet && !common.json, "dataset " + options.suite);
   const DatasetBuildReport report = build_dataset(
       suite, build, labeller, options.out,
       [&bar](std::size_t done, std::size_t total, const ScenarioBuildResult&) { bar(done, total); });
@@ -1009,7 +985,7 @@ int carry_over_over_datasets(const ExperimentCommandOptions& options, const Comm
     suite = dataset.name;
     featurize(dataset);
     EvalOptions base = base_eval_options(options.eval, user.get());
-    ProgressBar bar(!options.eval.quiet, std::filesystem::path(dir).filename().string());
+    Progress bar(!options.eval.quiet, std::filesystem::path(dir).filename().string());
     base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
     names.push_back(std::filesystem::path(dir).filename().string());
     outputs.push_back(experiment_to("carry-over", dataset, base, std::filesystem::path(options.out) / names.back(), ""));
@@ -1087,7 +1063,7 @@ int run_experiment_command(const ExperimentCommandOptions& options, const Common
   EvalOptions base = base_eval_options(options.eval, user.get());
   const auto study = study_users(dataset);
   base.study_users = pointers(study);
-  ProgressBar bar(!options.eval.quiet, options.name);
+  Progress bar(!options.eval.quiet, options.name);
   base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const ExperimentOutput out = experiment_to(options.name, dataset, base, options.out, "");
   bar.finish();
@@ -1118,7 +1094,7 @@ int run_report(const ExperimentCommandOptions& options, const CommonOptions& com
       EvalOptions base = base_eval_options(options.eval, user.get());
       base.study_users = pointers(study);
       if (name == "carry-over") base.seeds = options.carry_over_seeds;
-      ProgressBar bar(!options.eval.quiet, dataset.name + " " + name);
+      Progress bar(!options.eval.quiet, dataset.name + " " + name);
       base.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
       ExperimentOutput out = experiment_to(name, dataset, base, figures, dataset.name + "-", &cache);
       bar.finish();
@@ -1219,7 +1195,7 @@ int run_eval(const EvalCommandOptions& options, const CommonOptions& common) {
   eval.learner = options.learner;
   eval.feedback = parse_feedback_model(options.feedback);
   eval.setting = options.setting;
-  ProgressBar bar(!options.quiet, "eval");
+  Progress bar(!options.quiet, "eval");
   eval.progress = [&bar](std::size_t done, std::size_t total) { bar(done, total); };
   const EvalResult result = run_evaluation(dataset, eval);
   bar.finish();
@@ -1442,12 +1418,22 @@ int run_rank(const RankCommandOptions& options, const CommonOptions& common) {
     if (trajectories[i].waypoints.size() < 3)
       throw InputError(options.trajectories_file, "trajectories[" + std::to_string(i) + "].waypoints",
                        "ranking needs at least 3 waypoints");
+  if (options.format != "ranking") check_timing_options(task.robot, options.timing);
   std::string used;
   const Eigen::VectorXd scores = rank_scores(task.scene, task.world, trajectories, options.model_file, options.learner, used);
   const auto order = rank_by_score(scores, options.seed);
   nlohmann::json ranking = nlohmann::json::array();
   for (std::size_t r = 0; r < order.size(); ++r)
     ranking.push_back({{"rank", r + 1}, {"id", trajectories[order[r]].id}, {"score", scores[static_cast<Eigen::Index>(order[r])]}});
+  if (options.format != "ranking") {  // the candidates themselves, best first, timed for a controller
+    std::vector<Trajectory> ranked;
+    for (const std::size_t i : order) ranked.push_back(trajectories[i]);
+    write_joint_trajectories({options.format, options.out, options.timing}, task.world, ranked,
+                             {{"ranker", used}, {"ranking", ranking}});
+    if (common.json && !options.out.empty())
+      std::cout << nlohmann::json{{"scene", task.scene.name}, {"ranker", used}, {"ranking", ranking}}.dump(2) << "\n";
+    return 0;
+  }
   if (common.json) {
     std::cout << nlohmann::json{{"scene", task.scene.name}, {"ranker", used}, {"ranking", ranking}}.dump(2) << "\n";
     return 0;

@@ -61,10 +61,22 @@ struct SampleCommandOptions {
   TimeParameterizationOptions timing;
 };
 
-/// The candidates of `sample --format joint-trajectory|joint-trajectory-yaml` timed within the
-/// joint limits (joint_trajectories.cpp), to options.out or stdout.
-void write_joint_trajectories(const SampleCommandOptions& options, const CollisionWorld& world,
-                              const std::vector<Trajectory>& trajectories, const nlohmann::json& info);
+/// Where and how `sample` and `rank` write timed trajectories.
+struct TimedOutputOptions {
+  std::string format;  ///< "joint-trajectory" or "joint-trajectory-yaml"
+  std::string out;     ///< empty: stdout
+  TimeParameterizationOptions timing;
+};
+
+/// Bad input for the timed formats (limits, sample period) before any work is done.
+/// @throws InputError naming the option
+void check_timing_options(const RobotModel& robot, const TimeParameterizationOptions& timing);
+
+/// The candidates, in the order given, timed within the joint limits as JointTrajectory messages
+/// (joint_trajectories.cpp), to options.out or stdout. `extra`'s fields join the JSON document's
+/// (the sampling report, the ranking).
+void write_joint_trajectories(const TimedOutputOptions& options, const CollisionWorld& world,
+                              const std::vector<Trajectory>& trajectories, const nlohmann::json& extra);
 
 struct BenchSampleOptions {
   std::vector<std::string> scenes = {"default", "baxter-checkout"};
@@ -129,6 +141,9 @@ struct RankCommandOptions {
   std::string model_file;       ///< a saved model (any learner with weights); empty: the learner below
   std::string learner = "manual";  ///< without a model: manual or geometric
   std::uint64_t seed = 1;
+  std::string format = "ranking";  ///< "ranking", or a timed format: the candidates in rank order
+  std::string out;                 ///< the timed format's file (empty: stdout)
+  TimeParameterizationOptions timing;
 };
 
 /// `coactive explain`: why a model ranks candidate a above or below candidate b.

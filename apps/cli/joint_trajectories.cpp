@@ -1,5 +1,6 @@
-// `coactive sample --format joint-trajectory|joint-trajectory-yaml`: the sampled candidates
-// timed within the joint limits and written as ROS 2 JointTrajectory messages.
+// `coactive sample|rank --format joint-trajectory|joint-trajectory-yaml`: the candidates timed
+// within the joint limits and written as ROS 2 JointTrajectory messages.
+#include <cmath>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coactive/collision/collision_world.h"
+#include "coactive/core/error.h"
 #include "coactive/core/files.h"
 #include "coactive/planning/ros_formats.h"
 #include "coactive/planning/time_parameterization.h"
@@ -16,8 +18,14 @@ namespace coactive::cli {
 
 /// The candidates timed within the joint limits as ROS 2 JointTrajectory messages
 /// (docs/planning.md, *Executable trajectories*): one JSON document, or YAML documents.
-void write_joint_trajectories(const SampleCommandOptions& options, const CollisionWorld& world,
-                              const std::vector<Trajectory>& trajectories, const nlohmann::json& info) {
+void check_timing_options(const RobotModel& robot, const TimeParameterizationOptions& timing) {
+  joint_limits(robot, timing);
+  if (!(timing.sample_period > 0.0) || !std::isfinite(timing.sample_period))
+    throw InputError("", "--sample-period", "must be a positive number");
+}
+
+void write_joint_trajectories(const TimedOutputOptions& options, const CollisionWorld& world,
+                              const std::vector<Trajectory>& trajectories, const nlohmann::json& extra) {
   const RobotModel& robot = world.robot();
   const JointLimits limits = joint_limits(robot, options.timing);
   const std::vector<std::string> names = robot.joint_names();
@@ -43,15 +51,15 @@ void write_joint_trajectories(const SampleCommandOptions& options, const Collisi
   }
   std::string text;
   if (options.format == "joint-trajectory") {
-    const nlohmann::json document = {{"format", "coactive-joint-trajectories"},
-                                     {"version", 1},
-                                     {"scene", world.scene().name},
-                                     {"robot", robot.name()},
-                                     {"limits", {{"velocity", std::vector<double>(limits.velocity.data(), limits.velocity.data() + limits.velocity.size())},
-                                                 {"acceleration", std::vector<double>(limits.acceleration.data(), limits.acceleration.data() + limits.acceleration.size())}}},
-                                     {"sample_period", options.timing.sample_period},
-                                     {"sampling", info},
-                                     {"trajectories", entries}};
+    nlohmann::json document = {{"format", "coactive-joint-trajectories"},
+                               {"version", 1},
+                               {"scene", world.scene().name},
+                               {"robot", robot.name()},
+                               {"limits", {{"velocity", std::vector<double>(limits.velocity.data(), limits.velocity.data() + limits.velocity.size())},
+                                           {"acceleration", std::vector<double>(limits.acceleration.data(), limits.acceleration.data() + limits.acceleration.size())}}},
+                               {"sample_period", options.timing.sample_period}};
+    document.update(extra);
+    document["trajectories"] = entries;
     text = document.dump() + "\n";
   } else {
     text = yaml.str();

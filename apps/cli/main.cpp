@@ -9,6 +9,7 @@
 
 #include "coactive/core/error.h"
 #include "commands.h"
+#include "errors.h"
 
 namespace {
 
@@ -61,6 +62,21 @@ void add_robot_options(CLI::App& command, coactive::cli::RobotSelection& selecti
   command.add_option("--chain", selection.chain, "Arm chain as BASE:TIP link names (default: the robot's preset)");
   command.add_option("--srdf", selection.srdf, "The robot's SRDF (MoveIt semantic description): group, allowed pairs, states");
   command.add_option("--group", selection.group, "SRDF planning group used as the arm chain (default: its only arm group)");
+}
+
+/// The limits and sampling of the timed trajectory formats (docs/planning.md).
+void add_timing_options(CLI::App& command, coactive::TimeParameterizationOptions& timing) {
+  command.add_option("--max-acceleration", timing.acceleration,
+                     "Every joint's acceleration limit for the timed formats (rad/s^2; URDF gives none)")
+      ->capture_default_str();
+  command.add_option("--default-velocity", timing.default_velocity, "Velocity limit (rad/s) of a joint the URDF gives none")
+      ->capture_default_str();
+  command.add_option("--velocity-scale", timing.velocity_scale, "Share of the velocity limits used, in (0, 1]")
+      ->capture_default_str();
+  command.add_option("--acceleration-scale", timing.acceleration_scale, "Share of the acceleration limits used, in (0, 1]")
+      ->capture_default_str();
+  command.add_option("--sample-period", timing.sample_period, "Seconds between the timed formats' points")
+      ->capture_default_str();
 }
 
 }  // namespace
@@ -135,19 +151,7 @@ int main(int argc, char** argv) {
                      "within the joint limits) or joint-trajectory-yaml (the same as YAML documents)")
       ->check(CLI::IsMember({"coactive", "joint-trajectory", "joint-trajectory-yaml"}))
       ->capture_default_str();
-  sample->add_option("--max-acceleration", sample_options.timing.acceleration,
-                     "Every joint's acceleration limit for the timed formats (rad/s^2; URDF gives none)")
-      ->capture_default_str();
-  sample->add_option("--default-velocity", sample_options.timing.default_velocity,
-                     "Velocity limit (rad/s) of a joint the URDF gives none")
-      ->capture_default_str();
-  sample->add_option("--velocity-scale", sample_options.timing.velocity_scale, "Share of the velocity limits used, in (0, 1]")
-      ->capture_default_str();
-  sample->add_option("--acceleration-scale", sample_options.timing.acceleration_scale,
-                     "Share of the acceleration limits used, in (0, 1]")
-      ->capture_default_str();
-  sample->add_option("--sample-period", sample_options.timing.sample_period, "Seconds between the timed formats' points")
-      ->capture_default_str();
+  add_timing_options(*sample, sample_options.timing);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
   bench->require_subcommand(1);
@@ -356,6 +360,13 @@ int main(int argc, char** argv) {
       ->excludes(rank_model)
       ->capture_default_str();
   rank->add_option("--seed", rank_options.seed, "Seed of the tie-breaking")->check(kSeed)->capture_default_str();
+  rank->add_option("--format", rank_options.format,
+                   "ranking (ids and scores), or joint-trajectory / joint-trajectory-yaml: the candidates best first, "
+                   "timed within the joint limits as ROS 2 JointTrajectory messages")
+      ->check(CLI::IsMember({"ranking", "joint-trajectory", "joint-trajectory-yaml"}))
+      ->capture_default_str();
+  rank->add_option("--out", rank_options.out, "File for the timed formats (default: stdout)");
+  add_timing_options(*rank, rank_options.timing);
   run->add_option("--model", run_options.model, "Rank the candidates with this model (default: the Manual ranking)");
 
   cli::ExplainCommandOptions explain_options;
@@ -497,6 +508,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // --json may be given and the parse still fail (on another argument): honour it.
+    for (int i = 1; i < argc; ++i)
+      if (std::string(argv[i]) == "--json") return cli::report_error(true, ExitCode::kBadInput, "", "", e.what());
     app.exit(e);
     return static_cast<int>(ExitCode::kBadInput);
   }
@@ -535,18 +549,16 @@ int main(int argc, char** argv) {
       if (*fk) return cli::run_fk(fk_selection, joint_values, common);
       return cli::run_main_job(run_options, common);
     } catch (const InputError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return static_cast<int>(ExitCode::kBadInput);
+      return cli::report_input_error(common.json, e);
     } catch (const std::exception& e) {
-      std::cerr << "internal error: " << e.what() << "\n";
-      return static_cast<int>(ExitCode::kInternal);
+      return cli::report_error(common.json, ExitCode::kInternal, "", "", e.what());
     }
   };
   const int code = dispatch();
   // Output that could not be written (a full disk, a closed pipe) is a failure, not a success.
   std::cout.flush();
   if (!std::cout) {
-    std::cerr << "error: cannot write the standard output\n";
+    cli::report_error(common.json, ExitCode::kInternal, "", "", "cannot write the standard output");
     return code == 0 ? static_cast<int>(ExitCode::kInternal) : code;
   }
   return code;

@@ -124,8 +124,15 @@ TEST(Cli, FkJsonMatchesTheLibrary) {
   q << 0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 0.7;
   const auto frames = robot.forward_kinematics(q);
   ASSERT_EQ(doc["frames"].size(), frames.size());
+  // The joints as read (wrapped as the robot wraps them), in chain order.
+  ASSERT_EQ(doc["joints"].size(), 7u);
+  EXPECT_EQ(doc["joints"][0]["name"], "left_s0");
+  EXPECT_EQ(doc["joints"][6]["value"].get<double>(), 0.7);
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const auto& pose = doc["frames"][robot.frames()[i].link];
+    const auto& pose = doc["frames"][i];
+    EXPECT_EQ(pose["link"], robot.frames()[i].link);
+    const int joint = robot.frames()[i].joint;
+    EXPECT_EQ(pose["joint"], joint < 0 ? nlohmann::json() : nlohmann::json(robot.joints()[static_cast<std::size_t>(joint)].name));
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(pose["position"][k].get<double>(), frames[i].translation()[k], 1e-12);
     const Eigen::Quaterniond expected(frames[i].rotation());
     const Eigen::Quaterniond got(pose["orientation"][3].get<double>(), pose["orientation"][0].get<double>(),
@@ -138,8 +145,13 @@ TEST(Cli, FkWithCustomChain) {
   const CliRun r = run("fk --robot pr2 --chain r_shoulder_pan_link:r_elbow_flex_link --q 0,0,0 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
-  EXPECT_TRUE(doc["frames"].contains("r_upper_arm_link"));
-  EXPECT_FALSE(doc["frames"].contains("r_forearm_link"));
+  ASSERT_FALSE(doc["frames"].empty());
+  EXPECT_EQ(doc["frames"].front()["link"], "r_shoulder_pan_link");
+  EXPECT_EQ(doc["frames"].back()["link"], "r_elbow_flex_link");
+  std::vector<std::string> links;
+  for (const auto& frame : doc["frames"]) links.push_back(frame["link"]);
+  EXPECT_NE(std::find(links.begin(), links.end(), "r_upper_arm_link"), links.end());
+  EXPECT_EQ(std::find(links.begin(), links.end(), "r_forearm_link"), links.end());
 }
 
 TEST(Cli, FkBadInput) {
@@ -300,6 +312,35 @@ cylinder
   EXPECT_EQ(no_srdf.code, 2);
   EXPECT_NE(no_srdf.err.find("robot.group: a planning group needs the robot's SRDF: name it in robot.srdf"), std::string::npos)
       << no_srdf.err;
+}
+
+TEST(Cli, JsonErrorsAreOneJsonLineOnStderr) {
+  // Bad input (exit 2), a task that cannot be done (exit 3) and a command line CLI11 refuses:
+  // with --json each is one JSON object on stderr, nothing on stdout.
+  const CliRun missing = run("rank --scene nowhere.json --trajectories t.json --json");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_TRUE(missing.out.empty());
+  const auto error = nlohmann::json::parse(missing.err)["error"];
+  EXPECT_EQ(error["exit_code"], 2);
+  EXPECT_EQ(error["kind"], "bad_input");
+  EXPECT_EQ(error["source"], "nowhere.json");
+  EXPECT_EQ(error["message"], "cannot open file for reading");
+  testing::TempDir dir;
+  auto scene = testing::minimal_scene();
+  scene["manipulated"]["goal"]["position"] = {3.0, 0.0, 0.82};
+  scene["objects"][0]["pose"]["position"] = {3.0, 0.0, 0.375};
+  scene["objects"].erase(1);
+  const CliRun far = run("scene check " + dir.write("far.json", scene.dump()).string() + " --json");
+  EXPECT_EQ(far.code, 3);
+  const auto unreachable = nlohmann::json::parse(far.err)["error"];
+  EXPECT_EQ(unreachable["kind"], "infeasible");
+  EXPECT_EQ(unreachable["field"], "manipulated.goal");
+  EXPECT_EQ(unreachable["message"].get<std::string>().rfind("unreachable: ", 0), 0u);
+  const CliRun parse = run("fk --robot pr2 --json");
+  EXPECT_EQ(parse.code, 2);
+  EXPECT_EQ(nlohmann::json::parse(parse.err)["error"]["message"], "--q is required");
+  // Without --json, the same line in words.
+  EXPECT_EQ(run("rank --scene nowhere.json --trajectories t.json").err, "error: nowhere.json: cannot open file for reading\n");
 }
 
 TEST(Cli, MainJobOnTheDefaultScene) {
@@ -760,6 +801,32 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
     EXPECT_EQ(missing.code, 2);
     EXPECT_NE(missing.err.find("--a: no trajectory 'nowhere' in the set"), std::string::npos) << missing.err;
   }
+  // rank --format joint-trajectory: the candidates themselves, best first, timed for a controller.
+  {
+    const auto ranking = nlohmann::json::parse(run("rank --json --scene " + scene + " --trajectories " + set).out)["ranking"];
+    const auto timed_file = dir.path() / "ranked.json";
+    const CliRun timed = run("rank --json --scene " + scene + " --trajectories " + set +
+                             " --format joint-trajectory --out " + timed_file.string());
+    ASSERT_EQ(timed.code, 0) << timed.err;
+    EXPECT_EQ(nlohmann::json::parse(timed.out)["ranking"], ranking);
+    const auto doc = nlohmann::json::parse(testing::read_text(timed_file));
+    EXPECT_EQ(doc["format"], "coactive-joint-trajectories");
+    EXPECT_EQ(doc["ranker"], "manual");
+    ASSERT_EQ(doc["trajectories"].size(), ranking.size());
+    for (std::size_t r = 0; r < ranking.size(); ++r) {
+      EXPECT_EQ(doc["trajectories"][r]["id"], ranking[r]["id"]);
+      const auto& points = doc["trajectories"][r]["joint_trajectory"]["points"];
+      for (const double v : points.front()["velocities"].get<std::vector<double>>()) EXPECT_EQ(v, 0.0);
+      for (const double v : points.back()["velocities"].get<std::vector<double>>()) EXPECT_EQ(v, 0.0);
+      EXPECT_LE(doc["trajectories"][r]["largest_velocity_ratio"].get<double>(), 1.0 + 1e-9);
+    }
+    const CliRun yaml = run("rank --scene " + scene + " --trajectories " + set + " --format joint-trajectory-yaml");
+    ASSERT_EQ(yaml.code, 0) << yaml.err;
+    EXPECT_EQ(yaml.out.rfind("# coactive trajectory " + ranking[0]["id"].get<std::string>() + ":", 0), 0u) << yaml.out.substr(0, 80);
+    const CliRun bad = run("rank --scene " + scene + " --trajectories " + set + " --format joint-trajectory --sample-period 0");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--sample-period: must be a positive number"), std::string::npos) << bad.err;
+  }
   const CliRun wrong_model = run("rank --scene " + scene + " --trajectories " + set + " --model " + set);
   EXPECT_EQ(wrong_model.code, 2);
   // Weights so large that the scores overflow are refused, not printed as non-numbers.
@@ -768,8 +835,10 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const auto huge_file = dir.write("huge.json", huge.dump());
   const CliRun overflow = run("rank --json --scene " + scene + " --trajectories " + set + " --model " + huge_file.string());
   EXPECT_EQ(overflow.code, 2);
-  EXPECT_NE(overflow.err.find("huge.json: parameters.w: the model's score of trajectory '"), std::string::npos)
-      << overflow.err;
+  const auto overflow_error = nlohmann::json::parse(overflow.err)["error"];  // --json: the error as JSON
+  EXPECT_EQ(overflow_error["source"], huge_file.string());
+  EXPECT_EQ(overflow_error["field"], "parameters.w");
+  EXPECT_EQ(overflow_error["message"].get<std::string>().rfind("the model's score of trajectory '", 0), 0u) << overflow.err;
   EXPECT_TRUE(overflow.out.empty());
   // So are scale factors that overflow the features (a file without a clip).
   auto scaled = nlohmann::json::parse(testing::read_text(models["tpp"]));
@@ -778,7 +847,9 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   const auto scaled_file = dir.write("scaled.json", scaled.dump());
   const CliRun beyond = run("rank --json --scene " + scene + " --trajectories " + set + " --model " + scaled_file.string());
   EXPECT_EQ(beyond.code, 2);
-  EXPECT_NE(beyond.err.find("scaled.json: scaling: the scaled features of trajectory '"), std::string::npos) << beyond.err;
+  const auto beyond_error = nlohmann::json::parse(beyond.err)["error"];
+  EXPECT_EQ(beyond_error["field"], "scaling");
+  EXPECT_EQ(beyond_error["message"].get<std::string>().rfind("the scaled features of trajectory '", 0), 0u) << beyond.err;
   const CliRun missing = run("eval --dataset " + (dir.path() / "nothing").string());
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("suite.json: cannot open file"), std::string::npos) << missing.err;
