@@ -110,6 +110,7 @@ target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite
 
 # cpp-httplib is kept to the server's sources.
 add_library(coactive_server
+  server/guarded_server.cpp
   server/http_server.cpp
   server/service.cpp)
 add_library(coactive::server ALIAS coactive_server)

@@ -185,6 +185,12 @@ struct ServeCommandOptions {
   std::string synchronous = "full";
   std::size_t threads = 0;
   std::string token;  ///< access token of the API (empty: none)
+  bool token_given = false;  ///< --token or COACTIVE_TOKEN was given (an empty one is refused)
+  bool insecure = false;     ///< serve a non-loopback address without a token
+  std::vector<std::string> allowed_hosts;
+  std::size_t max_connections = 64;
+  std::size_t max_connections_per_client = 16;
+  double request_deadline = 15.0;
 };
 
 /// `coactive bench serve`.

@@ -217,6 +217,21 @@ int main(int argc, char** argv) {
                     "Access token every API request must present (header 'Authorization: Bearer TOKEN' or ?token=TOKEN); "
                     "at least 8 letters, digits or - . _ ~")
       ->envname("COACTIVE_TOKEN");
+  serve->add_flag("--insecure", serve_options.insecure,
+                  "Serve an address other machines reach without an access token (refused otherwise)");
+  serve->add_option("--allow-host", serve_options.allowed_hosts,
+                    "A Host name the server answers besides its own address (repeatable; a guard against DNS rebinding)");
+  serve->add_option("--max-connections", serve_options.max_connections, "Connections served at once (503 beyond)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  serve->add_option("--max-connections-per-client", serve_options.max_connections_per_client,
+                    "Connections one client address may hold (429 beyond)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  serve->add_option("--request-deadline", serve_options.request_deadline,
+                    "Seconds a connection may take to deliver a request before it is closed")
+      ->check(kFinitePositive)
+      ->capture_default_str();
 
   cli::FeaturesCommandOptions features_options;
   CLI::App* features = app.add_subcommand("features", "Trajectory features phi = [phi_O; phi_E] of a trajectory set");
@@ -514,6 +529,8 @@ int main(int argc, char** argv) {
     app.exit(e);
     return static_cast<int>(ExitCode::kBadInput);
   }
+  // An empty --token or COACTIVE_TOKEN would read as "no token": serve knows it was given.
+  serve_options.token_given = serve->count("--token") > 0 || std::getenv("COACTIVE_TOKEN") != nullptr;
   for (const auto& path : package_paths) common.package_paths.emplace_back(path);
   for (const auto& path : environment_package_paths()) common.package_paths.push_back(path);
 

@@ -41,6 +41,8 @@ std::unique_ptr<Store> open_store(const std::string& path, const std::string& sy
     StoreOptions options;
     options.synchronous = synchronous;
     return std::make_unique<Store>(path, options);
+  } catch (const StoreInUse& e) {
+    throw InputError("", "--db", e.what());
   } catch (const std::runtime_error& e) {
     throw InputError(path, "--db", e.what());
   }
@@ -87,9 +89,17 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
 
   if (options.port < 0 || options.port > 65535)
     throw InputError("", "--port", "expected a port in 0..65535, got " + std::to_string(options.port));
+  if (options.token_given && options.token.empty())
+    throw InputError("", "--token",
+                     "an empty access token would leave the server open; give a token, or leave --token and "
+                     "COACTIVE_TOKEN out");
   if (!options.token.empty())
     if (const std::string problem = access_token_problem(options.token); !problem.empty())
       throw InputError("", "--token", problem);
+  if (!is_loopback_host(options.host) && options.token.empty() && !options.insecure)
+    throw InputError("", "--host",
+                     "'" + options.host + "' is reachable from other machines: give an access token (--token or "
+                     "COACTIVE_TOKEN), or --insecure to serve it open");
   std::unique_ptr<Store> store = open_store(options.db, options.synchronous);
   ServiceOptions service_options;
   service_options.candidates = options.candidates;
@@ -122,6 +132,10 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
   http_options.port = options.port;
   http_options.web_dir = options.web.empty() ? default_web_dir() : std::filesystem::path(options.web);
   http_options.access_token = options.token;
+  http_options.allowed_hosts = options.allowed_hosts;
+  http_options.max_connections = options.max_connections;
+  http_options.max_connections_per_client = options.max_connections_per_client;
+  http_options.request_deadline = options.request_deadline;
   std::unique_ptr<HttpServer> http;
   try {
     http = std::make_unique<HttpServer>(service, http_options);

@@ -1,10 +1,17 @@
 #include "coactive/server/http_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string_view>
+
+#include "guarded_server.h"
 
 namespace coactive {
 namespace {
@@ -65,7 +72,34 @@ bool presents(const httplib::Request& req, const std::string& token) {
   return req.has_param("token") && same_secret(req.get_param_value("token"), token);
 }
 
+std::string lowercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+/// The name part of a Host header: "[::1]:8080" -> "[::1]", "localhost:8080" -> "localhost".
+std::string host_name(const std::string& header) {
+  if (!header.empty() && header.front() == '[') {
+    const auto close = header.find(']');
+    return lowercase(close == std::string::npos ? header : header.substr(0, close + 1));
+  }
+  const auto colon = header.find(':');
+  return lowercase(colon == std::string::npos ? header : header.substr(0, colon));
+}
+
+bool is_wildcard_host(const std::string& host) { return host.empty() || host == "0.0.0.0" || host == "::" || host == "*"; }
+
+bool is_write(const std::string& method) {
+  return method == "POST" || method == "PUT" || method == "PATCH" || method == "DELETE";
+}
+
+
 }  // namespace
+
+bool is_loopback_host(const std::string& host) {
+  const std::string h = lowercase(host);
+  return h == "localhost" || h == "::1" || h == "[::1]" || h.rfind("127.", 0) == 0;
+}
 
 std::string access_token_problem(const std::string& token) {
   if (token.size() < 8) return "an access token needs at least 8 characters";
@@ -78,10 +112,58 @@ std::string access_token_problem(const std::string& token) {
 struct HttpServer::Impl {
   Service& service;
   HttpServerOptions options;
-  httplib::Server server;
+  detail::GuardedServer server;
   int port = -1;
+  std::atomic<int> listen_socket{-1};
 
-  Impl(Service& s, HttpServerOptions o) : service(s), options(std::move(o)) {}
+  static detail::ConnectionLimits limits(const HttpServerOptions& o) {
+    detail::ConnectionLimits limits;
+    limits.max_connections = o.max_connections;
+    limits.max_connections_per_client = o.max_connections_per_client;
+    limits.request_deadline = o.request_deadline;
+    return limits;
+  }
+  Impl(Service& s, HttpServerOptions o) : service(s), options(std::move(o)), server(limits(options)) {}
+
+  /// Why a request may not reach the routes (the Host, Origin and Content-Type rules), or
+  /// nothing.
+  std::optional<ApiResponse> refused(const httplib::Request& req) const {
+    const std::string host_header = req.get_header_value("Host");
+    if (!host_header.empty()) {
+      const std::string name = host_name(host_header);
+      const auto& allowed = options.allowed_hosts;
+      const bool listed = std::find_if(allowed.begin(), allowed.end(), [&](const std::string& a) {
+                            return lowercase(a) == name;
+                          }) != allowed.end();
+      const bool ok = is_loopback_host(options.host) ? is_loopback_host(name) || listed
+                      : is_wildcard_host(options.host) ? allowed.empty() || listed || is_loopback_host(name)
+                                                        : name == lowercase(options.host) || listed;
+      if (!ok)
+        return error_response(403,
+                              "this server does not answer for the host '" + name +
+                                  "' (its own address and --allow-host names only: a guard against DNS rebinding)",
+                              "Host");
+    }
+    if (!is_write(req.method)) return std::nullopt;
+    if (req.has_header("Origin")) {
+      const std::string origin = lowercase(req.get_header_value("Origin"));
+      const std::string own = lowercase(host_header);
+      if (own.empty() || (origin != "http://" + own && origin != "https://" + own))
+        return error_response(403, "a write from another site ('" + origin + "') is refused", "Origin");
+    }
+    // The body is not read yet (this runs before the routes): a body is announced by its length
+    // or a chunked transfer.
+    const std::string length = req.get_header_value("Content-Length");
+    if ((!length.empty() && length != "0") || req.has_header("Transfer-Encoding")) {
+      const std::string type = lowercase(req.get_header_value("Content-Type"));
+      const std::string media = type.substr(0, type.find(';'));
+      if (media.find_first_not_of(' ') == std::string::npos ||
+          media.substr(media.find_first_not_of(' '), 16) != "application/json")
+        return error_response(415, "a request body must be JSON, sent with 'Content-Type: application/json'",
+                              "Content-Type");
+    }
+    return std::nullopt;
+  }
 };
 
 HttpServer::HttpServer(Service& service, HttpServerOptions options)
@@ -92,9 +174,31 @@ HttpServer::HttpServer(Service& service, HttpServerOptions options)
   httplib::Server& server = impl_->server;
   Impl* impl = impl_.get();
   server.set_payload_max_length(impl->options.max_body_bytes);
-  const std::size_t threads = std::max<std::size_t>(1, impl->options.threads);
+  // One worker per connection allowed (a slow client holds a worker, not the server), and a
+  // few more to answer 503 beyond them at once.
+  const std::size_t threads = std::max<std::size_t>(1, impl->options.max_connections) + 8;
   server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  // Without SO_REUSEPORT (the library's default), so that a second server on the same port
+  // fails to bind instead of sharing the clients. The listening socket is kept to raise its
+  // backlog once bound.
+  server.set_socket_options([impl](socket_t socket) {
+    int yes = 1;
+    setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+    impl->listen_socket = socket;
+  });
+  server.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
+    // A request without a body is read whole by now: what remains is answering it (a static
+    // file is written under the answer deadline; a route's handler lifts it while it runs).
+    if (!is_write(req.method) || req.method == "DELETE") detail::GuardedServer::answering();
+    if (auto refusal = impl->refused(req)) {
+      send(*refusal, res);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  server.set_post_routing_handler([](const httplib::Request&, httplib::Response&) { detail::GuardedServer::answering(); });
   auto api = [impl](const httplib::Request& req, httplib::Response& res) {
+    detail::GuardedServer::handling();  // the service's work has no deadline (sampling may take a while)
     const std::string& token = impl->options.access_token;
     if (!token.empty() && !presents(req, token)) {
       ApiResponse denied = error_response(
@@ -127,6 +231,14 @@ HttpServer::HttpServer(Service& service, HttpServerOptions options)
   // line) gets the JSON error body too.
   server.set_error_handler([impl](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;
+    if (detail::GuardedServer::request_expired()) {  // a slow client: the connection ends after this
+      detail::GuardedServer::answering();  // time to write the answer
+      res.status = 408;
+      std::ostringstream text;
+      text << "the request was not delivered within " << impl->options.request_deadline << " s";
+      send(error_response(408, text.str()), res);
+      return;
+    }
     std::string message;
     switch (res.status) {
       case 404: message = "no route " + req.method + " " + req.path; break;
@@ -160,9 +272,11 @@ int HttpServer::bind() {
   } else {
     if (!impl.server.bind_to_port(impl.options.host, impl.options.port))
       throw std::runtime_error("cannot listen on " + impl.options.host + ":" + std::to_string(impl.options.port) +
-                               " (in use, or not an address of this machine)");
+                               " (another server holds that port, or it is not an address of this machine)");
     impl.port = impl.options.port;
   }
+  // The library listens with a backlog of 5; listen() again on the bound socket raises it.
+  if (impl.listen_socket >= 0) ::listen(impl.listen_socket, impl.options.listen_backlog);
   return impl.port;
 }
 

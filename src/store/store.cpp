@@ -1,8 +1,13 @@
 #include "coactive/store/store.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -110,12 +115,38 @@ double unix_time() {
 struct Store::Impl {
   std::filesystem::path path;
   sqlite3* db = nullptr;
+  int lock_fd = -1;  // "<path>.lock", held with flock while the Store lives
   mutable std::mutex mutex;
   mutable std::map<std::string, std::unique_ptr<Statement>> statements;
 
   ~Impl() {
     statements.clear();
     if (db) sqlite3_close(db);
+    if (lock_fd >= 0) close(lock_fd);  // releases the lock
+  }
+
+  /// Takes the exclusive lock of the database, or says who holds it.
+  void lock() {
+    const std::string lock_path = path.string() + ".lock";
+    lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd < 0)
+      throw std::runtime_error(lock_path + ": cannot create the database's lock file: " + std::strerror(errno));
+    if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      char buffer[32] = {};
+      const ssize_t n = pread(lock_fd, buffer, sizeof(buffer) - 1, 0);
+      std::string holder = n > 0 ? std::string(buffer, static_cast<std::size_t>(n)) : std::string();
+      while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+      close(lock_fd);
+      lock_fd = -1;
+      if (error != EWOULDBLOCK) throw std::runtime_error(lock_path + ": cannot lock the database: " + std::strerror(error));
+      throw StoreInUse(path.string() + ": the database is in use by another coactive server" +
+                       (holder.empty() ? std::string() : " (process " + holder + ")") +
+                       "; stop it, or give another database");
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (ftruncate(lock_fd, 0) != 0 || pwrite(lock_fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+      throw std::runtime_error(lock_path + ": cannot write the database's lock file: " + std::strerror(errno));
   }
   Statement& statement(const char* sql) const {
     auto& slot = statements[sql];
@@ -151,6 +182,7 @@ Store::Store(const std::filesystem::path& path, const StoreOptions& options) : i
   impl_->path = path;
   if (options.synchronous != "full" && options.synchronous != "normal")
     throw std::runtime_error("store: synchronous must be full or normal, got '" + options.synchronous + "'");
+  if (options.exclusive && path != ":memory:") impl_->lock();
   if (sqlite3_open_v2(path.string().c_str(), &impl_->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string message = impl_->db ? sqlite3_errmsg(impl_->db) : "out of memory";

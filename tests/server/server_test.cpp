@@ -4,10 +4,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <thread>
 #include <tuple>
@@ -40,7 +46,8 @@ using nlohmann::json;
 /// A store, a service and an HTTP server on an ephemeral loopback port.
 class Running {
  public:
-  explicit Running(const std::filesystem::path& db, const std::string& access_token = "") {
+  explicit Running(const std::filesystem::path& db, const std::string& access_token = "",
+                   const std::function<void(HttpServerOptions&)>& adjust = {}) {
     store_ = std::make_unique<Store>(db, StoreOptions{"normal"});
     ServiceOptions options;
     options.candidates = 10;
@@ -48,8 +55,9 @@ class Running {
     HttpServerOptions http;
     http.host = "127.0.0.1";
     http.port = 0;
-    http.threads = 4;
+    http.max_connections = 8;
     http.access_token = access_token;
+    if (adjust) adjust(http);
     server_ = std::make_unique<HttpServer>(*service_, http);
     port_ = server_->bind();
     thread_ = std::thread([this] { server_->listen(); });
@@ -63,6 +71,7 @@ class Running {
   Store& store() { return *store_; }
   Service& service() { return *service_; }
   httplib::Client& client() { return *client_; }
+  int port() const { return port_; }
 
   /// Sends a request; returns (status, parsed body). The body of every answer must be JSON.
   std::pair<int, json> call(const std::string& method, const std::string& path, const std::string& body = "") {
@@ -1001,6 +1010,210 @@ TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
   waitpid(pid2, &status, 0);
   EXPECT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+}  // namespace
+}  // namespace coactive
+
+namespace coactive {
+namespace {
+
+/// A raw TCP connection to the loopback server: what a browser, an attacker or a slow client
+/// sends, byte for byte.
+class RawConnection {
+ public:
+  explicit RawConnection(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<std::uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0;
+    timeval timeout{20, 0};  // a bound for a test that goes wrong, not a measurement
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  }
+  ~RawConnection() { ::close(fd_); }
+  bool connected() const { return connected_; }
+  bool send(const std::string& text) { return ::send(fd_, text.data(), text.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(text.size()); }
+  /// Everything the server sends until it closes the connection (or the 20 s bound).
+  std::string receive_all() {
+    std::string out;
+    char buffer[4096];
+    ssize_t n;
+    while ((n = ::recv(fd_, buffer, sizeof(buffer), 0)) > 0) out.append(buffer, static_cast<std::size_t>(n));
+    return out;
+  }
+  /// True when the server has sent something or closed the connection.
+  bool readable() {
+    pollfd p{fd_, POLLIN, 0};
+    return ::poll(&p, 1, 0) > 0;
+  }
+  /// True once the server has closed the connection: a read returns 0 (its FIN) or fails
+  /// (its reset, when it closed with our bytes unread), rather than having nothing yet.
+  bool closed_by_server() {
+    char byte;
+    const ssize_t n = ::recv(fd_, &byte, 1, MSG_DONTWAIT);
+    return n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK);
+  }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+};
+
+int status_of(const std::string& response) {
+  return response.size() > 12 && response.rfind("HTTP/1.1 ", 0) == 0 ? std::stoi(response.substr(9, 3)) : -1;
+}
+
+TEST(ServerHardening, TheStoreIsHeldByOneServerAtATime) {
+  testing::TempDir dir;
+  const auto path = dir.path() / "one.db";
+  {
+    Store first(path);
+    try {
+      Store second(path);
+      ADD_FAILURE() << "a second store opened a held database";
+    } catch (const StoreInUse& e) {
+      EXPECT_NE(std::string(e.what()).find("the database is in use by another coactive server (process " +
+                                            std::to_string(::getpid()) + ")"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  Store again(path);  // released with the first
+  EXPECT_EQ(again.count("sessions"), 0);
+}
+
+TEST(ServerHardening, HostOriginAndContentTypeAreCheckedBeforeAnyRoute) {
+  testing::TempDir dir;
+  Running server(dir.path() / "guard.db");
+  const json created = server.post("/api/sessions", {{"user", "a"}, {"scene", "default"}, {"candidates", 4}}).second;
+  const std::string id = created["id"];
+  const json task = server.call("GET", "/api/sessions/" + id + "/tasks/0").second;
+  const auto before = counts(server.store());
+  const std::string body = json{{"chosen", task["ranking"][1]["id"]}}.dump();
+  std::string path = "/api/sessions/" + id + "/tasks/0/rerank";
+  auto request = [&](const std::string& method, const std::string& host, const std::string& extra, const std::string& payload) {
+    RawConnection c(server.port());
+    EXPECT_TRUE(c.connected());
+    c.send(method + " " + path + " HTTP/1.1\r\nHost: " + host + "\r\n" + extra + "Content-Length: " +
+           std::to_string(payload.size()) + "\r\nConnection: close\r\n\r\n" + payload);
+    return c.receive_all();
+  };
+  const std::string own = "127.0.0.1:" + std::to_string(server.port());
+  // DNS rebinding: a page of evil.example whose name now resolves to 127.0.0.1.
+  std::string r = request("POST", "evil.example:" + std::to_string(server.port()), "Content-Type: application/json\r\n", body);
+  EXPECT_EQ(status_of(r), 403) << r;
+  EXPECT_NE(r.find("does not answer for the host 'evil.example'"), std::string::npos) << r;
+  path = "/api";
+  EXPECT_EQ(status_of(request("GET", "evil.example", "", "")), 403);
+  path = "/api/sessions/" + id + "/tasks/0/rerank";
+  // Cross-site request forgery: a form or fetch from another site, even with the right Host.
+  r = request("POST", own, "Origin: http://evil.example\r\nContent-Type: application/json\r\n", body);
+  EXPECT_EQ(status_of(r), 403) << r;
+  EXPECT_NE(r.find("a write from another site ('http://evil.example') is refused"), std::string::npos) << r;
+  // A "simple" cross-site POST (text/plain needs no preflight) without an Origin header.
+  r = request("POST", own, "Content-Type: text/plain\r\n", body);
+  EXPECT_EQ(status_of(r), 415) << r;
+  EXPECT_EQ(counts(server.store()), before);
+  // The server's own page (same origin) and loopback names are answered.
+  r = request("POST", "localhost:" + std::to_string(server.port()),
+              "Origin: http://localhost:" + std::to_string(server.port()) + "\r\nContent-Type: application/json; charset=utf-8\r\n", body);
+  EXPECT_EQ(status_of(r), 200) << r;
+  path = "/api";
+  EXPECT_EQ(status_of(request("GET", "[::1]:" + std::to_string(server.port()), "", "")), 200);
+}
+
+TEST(ServerHardening, AllowedHostsOfAServerOnEveryAddress) {
+  testing::TempDir dir;
+  Running server(dir.path() / "hosts.db", "a-token-of-ours", [](HttpServerOptions& http) {
+    http.host = "0.0.0.0";
+    http.allowed_hosts = {"robot-lab.example"};
+  });
+  auto get = [&](const std::string& host) {
+    RawConnection c(server.port());
+    c.send("GET /api HTTP/1.1\r\nHost: " + host + "\r\nAuthorization: Bearer a-token-of-ours\r\nConnection: close\r\n\r\n");
+    return status_of(c.receive_all());
+  };
+  EXPECT_EQ(get("robot-lab.example:8080"), 200);
+  EXPECT_EQ(get("ROBOT-LAB.example"), 200);
+  EXPECT_EQ(get("localhost"), 200);
+  EXPECT_EQ(get("elsewhere.example"), 403);
+}
+
+TEST(ServerHardening, ConnectionsPerClientAreCappedAndSlowClientsAreCut) {
+  testing::TempDir dir;
+  Running server(dir.path() / "slow.db", "", [](HttpServerOptions& http) {
+    http.max_connections_per_client = 2;
+    http.request_deadline = 1.0;
+  });
+  // Two slow clients, each dripping a header line: they hold their workers...
+  RawConnection slow1(server.port()), slow2(server.port());
+  ASSERT_TRUE(slow1.send("GET /api HTTP/1.1\r\n"));
+  ASSERT_TRUE(slow2.send("GET /api HTTP/1.1\r\n"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // ...a third connection from the same address is refused at once...
+  RawConnection third(server.port());
+  const std::string refused = third.receive_all();
+  EXPECT_EQ(status_of(refused), 429) << refused;
+  EXPECT_NE(refused.find("this client has 2 connections open"), std::string::npos) << refused;
+  // ...and neither is served past the deadline: the server closes them, whatever they send.
+  bool cut = false;
+  std::string late;
+  for (int i = 0; i < 100 && !cut; ++i) {
+    slow1.send("X-Drip: " + std::to_string(i) + "\r\n");
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (slow1.readable()) {  // the server's last word, then the end of the connection
+      late = slow1.receive_all();
+      cut = true;
+    }
+  }
+  EXPECT_TRUE(cut) << "a client dripping headers kept its connection for 10 s";
+  EXPECT_TRUE(late.empty() || status_of(late) == 408) << late;
+  EXPECT_NE(late.find("the request was not delivered within 1 s"), std::string::npos) << late;
+  const std::string answer = slow2.receive_all();  // closed without an answer, or a 4xx
+  EXPECT_TRUE(answer.empty() || status_of(answer) >= 400) << answer;
+  // With them gone, the same client is served again.
+  const auto r = server.call("GET", "/api");
+  EXPECT_EQ(r.first, 200);
+}
+
+/// Runs the command line; returns its exit code and stderr.
+std::pair<int, std::string> run_cli(const std::string& arguments, const std::string& environment = "") {
+  testing::TempDir dir;
+  const auto err = dir.path() / "err";
+  const std::string command = environment + " " + COACTIVE_CLI_PATH + " " + arguments + " >/dev/null 2>" + err.string();
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, testing::read_text(err)};
+}
+
+TEST(ServerHardening, ServeFailsClosed) {
+  testing::TempDir dir;
+  const std::string db = (dir.path() / "s.db").string();
+  // An empty token, given either way, is refused rather than read as "no token".
+  auto [code, err] = run_cli("serve --no-default-session --port 0 --db " + db + " --token ''");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--token: an empty access token would leave the server open"), std::string::npos) << err;
+  std::tie(code, err) = run_cli("serve --no-default-session --port 0 --db " + db, "COACTIVE_TOKEN=");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--token: an empty access token"), std::string::npos) << err;
+  // Every address, no token: refused unless --insecure says so.
+  std::tie(code, err) = run_cli("serve --no-default-session --port 0 --host 0.0.0.0 --db " + db);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--host: '0.0.0.0' is reachable from other machines: give an access token"), std::string::npos) << err;
+  // A port another server holds, and a database another server holds.
+  Running holder(dir.path() / "held.db");
+  std::tie(code, err) = run_cli("serve --no-default-session --port " + std::to_string(holder.port()) + " --db " + db);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--port: cannot listen on 127.0.0.1:" + std::to_string(holder.port()) +
+                     " (another server holds that port"),
+            std::string::npos)
+      << err;
+  std::tie(code, err) = run_cli("serve --no-default-session --port 0 --db " + (dir.path() / "held.db").string());
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--db: " + (dir.path() / "held.db").string() + ": the database is in use by another coactive server"),
+            std::string::npos)
+      << err;
 }
 
 }  // namespace

@@ -3,18 +3,31 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "coactive/server/service.h"
 
 namespace coactive {
 
-/// Options of the HTTP front end (docs/api.md).
+/// Options of the HTTP front end (docs/api.md, *Limits* and *Security*).
 struct HttpServerOptions {
   std::string host = "127.0.0.1";
   int port = 8080;                   ///< 0: any free port (see HttpServer::bind)
   std::filesystem::path web_dir;     ///< static files served at "/"; empty: a built-in page
   std::size_t max_body_bytes = kMaxRequestBytes;
-  std::size_t threads = 8;           ///< request worker threads
+  /// Connections served at once, one worker thread each; a connection beyond them is answered
+  /// 503 and closed.
+  std::size_t max_connections = 64;
+  /// Connections one client address may hold at once; beyond them it is answered 429.
+  std::size_t max_connections_per_client = 16;
+  /// s a connection may take to deliver a whole request (from its opening, or from the end of
+  /// the previous response on a kept-alive connection); then it is closed. Bounds slow clients.
+  double request_deadline = 15.0;
+  int listen_backlog = 1024;  ///< pending connections the kernel queues
+  /// Host names (as in the Host header, without the port) the server answers besides its own
+  /// address; a loopback server always answers localhost, 127.0.0.1 and [::1]. A server bound
+  /// to every address (0.0.0.0, ::) answers any name unless this list is given.
+  std::vector<std::string> allowed_hosts;
   /// When not empty, every /api request must present it, as the header
   /// "Authorization: Bearer TOKEN" or the query parameter token=TOKEN (401 otherwise); the
   /// static files stay public. See valid_access_token for what a token may hold.
@@ -25,8 +38,14 @@ struct HttpServerOptions {
 /// digit or one of - . _ ~, so that it goes into a URL unescaped), else what is wrong with it.
 std::string access_token_problem(const std::string& token);
 
+/// True for the names of this machine's loopback interface: localhost, 127.x.y.z, ::1, [::1].
+bool is_loopback_host(const std::string& host);
+
 /// The HTTP server (cpp-httplib) in front of a Service: /api/... goes to the service, other
-/// GET paths to the static files. Every response is JSON except files and exports.
+/// GET paths to the static files. Every response is JSON except files and exports. Before any
+/// route: a Host header must name this server (403 otherwise: DNS rebinding), a write (POST,
+/// PUT, PATCH, DELETE) with an Origin header must come from this server's own origin (403:
+/// cross-site requests), and a write with a body must say Content-Type: application/json (415).
 /// @throws std::invalid_argument when options.access_token is not a valid token
 class HttpServer {
  public:

@@ -87,6 +87,17 @@ struct EventSideEffects {
 /// loss); "normal" survives a crash of the process but not of the machine.
 struct StoreOptions {
   std::string synchronous = "full";
+  /// Hold the database for this Store alone: an exclusive lock on "<path>.lock" (flock), taken
+  /// before the database is opened and released when the Store is destroyed or its process
+  /// ends, so that two servers never write one database.
+  bool exclusive = true;
+};
+
+/// Another Store holds the database (StoreOptions::exclusive): what() names the file and,
+/// when known, the process that holds it.
+class StoreInUse : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// The server's database: one SQLite file in WAL mode holding sessions, candidate sets, the
@@ -96,6 +107,7 @@ struct StoreOptions {
 class Store {
  public:
   /// Opens or creates the database and its schema.
+  /// @throws StoreInUse when another Store (in this or another process) holds the database
   /// @throws std::runtime_error when the file cannot be opened or has another schema version
   explicit Store(const std::filesystem::path& path, const StoreOptions& options = {});
   ~Store();
