@@ -188,9 +188,12 @@ struct ServeCommandOptions {
   bool token_given = false;  ///< --token or COACTIVE_TOKEN was given (an empty one is refused)
   bool insecure = false;     ///< serve a non-loopback address without a token
   std::vector<std::string> allowed_hosts;
+  std::vector<std::string> scene_directories;  ///< files a posted scene may name (--scene-dir)
   std::size_t max_connections = 64;
   std::size_t max_connections_per_client = 16;
   double request_deadline = 15.0;
+  double requests_per_second = 100.0;
+  std::size_t max_sessions = 10000;
 };
 
 /// `coactive bench serve`.
@@ -200,6 +203,15 @@ struct BenchServeOptions {
   std::size_t sessions = 3;     ///< new tasks timed
   std::uint64_t seed = 1;
   std::string synchronous = "full";
+};
+
+/// `coactive bench restart`.
+struct BenchRestartOptions {
+  std::size_t events = 100000;  ///< re-rank events stored before the restart
+  std::size_t sessions = 10;    ///< sessions they are spread over
+  std::size_t candidates = 20;  ///< candidates per session
+  std::size_t repeat = 3;       ///< restarts timed (the best is reported)
+  std::uint64_t seed = 1;
 };
 
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
@@ -228,6 +240,7 @@ int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& co
 /// Runs the HTTP server until SIGINT or SIGTERM.
 int run_serve(const ServeCommandOptions& options, const CommonOptions& common);
 int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common);
+int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);
 

@@ -176,6 +176,22 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
 
+  cli::BenchRestartOptions bench_restart_options;
+  CLI::App* bench_restart = bench->add_subcommand(
+      "restart", "Time a server's restart on a store of many feedback events, against reading the events alone");
+  bench_restart->add_option("--events", bench_restart_options.events, "Re-rank events stored first")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  bench_restart->add_option("--sessions", bench_restart_options.sessions, "Sessions they are spread over")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  bench_restart->add_option("--candidates", bench_restart_options.candidates, "Candidates per session")
+      ->check(CLI::Range(2, 200))
+      ->capture_default_str();
+  bench_restart->add_option("--repeat", bench_restart_options.repeat, "Restarts timed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+
   cli::BenchServeOptions bench_serve_options;
   CLI::App* bench_serve = bench->add_subcommand(
       "serve", "Server-side time of a feedback request and of a new task, against references in the same run");
@@ -221,12 +237,21 @@ int main(int argc, char** argv) {
                   "Serve an address other machines reach without an access token (refused otherwise)");
   serve->add_option("--allow-host", serve_options.allowed_hosts,
                     "A Host name the server answers besides its own address (repeatable; a guard against DNS rebinding)");
+  serve->add_option("--scene-dir", serve_options.scene_directories,
+                    "A directory whose files (URDF, SRDF, meshes, .scene) a posted scene may name (repeatable; none by default)");
   serve->add_option("--max-connections", serve_options.max_connections, "Connections served at once (503 beyond)")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
   serve->add_option("--max-connections-per-client", serve_options.max_connections_per_client,
                     "Connections one client address may hold (429 beyond)")
       ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  serve->add_option("--requests-per-second", serve_options.requests_per_second,
+                    "API requests one client address may make per second on average (429 beyond; bursts of twice that)")
+      ->check(kFinitePositive)
+      ->capture_default_str();
+  serve->add_option("--max-sessions", serve_options.max_sessions, "Sessions the server holds (429 beyond)")
+      ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
   serve->add_option("--request-deadline", serve_options.request_deadline,
                     "Seconds a connection may take to deliver a request before it is closed")
@@ -507,7 +532,7 @@ int main(int argc, char** argv) {
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
   for (CLI::App* command :
-       {run, sample, bench_sample, bench_serve, serve, features, feature_table, eval, train, rank, explain, experiment, report,
+       {run, sample, bench_sample, bench_serve, bench_restart, serve, features, feature_table, eval, train, rank, explain, experiment, report,
         dataset_build, dataset_featurize, check,
         suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
@@ -540,6 +565,7 @@ int main(int argc, char** argv) {
       if (*sample) return cli::run_sample(sample_options, common);
       if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
       if (*bench_serve) return cli::run_bench_serve(bench_serve_options, common);
+      if (*bench_restart) return cli::run_bench_restart(bench_restart_options, common);
       if (*serve) return cli::run_serve(serve_options, common);
       if (*feature_table) return cli::run_feature_table(table_markdown, common);
       if (*eval) return cli::run_eval(eval_options, common);

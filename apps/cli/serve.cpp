@@ -105,6 +105,13 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
   service_options.candidates = options.candidates;
   service_options.threads = options.threads;
   service_options.package_paths = common.package_paths;
+  service_options.max_sessions = options.max_sessions;
+  for (const std::string& directory : options.scene_directories) {
+    std::error_code error;
+    if (!std::filesystem::is_directory(directory, error))
+      throw InputError(directory, "--scene-dir", "is not a directory");
+    service_options.scene_directories.emplace_back(directory);
+  }
   Service service(*store, service_options);
   for (const auto& [id, why] : service.unavailable_sessions())
     std::cerr << "coactive: session " << id << " could not be restored and is answered 503 until a restart finds what it needs: "
@@ -117,7 +124,8 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
     if (std::find(builtin.begin(), builtin.end(), options.scene) == builtin.end()) scene = scene_to_json(read_scene(options.scene));
     nlohmann::json created;
     try {
-      created = service.create_session({{"user", "guest"}, {"scene", scene}, {"candidates", options.candidates}});
+      created = service.create_session({{"user", "guest"}, {"scene", scene}, {"candidates", options.candidates}},
+                                       SceneFiles::kAny);  // the operator's own scene file
     } catch (const ApiError& e) {
       if (e.status() == 422) {  // valid, but the scene's task cannot be sampled
         std::cerr << "coactive: the default session on " << options.scene << " cannot be created: " << e.what() << "\n";
@@ -136,6 +144,8 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
   http_options.max_connections = options.max_connections;
   http_options.max_connections_per_client = options.max_connections_per_client;
   http_options.request_deadline = options.request_deadline;
+  http_options.requests_per_second = options.requests_per_second;
+  http_options.request_burst = 2 * options.requests_per_second;
   std::unique_ptr<HttpServer> http;
   try {
     http = std::make_unique<HttpServer>(service, http_options);

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <chrono>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -60,16 +63,26 @@ bool same_secret(const std::string& a, const std::string& b) {
   return difference == 0;
 }
 
-/// True when the request presents `token` (the Authorization header or the token parameter).
-bool presents(const httplib::Request& req, const std::string& token) {
-  // "Bearer TOKEN", the scheme in any case (RFC 7235).
+/// The token a request presents: the Authorization header's "Bearer TOKEN" (the scheme in any
+/// case, RFC 7235), else the token query parameter; empty when none.
+std::string presented_token(const httplib::Request& req) {
   const std::string header = req.get_header_value("Authorization");
   constexpr std::string_view kBearer = "bearer ";
   bool bearer = header.size() > kBearer.size();
   for (std::size_t i = 0; bearer && i < kBearer.size(); ++i)
     bearer = std::tolower(static_cast<unsigned char>(header[i])) == kBearer[i];
-  if (bearer && same_secret(header.substr(kBearer.size()), token)) return true;
-  return req.has_param("token") && same_secret(req.get_param_value("token"), token);
+  if (bearer) return header.substr(kBearer.size());
+  return req.has_param("token") ? req.get_param_value("token") : std::string();
+}
+
+/// The session a path is under: "/api/sessions/ID" and "/api/sessions/ID/...".
+std::optional<std::string> session_of_path(const std::string& path) {
+  constexpr std::string_view kPrefix = "/api/sessions/";
+  if (path.rfind(kPrefix, 0) != 0) return std::nullopt;
+  const std::string rest = path.substr(kPrefix.size());
+  const std::string id = rest.substr(0, rest.find('/'));
+  if (id.empty()) return std::nullopt;
+  return id;
 }
 
 std::string lowercase(std::string text) {
@@ -109,10 +122,41 @@ std::string access_token_problem(const std::string& token) {
   return "";
 }
 
+/// Token buckets of request rates, one per client address.
+class RateLimiter {
+ public:
+  RateLimiter(double rate, double burst) : rate_(rate), burst_(burst) {}
+  /// Takes one request's token of `client`; false when its bucket is empty.
+  bool take(const std::string& client) {
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard lock(mutex_);
+    if (buckets_.size() > 100000) buckets_.clear();  // a bound on memory: forget every client
+    auto [it, fresh] = buckets_.try_emplace(client, Bucket{burst_, now});
+    Bucket& b = it->second;
+    if (!fresh) {
+      b.tokens = std::min(burst_, b.tokens + rate_ * std::chrono::duration<double>(now - b.last).count());
+      b.last = now;
+    }
+    if (b.tokens < 1.0) return false;
+    b.tokens -= 1.0;
+    return true;
+  }
+
+ private:
+  struct Bucket {
+    double tokens;
+    std::chrono::steady_clock::time_point last;
+  };
+  double rate_, burst_;
+  std::mutex mutex_;
+  std::map<std::string, Bucket> buckets_;
+};
+
 struct HttpServer::Impl {
   Service& service;
   HttpServerOptions options;
   detail::GuardedServer server;
+  RateLimiter rates;
   int port = -1;
   std::atomic<int> listen_socket{-1};
 
@@ -123,7 +167,8 @@ struct HttpServer::Impl {
     limits.request_deadline = o.request_deadline;
     return limits;
   }
-  Impl(Service& s, HttpServerOptions o) : service(s), options(std::move(o)), server(limits(options)) {}
+  Impl(Service& s, HttpServerOptions o)
+      : service(s), options(std::move(o)), server(limits(options)), rates(options.requests_per_second, options.request_burst) {}
 
   /// Why a request may not reach the routes (the Host, Origin and Content-Type rules), or
   /// nothing.
@@ -194,19 +239,41 @@ HttpServer::HttpServer(Service& service, HttpServerOptions options)
       send(*refusal, res);
       return httplib::Server::HandlerResponse::Handled;
     }
+    if (req.path.rfind("/api", 0) == 0 && !impl->rates.take(req.remote_addr)) {
+      ApiResponse slow = error_response(429, "too many requests from this address: slow down", "");
+      slow.headers["Retry-After"] = "1";
+      send(slow, res);
+      return httplib::Server::HandlerResponse::Handled;
+    }
     return httplib::Server::HandlerResponse::Unhandled;
   });
   server.set_post_routing_handler([](const httplib::Request&, httplib::Response&) { detail::GuardedServer::answering(); });
   auto api = [impl](const httplib::Request& req, httplib::Response& res) {
     detail::GuardedServer::handling();  // the service's work has no deadline (sampling may take a while)
     const std::string& token = impl->options.access_token;
-    if (!token.empty() && !presents(req, token)) {
-      ApiResponse denied = error_response(
-          401, "this server needs its access token: send the header 'Authorization: Bearer TOKEN' or add ?token=TOKEN",
-          "Authorization");
-      denied.headers["WWW-Authenticate"] = "Bearer realm=\"coactive\"";
-      send(denied, res);
-      return;
+    if (!token.empty()) {
+      // The operator's token reaches every route; a participant's key (a session's
+      // participant_key) reaches that session's routes and GET /api only.
+      const std::string presented = presented_token(req);
+      if (!same_secret(presented, token)) {
+        const auto participant = impl->service.session_of_participant_key(presented);
+        const auto path_session = session_of_path(req.path);
+        // Not the operator's acts on it: deleting it or taking its archive.
+        const bool operator_only = req.method == "DELETE" || req.path.ends_with("/archive");
+        const bool own = participant && !operator_only &&
+                         ((path_session && *path_session == *participant) || (req.path == "/api" && req.method == "GET"));
+        if (!own) {
+          ApiResponse denied =
+              participant ? error_response(403, "a participant's link reaches its own session only", "Authorization")
+                          : error_response(401,
+                                           "this server needs its access token: send the header 'Authorization: Bearer "
+                                           "TOKEN' or add ?token=TOKEN",
+                                           "Authorization");
+          if (!participant) denied.headers["WWW-Authenticate"] = "Bearer realm=\"coactive\"";
+          send(denied, res);
+          return;
+        }
+      }
     }
     std::map<std::string, std::string> query;
     for (const auto& [key, value] : req.params)

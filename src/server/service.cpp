@@ -1,6 +1,10 @@
 #include "coactive/server/service.h"
 
+#include <sys/random.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cctype>
 #include <climits>
 #include <cmath>
@@ -104,7 +108,61 @@ nlohmann::json weights_json(const TrajectoryPreferencePerceptron& learner) {
   return {{"w", std::vector<double>(w.data(), w.data() + w.size())}, {"updates", learner.updates()}};
 }
 
-std::string session_number_id(std::size_t n) { return "s" + std::to_string(n); }
+/// Equality of two strings in a time that depends on their lengths only.
+bool same_secret(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  unsigned char difference = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) difference |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return difference == 0;
+}
+
+/// The files a scene document names, each with its field: the robot's URDF and SRDF, the
+/// MoveIt .scene file, mesh shapes.
+std::vector<std::pair<std::string, std::string>> named_files(const nlohmann::json& scene) {
+  std::vector<std::pair<std::string, std::string>> files;
+  auto string_at = [&](const nlohmann::json& object, const char* key, const std::string& field) {
+    if (object.is_object() && object.contains(key) && object[key].is_string()) files.emplace_back(field, object[key]);
+  };
+  if (!scene.is_object()) return files;
+  if (scene.contains("robot") && scene["robot"].is_object()) {
+    const nlohmann::json& robot = scene["robot"];
+    if (robot.contains("model") && robot["model"].is_string() && !is_builtin_robot(robot["model"]))
+      files.emplace_back("robot.model", robot["model"]);
+    string_at(robot, "srdf", "robot.srdf");
+  }
+  if (scene.contains("moveit_scene")) string_at(scene["moveit_scene"], "file", "moveit_scene.file");
+  if (scene.contains("objects") && scene["objects"].is_array())
+    for (std::size_t i = 0; i < scene["objects"].size(); ++i)
+      if (scene["objects"][i].is_object() && scene["objects"][i].contains("shape"))
+        string_at(scene["objects"][i]["shape"], "file", "objects[" + std::to_string(i) + "].shape.file");
+  if (scene.contains("manipulated") && scene["manipulated"].is_object() && scene["manipulated"].contains("shape"))
+    string_at(scene["manipulated"]["shape"], "file", "manipulated.shape.file");
+  return files;
+}
+
+/// Refuses a posted scene that names a file outside `directories`, before anything reads it
+/// (so that the answer says nothing of which files exist).
+void confine_scene_files(const nlohmann::json& scene, const std::vector<std::filesystem::path>& directories,
+                         const std::string& field) {
+  for (const auto& [where, named] : named_files(scene)) {
+    const std::string name = named.rfind("file://", 0) == 0 ? named.substr(7) : named;  // as shapes read it
+    std::error_code error;
+    const std::filesystem::path path = std::filesystem::weakly_canonical(std::filesystem::absolute(name), error);
+    bool inside = false;
+    for (const auto& directory : directories) {
+      const std::filesystem::path root = std::filesystem::weakly_canonical(std::filesystem::absolute(directory), error);
+      const auto mismatch = std::mismatch(root.begin(), root.end(), path.begin(), path.end());
+      inside = inside || (!error && mismatch.first == root.end());
+    }
+    if (!inside)
+      throw ApiError(403,
+                     directories.empty()
+                         ? "this server takes no files from a posted scene (its operator names the directories it may "
+                           "read with --scene-dir)"
+                         : "a posted scene may name files under the server's scene directories only",
+                     field + "." + where);
+  }
+}
 
 /// Characters (Unicode code points) of a UTF-8 string.
 std::size_t utf8_length(const std::string& text) {
@@ -250,6 +308,7 @@ std::string csv_escape(const std::string& text) {
 /// A session and the state derived from its event log.
 struct Service::Session {
   SessionRecord record;
+  bool deleted = false;  ///< removed while a request waited for it (under `mutex`)
   std::uint64_t seed = 1;
   std::size_t candidate_count = 0;
   FeatureOptions feature_options;
@@ -371,10 +430,6 @@ Service::Service(Store& store, ServiceOptions options) : store_(store), options_
     }
     order_.push_back(record.id);
   }
-  // Ids are s1, s2, ...: continue after the highest stored one.
-  for (const std::string& id : order_)
-    if (id.size() > 1 && id[0] == 's' && id.find_first_not_of("0123456789", 1) == std::string::npos)
-      next_id_ = std::max<std::size_t>(next_id_, std::stoull(id.substr(1)) + 1);
 }
 
 Service::~Service() = default;
@@ -455,7 +510,7 @@ std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record) 
   return session;
 }
 
-nlohmann::json Service::create_session(const nlohmann::json& request) {
+nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles files) {
   const JsonField body(request, kRequest);
   require_object(body);
   body.allow_only({"user", "seed", "candidates", "tasks", "scene", "suite", "robot", "model"});
@@ -467,6 +522,10 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
                                 ? static_cast<std::size_t>(integer_field(body.at("candidates"), 2,
                                                                          static_cast<long long>(options_.max_candidates)))
                                 : options_.candidates;
+
+  if (session_count() >= options_.max_sessions)
+    throw ApiError(429, "the server holds " + std::to_string(options_.max_sessions) +
+                            " sessions, its limit: archive and delete some (DELETE /api/sessions/{id})");
 
   // The tasks: scenes (JSON or built-in names) or tasks of a suite.
   struct TaskInput {
@@ -501,6 +560,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
   // A scene given inline: its errors name the request's field (tasks[1].scene.objects[0]...).
   auto request_scene = [&](const JsonField& value, const std::string& field) -> Scene {
     if (!value.value().is_object()) value.fail("expected a scene object or the name of a built-in scene");
+    if (files == SceneFiles::kConfined) confine_scene_files(value.value(), options_.scene_directories, field);
     try {
       return parse_scene(value.value(), kRequest, std::filesystem::current_path());
     } catch (const InputError& e) {
@@ -555,6 +615,11 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     inputs.push_back({scene.name, std::move(scene), "scene"});
   }
 
+  if (inputs.size() * count > options_.max_session_candidates)
+    throw ApiError(413, std::to_string(inputs.size()) + " tasks of " + std::to_string(count) + " candidates would be " +
+                            std::to_string(inputs.size() * count) + " candidates, over the limit of " +
+                            std::to_string(options_.max_session_candidates) + " per session",
+                   "candidates");
   auto session = std::make_shared<Session>();
   session->seed = seed;
   session->candidate_count = count;
@@ -640,15 +705,19 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
 
   {
     std::lock_guard lock(mutex_);
+    if (sessions_.size() + unavailable_.size() >= options_.max_sessions)  // others were created meanwhile
+      throw ApiError(429, "the server holds " + std::to_string(options_.max_sessions) + " sessions, its limit");
+    // Unguessable: knowing one session's id tells nothing of another's.
     std::string id;
-    do id = session_number_id(next_id_++);
+    do id = "s" + random_hex(16);
     while (sessions_.count(id) || unavailable_.count(id));
     session->record = {id, user, created,
                        {{"user", user},
                         {"seed", seed},
                         {"candidates", count},
                         {"tasks", task_specs},
-                        {"scaling", session->scaling.to_json()}}};
+                        {"scaling", session->scaling.to_json()},
+                        {"participant_key", random_hex(16)}}};
     if (start_model) {
       const Eigen::VectorXd& w = session->initial_w;
       session->record.spec["initial_model"] = {{"w", std::vector<double>(w.data(), w.data() + w.size())},
@@ -662,7 +731,94 @@ nlohmann::json Service::create_session(const nlohmann::json& request) {
     sessions_[id] = session;
     order_.push_back(id);
   }
-  return {{"id", session->record.id}};
+  const std::string key = session->record.spec.at("participant_key");
+  return {{"id", session->record.id},
+          {"participant_key", key},
+          {"participant_link", "/?session=" + session->record.id + "&token=" + key}};
+}
+
+nlohmann::json Service::archive(const std::string& id) const {
+  const auto record = store_.session(id);
+  if (!record) throw ApiError(404, "no session '" + id + "'", "session");
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const CandidateRecord& c : store_.candidates(id))
+    candidates.push_back({{"task", c.task}, {"created", c.created}, {"trajectories", c.trajectories}});
+  nlohmann::json events = nlohmann::json::array();
+  for (const EventRecord& e : store_.events(id))
+    events.push_back({{"seq", e.seq}, {"task", e.task}, {"kind", e.kind}, {"ranking", e.ranking}, {"top", e.top},
+                      {"chosen", e.chosen}, {"data", e.data}, {"created", e.created}});
+  nlohmann::json models = nlohmann::json::array();
+  for (const ModelRecord& m : store_.models(id))
+    models.push_back({{"seq", m.seq}, {"version", m.version}, {"model", m.model}, {"created", m.created}});
+  nlohmann::json study = nlohmann::json::array();
+  for (const StudyRecord& r : store_.study_records())
+    if (r.session == id)
+      study.push_back({{"task", r.task}, {"user", r.user}, {"scene", r.scene}, {"reranks", r.reranks},
+                       {"waypoints", r.waypoints}, {"seconds", r.seconds}, {"self_score", r.self_score}, {"top", r.top}});
+  nlohmann::json cross = nlohmann::json::array();
+  for (const CrossScoreRecord& c : store_.cross_scores())
+    if (c.session == id)
+      cross.push_back({{"task", c.task}, {"rater", c.rater}, {"score", c.score}, {"created", c.created}});
+  return {{"format", "coactive-session-archive"},
+          {"version", 1},
+          {"session", {{"id", record->id}, {"user", record->user}, {"created", record->created}, {"spec", record->spec}}},
+          {"candidates", candidates},
+          {"events", events},
+          {"models", models},
+          {"study", study},
+          {"cross_scores", cross}};
+}
+
+void Service::remove(const std::string& id) {
+  // Held while the store deletes: no request of this session runs in between.
+  std::shared_ptr<Session> session;
+  {
+    std::lock_guard lock(mutex_);
+    if (const auto it = sessions_.find(id); it != sessions_.end()) session = it->second;
+    else if (!unavailable_.count(id)) throw ApiError(404, "no session '" + id + "'", "session");
+  }
+  std::unique_lock<std::mutex> session_lock;
+  if (session) session_lock = std::unique_lock<std::mutex>(session->mutex);
+  if (!store_.delete_session(id)) throw ApiError(404, "no session '" + id + "'", "session");
+  if (session) session->deleted = true;
+  std::lock_guard lock(mutex_);
+  sessions_.erase(id);
+  unavailable_.erase(id);
+  order_.erase(std::remove(order_.begin(), order_.end(), id), order_.end());
+}
+
+std::optional<std::string> Service::session_of_participant_key(const std::string& key) const {
+  if (key.empty()) return std::nullopt;
+  std::lock_guard lock(mutex_);
+  std::optional<std::string> found;
+  auto check = [&](const std::string& id, const nlohmann::json& spec) {
+    if (spec.contains("participant_key") && spec["participant_key"].is_string() &&
+        same_secret(spec["participant_key"].get<std::string>(), key))
+      found = id;
+  };
+  for (const auto& [id, session] : sessions_) check(id, session->record.spec);
+  for (const auto& [id, entry] : unavailable_) check(id, entry.first.spec);
+  return found;
+}
+
+std::string random_hex(std::size_t bytes) {
+  std::vector<unsigned char> data(bytes);
+  std::size_t filled = 0;
+  while (filled < bytes) {
+    const ssize_t n = getrandom(data.data() + filled, bytes - filled, 0);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("the system's entropy cannot be read: ") + std::strerror(errno));
+    }
+    filled += static_cast<std::size_t>(n);
+  }
+  static const char* const kDigits = "0123456789abcdef";
+  std::string text;
+  for (const unsigned char byte : data) {
+    text += kDigits[byte >> 4];
+    text += kDigits[byte & 15];
+  }
+  return text;
 }
 
 namespace {
@@ -744,7 +900,8 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
                      {"max_body_bytes", kMaxRequestBytes},
                      {"routes",
                       {"GET /api", "GET /api/scenes", "GET /api/sessions", "POST /api/sessions",
-                       "GET /api/sessions/{id}", "GET /api/sessions/{id}/events", "GET /api/sessions/{id}/model",
+                       "GET /api/sessions/{id}", "DELETE /api/sessions/{id}", "GET /api/sessions/{id}/archive",
+                       "GET /api/sessions/{id}/events", "GET /api/sessions/{id}/model",
                        "GET /api/sessions/{id}/model/export", "GET /api/sessions/{id}/replay",
                        "POST /api/sessions/{id}/undo", "GET /api/sessions/{id}/robot.urdf",
                        "GET /api/sessions/{id}/meshes/{package}/{path}", "GET /api/sessions/{id}/files/{path}", "GET /api/sessions/{id}/tasks",
@@ -852,8 +1009,12 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
   if (n == 2) {
     if (method == "POST") {
       response.status = 201;
-      const std::string id = create_session(body).at("id").get<std::string>();
+      const nlohmann::json created = create_session(body);
+      const std::string id = created.at("id").get<std::string>();
       response.body = route("GET", {"api", "sessions", id}, {}, {}).body;
+      // Only its creator learns the participant's key (the session's own routes never show it).
+      response.body["participant_key"] = created.at("participant_key");
+      response.body["participant_link"] = created.at("participant_link");
       return response;
     }
     allow("GET");
@@ -893,8 +1054,19 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     return response;
   }
 
+  if (n == 3 && method == "DELETE") {
+    remove(parts[2]);
+    response.body = {{"deleted", parts[2]}};
+    return response;
+  }
+  if (n == 4 && parts[3] == "archive") {
+    allow("GET");
+    response.body = archive(parts[2]);
+    return response;
+  }
   const std::shared_ptr<Session> session = find(parts[2]);
   std::lock_guard lock(session->mutex);
+  if (session->deleted) throw ApiError(404, "no session '" + parts[2] + "' (it was deleted)", "session");
   Session& s = *session;
   const std::string& id = s.record.id;
 
@@ -950,6 +1122,9 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
   };
   // Commits an event with the model after it, then answers with the new state of the task.
   auto commit = [&](EventRecord event, EventSideEffects effects) {
+    if (s.events.size() >= options_.max_events_per_session)
+      throw ApiError(429, "the session has " + std::to_string(options_.max_events_per_session) +
+                              " events, its limit: start a new session");
     event.session = id;
     event.created = unix_time();
     s.events.push_back(event);
@@ -1214,6 +1389,9 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     const bool has_q = request.has("q"), has_tool = request.has("tool");
     if (has_q == has_tool) throw ApiError(400, "give exactly one of \"q\" (joint values) and \"tool\" (a tool pose)", has_q ? "tool" : "q");
     require_current(t);
+    if (task.trajectories.size() - task.base_count >= options_.max_corrections_per_task)
+      throw ApiError(429, "task " + std::to_string(t) + " has " + std::to_string(options_.max_corrections_per_task) +
+                              " corrected trajectories, its limit: re-rank them, undo some or mark the task satisfied");
     const Trajectory& base = task.trajectory(base_id, "trajectory");
     const long long last = static_cast<long long>(base.waypoints.size()) - 2;
     const auto k = static_cast<std::size_t>(integer_field(index_field, 1, last));

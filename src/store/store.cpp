@@ -360,6 +360,27 @@ std::vector<CrossScoreRecord> Store::cross_scores() const {
   return out;
 }
 
+bool Store::delete_session(const std::string& id) {
+  std::lock_guard lock(impl_->mutex);
+  bool found = false;
+  impl_->transaction([&] {
+    auto& exists = impl_->statement("SELECT 1 FROM sessions WHERE id = ?");
+    exists.bind(1, id);
+    found = exists.next();
+    while (exists.next()) {
+    }
+    if (!found) return;
+    // Children first (the foreign keys point to the session).
+    impl_->statement("DELETE FROM cross_scores WHERE session = ?").bind(1, id).run();
+    impl_->statement("DELETE FROM study WHERE session = ?").bind(1, id).run();
+    impl_->statement("DELETE FROM models WHERE session = ?").bind(1, id).run();
+    impl_->statement("DELETE FROM events WHERE session = ?").bind(1, id).run();
+    impl_->statement("DELETE FROM candidates WHERE session = ?").bind(1, id).run();
+    impl_->statement("DELETE FROM sessions WHERE id = ?").bind(1, id).run();
+  });
+  return found;
+}
+
 std::int64_t Store::count(const std::string& table) const {
   static const char* const kTables[] = {"sessions", "candidates", "events", "models", "study", "cross_scores"};
   bool known = false;

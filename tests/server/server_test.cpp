@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <regex>
 #include <set>
 #include <thread>
 #include <tuple>
@@ -47,10 +48,12 @@ using nlohmann::json;
 class Running {
  public:
   explicit Running(const std::filesystem::path& db, const std::string& access_token = "",
-                   const std::function<void(HttpServerOptions&)>& adjust = {}) {
+                   const std::function<void(HttpServerOptions&)>& adjust = {},
+                   const std::function<void(ServiceOptions&)>& adjust_service = {}) {
     store_ = std::make_unique<Store>(db, StoreOptions{"normal"});
     ServiceOptions options;
     options.candidates = 10;
+    if (adjust_service) adjust_service(options);
     service_ = std::make_unique<Service>(*store_, options);
     HttpServerOptions http;
     http.host = "127.0.0.1";
@@ -187,7 +190,8 @@ TEST(ServerApi, EveryRouteOfASession) {
   EXPECT_EQ(scenes.second["suites"].size(), 2u);
 
   const std::string id = create_default(server);
-  EXPECT_EQ(id, "s1");
+  // Ids are unguessable: 128 random bits.
+  EXPECT_TRUE(std::regex_match(id, std::regex("s[0-9a-f]{32}"))) << id;
   auto session = server.call("GET", "/api/sessions/" + id);
   EXPECT_EQ(session.first, 200);
   EXPECT_EQ(session.second["user"], "alice");
@@ -294,7 +298,7 @@ TEST(ServerApi, EveryRouteOfASession) {
   auto csv = server.client().Get("/api/study.csv");
   ASSERT_TRUE(csv);
   EXPECT_EQ(csv->status, 200);
-  EXPECT_NE(csv->body.find("alice,s1,0,kitchen-cup-past-laptop,1,1,"), std::string::npos) << csv->body;
+  EXPECT_NE(csv->body.find("alice," + id + ",0,kitchen-cup-past-laptop,1,1,"), std::string::npos) << csv->body;
   auto table = server.client().Get("/api/study/table");
   ASSERT_TRUE(table);
   EXPECT_NE(table->body.find("| alice | 1 | 1.0 ± 0.0 | 1.0 ± 0.0 |"), std::string::npos) << table->body;
@@ -408,7 +412,7 @@ TEST(ServerApi, MeshesOfAUrdfFileAreServed) {
                                        {"l_elbow_flex_joint", -1.683386}, {"l_forearm_roll_joint", -1.7343417},
                                        {"l_wrist_flex_joint", -0.0962141}, {"l_wrist_roll_joint", -0.0864407}}},
                     {"start", {-0.898, -0.46, -2.265, -1.877, 2.783, -0.96, -0.591}}};
-  Running server(dir.path() / "meshes.db");
+  Running server(dir.path() / "meshes.db", "", {}, [&](ServiceOptions& o) { o.scene_directories = {dir.path()}; });
   auto r = server.post("/api/sessions", {{"user", "gina"}, {"candidates", 4}, {"tasks", {{{"scene", scene}}}}});
   ASSERT_EQ(r.first, 201) << r.second.dump();
   const std::string id = r.second["id"];
@@ -472,7 +476,7 @@ TEST(ServerApi, SceneMeshesAreServed) {
                               {"shape", {{"type", "mesh"}, {"file", "file://" + coaster_path.string()}}},
                               {"pose", {{"position", {1.1, -0.5, 0.751}}}}});
   scene["manipulated"]["shape"] = {{"type", "mesh"}, {"file", cup_path.string()}};
-  Running server(dir.path() / "scene-meshes.db");
+  Running server(dir.path() / "scene-meshes.db", "", {}, [&](ServiceOptions& o) { o.scene_directories = {dir.path()}; });
   auto r = server.post("/api/sessions", {{"user", "hana"}, {"candidates", 4}, {"tasks", {{{"scene", scene}}}}});
   ASSERT_EQ(r.first, 201) << r.second.dump();
   const std::string id = r.second["id"];
@@ -617,7 +621,7 @@ TEST(ServerApi, BadInputIsAJsonErrorAndStoresNothing) {
   expect_error(server.call("POST", "/api/sessions/" + id + "/undo"), 409);  // nothing to undo
   expect_error(server.call("GET", "/api/nowhere"), 404);
   expect_error(server.call("GET", "/nowhere"), 404);
-  expect_error(server.call("DELETE", "/api/sessions/" + id), 405);
+  expect_error(server.call("DELETE", "/api/sessions/" + id + "/tasks/0"), 405);  // DELETE of a session is a route
   // A body over the limit.
   const std::string huge = "{\"chosen\": \"" + std::string(kMaxRequestBytes + 10, 'x') + "\"}";
   expect_error(server.call("POST", rerank, huge), 413);
@@ -703,7 +707,7 @@ TEST(ServerApi, ASessionThatCannotBeRestoredIsKeptAsideAndTheOthersServe) {
   std::string with_mesh, plain;
   json ranking_before;
   {
-    Running server(db);
+    Running server(db, "", {}, [&](ServiceOptions& o) { o.scene_directories = {dir.path()}; });
     auto r = server.post("/api/sessions", {{"user", "mia"}, {"candidates", 4}, {"scene", scene}});
     ASSERT_EQ(r.first, 201) << r.second.dump();
     with_mesh = r.second["id"];
@@ -750,10 +754,10 @@ TEST(ServerApi, ASessionStartsFromASavedModel) {
   testing::TempDir dir;
   const auto db = dir.path() / "pretrained.db";
   json exported, ranked_by_a;
-  std::string b;
+  std::string a, b;
   {
     Running server(db);
-    const std::string a = create_default(server, "ana");
+    a = create_default(server, "ana");
     const json first = ranking(server, a);
     ASSERT_EQ(server.post("/api/sessions/" + a + "/tasks/0/rerank", {{"chosen", first.back()["id"]}}).first, 200);
     ASSERT_EQ(server.post("/api/sessions/" + a + "/tasks/0/rerank", {{"chosen", ranking(server, a).back()["id"]}}).first, 200);
@@ -808,17 +812,18 @@ TEST(ServerApi, ASessionStartsFromASavedModel) {
   EXPECT_EQ(server.call("GET", "/api/sessions/" + b + "/replay").second["equal"], true);
   ASSERT_EQ(server.call("POST", "/api/sessions/" + b + "/undo").first, 200);
   EXPECT_EQ(ranking(server, b), ranked_by_a);
-  EXPECT_EQ(server.call("GET", "/api/sessions/s1").second["started_from_model"], false);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + a).second["started_from_model"], false);
 }
 
 TEST(ServerApi, RestartResumesEverySessionExactly) {
   testing::TempDir dir;
   const auto db = dir.path() / "resume.db";
   json session_before, ranking_before, ranking_second;
+  std::string id, second;
   {
     Running server(db);
-    const std::string id = create_default(server);
-    const std::string second = create_default(server, "dave", 2);
+    id = create_default(server);
+    second = create_default(server, "dave", 2);
     for (int i = 0; i < 3; ++i) {
       const std::string chosen = ranking(server, id).back()["id"];
       ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", chosen}}).first, 200);
@@ -837,13 +842,15 @@ TEST(ServerApi, RestartResumesEverySessionExactly) {
   }
   Running server(db);
   EXPECT_EQ(server.service().session_count(), 2u);
-  EXPECT_EQ(server.call("GET", "/api/sessions/s1").second, session_before);
-  EXPECT_EQ(ranking(server, "s1"), ranking_before);  // ids and scores, bit for bit
-  EXPECT_EQ(ranking(server, "s2"), ranking_second);
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id).second, session_before);
+  EXPECT_EQ(ranking(server, id), ranking_before);  // ids and scores, bit for bit
+  EXPECT_EQ(ranking(server, second), ranking_second);
   EXPECT_EQ(session_before["model_version"], 4);
   EXPECT_EQ(ranking_before.size(), 11u);
-  // New sessions continue the numbering.
-  EXPECT_EQ(create_default(server, "erin"), "s3");
+  // A new session gets an id of its own.
+  const std::string third = create_default(server, "erin");
+  EXPECT_NE(third, id);
+  EXPECT_NE(third, second);
 }
 
 TEST(ServerApi, ModelEqualsReplayOfTheEventLogAfterEveryEvent) {
@@ -916,7 +923,10 @@ TEST(ServerCli, ServesASceneFileWhoseRobotSitsBesideIt) {
   } stop{pid};
   ASSERT_GT(port, 0);
   httplib::Client client("127.0.0.1", port);
-  auto r = client.Get("/api/sessions/s1/tasks/0");
+  auto list = client.Get("/api/sessions");
+  ASSERT_TRUE(list);
+  const std::string id = json::parse(list->body)["sessions"][0]["id"];
+  auto r = client.Get(("/api/sessions/" + id + "/tasks/0").c_str());
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
   EXPECT_EQ(json::parse(r->body)["scene"], "my-checkout");
@@ -941,13 +951,16 @@ TEST(ServerCli, ServesAPandaSceneFromItsUrdfAndSrdf) {
   } stop{pid};
   ASSERT_GT(port, 0);
   httplib::Client client("127.0.0.1", port);
-  auto r = client.Get("/api/sessions/s1/tasks/0");
+  auto list = client.Get("/api/sessions");
+  ASSERT_TRUE(list);
+  const std::string id = json::parse(list->body)["sessions"][0]["id"];
+  auto r = client.Get(("/api/sessions/" + id + "/tasks/0").c_str());
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
   const json task = json::parse(r->body);
   EXPECT_EQ(task["joint_names"].size(), 7u);
   EXPECT_EQ(task["scene_json"]["robot"]["start"], "ready");
-  auto urdf = client.Get("/api/sessions/s1/robot.urdf");
+  auto urdf = client.Get(("/api/sessions/" + id + "/robot.urdf").c_str());
   ASSERT_TRUE(urdf);
   EXPECT_EQ(urdf->status, 200);
   EXPECT_NE(urdf->body.find("<robot name=\"panda\">"), std::string::npos);
@@ -958,16 +971,28 @@ TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
   const auto db = dir.path() / "crash.db";
   auto [pid, port] = start_cli_server(db);
   ASSERT_GT(port, 0);
+  std::string id;
+  {
+    httplib::Client client("127.0.0.1", port);
+    auto list = client.Get("/api/sessions");
+    ASSERT_TRUE(list);
+    id = json::parse(list->body)["sessions"][0]["id"];
+  }
   std::vector<std::pair<std::int64_t, std::string>> acknowledged;  // seq, chosen
   std::atomic<std::size_t> acked{0};
+  std::atomic<bool> ended{false};
   std::thread stream([&, port = port] {
     httplib::Client client("127.0.0.1", port);
     client.set_read_timeout(10, 0);
-    auto r = client.Get("/api/sessions/s1/tasks/0/ranking");
+    struct End {
+      std::atomic<bool>& ended;
+      ~End() { ended = true; }
+    } end{ended};
+    auto r = client.Get(("/api/sessions/" + id + "/tasks/0/ranking").c_str());
     if (!r || r->status != 200) return;
     std::string chosen = json::parse(r->body)["ranking"].back()["id"];
     for (int i = 0; i < 100000; ++i) {
-      auto answer = client.Post("/api/sessions/s1/tasks/0/rerank", json{{"chosen", chosen}}.dump(), "application/json");
+      auto answer = client.Post(("/api/sessions/" + id + "/tasks/0/rerank").c_str(), json{{"chosen", chosen}}.dump(), "application/json");
       if (!answer || answer->status != 200) return;  // the server is gone
       const json body = json::parse(answer->body);
       acknowledged.emplace_back(body["event"].get<std::int64_t>(), chosen);
@@ -975,7 +1000,7 @@ TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
       chosen = body["ranking"].back()["id"];
     }
   });
-  while (acked < 25) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  while (acked < 25 && !ended) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -986,7 +1011,7 @@ TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
   // Every acknowledged event is in the database, as acknowledged.
   {
     Store store(db);
-    const auto events = store.events("s1");
+    const auto events = store.events(id);
     std::map<std::int64_t, std::string> stored;
     for (const EventRecord& e : events) stored[e.seq] = e.chosen;
     for (const auto& [seq, chosen] : acknowledged) {
@@ -1000,10 +1025,10 @@ TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
   auto [pid2, port2] = start_cli_server(db);
   ASSERT_GT(port2, 0);
   httplib::Client client("127.0.0.1", port2);
-  auto r = client.Get("/api/sessions/s1");
+  auto r = client.Get(("/api/sessions/" + id).c_str());
   ASSERT_TRUE(r);
   EXPECT_GE(json::parse(r->body)["events"].get<std::size_t>(), acknowledged.size());
-  r = client.Get("/api/sessions/s1/replay");
+  r = client.Get(("/api/sessions/" + id + "/replay").c_str());
   ASSERT_TRUE(r);
   EXPECT_EQ(json::parse(r->body)["equal"], true);
   kill(pid2, SIGTERM);
@@ -1176,6 +1201,184 @@ TEST(ServerHardening, ConnectionsPerClientAreCappedAndSlowClientsAreCut) {
   // With them gone, the same client is served again.
   const auto r = server.call("GET", "/api");
   EXPECT_EQ(r.first, 200);
+}
+
+TEST(ServerHardening, AParticipantsKeyReachesItsOwnSessionOnly) {
+  testing::TempDir dir;
+  const std::string operator_token = "operator-token-1";
+  Running server(dir.path() / "study.db", operator_token);
+  httplib::Client& client = server.client();
+  const httplib::Headers as_operator = {{"Authorization", "Bearer " + operator_token}};
+  auto create = [&](const std::string& user) {
+    auto r = client.Post("/api/sessions", as_operator, json{{"user", user}, {"scene", "default"}, {"candidates", 4}}.dump(),
+                         "application/json");
+    EXPECT_TRUE(r);
+    EXPECT_EQ(r->status, 201) << r->body;
+    return json::parse(r->body);
+  };
+  const json a = create("p1"), b = create("p2");
+  const std::string key = a["participant_key"];
+  EXPECT_TRUE(std::regex_match(key, std::regex("[0-9a-f]{32}"))) << key;
+  EXPECT_EQ(a["participant_link"], "/?session=" + a["id"].get<std::string>() + "&token=" + key);
+  EXPECT_NE(key, b["participant_key"]);
+  const httplib::Headers as_participant = {{"Authorization", "Bearer " + key}};
+  auto status = [&](const std::string& method, const std::string& path, const httplib::Headers& headers,
+                    const std::string& body = "") {
+    auto r = method == "GET" ? client.Get(path.c_str(), headers) : client.Post(path.c_str(), headers, body, "application/json");
+    return r ? r->status : -1;
+  };
+  const std::string own = "/api/sessions/" + a["id"].get<std::string>();
+  const std::string other = "/api/sessions/" + b["id"].get<std::string>();
+  EXPECT_EQ(status("GET", own, as_participant), 200);
+  EXPECT_EQ(status("GET", own + "/tasks/0", as_participant), 200);
+  EXPECT_EQ(status("GET", own + "/robot.urdf?token=" + key, {}), 200);  // the page loads it by address
+  const json task = json::parse(client.Get((own + "/tasks/0").c_str(), as_participant)->body);
+  EXPECT_EQ(status("POST", own + "/tasks/0/rerank", as_participant, json{{"chosen", task["ranking"][1]["id"]}}.dump()), 200);
+  EXPECT_EQ(status("GET", "/api", as_participant), 200);
+  // Another participant's session, the list of sessions, the study records, a new session:
+  // refused with 403 (the key is known, it does not reach there).
+  EXPECT_EQ(status("GET", other, as_participant), 403);
+  EXPECT_EQ(status("POST", other + "/undo", as_participant), 403);
+  EXPECT_EQ(status("GET", "/api/sessions", as_participant), 403);
+  EXPECT_EQ(status("GET", "/api/study", as_participant), 403);
+  EXPECT_EQ(status("POST", "/api/sessions", as_participant, json{{"scene", "default"}}.dump()), 403);
+  // No token, or a made-up one: 401. The operator reaches everything.
+  EXPECT_EQ(status("GET", own, {}), 401);
+  EXPECT_EQ(status("GET", own, {{"Authorization", "Bearer 0123456789abcdef0123456789abcdef"}}), 401);
+  EXPECT_EQ(status("GET", other, as_operator), 200);
+  EXPECT_EQ(status("GET", "/api/sessions", as_operator), 200);
+  // Keys survive a restart with their sessions (checked through the service).
+  EXPECT_EQ(server.service().session_of_participant_key(key), a["id"].get<std::string>());
+}
+
+TEST(ServerHardening, APostedSceneNamesFilesInTheSceneDirectoriesOnly) {
+  testing::TempDir dir;
+  dir.write("allowed/robot/baxter.urdf", std::string(*embedded_resource("robots/baxter.urdf")));
+  dir.write("outside/baxter.urdf", std::string(*embedded_resource("robots/baxter.urdf")));
+  std::filesystem::create_directories(dir.path() / "allowed" / "links");
+  std::filesystem::create_symlink(dir.path() / "outside", dir.path() / "allowed" / "links" / "out");
+  auto scene_with = [&](const std::string& model) {
+    json scene = scene_to_json(builtin_scene("baxter-checkout"));
+    scene["robot"]["model"] = model;
+    return scene;
+  };
+  Running closed(dir.path() / "closed.db");
+  const auto before = counts(closed.store());
+  // Whether the file exists or not, the answer is the same: it tells nothing of the disk.
+  for (const std::string& model : {std::string("/etc/passwd"), std::string("/no/such/file.urdf"),
+                                   (dir.path() / "allowed/robot/baxter.urdf").string()}) {
+    const auto r = closed.post("/api/sessions", {{"scene", scene_with(model)}, {"candidates", 4}});
+    expect_error(r, 403, "scene.robot.model");
+    EXPECT_EQ(r.second["error"]["message"],
+              "this server takes no files from a posted scene (its operator names the directories it may read with "
+              "--scene-dir)");
+  }
+  EXPECT_EQ(counts(closed.store()), before);
+  Running confined(dir.path() / "confined.db", "", {},
+                   [&](ServiceOptions& o) { o.scene_directories = {dir.path() / "allowed"}; });
+  EXPECT_EQ(confined.post("/api/sessions", {{"scene", scene_with((dir.path() / "allowed/robot/baxter.urdf").string())},
+                                           {"candidates", 4}})
+                .first,
+            201);
+  for (const std::string& model : {(dir.path() / "outside/baxter.urdf").string(),
+                                   (dir.path() / "allowed/../outside/baxter.urdf").string(),
+                                   (dir.path() / "allowed/links/out/baxter.urdf").string()}) {
+    const auto r = confined.post("/api/sessions", {{"scene", scene_with(model)}, {"candidates", 4}});
+    expect_error(r, 403, "scene.robot.model");
+    EXPECT_EQ(r.second["error"]["message"], "a posted scene may name files under the server's scene directories only") << model;
+  }
+  json mesh = testing::minimal_scene();
+  mesh["objects"].push_back({{"name", "secret"}, {"shape", {{"type", "mesh"}, {"file", "file:///etc/hostname"}}},
+                             {"pose", {{"position", {1.1, 0.5, 0.8}}}}});
+  expect_error(confined.post("/api/sessions", {{"tasks", {{{"scene", mesh}}}}, {"candidates", 4}}), 403,
+               "tasks[0].scene.objects[2].shape.file");
+}
+
+TEST(ServerHardening, EveryResourceIsBounded) {
+  testing::TempDir dir;
+  Running server(dir.path() / "bounds.db", "", [](HttpServerOptions& http) {
+    http.requests_per_second = 0.5;
+    http.request_burst = 40;
+  }, [](ServiceOptions& o) {
+    o.max_sessions = 2;
+    o.max_session_candidates = 10;
+    o.max_corrections_per_task = 1;
+    o.max_events_per_session = 3;
+  });
+  // Candidates per session: 2 tasks of 6 are 12, over 10.
+  const auto big = server.post("/api/sessions", {{"tasks", {"default", "default"}}, {"candidates", 6}});
+  expect_error(big, 413, "candidates");
+  const std::string id = server.post("/api/sessions", {{"candidates", 4}}).second["id"];
+  ASSERT_EQ(server.post("/api/sessions", {{"candidates", 4}}).first, 201);
+  expect_error(server.post("/api/sessions", {{"candidates", 4}}), 429);  // sessions
+  // Corrections per task: the second waypoint correction is refused, the re-rank is not.
+  auto correct = [&]() {
+    const std::string base = ranking(server, id).front()["id"];
+    const json trajectory = server.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/" + base).second;
+    std::vector<double> q = trajectory["waypoints"][25]["q"];
+    q[0] += 0.01;
+    return server.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 25}, {"q", q}});
+  };
+  ASSERT_EQ(correct().first, 200);
+  const auto second = correct();
+  expect_error(second, 429);
+  EXPECT_NE(second.second["error"]["message"].get<std::string>().find("1 corrected trajectories, its limit"), std::string::npos);
+  // Events per session: 3, then 429 whatever the feedback.
+  ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", ranking(server, id).back()["id"]}}).first, 200);
+  ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", ranking(server, id).back()["id"]}}).first, 200);
+  const auto over = server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", ranking(server, id).back()["id"]}});
+  expect_error(over, 429);
+  EXPECT_EQ(server.store().events(id).size(), 3u);
+  // Requests per client: the bucket of 40 is spent by now; the next ones wait for tokens.
+  int limited = 0;
+  std::string retry;
+  for (int i = 0; i < 50 && limited == 0; ++i) {
+    auto r = server.client().Get("/api");
+    if (r && r->status == 429) {
+      ++limited;
+      retry = r->get_header_value("Retry-After");
+    }
+  }
+  EXPECT_EQ(limited, 1);
+  EXPECT_EQ(retry, "1");
+}
+
+TEST(ServerHardening, ASessionIsArchivedThenDeleted) {
+  testing::TempDir dir;
+  const std::string token = "operator-token-2";
+  Running server(dir.path() / "delete.db", token);
+  httplib::Client& client = server.client();
+  const httplib::Headers as_operator = {{"Authorization", "Bearer " + token}};
+  auto r = client.Post("/api/sessions", as_operator, json{{"candidates", 4}}.dump(), "application/json");
+  ASSERT_TRUE(r);
+  const json created = json::parse(r->body);
+  const std::string id = created["id"], key = created["participant_key"];
+  const httplib::Headers as_participant = {{"Authorization", "Bearer " + key}};
+  const json task = json::parse(client.Get(("/api/sessions/" + id + "/tasks/0").c_str(), as_operator)->body);
+  ASSERT_EQ(client.Post(("/api/sessions/" + id + "/tasks/0/rerank").c_str(), as_participant,
+                        json{{"chosen", task["ranking"][2]["id"]}}.dump(), "application/json")->status,
+            200);
+  // The participant may neither take the archive nor delete.
+  EXPECT_EQ(client.Get(("/api/sessions/" + id + "/archive").c_str(), as_participant)->status, 403);
+  EXPECT_EQ(client.Delete(("/api/sessions/" + id).c_str(), as_participant)->status, 403);
+  // The archive holds everything stored of it.
+  r = client.Get(("/api/sessions/" + id + "/archive").c_str(), as_operator);
+  ASSERT_EQ(r->status, 200);
+  const json archive = json::parse(r->body);
+  EXPECT_EQ(archive["format"], "coactive-session-archive");
+  EXPECT_EQ(archive["session"]["id"], id);
+  EXPECT_EQ(archive["events"].size(), 1u);
+  EXPECT_EQ(archive["models"].size(), 2u);
+  EXPECT_EQ(archive["candidates"].size(), 1u);
+  EXPECT_EQ(archive["candidates"][0]["trajectories"]["trajectories"].size(), 4u);
+  // Deleted: gone from the server and from every table, the key with it.
+  r = client.Delete(("/api/sessions/" + id).c_str(), as_operator);
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(client.Get(("/api/sessions/" + id).c_str(), as_operator)->status, 404);
+  EXPECT_EQ(client.Delete(("/api/sessions/" + id).c_str(), as_operator)->status, 404);
+  EXPECT_EQ(client.Get(("/api/sessions/" + id).c_str(), as_participant)->status, 401);
+  EXPECT_EQ(counts(server.store()), (std::vector<std::int64_t>{0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(server.service().session_count(), 0u);
 }
 
 /// Runs the command line; returns its exit code and stderr.

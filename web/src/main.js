@@ -404,11 +404,34 @@ window.coactive = {
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
 };
 
+/// A participant's link (`/?session=ID&token=KEY`, docs/api.md): the key reaches that session
+/// only, so the page shows it alone, without the list of sessions or a way to create one.
+async function startParticipant(id) {
+  document.body.classList.add('participant');
+  const select = $('session-select');
+  select.innerHTML = '';
+  const option = document.createElement('option');
+  option.value = id;
+  option.textContent = id;
+  select.appendChild(option);
+  select.disabled = true;
+  $('new-session').hidden = true;
+  await openSessionNow(id);
+}
+
 async function start() {
   try {
-    const [listed] = await Promise.all([loadSessions(), loadScenes()]);
-    const sessions = listed.filter((s) => !s.unavailable);
     const wanted = new URL(window.location.href).searchParams.get('session');
+    let listed;
+    try {
+      [listed] = await Promise.all([loadSessions(), loadScenes()]);
+    } catch (error) {
+      if (!(error instanceof ApiError && error.status === 403 && wanted)) throw error;
+      await startParticipant(wanted);
+      window.coactive.ready = true;
+      return;
+    }
+    const sessions = listed.filter((s) => !s.unavailable);
     const chosen = sessions.find((s) => s.id === wanted) || [...sessions].reverse().find((s) => !s.complete) || sessions.at(-1);
     if (chosen) await openSessionNow(chosen.id);
     else {

@@ -73,10 +73,11 @@ const TOKEN = 'e2e-access-token-1';
 const authorised = { Authorization: `Bearer ${TOKEN}` };
 
 /// Starts the server and resolves with its first line of JSON output ({url, open, ...}).
-function startServer(db) {
+function startServer(db, sceneDir) {
   const server = spawn(
     coactive,
-    ['serve', '--port', '0', '--json', '--db', db, '--web', dist, '--no-default-session', '--synchronous', 'normal'],
+    ['serve', '--port', '0', '--json', '--db', db, '--web', dist, '--no-default-session', '--synchronous', 'normal',
+      '--scene-dir', sceneDir],
     { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, COACTIVE_TOKEN: TOKEN } },
   );
   server.stderr.on('data', (chunk) => process.stderr.write(`[server] ${chunk}`));
@@ -146,7 +147,8 @@ async function dragGizmo(page, at, dx, dy) {
 }
 
 const scratch = mkdtempSync(join(tmpdir(), 'coactive-e2e-'));
-const { server, url: urlPromise } = startServer(join(scratch, 'e2e.db'));
+// The scene posted below names a mesh file of the scratch folder: the server may read it.
+const { server, url: urlPromise } = startServer(join(scratch, 'e2e.db'), scratch);
 let browser;
 let failed = false;
 try {
@@ -335,6 +337,21 @@ try {
     'its model is the exported one');
   log(`session ${fromModel.id} started from the exported model of ${sessionId}`);
   check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
+
+  // A participant's link: its key opens that session alone, without the session list or the
+  // new-session form, and does not reach another session.
+  check(typeof created.participant_link === 'string' && created.participant_link.includes(created.participant_key),
+    `the creator gets the participant's link (${created.participant_link})`);
+  const other = await fetch(`${url}/api/sessions/${fromModel.id}`, { headers: { Authorization: `Bearer ${created.participant_key}` } });
+  check(other.status === 403, `the participant's key does not reach another session (HTTP ${other.status})`);
+  const participant = await browser.newPage({ viewport: { width: 1360, height: 820 } });
+  participant.on('pageerror', (error) => pageErrors.push(error.message));
+  await participant.goto(`${url}${created.participant_link}`);
+  await participant.waitForFunction(() => window.coactive && window.coactive.ready && window.coactive.ranking().length >= 3, null, { timeout: 60000 });
+  check(await participant.evaluate(() => window.coactive.state.sessionId) === created.id, 'the participant page opened its session');
+  check(await participant.locator('#session-select').isDisabled(), 'the participant cannot switch sessions');
+  check(!(await participant.locator('#new-session').isVisible()), 'the participant sees no new-session form');
+  check(pageErrors.length === 0, `no script errors in the participant's page (${pageErrors.join('; ')})`);
   log('passed');
 } catch (error) {
   failed = true;

@@ -24,6 +24,10 @@ struct HttpServerOptions {
   /// the previous response on a kept-alive connection); then it is closed. Bounds slow clients.
   double request_deadline = 15.0;
   int listen_backlog = 1024;  ///< pending connections the kernel queues
+  /// /api requests one client address may make per second on average, and at once (a token
+  /// bucket); beyond them 429 with Retry-After.
+  double requests_per_second = 100.0;
+  double request_burst = 200.0;
   /// Host names (as in the Host header, without the port) the server answers besides its own
   /// address; a loopback server always answers localhost, 127.0.0.1 and [::1]. A server bound
   /// to every address (0.0.0.0, ::) answers any name unless this list is given.

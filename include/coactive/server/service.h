@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -20,9 +21,24 @@ struct ServiceOptions {
   std::size_t candidates = 60;        ///< candidates per task when a session does not say
   std::size_t max_candidates = 200;   ///< largest candidate count a session may ask for
   std::size_t max_tasks = 50;         ///< largest number of tasks of one session
+  std::size_t max_sessions = 10000;   ///< sessions the server holds (429 beyond: delete some)
+  std::size_t max_session_candidates = 2000;  ///< tasks times candidates of one session (413 beyond)
+  std::size_t max_corrections_per_task = 50;  ///< waypoint corrections kept per task (429 beyond)
+  std::size_t max_events_per_session = 5000;  ///< feedback events of one session (429 beyond)
   std::size_t threads = 0;            ///< sampling and feature threads (0: all cores)
   std::uint64_t suite_seed = 1;       ///< seed of the generated suites whose tasks sessions pick
   std::vector<std::filesystem::path> package_paths;  ///< where package:// meshes are found
+  /// The directories whose files (URDF, SRDF, meshes, MoveIt .scene files) a scene posted to
+  /// the server may name; empty: none (built-in robots, built-in scenes and primitive shapes
+  /// only). Sessions created by the operator (create_session with SceneFiles::kAny) and
+  /// restored ones are not confined.
+  std::vector<std::filesystem::path> scene_directories;
+};
+
+/// Which files the scenes of a new session may name.
+enum class SceneFiles {
+  kConfined,  ///< only those under ServiceOptions::scene_directories (a request's scenes)
+  kAny,       ///< any (the operator's own, e.g. `serve --scene FILE`)
 };
 
 /// An error answered to the client: an HTTP status, a message and the offending field.
@@ -67,9 +83,22 @@ class Service {
   ApiResponse handle(const std::string& method, const std::string& path, const std::string& body,
                      const std::map<std::string, std::string>& query = {});
 
-  /// Creates a session from a request body (docs/api.md, POST /api/sessions).
+  /// Creates a session from a request body (docs/api.md, POST /api/sessions): its id and its
+  /// participant key are random (128 bits each, from the system's entropy).
   /// @throws ApiError or InputError for bad requests
-  nlohmann::json create_session(const nlohmann::json& request);
+  nlohmann::json create_session(const nlohmann::json& request, SceneFiles files = SceneFiles::kConfined);
+
+  /// Everything stored of a session, as one JSON document (docs/api.md, archive): its record,
+  /// candidate sets, events, model versions, study records and cross scores.
+  /// @throws ApiError 404 for an unknown session
+  nlohmann::json archive(const std::string& session) const;
+  /// Deletes a session from the store and the server (after its archive, if it is to be kept).
+  /// @throws ApiError 404 for an unknown session
+  void remove(const std::string& session);
+
+  /// The session whose participant key is `key`, if any (compared in a time that does not
+  /// depend on where the keys differ).
+  std::optional<std::string> session_of_participant_key(const std::string& key) const;
 
   /// The model rebuilt from the session's stored event log alone, and whether it equals the
   /// model version stored last (bit for bit).
@@ -97,8 +126,10 @@ class Service {
   /// Sessions that could not be rebuilt: their records and why.
   std::map<std::string, std::pair<SessionRecord, std::string>> unavailable_;
   std::vector<std::string> order_;  ///< session ids in creation order (unavailable ones included)
-  std::size_t next_id_ = 1;
 };
+
+/// `bytes` random bytes from the system's entropy (getrandom), as lowercase hex.
+std::string random_hex(std::size_t bytes);
 
 /// The maximum request body accepted by the server, in bytes (413 above it).
 inline constexpr std::size_t kMaxRequestBytes = 1 << 20;

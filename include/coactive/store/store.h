@@ -135,6 +135,10 @@ class Store {
   void add_cross_score(const CrossScoreRecord& score);
   std::vector<CrossScoreRecord> cross_scores() const;
 
+  /// Deletes a session and every row of it (candidates, events, models, study records, cross
+  /// scores) in one transaction; false when there is no such session.
+  bool delete_session(const std::string& id);
+
   /// Number of rows of a table (for tests and diagnostics).
   std::int64_t count(const std::string& table) const;
 
