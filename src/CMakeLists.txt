@@ -112,7 +112,10 @@ target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite
 add_library(coactive_server
   server/guarded_server.cpp
   server/http_server.cpp
-  server/service.cpp)
+  server/service.cpp
+  server/session_create.cpp
+  server/session_routes.cpp
+  server/study_routes.cpp)
 add_library(coactive::server ALIAS coactive_server)
 target_link_libraries(coactive_server PUBLIC coactive_store coactive_suites PRIVATE PkgConfig::HTTPLIB Threads::Threads
   $<BUILD_INTERFACE:coactive_warnings>)

@@ -24,18 +24,20 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+ScratchDirectory::ScratchDirectory(const std::string& prefix)
+    : path_(std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()))) {
+  std::filesystem::create_directories(path_);
+}
+
+ScratchDirectory::~ScratchDirectory() {
+  std::error_code error;
+  std::filesystem::remove_all(path_, error);
+}
+
 int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& common) {
   if (options.sessions == 0) throw InputError("", "--sessions", "at least one session");
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("coactive-bench-restart-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  struct Cleanup {
-    std::filesystem::path dir;
-    ~Cleanup() {
-      std::error_code error;
-      std::filesystem::remove_all(dir, error);
-    }
-  } cleanup{dir};
+  const ScratchDirectory scratch("coactive-bench-restart-");
+  const std::filesystem::path& dir = scratch.path();
   const auto db = dir / "restart.db";
   ServiceOptions service_options;
   service_options.candidates = options.candidates;

@@ -205,6 +205,20 @@ struct BenchServeOptions {
   std::string synchronous = "full";
 };
 
+/// A fresh directory under the system's temporary directory, named `prefix` and the process
+/// id, removed with everything in it when this goes out of scope (the benchmarks' scratch).
+class ScratchDirectory {
+ public:
+  explicit ScratchDirectory(const std::string& prefix);
+  ~ScratchDirectory();
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 /// `coactive bench restart`.
 struct BenchRestartOptions {
   std::size_t events = 100000;  ///< re-rank events stored before the restart

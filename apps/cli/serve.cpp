@@ -190,16 +190,8 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
 }
 
 int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("coactive-bench-serve-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  struct Cleanup {
-    std::filesystem::path dir;
-    ~Cleanup() {
-      std::error_code error;
-      std::filesystem::remove_all(dir, error);
-    }
-  } cleanup{dir};
+  const ScratchDirectory scratch("coactive-bench-serve-");
+  const std::filesystem::path& dir = scratch.path();
   std::unique_ptr<Store> store = open_store((dir / "bench.db").string(), options.synchronous);
   ServiceOptions service_options;
   service_options.candidates = options.candidates;

@@ -902,6 +902,23 @@ std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db, const st
   return {pid, started.is_discarded() ? 0 : started.value("port", 0)};
 }
 
+/// Ends a server started by start_cli_server with the test, whatever fails.
+struct StopOnExit {
+  pid_t pid;
+  ~StopOnExit() {
+    int status = 0;
+    kill(pid, SIGTERM);
+    waitpid(pid, &status, 0);
+  }
+};
+
+/// The id of the first session a server lists (its default session).
+std::string first_session_id(httplib::Client& client) {
+  auto list = client.Get("/api/sessions");
+  if (!list || list->status != 200) return "";
+  return json::parse(list->body)["sessions"][0]["id"];
+}
+
 TEST(ServerCli, ServesASceneFileWhoseRobotSitsBesideIt) {
   // A scene file naming its URDF by a relative path, in a folder of its own: serve reads it
   // as run does, and the browser gets the robot's files from beside the URDF.
@@ -913,19 +930,10 @@ TEST(ServerCli, ServesASceneFileWhoseRobotSitsBesideIt) {
   scene["robot"]["model"] = "robot/baxter.urdf";
   dir.write("task/scene.json", scene.dump());
   const auto [pid, port] = start_cli_server(dir.path() / "s.db", (dir.path() / "task" / "scene.json").string());
-  struct Stop {  // the server ends with the test, whatever fails
-    pid_t pid;
-    ~Stop() {
-      int status = 0;
-      kill(pid, SIGTERM);
-      waitpid(pid, &status, 0);
-    }
-  } stop{pid};
+  const StopOnExit stop{pid};
   ASSERT_GT(port, 0);
   httplib::Client client("127.0.0.1", port);
-  auto list = client.Get("/api/sessions");
-  ASSERT_TRUE(list);
-  const std::string id = json::parse(list->body)["sessions"][0]["id"];
+  const std::string id = first_session_id(client);
   auto r = client.Get(("/api/sessions/" + id + "/tasks/0").c_str());
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
@@ -941,19 +949,10 @@ TEST(ServerCli, ServesAPandaSceneFromItsUrdfAndSrdf) {
   scene["robot"]["srdf"] = "panda.srdf";
   dir.write("task/scene.json", scene.dump());
   const auto [pid, port] = start_cli_server(dir.path() / "s.db", (dir.path() / "task" / "scene.json").string());
-  struct Stop {
-    pid_t pid;
-    ~Stop() {
-      int status = 0;
-      kill(pid, SIGTERM);
-      waitpid(pid, &status, 0);
-    }
-  } stop{pid};
+  const StopOnExit stop{pid};
   ASSERT_GT(port, 0);
   httplib::Client client("127.0.0.1", port);
-  auto list = client.Get("/api/sessions");
-  ASSERT_TRUE(list);
-  const std::string id = json::parse(list->body)["sessions"][0]["id"];
+  const std::string id = first_session_id(client);
   auto r = client.Get(("/api/sessions/" + id + "/tasks/0").c_str());
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;

@@ -117,6 +117,11 @@ class Service {
   std::shared_ptr<Session> find(const std::string& id) const;
   ApiResponse route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
                     const std::map<std::string, std::string>& query);
+  /// The routes of one session (session_routes.cpp), its lock held.
+  ApiResponse session_route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
+                            const std::map<std::string, std::string>& query, Session& session);
+  /// The user-study routes (study_routes.cpp).
+  ApiResponse study_route(const std::string& method, const std::vector<std::string>& parts);
   std::shared_ptr<Session> rebuild(const SessionRecord& record) const;
 
   Store& store_;
