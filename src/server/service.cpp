@@ -61,7 +61,7 @@ std::shared_ptr<Service::Session> Service::find(const std::string& id) const {
   throw ApiError(404, "no session '" + id + "'", "session");
 }
 
-std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record) const {
+std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record, std::optional<std::int64_t> up_to_seq) const {
   auto session = std::make_shared<Session>();
   session->record = record;
   const nlohmann::json& spec = record.spec;
@@ -99,29 +99,46 @@ std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record) 
     session->tasks.push_back(std::move(task));
   }
   session->events = store_.events(record.id);
+  if (up_to_seq)
+    std::erase_if(session->events, [&](const EventRecord& e) { return e.seq > *up_to_seq; });
   session->replay_all();
   return session;
 }
 
 nlohmann::json Service::replay(const std::string& id) {
-  find(id);
+  const std::shared_ptr<Session> live = find(id);
+  nlohmann::json live_model;
+  {
+    std::lock_guard lock(live->mutex);
+    live_model = weights_json(*live->learner);
+  }
+  return replay(id, live_model);
+}
+
+nlohmann::json Service::replay(const std::string& id, const nlohmann::json& live_model) const {
   const auto record = store_.session(id);
   if (!record) throw ApiError(404, "no session '" + id + "'", "session");
-  std::shared_ptr<Session> replayed;
+  const auto stored = store_.latest_model(id);
+  std::shared_ptr<Session> replayed, checkpoint;
   try {
     replayed = rebuild(*record);
+    // The stored model version is a checkpoint: the log replayed up to its event.
+    checkpoint = stored ? rebuild(*record, stored->seq) : nullptr;
   } catch (const std::exception& e) {  // a scene's file gone since the server started, say
     throw ApiError(503, "session '" + id + "' cannot be rebuilt from the store now: " + e.what(), "session");
   }
-  const auto stored = store_.latest_model(id);
   const nlohmann::json replayed_model = weights_json(*replayed->learner);
-  const bool equal = stored && stored->model == replayed_model;
+  const bool stored_equal = stored && checkpoint && stored->model == weights_json(*checkpoint->learner);
+  const bool live_equal = live_model == replayed_model;
   return {{"session", id},
           {"events", replayed->events.size()},
           {"effective_events", replayed->effective.size()},
           {"stored_version", stored ? stored->version : -1},
+          {"stored_after_event", stored ? stored->seq : -1},
           {"replayed_version", replayed->learner->updates()},
-          {"equal", equal},
+          {"stored_equal", stored_equal},
+          {"live_equal", live_equal},
+          {"equal", stored_equal && live_equal},
           {"model", replayed_model}};
 }
 

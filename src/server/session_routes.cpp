@@ -88,7 +88,10 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
         const auto t = static_cast<std::size_t>(event.task);
         r.seconds = event.created - s.presented[t];
       }
-      effects.model = ModelRecord{id, 0, static_cast<int>(s.learner->updates()), weights_json(*s.learner), event.created};
+      // A checkpoint of the model every model_snapshot_interval events (the log is the record).
+      const std::size_t interval = std::max<std::size_t>(1, options_.model_snapshot_interval);
+      if (s.events.size() % interval == 0)
+        effects.model = ModelRecord{id, 0, static_cast<int>(s.learner->updates()), weights_json(*s.learner), event.created};
       s.events.back().seq = store_.append_event(event, effects);
     } catch (...) {
       // Nothing was stored: forget the event and rebuild the state from the log.
@@ -141,8 +144,8 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
   }
   if (n == 4 && what == "replay") {
     allow("GET");
-    // replay() reads the store and rebuilds independently of this session's state.
-    response.body = replay(id);
+    // The replay reads the store and rebuilds independently of this session's state.
+    response.body = replay(id, weights_json(*s.learner));
     return response;
   }
   if (n == 4 && what == "undo") {

@@ -855,12 +855,16 @@ TEST(ServerApi, RestartResumesEverySessionExactly) {
 
 TEST(ServerApi, ModelEqualsReplayOfTheEventLogAfterEveryEvent) {
   testing::TempDir dir;
-  Running server(dir.path() / "replay.db");
+  // A checkpoint of the model every second event: the replay check compares the live model
+  // with the replay of the whole log, and the last checkpoint with the replay up to it.
+  Running server(dir.path() / "replay.db", "", {}, [](ServiceOptions& o) { o.model_snapshot_interval = 2; });
   const std::string id = create_default(server);
   auto check = [&] {
     const auto r = server.call("GET", "/api/sessions/" + id + "/replay");
     ASSERT_EQ(r.first, 200);
     EXPECT_EQ(r.second["equal"], true) << r.second.dump();
+    EXPECT_EQ(r.second["stored_after_event"].get<std::int64_t>(),
+              server.store().models(id).back().seq) << r.second.dump();
     const auto model = server.call("GET", "/api/sessions/" + id + "/model").second;
     EXPECT_EQ(r.second["model"]["w"], model["model"]["parameters"]["w"]);
   };
@@ -874,8 +878,8 @@ TEST(ServerApi, ModelEqualsReplayOfTheEventLogAfterEveryEvent) {
     }
     check();
   }
-  // One model version per event, plus the initial one.
-  EXPECT_EQ(server.store().models(id).size(), server.store().events(id).size() + 1);
+  // The initial model and one checkpoint per two events.
+  EXPECT_EQ(server.store().models(id).size(), 1 + server.store().events(id).size() / 2);
 }
 
 /// Starts `coactive serve` on a free port (with `scene` for its default session when given);
@@ -1367,7 +1371,7 @@ TEST(ServerHardening, ASessionIsArchivedThenDeleted) {
   EXPECT_EQ(archive["format"], "coactive-session-archive");
   EXPECT_EQ(archive["session"]["id"], id);
   EXPECT_EQ(archive["events"].size(), 1u);
-  EXPECT_EQ(archive["models"].size(), 2u);
+  EXPECT_EQ(archive["models"].size(), 1u);  // the initial model: checkpoints come every 100 events
   EXPECT_EQ(archive["candidates"].size(), 1u);
   EXPECT_EQ(archive["candidates"][0]["trajectories"]["trajectories"].size(), 4u);
   // Deleted: gone from the server and from every table, the key with it.

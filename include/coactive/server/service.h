@@ -25,6 +25,9 @@ struct ServiceOptions {
   std::size_t max_session_candidates = 2000;  ///< tasks times candidates of one session (413 beyond)
   std::size_t max_corrections_per_task = 50;  ///< waypoint corrections kept per task (429 beyond)
   std::size_t max_events_per_session = 5000;  ///< feedback events of one session (429 beyond)
+  /// A session's model is stored after every this many events (and at its start): the event
+  /// log is the record, the model versions are checkpoints of its replay (docs/api.md, store).
+  std::size_t model_snapshot_interval = 100;
   std::size_t threads = 0;            ///< sampling and feature threads (0: all cores)
   std::uint64_t suite_seed = 1;       ///< seed of the generated suites whose tasks sessions pick
   std::vector<std::filesystem::path> package_paths;  ///< where package:// meshes are found
@@ -100,8 +103,9 @@ class Service {
   /// depend on where the keys differ).
   std::optional<std::string> session_of_participant_key(const std::string& key) const;
 
-  /// The model rebuilt from the session's stored event log alone, and whether it equals the
-  /// model version stored last (bit for bit).
+  /// The model rebuilt from the session's stored event log alone, and whether it equals both
+  /// the session's live model and the model version stored last, replayed up to its event
+  /// (bit for bit).
   /// @throws ApiError 404 for an unknown session
   nlohmann::json replay(const std::string& session);
 
@@ -115,6 +119,8 @@ class Service {
  private:
   struct Session;
   std::shared_ptr<Session> find(const std::string& id) const;
+  /// replay() given the live model (its session's lock is held by the caller).
+  nlohmann::json replay(const std::string& id, const nlohmann::json& live_model) const;
   ApiResponse route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
                     const std::map<std::string, std::string>& query);
   /// The routes of one session (session_routes.cpp), its lock held.
@@ -122,7 +128,9 @@ class Service {
                             const std::map<std::string, std::string>& query, Session& session);
   /// The user-study routes (study_routes.cpp).
   ApiResponse study_route(const std::string& method, const std::vector<std::string>& parts);
-  std::shared_ptr<Session> rebuild(const SessionRecord& record) const;
+  /// The session rebuilt from its stored candidates and events (those up to `up_to_seq` only,
+  /// when given).
+  std::shared_ptr<Session> rebuild(const SessionRecord& record, std::optional<std::int64_t> up_to_seq = std::nullopt) const;
 
   Store& store_;
   ServiceOptions options_;
