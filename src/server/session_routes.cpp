@@ -316,8 +316,27 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
   allow("POST");
   const JsonField request(body, kRequest);
   require_object(request);
+  // Optimistic concurrency: feedback that says which model version it answered (the ranking
+  // its user saw) is refused when the model has moved on since (another tab, another server
+  // process), with the ranking as it is now.
+  auto stale = [&]() -> std::optional<ApiResponse> {
+    if (!request.has("model_version")) return std::nullopt;
+    const long long seen = integer_field(request.at("model_version"), 0, (1LL << 53));
+    const long long now = static_cast<long long>(s.learner->updates());
+    if (seen == now) return std::nullopt;
+    ApiResponse conflict = error_response(
+        409,
+        "the ranking changed since it was shown (model version " + std::to_string(seen) + ", now " + std::to_string(now) +
+            "): here is the current one; give the feedback again if it still holds",
+        "model_version");
+    conflict.body["model_version"] = now;
+    conflict.body["task"] = t;
+    conflict.body["ranking"] = ranking_json(t);
+    return conflict;
+  };
   if (action == "rerank") {
-    request.allow_only({"chosen"});
+    request.allow_only({"chosen", "model_version"});
+    if (auto conflict = stale()) return *conflict;
     const std::string chosen = request.at("chosen").as_nonempty_string();
     require_current(t);
     task.trajectory(chosen, "chosen");
@@ -332,7 +351,8 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
     return response;
   }
   if (action == "waypoint") {
-    request.allow_only({"trajectory", "index", "q", "tool"});
+    request.allow_only({"trajectory", "index", "q", "tool", "model_version"});
+    if (auto conflict = stale()) return *conflict;
     const std::string base_id = request.at("trajectory").as_nonempty_string();
     const JsonField index_field = request.at("index");
     const bool has_q = request.has("q"), has_tool = request.has("tool");
@@ -389,8 +409,9 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
     return response;
   }
   if (action == "satisfied") {
-    request.allow_only({"score"});
+    request.allow_only({"score", "model_version"});
     const int score = static_cast<int>(integer_field(request.at("score"), 1, 5));
+    if (auto conflict = stale()) return *conflict;
     require_current(t);
     EventRecord event = ranked_event(t, "satisfied");
     event.chosen = event.top;

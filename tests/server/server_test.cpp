@@ -1384,6 +1384,30 @@ TEST(ServerHardening, ASessionIsArchivedThenDeleted) {
   EXPECT_EQ(server.service().session_count(), 0u);
 }
 
+TEST(ServerHardening, FeedbackOnARankingThatMovedOnIsAConflict) {
+  // Two tabs on one session: the second answers a ranking the first has already changed.
+  testing::TempDir dir;
+  Running server(dir.path() / "stale.db");
+  const std::string id = create_default(server);
+  const std::string path = "/api/sessions/" + id + "/tasks/0/rerank";
+  const json seen = ranking(server, id);
+  auto first = server.post(path, {{"chosen", seen.back()["id"]}, {"model_version", 0}});
+  ASSERT_EQ(first.first, 200) << first.second.dump();
+  EXPECT_EQ(first.second["model_version"], 1);
+  const auto before = counts(server.store());
+  auto second = server.post(path, {{"chosen", seen[1]["id"]}, {"model_version", 0}});
+  expect_error(second, 409, "model_version");
+  EXPECT_EQ(second.second["model_version"], 1);
+  EXPECT_EQ(second.second["ranking"], ranking(server, id));  // what the stale tab should show now
+  EXPECT_EQ(counts(server.store()), before);
+  // The same for a waypoint correction and a satisfaction; with the version now, accepted.
+  expect_error(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 4}, {"model_version", 0}}), 409,
+               "model_version");
+  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 4}, {"model_version", 1}}).first, 200);
+  // Without a version, feedback is applied to the model as it is (programs that do not care).
+  EXPECT_EQ(counts(server.store())[2], before[2] + 1);
+}
+
 /// Runs the command line; returns its exit code and stderr.
 std::pair<int, std::string> run_cli(const std::string& arguments, const std::string& environment = "") {
   testing::TempDir dir;

@@ -85,9 +85,11 @@ export const api = {
   events: (id) => request('GET', `${session(id)}/events`),
   task: (id, t, withTrajectories) => request('GET', task(id, t) + (withTrajectories ? '?trajectories=1' : '')),
   trajectory: (id, t, trajectory) => request('GET', `${task(id, t)}/trajectories/${encodeURIComponent(trajectory)}`),
-  rerank: (id, t, chosen) => request('POST', `${task(id, t)}/rerank`, { chosen }),
-  waypoint: (id, t, body) => request('POST', `${task(id, t)}/waypoint`, body),
-  satisfied: (id, t, score) => request('POST', `${task(id, t)}/satisfied`, { score }),
+  /// Feedback says which model version its ranking came from: a ranking that moved on since
+  /// (another tab) is answered 409 with the current one.
+  rerank: (id, t, chosen, modelVersion) => request('POST', `${task(id, t)}/rerank`, { chosen, model_version: modelVersion }),
+  waypoint: (id, t, body, modelVersion) => request('POST', `${task(id, t)}/waypoint`, { ...body, model_version: modelVersion }),
+  satisfied: (id, t, score, modelVersion) => request('POST', `${task(id, t)}/satisfied`, { score, model_version: modelVersion }),
   undo: (id) => request('POST', `${session(id)}/undo`, {}),
   robotUrl: (id, t) => `${session(id)}/robot.urdf?task=${t}`,
   meshBase: (id) => `${session(id)}/meshes`,

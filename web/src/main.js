@@ -17,6 +17,7 @@ const state = {
   taskStart: null, // seconds since the epoch
   busy: false,
   lastError: null,
+  participant: false, // opened at a participant's link: this session only
 };
 
 const view = new View($('view'), {
@@ -323,10 +324,32 @@ window.addEventListener('keydown', (event) => {
 // ---------------------------------------------------------------------------------------------
 // Feedback.
 
-async function afterFeedback(answer) {
-  clearError();
+/// The list of sessions, again (a participant's page has none: its key reaches its session only).
+async function refreshSessionList() {
+  if (state.participant) return;
   await loadSessions();
   $('session-select').value = state.sessionId;
+}
+
+/// Runs a feedback request; when the ranking it answered has moved on (409 from another tab's
+/// feedback), shows the current ranking and says so instead.
+async function sendFeedback(send) {
+  try {
+    return await send();
+  } catch (error) {
+    if (error instanceof ApiError && error.status === 409 && error.field === 'model_version') {
+      await refreshSessionList();
+      await refresh();
+      throw new ApiError(409, 'The ranking changed since this page showed it (feedback from another tab or window). ' +
+        'This is the current ranking: give your feedback again if it still holds.', 'model_version');
+    }
+    throw error;
+  }
+}
+
+async function afterFeedback(answer) {
+  clearError();
+  await refreshSessionList();
   state.session = await api.session(state.sessionId);
   Object.assign(state.taskDoc, await api.task(state.sessionId, state.task, false));
   renderTask();
@@ -335,7 +358,7 @@ async function afterFeedback(answer) {
 
 function submitRerank(chosen) {
   return busy('Re-ranking…', async () => {
-    const answer = await api.rerank(state.sessionId, state.task, chosen);
+    const answer = await sendFeedback(() => api.rerank(state.sessionId, state.task, chosen, state.session.model_version));
     await afterFeedback(answer);
   });
 }
@@ -343,7 +366,8 @@ function submitRerank(chosen) {
 function submitCorrection(correction) {
   return busy('Re-planning through the corrected waypoint…', async () => {
     try {
-      const answer = await api.waypoint(state.sessionId, state.task, correction);
+      const answer = await sendFeedback(() =>
+        api.waypoint(state.sessionId, state.task, correction, state.session.model_version));
       state.trajectories.set(answer.trajectory.id, answer.trajectory);
       await afterFeedback(answer);
     } catch (error) {
@@ -355,9 +379,9 @@ function submitCorrection(correction) {
 
 $('satisfied').addEventListener('click', () =>
   busy('Saving…', async () => {
-    await api.satisfied(state.sessionId, state.task, Number($('self-score').value));
-    await loadSessions();
-    $('session-select').value = state.sessionId;
+    await sendFeedback(() =>
+      api.satisfied(state.sessionId, state.task, Number($('self-score').value), state.session.model_version));
+    await refreshSessionList();
     await refresh();
   }),
 );
@@ -365,8 +389,7 @@ $('satisfied').addEventListener('click', () =>
 $('undo').addEventListener('click', () =>
   busy('Undoing…', async () => {
     await api.undo(state.sessionId);
-    await loadSessions();
-    $('session-select').value = state.sessionId;
+    await refreshSessionList();
     await refresh();
   }),
 );
@@ -407,6 +430,7 @@ window.coactive = {
 /// A participant's link (`/?session=ID&token=KEY`, docs/api.md): the key reaches that session
 /// only, so the page shows it alone, without the list of sessions or a way to create one.
 async function startParticipant(id) {
+  state.participant = true;
   document.body.classList.add('participant');
   const select = $('session-select');
   select.innerHTML = '';

@@ -351,6 +351,29 @@ try {
   check(await participant.evaluate(() => window.coactive.state.sessionId) === created.id, 'the participant page opened its session');
   check(await participant.locator('#session-select').isDisabled(), 'the participant cannot switch sessions');
   check(!(await participant.locator('#new-session').isVisible()), 'the participant sees no new-session form');
+  // The participant gives feedback; the page does not ask for the session list it may not see.
+  const participantBefore = await participant.evaluate(() => window.coactive.ranking());
+  const participantAfter = await preferSecond(participant, participantBefore);
+  check(participantAfter[0] === participantBefore[1], 'the participant\'s re-rank puts their choice on top');
+  check(!(await participant.locator('#error').isVisible()), 'no error banner after the participant\'s feedback');
+
+  // A stale tab: the operator's page still shows the ranking the participant has just changed.
+  // Its feedback is refused (409), it says so, and it shows the current ranking instead.
+  await page.goto(`${url}/?session=${created.id}&token=${TOKEN}`);
+  await page.waitForFunction((id) => window.coactive.ready && window.coactive.state.sessionId === id && !window.coactive.busy(),
+    created.id, { timeout: 60000 });
+  const staleShown = await page.evaluate(() => window.coactive.ranking());
+  const eventsBefore = (await getJson(`${url}/api/sessions/${created.id}/events`)).events.length;
+  await preferSecond(participant, await participant.evaluate(() => window.coactive.ranking()));
+  await page.locator('#candidates li[data-id] >> nth=1').locator('button.prefer').click();
+  await page.waitForFunction(() => !window.coactive.busy() && window.coactive.lastError(), null, { timeout: 20000 });
+  const staleError = await page.evaluate(() => window.coactive.lastError());
+  check(/The ranking changed since this page showed it/.test(staleError), `the stale tab says its ranking changed (${staleError})`);
+  const eventsAfter = (await getJson(`${url}/api/sessions/${created.id}/events`)).events.length;
+  check(eventsAfter === eventsBefore + 1, `only the participant's feedback is stored (${eventsBefore} -> ${eventsAfter})`);
+  const current = (await getJson(`${url}/api/sessions/${created.id}/tasks/0/ranking`)).ranking.map((r) => r.id);
+  check(JSON.stringify(await page.evaluate(() => window.coactive.ranking())) === JSON.stringify(current),
+    `the stale tab now shows the current ranking (was ${staleShown.slice(0, 3).join(', ')})`);
   check(pageErrors.length === 0, `no script errors in the participant's page (${pageErrors.join('; ')})`);
   log('passed');
 } catch (error) {
