@@ -305,9 +305,22 @@ function selectCandidate(id) {
   for (const li of document.querySelectorAll('#candidates li')) li.classList.toggle('selected', li.dataset.id === id);
 }
 
+/// The waypoint to correct as the input gives it, kept to the interior waypoints (1..n-2) of
+/// the top candidate: a value typed beyond them (or not a whole number) is replaced by the
+/// nearest one.
+function waypointToCorrect() {
+  const input = $('waypoint-index');
+  const last = Math.max(1, waypointCount() - 2);
+  let index = Math.round(Number(input.value));
+  if (!Number.isFinite(index)) index = Math.floor(waypointCount() / 2);
+  index = Math.min(last, Math.max(1, index));
+  if (String(index) !== input.value) input.value = index;
+  return index;
+}
+
 function placeGizmo() {
   const open = state.taskDoc && state.taskDoc.status === 'current';
-  view.setGizmo(open ? topId() : null, Number($('waypoint-index').value));
+  view.setGizmo(open ? topId() : null, waypointToCorrect());
 }
 
 $('waypoint-index').addEventListener('change', placeGizmo);
@@ -381,6 +394,7 @@ $('satisfied').addEventListener('click', () =>
   busy('Saving…', async () => {
     await sendFeedback(() =>
       api.satisfied(state.sessionId, state.task, Number($('self-score').value), state.session.model_version));
+    clearError();
     await refreshSessionList();
     await refresh();
   }),
@@ -389,6 +403,7 @@ $('satisfied').addEventListener('click', () =>
 $('undo').addEventListener('click', () =>
   busy('Undoing…', async () => {
     await api.undo(state.sessionId);
+    clearError();
     await refreshSessionList();
     await refresh();
   }),

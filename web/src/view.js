@@ -525,12 +525,13 @@ export class View {
   /// Puts the gizmo on waypoint `index` of `trajectory` (the top candidate).
   setGizmo(candidateId, index) {
     const candidate = this.candidates.find((c) => c.id === candidateId);
-    if (!candidate) {
+    const waypoint = candidate ? candidate.trajectory.waypoints[index] : undefined;
+    if (!waypoint) {  // no open task (the marker goes with the gizmo), or no such waypoint
       this.gizmo.detach();
+      clearGroup(this.handle);
       this.gizmoTarget = null;
       return;
     }
-    const waypoint = candidate.trajectory.waypoints[index];
     applyPose(this.handle, waypoint.tool);
     this.handle.updateMatrixWorld(true);
     clearGroup(this.handle);

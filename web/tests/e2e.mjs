@@ -338,6 +338,16 @@ try {
   log(`session ${fromModel.id} started from the exported model of ${sessionId}`);
   check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
 
+  // The waypoint to correct is kept to the top candidate's interior waypoints, whatever is typed.
+  const waypoints = await page.evaluate(() => window.coactive.state.trajectories.get(window.coactive.ranking()[0]).waypoints.length);
+  for (const [typed, kept] of [['999', waypoints - 2], ['0', 1], ['-4', 1]]) {
+    await page.fill('#waypoint-index', typed);
+    await page.locator('#waypoint-index').dispatchEvent('change');
+    const value = Number(await page.inputValue('#waypoint-index'));
+    check(value === kept, `typing ${typed} as the waypoint to correct keeps ${kept} (got ${value})`);
+  }
+  check(pageErrors.length === 0, `no script errors after out-of-range waypoints (${pageErrors.join('; ')})`);
+
   // A participant's link: its key opens that session alone, without the session list or the
   // new-session form, and does not reach another session.
   check(typeof created.participant_link === 'string' && created.participant_link.includes(created.participant_key),
