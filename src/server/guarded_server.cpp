@@ -58,6 +58,7 @@ class DeadlineStream : public httplib::Stream {
   void set_deadline(std::optional<Clock::time_point> deadline) { deadline_ = deadline; }
   /// A read or write ran into the deadline: the connection ends after this request.
   bool expired() const { return expired_; }
+  void clear_expired() { expired_ = false; }
   bool buffered() const { return begin_ < end_; }
 
   bool is_readable() const override { return buffered() || wait(POLLIN, limits_.read_timeout); }
@@ -180,8 +181,15 @@ bool GuardedServer::process_and_close_socket(socket_t socket) {
   // keep_alive_timeout_sec_, while the server runs; each request delivered within the deadline.
   bool served = false;
   for (std::size_t count = keep_alive_max_count_; svr_sock_ != INVALID_SOCKET && count > 0; --count) {
-    stream.set_deadline(after(static_cast<double>(keep_alive_timeout_sec_)));
-    if (!stream.is_readable()) break;
+    // The wait for the next request, in slices so that a stopping server is noticed at once.
+    const auto idle_until = after(static_cast<double>(keep_alive_timeout_sec_));
+    bool readable = false;
+    while (!readable && svr_sock_ != INVALID_SOCKET && Clock::now() < idle_until) {
+      stream.set_deadline(std::min(idle_until, after(0.1)));
+      readable = stream.is_readable();
+    }
+    if (!readable) break;
+    stream.clear_expired();  // the idle wait's slices ran into their own deadlines
     stream.set_deadline(after(limits_.request_deadline));
     bool closed = false;
     served = process_request(stream, count == 1, closed, nullptr);
