@@ -79,6 +79,77 @@ void add_timing_options(CLI::App& command, coactive::TimeParameterizationOptions
       ->capture_default_str();
 }
 
+/// `coactive bench restart` and its options.
+CLI::App* add_bench_restart_command(CLI::App& parent, coactive::cli::BenchRestartOptions& options) {
+  CLI::App* bench_restart = parent.add_subcommand(
+      "restart", "Time a server's restart on a store of many feedback events, against reading the events alone");
+  bench_restart->add_option("--events", options.events, "Re-rank events stored first")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  bench_restart->add_option("--sessions", options.sessions, "Sessions they are spread over")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  bench_restart->add_option("--candidates", options.candidates, "Candidates per session")
+      ->check(CLI::Range(2, 200))
+      ->capture_default_str();
+  bench_restart->add_option("--repeat", options.repeat, "Restarts timed")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  return bench_restart;
+}
+
+/// `coactive serve` and its options (docs/cli.md).
+CLI::App* add_serve_command(CLI::App& parent, coactive::cli::ServeCommandOptions& options) {
+  CLI::App* serve = parent.add_subcommand("serve", "HTTP server with the JSON API of docs/api.md (sessions, feedback, user study)");
+  serve->add_option("--port", options.port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
+  serve->add_option("--host", options.host, "Address to listen on")->capture_default_str();
+  serve->add_option("--db", options.db, "SQLite database file (created when missing)")->capture_default_str();
+  serve->add_option("--web", options.web,
+                    "Directory of static files served at / (default: web/dist of the source tree, else a built-in page)");
+  serve->add_option("--candidates", options.candidates, "Candidates per task when a session does not say")
+      ->check(CLI::Range(2, 200))
+      ->capture_default_str();
+  serve->add_option("--scene", options.scene,
+                    "Scene (a built-in name or a scene file) of the session created when the database has none")
+      ->capture_default_str();
+  serve->add_flag("--no-default-session", options.no_default_session, "Do not create that session");
+  serve->add_option("--synchronous", options.synchronous,
+                    "Store durability: full (every commit synced to disk) or normal (survives a crash of the server)")
+      ->check(CLI::IsMember({"full", "normal"}))
+      ->capture_default_str();
+  serve->add_option("--threads", options.threads, "Sampling and feature threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  serve->add_option("--token", options.token,
+                    "Access token every API request must present (header 'Authorization: Bearer TOKEN' or ?token=TOKEN); "
+                    "at least 8 letters, digits or - . _ ~")
+      ->envname("COACTIVE_TOKEN");
+  serve->add_flag("--insecure", options.insecure,
+                  "Serve an address other machines reach without an access token (refused otherwise)");
+  serve->add_option("--allow-host", options.allowed_hosts,
+                    "A Host name the server answers besides its own address (repeatable; a guard against DNS rebinding)");
+  serve->add_option("--scene-dir", options.scene_directories,
+                    "A directory whose files (URDF, SRDF, meshes, .scene) a posted scene may name (repeatable; none by default)");
+  serve->add_option("--max-connections", options.max_connections, "Connections served at once (503 beyond)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  serve->add_option("--max-connections-per-client", options.max_connections_per_client,
+                    "Connections one client address may hold (429 beyond)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  serve->add_option("--requests-per-second", options.requests_per_second,
+                    "API requests one client address may make per second on average (429 beyond; bursts of twice that)")
+      ->check(kFinitePositive)
+      ->capture_default_str();
+  serve->add_option("--max-sessions", options.max_sessions, "Sessions the server holds (429 beyond)")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  serve->add_option("--request-deadline", options.request_deadline,
+                    "Seconds a connection may take to deliver a request before it is closed")
+      ->check(kFinitePositive)
+      ->capture_default_str();
+  return serve;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -177,20 +248,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   cli::BenchRestartOptions bench_restart_options;
-  CLI::App* bench_restart = bench->add_subcommand(
-      "restart", "Time a server's restart on a store of many feedback events, against reading the events alone");
-  bench_restart->add_option("--events", bench_restart_options.events, "Re-rank events stored first")
-      ->check(CLI::Range(0, 10000000))
-      ->capture_default_str();
-  bench_restart->add_option("--sessions", bench_restart_options.sessions, "Sessions they are spread over")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  bench_restart->add_option("--candidates", bench_restart_options.candidates, "Candidates per session")
-      ->check(CLI::Range(2, 200))
-      ->capture_default_str();
-  bench_restart->add_option("--repeat", bench_restart_options.repeat, "Restarts timed")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
+  CLI::App* bench_restart = add_bench_restart_command(*bench, bench_restart_options);
 
   cli::BenchServeOptions bench_serve_options;
   CLI::App* bench_serve = bench->add_subcommand(
@@ -210,53 +268,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   cli::ServeCommandOptions serve_options;
-  CLI::App* serve = app.add_subcommand("serve", "HTTP server with the JSON API of docs/api.md (sessions, feedback, user study)");
-  serve->add_option("--port", serve_options.port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
-  serve->add_option("--host", serve_options.host, "Address to listen on")->capture_default_str();
-  serve->add_option("--db", serve_options.db, "SQLite database file (created when missing)")->capture_default_str();
-  serve->add_option("--web", serve_options.web,
-                    "Directory of static files served at / (default: web/dist of the source tree, else a built-in page)");
-  serve->add_option("--candidates", serve_options.candidates, "Candidates per task when a session does not say")
-      ->check(CLI::Range(2, 200))
-      ->capture_default_str();
-  serve->add_option("--scene", serve_options.scene,
-                    "Scene (a built-in name or a scene file) of the session created when the database has none")
-      ->capture_default_str();
-  serve->add_flag("--no-default-session", serve_options.no_default_session, "Do not create that session");
-  serve->add_option("--synchronous", serve_options.synchronous,
-                    "Store durability: full (every commit synced to disk) or normal (survives a crash of the server)")
-      ->check(CLI::IsMember({"full", "normal"}))
-      ->capture_default_str();
-  serve->add_option("--threads", serve_options.threads, "Sampling and feature threads (0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  serve->add_option("--token", serve_options.token,
-                    "Access token every API request must present (header 'Authorization: Bearer TOKEN' or ?token=TOKEN); "
-                    "at least 8 letters, digits or - . _ ~")
-      ->envname("COACTIVE_TOKEN");
-  serve->add_flag("--insecure", serve_options.insecure,
-                  "Serve an address other machines reach without an access token (refused otherwise)");
-  serve->add_option("--allow-host", serve_options.allowed_hosts,
-                    "A Host name the server answers besides its own address (repeatable; a guard against DNS rebinding)");
-  serve->add_option("--scene-dir", serve_options.scene_directories,
-                    "A directory whose files (URDF, SRDF, meshes, .scene) a posted scene may name (repeatable; none by default)");
-  serve->add_option("--max-connections", serve_options.max_connections, "Connections served at once (503 beyond)")
-      ->check(CLI::Range(1, 4096))
-      ->capture_default_str();
-  serve->add_option("--max-connections-per-client", serve_options.max_connections_per_client,
-                    "Connections one client address may hold (429 beyond)")
-      ->check(CLI::Range(1, 4096))
-      ->capture_default_str();
-  serve->add_option("--requests-per-second", serve_options.requests_per_second,
-                    "API requests one client address may make per second on average (429 beyond; bursts of twice that)")
-      ->check(kFinitePositive)
-      ->capture_default_str();
-  serve->add_option("--max-sessions", serve_options.max_sessions, "Sessions the server holds (429 beyond)")
-      ->check(CLI::Range(1, 10000000))
-      ->capture_default_str();
-  serve->add_option("--request-deadline", serve_options.request_deadline,
-                    "Seconds a connection may take to deliver a request before it is closed")
-      ->check(kFinitePositive)
-      ->capture_default_str();
+  CLI::App* serve = add_serve_command(app, serve_options);
 
   cli::FeaturesCommandOptions features_options;
   CLI::App* features = app.add_subcommand("features", "Trajectory features phi = [phi_O; phi_E] of a trajectory set");
