@@ -120,16 +120,13 @@ int run_explain(const ExplainCommandOptions& options, const CommonOptions& commo
   const Trajectory& a = find(options.a, "--a");
   const Trajectory& b = find(options.b, "--b");
   SavedModel saved = read_saved_model(task.scene, options.model_file);
-  const nlohmann::json parameters = saved.learner->parameters();
-  if (!parameters.contains("w")) throw InputError(options.model_file, "parameters.w", "the model has no weights to explain");
-  const std::vector<double> weights = parameters["w"].get<std::vector<double>>();
-  const Eigen::VectorXd w = Eigen::Map<const Eigen::VectorXd>(weights.data(), static_cast<Eigen::Index>(weights.size()));
+  const Eigen::VectorXd w = saved.learner->linear_weights();
+  if (w.size() == 0) throw InputError(options.model_file, "parameters.w", "the model has no weights to explain");
   const Eigen::MatrixXd raw = extend_features(candidate_features(task.world, {a, b}, FeatureOptions{}), task.scene, {a, b}, saved.set);
   const Eigen::MatrixXd scaled = saved.scaling.apply_rows(raw);
-  const auto* bayes = dynamic_cast<const BayesianPreferenceLearner*>(saved.learner.get());
   const PreferenceExplanation why =
       explain_preference(w, scaled.row(0).transpose(), scaled.row(1).transpose(), raw.row(0).transpose(), raw.row(1).transpose(),
-                         feature_table(task.scene.vocabulary, saved.set), bayes ? &bayes->covariance() : nullptr);
+                         feature_table(task.scene.vocabulary, saved.set), saved.learner->weight_covariance());
   const std::vector<std::string> sentences = explanation_sentences(why, a.id, b.id, options.groups);
   if (common.json) {
     nlohmann::json out = {{"scene", task.scene.name}, {"model", options.model_file}, {"learner", saved.learner->name()},

@@ -81,20 +81,16 @@ std::shared_ptr<Service::Session> Service::rebuild(const SessionRecord& record, 
     task->scene.source = tasks[t].at("source").get<std::string>();
     load_task_world(*task, options_.package_paths);
     if (t == 0) {
-      session->names = feature_names(task->scene.vocabulary);
+      if (spec.contains("features")) session->feature_set = parse_feature_set(spec.at("features").get<std::string>(), "features");
+      session->names = feature_names(task->scene.vocabulary, session->feature_set);
       session->scaling = FeatureScaling::from_json(JsonField(spec.at("scaling"), record.id, "scaling"), session->names);
-      if (spec.contains("initial_model")) {
-        const JsonField initial(spec.at("initial_model"), record.id, "initial_model");
-        const std::vector<double> w = initial.at("w").as_number_array();
-        if (w.size() != session->names.size()) initial.at("w").fail("expected one weight per feature");
-        session->initial_w = Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
-      }
+      session->start = stored_start_model(spec, record.id, session->names, task->scene.vocabulary, session->feature_set);
+      session->started_from_model = spec.contains("initial_model");
     }
     task->trajectories = trajectories_from_json(JsonField(candidates[t].trajectories, record.id, "candidates"), *task->world);
     task->base_count = task->trajectories.size();
     for (std::size_t i = 0; i < task->trajectories.size(); ++i) task->index[task->trajectories[i].id] = i;
-    task->phi = session->scaling.apply_rows(
-        candidate_features(*task->world, task->trajectories, session->feature_options, options_.threads));
+    task->phi = session->scaling.apply_rows(session->raw_features(*task, task->trajectories, options_.threads));
     task->created = candidates[t].created;
     session->tasks.push_back(std::move(task));
   }
@@ -110,7 +106,7 @@ nlohmann::json Service::replay(const std::string& id) {
   nlohmann::json live_model;
   {
     std::lock_guard lock(live->mutex);
-    live_model = weights_json(*live->learner);
+    live_model = weights_json(*live->learner, live->model_updates);
   }
   return replay(id, live_model);
 }
@@ -127,15 +123,16 @@ nlohmann::json Service::replay(const std::string& id, const nlohmann::json& live
   } catch (const std::exception& e) {  // a scene's file gone since the server started, say
     throw ApiError(503, "session '" + id + "' cannot be rebuilt from the store now: " + e.what(), "session");
   }
-  const nlohmann::json replayed_model = weights_json(*replayed->learner);
-  const bool stored_equal = stored && checkpoint && stored->model == weights_json(*checkpoint->learner);
+  const nlohmann::json replayed_model = weights_json(*replayed->learner, replayed->model_updates);
+  const bool stored_equal =
+      stored && checkpoint && stored->model == weights_json(*checkpoint->learner, checkpoint->model_updates);
   const bool live_equal = live_model == replayed_model;
   return {{"session", id},
           {"events", replayed->events.size()},
           {"effective_events", replayed->effective.size()},
           {"stored_version", stored ? stored->version : -1},
           {"stored_after_event", stored ? stored->seq : -1},
-          {"replayed_version", replayed->learner->updates()},
+          {"replayed_version", replayed->model_updates},
           {"stored_equal", stored_equal},
           {"live_equal", live_equal},
           {"equal", stored_equal && live_equal},
@@ -264,7 +261,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       list.push_back({{"id", s->record.id}, {"user", s->record.user}, {"created", s->record.created},
                       {"tasks", s->tasks.size()}, {"current_task", s->current},
                       {"complete", s->current >= s->tasks.size()}, {"events", s->events.size()},
-                      {"model_version", s->learner->updates()}});
+                      {"model_version", s->model_updates}, {"learner", s->learner->name()}});
     }
     response.body = {{"sessions", list}};
     return response;

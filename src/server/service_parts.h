@@ -32,11 +32,13 @@
 #include "coactive/core/random.h"
 #include "coactive/core/resources.h"
 #include "coactive/core/scene.h"
+#include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
 #include "coactive/learning/scaling.h"
 #include "coactive/learning/explain.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
+#include "coactive/learning/preference_learners.h"
 #include "coactive/planning/sampler.h"
 #include "coactive/robot/ik.h"
 #include "coactive/robot/robot_model.h"
@@ -79,10 +81,24 @@ struct TaskState {
   }
 };
 
-inline std::vector<std::string> feature_names(const AttributeVocabulary& vocabulary) {
+inline std::vector<std::string> feature_names(const AttributeVocabulary& vocabulary, FeatureSet set) {
   std::vector<std::string> names;
-  for (const FeatureInfo& info : feature_table(vocabulary)) names.push_back(info.name);
+  for (const FeatureInfo& info : feature_table(vocabulary, set)) names.push_back(info.name);
   return names;
+}
+
+/// A fresh learner of a session: one of linear_learner_names() (they learn from each feedback
+/// in a step whose cost does not grow with the feedback so far, and keep a linear score).
+inline std::unique_ptr<Learner> fresh_session_learner(const std::string& name, const AttributeVocabulary& vocabulary,
+                                                      FeatureSet set) {
+  LearnerSettings settings;
+  for (const FeatureInfo& info : feature_table(vocabulary, set)) settings.feature_groups.push_back(info.group);
+  return make_linear_learner(name, settings, "learner");
+}
+
+inline bool is_session_learner(const std::string& name) {
+  const auto& names = linear_learner_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
 /// Sampler settings of the server: only deterministic budgets end sampling, so a session's
@@ -97,9 +113,30 @@ inline SamplerOptions server_sampler(std::size_t count, std::uint64_t seed, std:
   return sampler;
 }
 
-inline nlohmann::json weights_json(const TrajectoryPreferencePerceptron& learner) {
-  const Eigen::VectorXd& w = learner.weights();
-  return {{"w", std::vector<double>(w.data(), w.data() + w.size())}, {"updates", learner.updates()}};
+/// A model checkpoint as the store keeps it: the score's weights and the updates behind them.
+inline nlohmann::json weights_json(const Learner& learner, std::size_t updates) {
+  const Eigen::VectorXd w = learner.linear_weights();
+  return {{"w", std::vector<double>(w.data(), w.data() + w.size())}, {"updates", updates}};
+}
+
+/// A session's starting model from its stored spec: the saved model of "initial_model" (a
+/// save_model document; in sessions stored before the learner could be chosen, the weights
+/// {"w", "updates"} of a TPP), else a fresh learner of "learner" (absent: tpp).
+inline std::unique_ptr<Learner> stored_start_model(const nlohmann::json& spec, const std::string& id,
+                                                   const std::vector<std::string>& names,
+                                                   const AttributeVocabulary& vocabulary, FeatureSet set) {
+  const std::string name = spec.contains("learner") ? spec.at("learner").get<std::string>() : std::string("tpp");
+  if (!spec.contains("initial_model")) return fresh_session_learner(name, vocabulary, set);
+  const JsonField initial(spec.at("initial_model"), id, "initial_model");
+  if (initial.has("format")) {
+    FeatureScaling ignored;  // the session's scaling is the spec's own
+    return load_model(initial, names, ignored);
+  }
+  const std::vector<double> w = initial.at("w").as_number_array();
+  if (w.size() != names.size()) initial.at("w").fail("expected one weight per feature");
+  auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(names.size());
+  tpp->set_weights(Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size())));
+  return tpp;
 }
 
 /// Equality of two strings in a time that depends on their lengths only.
@@ -321,19 +358,22 @@ struct Service::Session {
   std::uint64_t seed = 1;
   std::size_t candidate_count = 0;
   FeatureOptions feature_options;
+  FeatureSet feature_set = FeatureSet::kPaper;
   FeatureScaling scaling;
   std::vector<std::string> names;
   std::vector<std::unique_ptr<TaskState>> tasks;
   std::vector<EventRecord> events;
-  /// The model's weights at the start: empty for w = 0, else those of the saved model the
-  /// session was started from (its scaling is then the session's).
-  Eigen::VectorXd initial_w;
+  /// The model at the start: a fresh learner, or the saved model the session was started from
+  /// (its scaling is then the session's). Every replay learns on from a copy of it.
+  std::unique_ptr<Learner> start;
+  bool started_from_model = false;
   /// Corrected trajectories and their scaled features, by event index (computed once).
   std::map<std::size_t, std::pair<Trajectory, Eigen::VectorXd>> corrections;
 
   // Derived from the events.
   std::vector<std::size_t> effective;  ///< indices of the effective (not undone) events, in order
-  std::unique_ptr<TrajectoryPreferencePerceptron> learner;
+  std::unique_ptr<Learner> learner;
+  std::size_t model_updates = 0;  ///< the learning updates applied since the start (the model version)
   std::vector<bool> satisfied;
   std::vector<int> self_scores;
   std::vector<int> reranks, waypoints;
@@ -344,12 +384,19 @@ struct Service::Session {
 
   TaskState& task(std::size_t t) { return *tasks[t]; }
 
-  Eigen::VectorXd scores(std::size_t t) const {
+  CandidateSet candidate_set(std::size_t t) const {
     const TaskState& task = *tasks[t];
-    CandidateSet set{task.label, task.phi, &task.trajectories, &task.scene, task.world.get()};
-    return learner->score(set);
+    return CandidateSet{task.label, task.phi, &task.trajectories, &task.scene, task.world.get()};
   }
-  std::vector<std::size_t> order(std::size_t t) const { return rank_by_score(scores(t), seed); }
+  Eigen::VectorXd scores(std::size_t t) const { return learner->score(candidate_set(t)); }
+  /// The order the candidates are shown in: by score, or for a learner that chooses its
+  /// questions the best-scored first and then by what their comparison with it tells.
+  std::vector<std::size_t> order(std::size_t t) const { return learner->presentation(candidate_set(t), seed); }
+  /// The session's features (unscaled) of trajectories of task `task`.
+  Eigen::MatrixXd raw_features(const TaskState& task, const std::vector<Trajectory>& trajectories, std::size_t threads) const {
+    return extend_features(candidate_features(*task.world, trajectories, feature_options, threads), task.scene,
+                           trajectories, feature_set);
+  }
   std::vector<std::string> ranking_ids(std::size_t t) const {
     std::vector<std::string> ids;
     for (std::size_t i : order(t)) ids.push_back(tasks[t]->trajectories[i].id);
@@ -363,7 +410,7 @@ struct Service::Session {
     TaskState& t = *tasks[static_cast<std::size_t>(e.task)];
     const JsonField document(e.data.at("trajectory"), "event " + std::to_string(e.seq), "data.trajectory");
     std::vector<Trajectory> parsed = trajectories_from_json(document, *t.world);
-    const Eigen::MatrixXd raw = candidate_features(*t.world, parsed, feature_options, 1);
+    const Eigen::MatrixXd raw = raw_features(t, parsed, 1);
     Eigen::VectorXd row = scaling.apply(raw.row(0).transpose());
     return corrections.emplace(event_index, std::make_pair(std::move(parsed.front()), std::move(row))).first->second;
   }
@@ -387,6 +434,7 @@ struct Service::Session {
         ++waypoints[t];
       }
       learner->update(feedback);
+      ++model_updates;
     } else if (e.kind == "satisfied") {
       satisfied[t] = true;
       self_scores[t] = e.data.at("score").get<int>();
@@ -408,8 +456,8 @@ struct Service::Session {
       }
       if (events[i].kind == "waypoint") ++waypoint_events;
     }
-    learner = std::make_unique<TrajectoryPreferencePerceptron>(names.size());
-    if (initial_w.size() > 0) learner->set_weights(initial_w);
+    learner = start->clone();
+    model_updates = 0;
     satisfied.assign(tasks.size(), false);
     self_scores.assign(tasks.size(), 0);
     reranks.assign(tasks.size(), 0);

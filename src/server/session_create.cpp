@@ -6,10 +6,59 @@ namespace coactive {
 
 using namespace server_detail;
 
+namespace {
+
+/// The learner a request names (`learner`), if it names one: a learner that learns in sessions.
+std::optional<std::string> session_learner_name(const JsonField& body) {
+  if (!body.has("learner")) return std::nullopt;
+  const std::string name = body.at("learner").as_nonempty_string();
+  if (name == "mmp-online")
+    body.at("learner").fail("mmp-online re-solves its structural SVM over every feedback so far, so a session's "
+                            "replay would grow with the square of its events; sessions learn with tpp, tpp-averaged, "
+                            "bayes, bayes-blocks or bayes-active");
+  if (!is_session_learner(name))
+    body.at("learner").fail("'" + name + "' is not a learner sessions learn with (tpp, tpp-averaged, bayes, "
+                            "bayes-blocks or bayes-active)");
+  return name;
+}
+
+/// The saved model a request starts from (`model`): a learner that learns on, its feature set
+/// (the one its scaling's names are), which `learner` and `features`, when given, must agree with.
+std::unique_ptr<Learner> request_start_model(const JsonField& body, const AttributeVocabulary& vocabulary,
+                                             const std::optional<std::string>& learner_name,
+                                             const std::optional<FeatureSet>& features_asked, FeatureScaling& scaling,
+                                             FeatureSet& set) {
+  const JsonField model = body.at("model");
+  require_object(model);
+  // A learner that does not learn on is named before its parameters are read.
+  if (model.has("learner") && model.at("learner").value().is_string() &&
+      (model.at("learner").value() == "mmp-online" || model.at("learner").value() == "oracle-svm"))
+    model.at("learner").fail("a saved " + model.at("learner").value().get<std::string>() +
+                             " model ranks but does not learn on; a session starts from a tpp, tpp-averaged, bayes, "
+                             "bayes-blocks or bayes-active model");
+  set = FeatureSet::kPaper;
+  if (model.has("scaling") && model.at("scaling").value().is_object() && model.at("scaling").has("names") &&
+      model.at("scaling").at("names").value().is_array()) {
+    std::vector<std::string> names;
+    for (const auto& name : model.at("scaling").at("names").value())
+      if (name.is_string()) names.push_back(name.get<std::string>());
+    if (const auto found = feature_set_of(names, vocabulary)) set = *found;
+  }
+  if (features_asked && *features_asked != set)
+    body.at("features").fail(std::string("the model is for the ") + feature_set_name(set) + " features, not " +
+                             feature_set_name(*features_asked));
+  std::unique_ptr<Learner> learner = load_model(model, feature_names(vocabulary, set), scaling);
+  if (learner_name && *learner_name != learner->name())
+    body.at("learner").fail("the model is a " + learner->name() + " model, not " + *learner_name);
+  return learner;
+}
+
+}  // namespace
+
 nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles files) {
   const JsonField body(request, kRequest);
   require_object(body);
-  body.allow_only({"user", "seed", "candidates", "tasks", "scene", "suite", "robot", "model"});
+  body.allow_only({"user", "seed", "candidates", "tasks", "scene", "suite", "robot", "model", "learner", "features"});
   const std::string user = body.has("user") ? body.at("user").as_nonempty_string() : std::string("guest");
   if (utf8_length(user) > 100) body.at("user").fail("at most 100 characters");
   const std::uint64_t seed =
@@ -119,9 +168,11 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
   auto session = std::make_shared<Session>();
   session->seed = seed;
   session->candidate_count = count;
-  std::unique_ptr<TrajectoryPreferencePerceptron> start_model;
+  const std::optional<std::string> learner_name = session_learner_name(body);
+  std::optional<FeatureSet> features_asked;
+  if (body.has("features")) features_asked = parse_feature_set(body.at("features").as_nonempty_string(), "features");
+  std::unique_ptr<Learner> start_model;
   FeatureScaling start_scaling;
-  long long start_updates = 0;
   std::vector<nlohmann::json> task_specs;
   std::vector<nlohmann::json> candidate_docs;
   std::vector<Eigen::MatrixXd> raw_features;
@@ -138,20 +189,19 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
     if (body.has("robot") && body.at("robot").as_nonempty_string() != task->scene.robot.model)
       throw ApiError(400, "the scene of " + field + " is for robot '" + task->scene.robot.model + "', not '" +
                               body.at("robot").as_string() + "'", "robot");
-    std::vector<std::string> names = feature_names(task->scene.vocabulary);
     if (t == 0) {
-      session->names = names;
       // A saved model to start from (GET .../model/export, coactive train): checked before any
-      // sampling; its scaling replaces the one fitted on the first task.
+      // sampling; its scaling replaces the one fitted on the first task, its feature set and
+      // learner become the session's.
       if (body.has("model")) {
-        const JsonField model = body.at("model");
-        require_object(model);
-        start_model = load_tpp_model(model, names, start_scaling);
-        start_updates = model.at("parameters").has("updates")
-                            ? integer_field(model.at("parameters").at("updates"), 0, (1LL << 53))
-                            : 0;
+        start_model = request_start_model(body, task->scene.vocabulary, learner_name, features_asked, start_scaling,
+                                          session->feature_set);
+      } else {
+        session->feature_set = features_asked.value_or(FeatureSet::kPaper);
+        start_model = fresh_session_learner(learner_name.value_or("tpp"), task->scene.vocabulary, session->feature_set);
       }
-    } else if (names != session->names) {
+      session->names = feature_names(task->scene.vocabulary, session->feature_set);
+    } else if (feature_names(task->scene.vocabulary, session->feature_set) != session->names) {
       throw ApiError(400, "its attribute vocabulary differs from the first task's: one model cannot rank both", field);
     }
     Eigen::VectorXd start;
@@ -172,7 +222,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
     task->trajectories = trajectories_from_json(JsonField(document, kRequest, "candidates"), *task->world);
     task->base_count = task->trajectories.size();
     for (std::size_t i = 0; i < task->trajectories.size(); ++i) task->index[task->trajectories[i].id] = i;
-    raw_features.push_back(candidate_features(*task->world, task->trajectories, session->feature_options, options_.threads));
+    raw_features.push_back(session->raw_features(*task, task->trajectories, options_.threads));
     task->scene_json = scene_to_json(task->scene);
     task_specs.push_back({{"label", task->label},
                           {"scene", task->scene_json},
@@ -185,16 +235,16 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
   // The first task is presented now, when its candidates are ready.
   const double created = unix_time();
   for (auto& task : session->tasks) task->created = created;
-  if (start_model) {
+  session->started_from_model = body.has("model");
+  if (session->started_from_model) {
     session->scaling = start_scaling;
-    session->initial_w = start_model->weights();
   } else {
     const FeatureScaling fitted = FeatureScaling::fit(raw_features.front(), session->names);
     session->scaling = FeatureScaling::from_json(JsonField(fitted.to_json(), kRequest, "scaling"), session->names);
   }
   for (std::size_t t = 0; t < session->tasks.size(); ++t) {
     session->tasks[t]->phi = session->scaling.apply_rows(raw_features[t]);
-    if (start_model && !(session->tasks[t]->phi * session->initial_w).allFinite())
+    if (session->started_from_model && !(session->tasks[t]->phi * start_model->linear_weights()).allFinite())
       throw ApiError(400, "the model's scores of the candidates of " + session->tasks[t]->label +
                               " are not finite numbers (its weights or scaling are too large)", "model");
   }
@@ -213,17 +263,19 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
                         {"candidates", count},
                         {"tasks", task_specs},
                         {"scaling", session->scaling.to_json()},
+                        {"learner", start_model->name()},
+                        {"features", feature_set_name(session->feature_set)},
                         {"participant_key", random_hex(16)}}};
-    if (start_model) {
-      const Eigen::VectorXd& w = session->initial_w;
-      session->record.spec["initial_model"] = {{"w", std::vector<double>(w.data(), w.data() + w.size())},
-                                               {"updates", start_updates}};
-    }
+    // The starting model as the spec keeps it; the session learns from that copy, so a
+    // restarted server starts from exactly the same state.
+    if (session->started_from_model) session->record.spec["initial_model"] = save_model(*start_model, session->scaling);
+    session->start = stored_start_model(session->record.spec, id, session->names, session->tasks.front()->scene.vocabulary,
+                                        session->feature_set);
     session->replay_all();
     std::vector<CandidateRecord> records;
     for (std::size_t t = 0; t < candidate_docs.size(); ++t)
       records.push_back({id, static_cast<int>(t), created, std::move(candidate_docs[t])});
-    store_.create_session(session->record, records, {id, 0, 0, weights_json(*session->learner), created});
+    store_.create_session(session->record, records, {id, 0, 0, weights_json(*session->learner, 0), created});
     sessions_[id] = session;
     order_.push_back(id);
   }

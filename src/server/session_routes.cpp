@@ -16,16 +16,27 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
   };
   const std::string& id = s.record.id;
 
+  // The candidates in the order shown, each with its score; under a Gaussian belief also the
+  // score's standard deviation, and for a learner choosing its questions the information its
+  // comparison with the top would give.
   auto ranking_json = [&](std::size_t t) {
-    const Eigen::VectorXd scores = s.scores(t);
-    const auto order = rank_by_score(scores, s.seed);
+    const CandidateSet set = s.candidate_set(t);
+    const Eigen::VectorXd scores = s.learner->score(set);
+    const auto order = s.learner->presentation(set, s.seed);
+    const auto* bayes = dynamic_cast<const BayesianPreferenceLearner*>(s.learner.get());
+    Eigen::VectorXd deviation, gain;
+    if (bayes) deviation = bayes->score_deviation(set);
+    if (bayes && bayes->options().active) gain = bayes->information_gain(set, order.front());
     nlohmann::json list = nlohmann::json::array();
     for (std::size_t r = 0; r < order.size(); ++r) {
-      const Trajectory& traj = s.tasks[t]->trajectories[order[r]];
-      list.push_back({{"rank", r + 1},
-                      {"id", traj.id},
-                      {"score", scores[static_cast<Eigen::Index>(order[r])]},
-                      {"corrected", order[r] >= s.tasks[t]->base_count}});
+      const auto i = static_cast<Eigen::Index>(order[r]);
+      nlohmann::json entry = {{"rank", r + 1},
+                              {"id", s.tasks[t]->trajectories[order[r]].id},
+                              {"score", scores[i]},
+                              {"corrected", order[r] >= s.tasks[t]->base_count}};
+      if (bayes) entry["score_sd"] = deviation[i];
+      if (gain.size() > 0 && r > 0) entry["information_bits"] = gain[i];
+      list.push_back(std::move(entry));
     }
     return list;
   };
@@ -53,8 +64,10 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
                           {"current_task", s.current},
                           {"complete", s.current >= s.tasks.size()},
                           {"events", s.events.size()},
-                          {"model_version", s.learner->updates()},
-                          {"started_from_model", s.initial_w.size() > 0},
+                          {"model_version", s.model_updates},
+                          {"started_from_model", s.started_from_model},
+                          {"learner", s.learner->name()},
+                          {"features", feature_set_name(s.feature_set)},
                           {"can_undo", !s.effective.empty()},
                           {"tasks", tasks}};
   };
@@ -91,7 +104,8 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
       // A checkpoint of the model every model_snapshot_interval events (the log is the record).
       const std::size_t interval = std::max<std::size_t>(1, options_.model_snapshot_interval);
       if (s.events.size() % interval == 0)
-        effects.model = ModelRecord{id, 0, static_cast<int>(s.learner->updates()), weights_json(*s.learner), event.created};
+        effects.model = ModelRecord{id, 0, static_cast<int>(s.model_updates), weights_json(*s.learner, s.model_updates),
+                                    event.created};
       s.events.back().seq = store_.append_event(event, effects);
     } catch (...) {
       // Nothing was stored: forget the event and rebuild the state from the log.
@@ -139,13 +153,13 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
       response.headers["Content-Disposition"] = "attachment; filename=\"coactive-model-" + id + ".json\"";
       return response;
     }
-    response.body = {{"session", id}, {"version", s.learner->updates()}, {"events", s.events.size()}, {"model", model}};
+    response.body = {{"session", id}, {"version", s.model_updates}, {"events", s.events.size()}, {"model", model}};
     return response;
   }
   if (n == 4 && what == "replay") {
     allow("GET");
     // The replay reads the store and rebuilds independently of this session's state.
-    response.body = replay(id, weights_json(*s.learner));
+    response.body = replay(id, weights_json(*s.learner, s.model_updates));
     return response;
   }
   if (n == 4 && what == "undo") {
@@ -245,7 +259,7 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
     response.body["joint_names"] = task.robot->joint_names();
     response.body["locked_joints"] = task.robot->locked_joints();
     response.body["base_pose"] = pose_to_json(task.robot->base_pose());
-    response.body["model_version"] = s.learner->updates();
+    response.body["model_version"] = s.model_updates;
     response.body["ranking"] = ranking_json(t);
     // Where a browser fetches the scene's mesh files: {object name: {"url", "format"}}.
     nlohmann::json meshes = nlohmann::json::object();
@@ -271,20 +285,21 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
       if (!query.count(key)) throw ApiError(400, "name the two trajectories to compare: ?a=ID&b=ID", key);
     const Trajectory& a = task.trajectory(query.at("a"), "a");
     const Trajectory& b = task.trajectory(query.at("b"), "b");
-    const Eigen::MatrixXd raw = candidate_features(*task.world, {a, b}, s.feature_options, 1);
+    const Eigen::MatrixXd raw = s.raw_features(task, {a, b}, 1);
     const Eigen::VectorXd scaled_a = task.phi.row(static_cast<Eigen::Index>(task.index.at(a.id))).transpose();
     const Eigen::VectorXd scaled_b = task.phi.row(static_cast<Eigen::Index>(task.index.at(b.id))).transpose();
-    const PreferenceExplanation why = explain_preference(s.learner->weights(), scaled_a, scaled_b, raw.row(0).transpose(),
-                                                         raw.row(1).transpose(), feature_table(task.scene.vocabulary));
+    const PreferenceExplanation why =
+        explain_preference(s.learner->linear_weights(), scaled_a, scaled_b, raw.row(0).transpose(), raw.row(1).transpose(),
+                           feature_table(task.scene.vocabulary, s.feature_set), s.learner->weight_covariance());
     response.body = explanation_to_json(why, a.id, b.id);
     response.body["session"] = id;
     response.body["task"] = t;
-    response.body["model_version"] = s.learner->updates();
+    response.body["model_version"] = s.model_updates;
     return response;
   }
   if (n == 6 && action == "ranking") {
     allow("GET");
-    response.body = {{"session", id}, {"task", t}, {"status", s.status(t)}, {"model_version", s.learner->updates()},
+    response.body = {{"session", id}, {"task", t}, {"status", s.status(t)}, {"model_version", s.model_updates},
                      {"ranking", ranking_json(t)}};
     return response;
   }
@@ -322,7 +337,7 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
   auto stale = [&]() -> std::optional<ApiResponse> {
     if (!request.has("model_version")) return std::nullopt;
     const long long seen = integer_field(request.at("model_version"), 0, (1LL << 53));
-    const long long now = static_cast<long long>(s.learner->updates());
+    const long long now = static_cast<long long>(s.model_updates);
     if (seen == now) return std::nullopt;
     ApiResponse conflict = error_response(
         409,
@@ -346,7 +361,7 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
       throw ApiError(422, "'" + chosen + "' is already the top trajectory: choose one you prefer to it, or mark the task satisfied",
                      "chosen");
     const EventRecord stored = commit(event, {});
-    response.body = {{"event", stored.seq}, {"task", t}, {"model_version", s.learner->updates()},
+    response.body = {{"event", stored.seq}, {"task", t}, {"model_version", s.model_updates},
                      {"previous_top", stored.top}, {"ranking", ranking_json(t)}};
     return response;
   }
@@ -401,7 +416,7 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
     const EventRecord stored = commit(event, {});
     response.body = {{"event", stored.seq},
                      {"task", t},
-                     {"model_version", s.learner->updates()},
+                     {"model_version", s.model_updates},
                      {"previous_top", stored.top},
                      {"trajectory", trajectory_to_json(task.trajectory(corrected.id, "trajectory"))},
                      {"via_index", report.via_index},

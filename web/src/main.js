@@ -134,6 +134,7 @@ $('new-session-form').addEventListener('submit', (event) => {
       tasks: [JSON.parse($('new-task').value)],
     };
     const file = $('new-model').files[0];
+    if (!file) request.learner = $('new-learner').value;
     if (file) {
       try {
         request.model = JSON.parse(await file.text());
@@ -209,6 +210,7 @@ function renderTask() {
   $('count-rerank').textContent = doc.rerank_feedbacks;
   $('count-waypoint').textContent = doc.waypoint_feedbacks;
   $('model-version').textContent = state.session.model_version;
+  $('learner-name').textContent = state.session.learner || 'tpp';
   let done = document.getElementById('complete');
   if (state.session.complete) {
     if (!done) {
@@ -274,7 +276,13 @@ function renderCandidates() {
     what.innerHTML = `<strong>#${entry.rank}</strong> ${entry.id}${entry.corrected ? ' (corrected)' : ''}<br>`;
     const score = document.createElement('span');
     score.className = 'score';
-    score.textContent = `score ${entry.score.toFixed(3)}`;
+    // A Bayesian learner's score comes with its standard deviation; a learner that chooses its
+    // questions says how much the comparison with the top would tell it.
+    score.textContent = `score ${entry.score.toFixed(3)}`
+      + (entry.score_sd !== undefined ? ` ± ${entry.score_sd.toFixed(3)}` : '')
+      + (entry.information_bits !== undefined ? ` · asks ${entry.information_bits.toFixed(2)} bits` : '');
+    if (entry.information_bits !== undefined)
+      score.title = 'Shown here because comparing it with the top would tell the robot this much about your preference';
     what.appendChild(score);
     const button = document.createElement('button');
     button.className = 'prefer';

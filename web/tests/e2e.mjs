@@ -338,6 +338,24 @@ try {
   log(`session ${fromModel.id} started from the exported model of ${sessionId}`);
   check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
 
+  // A session that learns with the Bayesian learner choosing its questions: the panel names the
+  // learner, shows each score's deviation and what comparing a candidate with the top would tell.
+  await page.locator('#new-session summary').click();
+  await page.fill('#new-user', 'e2e-active');
+  await page.fill('#new-candidates', '6');
+  await page.setInputFiles('#new-model', []);
+  await page.selectOption('#new-learner', 'bayes-active');
+  const activeResponse = page.waitForResponse((r) => r.url().endsWith('/api/sessions') && r.request().method() === 'POST');
+  await page.locator('#new-session-form button[type=submit]').click();
+  const active = await (await activeResponse).json();
+  check(active.learner === 'bayes-active', `the new session learns with bayes-active (${active.learner})`);
+  await page.waitForFunction((id) => window.coactive.state.sessionId === id && !window.coactive.busy(), active.id, { timeout: 60000 });
+  check((await page.locator('#learner-name').textContent()) === 'bayes-active', 'the panel names the learner');
+  const rows = await page.locator('#candidates li .score').allTextContents();
+  check(rows.length >= 3 && rows.every((text) => text.includes('±')) && !rows[0].includes('bits') && rows.slice(1).every((text) => text.includes('bits')),
+    `scores with their deviation, and the information of each question after the top (${rows.join(' | ')})`);
+  check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
+
   // The waypoint to correct is kept to the top candidate's interior waypoints, whatever is typed.
   const waypoints = await page.evaluate(() => window.coactive.state.trajectories.get(window.coactive.ranking()[0]).waypoints.length);
   for (const [typed, kept] of [['999', waypoints - 2], ['0', 1], ['-4', 1]]) {

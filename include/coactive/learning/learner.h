@@ -70,6 +70,13 @@ class Learner {
   }
   /// The model's parameters, for saving (see save_model).
   virtual nlohmann::json parameters() const = 0;
+  /// The weights w of a score linear in phi (w . phi: TPP, the averaged perceptron's average,
+  /// the Bayesian learner's mean, MMP-online, Oracle-svm, saved linear rankings); empty for a
+  /// ranker that is not linear in phi (the geometric baselines).
+  virtual Eigen::VectorXd linear_weights() const { return {}; }
+  /// The covariance of a Gaussian belief over those weights (the Bayesian learner); null for
+  /// a learner that keeps no belief.
+  virtual const Eigen::MatrixXd* weight_covariance() const { return nullptr; }
   /// An independent copy with the same state (it learns on from where this one is).
   virtual std::unique_ptr<Learner> clone() const = 0;
 };
@@ -85,6 +92,7 @@ class TrajectoryPreferencePerceptron : public Learner {
   Eigen::VectorXd score(const CandidateSet& candidates) const override;
   void update(const FeedbackEvent& event) override;
   nlohmann::json parameters() const override;
+  Eigen::VectorXd linear_weights() const override { return w_; }
   const Eigen::VectorXd& weights() const { return w_; }
   void set_weights(const Eigen::VectorXd& w) { w_ = w; }
   std::size_t updates() const { return updates_; }
@@ -105,6 +113,7 @@ class SavedLinearRanking : public Learner {
   Eigen::VectorXd score(const CandidateSet& candidates) const override { return candidates.phi * w_; }
   void update(const FeedbackEvent&) override {}
   nlohmann::json parameters() const override { return parameters_; }
+  Eigen::VectorXd linear_weights() const override { return w_; }
   const Eigen::VectorXd& weights() const { return w_; }
 
  private:

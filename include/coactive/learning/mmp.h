@@ -35,6 +35,7 @@ class MaxMarginPlanning : public Learner {
   /// set_deferred(false) (used to bound the cost of long pre-training loops).
   void set_deferred(bool deferred);
   nlohmann::json parameters() const override;
+  Eigen::VectorXd linear_weights() const override { return w_; }
   const Eigen::VectorXd& weights() const { return w_; }
   double c() const { return c_; }
   std::size_t samples() const { return samples_.size(); }

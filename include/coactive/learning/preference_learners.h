@@ -28,6 +28,7 @@ class AveragedPerceptron : public Learner {
   nlohmann::json parameters() const override;
   /// The weights it ranks with: the average (0 before the first update).
   Eigen::VectorXd weights() const;
+  Eigen::VectorXd linear_weights() const override { return weights(); }
   std::size_t updates() const { return updates_; }
   /// Restores a state saved by parameters().
   void set_state(const Eigen::VectorXd& last, const Eigen::VectorXd& sum, std::size_t updates);
@@ -90,6 +91,8 @@ class BayesianPreferenceLearner : public Learner {
   nlohmann::json parameters() const override;
   /// Standard deviation of each candidate's score under the belief: sqrt(phi' Sigma phi).
   Eigen::VectorXd score_deviation(const CandidateSet& candidates) const;
+  Eigen::VectorXd linear_weights() const override { return mu_; }
+  const Eigen::MatrixXd* weight_covariance() const override { return &sigma_; }
   const Eigen::VectorXd& mean() const { return mu_; }
   const Eigen::MatrixXd& covariance() const { return sigma_; }
   std::size_t updates() const { return updates_; }

@@ -27,6 +27,7 @@ class OracleSvm : public Learner {
   Eigen::VectorXd score(const CandidateSet& candidates) const override { return candidates.phi * w_; }
   void update(const FeedbackEvent&) override {}
   nlohmann::json parameters() const override;
+  Eigen::VectorXd linear_weights() const override { return w_; }
   const Eigen::VectorXd& weights() const { return w_; }
 
  private:
