@@ -122,50 +122,17 @@ std::string chance_line(const EvalResult& r) {
 }
 
 
-ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
-  const std::vector<Variant> variants = {{"Geometric", "geometric", "untrained", kRerank},
-                                         {"Manual", "manual", "untrained", kRerank},
-                                         {"MMP-online (untrained)", "mmp-online", "untrained", kRerank},
-                                         {"MMP-online (pre-trained)", "mmp-online", "pretrained", kRerank},
-                                         {"TPP (untrained)", "tpp", "untrained", kRerank},
-                                         {"TPP (pre-trained)", "tpp", "pretrained", kRerank}};
-  ExperimentOutput out;
-  out.name = "algorithms";
-  out.data = {{"experiment", out.name}, {"runs", nlohmann::json::array()}};
-  const std::vector<std::string> categories = {"manipulation", "environment", "human"};
-  std::ostringstream md;
-  md << "### Algorithm comparison (nDCG@1 (nDCG@3), averaged over " << base.iterations << " iterations)\n\n"
-     << context_line(dataset, base)
-     << "| algorithm | manipulation centric | environment centric | human centric | mean |\n|---|---|---|---|---|\n";
-  Figure figure{"Mean nDCG@3 over " + std::to_string(base.iterations) + " iterations, " + dataset.name, "category", "nDCG@3", {},
-                {"manipulation", "environment", "human", "mean"}};
-  for (const Variant& v : variants) {
-    const EvalResult r = run(dataset, base, v, cache);
-    out.data["runs"].push_back(result_json(v, r));
-    md << "| " << v.label;
-    Series bars{v.label, {}, {}};
-    for (const std::string& c : categories) {
-      const auto found = r.by_category.find(c);
-      if (found == r.by_category.end()) {
-        md << " | -";
-        bars.y.push_back(std::nan(""));
-      } else {
-        md << " | " << number(found->second.first, 2) << " (" << number(found->second.second, 2) << ")";
-        bars.y.push_back(found->second.second);
-      }
-    }
-    md << " | " << number(r.mean_ndcg1, 2) << " (" << number(r.mean_ndcg3, 2) << ") |\n";
-    bars.y.push_back(r.mean_ndcg3);
-    figure.series.push_back(bars);
-    if (r.hindsight) {
-      std::ostringstream grid;
-      for (std::size_t g = 0; g < r.hindsight->grid.size(); ++g)
-        grid << (g ? ", " : "") << r.hindsight->grid[g] << ": " << number(r.hindsight->mean_ndcg3[g]);
-      out.data["runs"].back()["hindsight_note"] = grid.str();
-    }
-  }
-  md << chance_line(run(dataset, base, variants.front(), cache));
-  // The paper's Table 2 (untrained setting) for the suites built after it.
+/// The shuffled-label control of a run: the same variant with the user's judgement permuted
+/// among each scenario's candidates (docs/protocol.md, *The control*). A learner that only
+/// memorises the set it is shown scores as high there as with the real judgement.
+Variant control_of(Variant v) {
+  v.shuffle_labels = true;
+  return v;
+}
+
+/// The algorithm comparison's rows next to the paper's Table 2 (untrained setting), for the
+/// suites built after it.
+void paper_table(std::ostringstream& md, const Dataset& dataset, const nlohmann::json& runs) {
   struct PaperRow {
     const char* suite;
     const char* label;
@@ -183,49 +150,99 @@ ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, Run
   };
   bool paper_suite = false;
   for (const PaperRow& row : kPaper) paper_suite = paper_suite || dataset.name == row.suite;
-  if (paper_suite) {
-    md << "\nNext to the paper's Table 2 (untrained setting, its own suite and expert), nDCG@1 (nDCG@3):\n\n"
-       << "| algorithm | paper: manipulation | environment | human | mean | this run: mean | difference of the mean nDCG@1 |\n"
-       << "|---|---|---|---|---|---|---|\n";
-    for (const PaperRow& row : kPaper) {
-      if (dataset.name != row.suite) continue;
-      md << "| " << row.label;
-      for (int c = 0; c < 4; ++c) md << " | " << number(row.values[2 * c], 2) << " (" << number(row.values[2 * c + 1], 2) << ")";
-      for (const auto& runj : out.data["runs"])
-        if (runj["label"] == row.label) {
-          const double ours1 = runj["mean_ndcg1"].get<double>(), ours3 = runj["mean_ndcg3"].get<double>();
-          md << " | " << number(ours1, 2) << " (" << number(ours3, 2) << ") | " << (ours1 >= row.values[6] ? "+" : "")
-             << number(ours1 - row.values[6], 2);
-        }
-      md << " |\n";
-    }
-  }
-  // The target: untrained TPP above every untrained baseline in every category.
-  {
-    const nlohmann::json* tpp = nullptr;
-    for (const auto& runj : out.data["runs"])
-      if (runj["label"] == "TPP (untrained)") tpp = &runj;
-    for (const char* metric : {"mean_ndcg1", "mean_ndcg3"}) {
-      std::vector<std::string> behind;
-      for (const auto& runj : out.data["runs"]) {
-        const std::string label = runj["label"].get<std::string>();
-        if (!tpp || label.rfind("TPP", 0) == 0 || label.find("pre-trained") != std::string::npos) continue;
-        for (const auto& [category, means] : runj["by_category"].items())
-          if ((*tpp)["by_category"].contains(category)) {
-            const double ours = (*tpp)["by_category"][category][metric].get<double>(), theirs = means[metric].get<double>();
-            if (ours <= theirs) behind.push_back(label + " in " + category + " (" + number(ours) + " vs " + number(theirs) + ")");
-          }
+  if (!paper_suite) return;
+  md << "\nNext to the paper's Table 2 (untrained setting, its own suite and expert), nDCG@1 (nDCG@3):\n\n"
+     << "| algorithm | paper: manipulation | environment | human | mean | this run: mean | difference of the mean nDCG@1 |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  for (const PaperRow& row : kPaper) {
+    if (dataset.name != row.suite) continue;
+    md << "| " << row.label;
+    for (int c = 0; c < 4; ++c) md << " | " << number(row.values[2 * c], 2) << " (" << number(row.values[2 * c + 1], 2) << ")";
+    for (const auto& runj : runs)
+      if (runj["label"] == row.label) {
+        const double ours1 = runj["mean_ndcg1"].get<double>(), ours3 = runj["mean_ndcg3"].get<double>();
+        md << " | " << number(ours1, 2) << " (" << number(ours3, 2) << ") | " << (ours1 >= row.values[6] ? "+" : "")
+           << number(ours1 - row.values[6], 2);
       }
-      md << "\nUntrained TPP above every untrained baseline in every category ("
-         << (std::string(metric) == "mean_ndcg1" ? "nDCG@1" : "nDCG@3") << "): "
-         << (behind.empty() ? std::string("yes") : "no; at or below " + [&] {
-              std::string list;
-              for (const auto& b : behind) list += (list.empty() ? "" : ", ") + b;
-              return list;
-            }()) << ".\n";
+    md << " |\n";
+  }
+}
+
+/// The round-1 target: untrained TPP above every untrained baseline in every category.
+void tpp_ahead_lines(std::ostringstream& md, const nlohmann::json& runs) {
+  const nlohmann::json* tpp = nullptr;
+  for (const auto& runj : runs)
+    if (runj["label"] == "TPP (untrained)") tpp = &runj;
+  for (const char* metric : {"mean_ndcg1", "mean_ndcg3"}) {
+    std::string behind;
+    for (const auto& runj : runs) {
+      const std::string label = runj["label"].get<std::string>();
+      if (!tpp || label.rfind("TPP", 0) == 0 || label.find("pre-trained") != std::string::npos) continue;
+      for (const auto& [category, means] : runj["by_category"].items())
+        if ((*tpp)["by_category"].contains(category)) {
+          const double ours = (*tpp)["by_category"][category][metric].get<double>(), theirs = means[metric].get<double>();
+          if (ours <= theirs)
+            behind += (behind.empty() ? "" : ", ") + label + " in " + category + " (" + number(ours) + " vs " + number(theirs) + ")";
+        }
+    }
+    md << "\nUntrained TPP above every untrained baseline in every category ("
+       << (std::string(metric) == "mean_ndcg1" ? "nDCG@1" : "nDCG@3")
+       << "): " << (behind.empty() ? std::string("yes") : "no; at or below " + behind) << ".\n";
+  }
+}
+
+ExperimentOutput algorithms(const Dataset& dataset, const EvalOptions& base, RunCache* cache) {
+  const std::vector<Variant> variants = {{"Geometric", "geometric", "untrained", kRerank},
+                                         {"Manual", "manual", "untrained", kRerank},
+                                         {"MMP-online (untrained)", "mmp-online", "untrained", kRerank},
+                                         {"MMP-online (pre-trained)", "mmp-online", "pretrained", kRerank},
+                                         {"TPP (untrained)", "tpp", "untrained", kRerank},
+                                         {"TPP (pre-trained)", "tpp", "pretrained", kRerank}};
+  ExperimentOutput out;
+  out.name = "algorithms";
+  out.data = {{"experiment", out.name}, {"runs", nlohmann::json::array()}};
+  const std::vector<std::string> categories = {"manipulation", "environment", "human"};
+  std::ostringstream md;
+  md << "### Algorithm comparison (nDCG@1 (nDCG@3), averaged over " << base.iterations << " iterations)\n\n"
+     << context_line(dataset, base)
+     << "*Control*: the same run with the user's judgement shuffled among each scenario's candidates; a learner that "
+        "only memorises the set it is shown scores as high there.\n\n"
+     << "| algorithm | manipulation centric | environment centric | human centric | mean | control: mean |\n"
+        "|---|---|---|---|---|---|\n";
+  Figure figure{"Mean nDCG@3 over " + std::to_string(base.iterations) + " iterations, " + dataset.name, "category", "nDCG@3", {},
+                {"manipulation", "environment", "human", "mean"}};
+  for (const Variant& v : variants) {
+    const EvalResult r = run(dataset, base, v, cache);
+    const EvalResult control = run(dataset, base, control_of(v), cache);
+    out.data["runs"].push_back(result_json(v, r));
+    out.data["runs"].back()["control"] = result_json(control_of(v), control);
+    md << "| " << v.label;
+    Series bars{v.label, {}, {}};
+    for (const std::string& c : categories) {
+      const auto found = r.by_category.find(c);
+      if (found == r.by_category.end()) {
+        md << " | -";
+        bars.y.push_back(std::nan(""));
+      } else {
+        md << " | " << number(found->second.first, 2) << " (" << number(found->second.second, 2) << ")";
+        bars.y.push_back(found->second.second);
+      }
+    }
+    md << " | " << number(r.mean_ndcg1, 2) << " (" << number(r.mean_ndcg3, 2) << ") | " << number(control.mean_ndcg1, 2)
+       << " (" << number(control.mean_ndcg3, 2) << ") |\n";
+    bars.y.push_back(r.mean_ndcg3);
+    figure.series.push_back(bars);
+    if (r.hindsight) {
+      std::ostringstream grid;
+      for (std::size_t g = 0; g < r.hindsight->grid.size(); ++g)
+        grid << (g ? ", " : "") << r.hindsight->grid[g] << ": " << number(r.hindsight->mean_ndcg3[g]);
+      out.data["runs"].back()["hindsight_note"] = grid.str();
     }
   }
-  md << "\nMMP-online's C was picked in hindsight (best mean nDCG@3):";
+  md << chance_line(run(dataset, base, variants.front(), cache));
+  paper_table(md, dataset, out.data["runs"]);
+  tpp_ahead_lines(md, out.data["runs"]);
+  md << "\nMMP-online's C was picked in hindsight (best mean nDCG@3), in its control too on the control's own labels:";
   for (const auto& runj : out.data["runs"])
     if (runj.contains("hindsight_note"))
       md << " " << runj["label"].get<std::string>() << " [" << runj["hindsight_note"].get<std::string>() << "] picked "
@@ -256,39 +273,56 @@ ExperimentOutput generalization(const Dataset& dataset, const EvalOptions& base,
       {"new-object", "Same environment, different object"},
       {"new-environment", "New environment, same object"},
       {"new-both", "New environment, different object"}};
-  std::vector<EvalResult> results;
+  std::vector<EvalResult> results, controls;
   nlohmann::json runs = nlohmann::json::array();
   for (const Variant& v : variants) {
     results.push_back(run(dataset, base, v, cache));
+    controls.push_back(run(dataset, base, control_of(v), cache));
     runs.push_back(result_json(v, results.back()));
+    runs.back()["control"] = result_json(control_of(v), controls.back());
   }
   out.data["runs"] = runs;
+  std::ostringstream control_md;  // the same table for the controls
+  auto cell = [](const EvalResult::SplitCurves& c) {
+    return " " + number(c.initial_ndcg3, 2) + " / " + number(c.ndcg3.front(), 2) + " -> " + number(c.ndcg3.back(), 2) + " |";
+  };
   for (const auto& [split, title] : splits) {
     Figure figure{title + " (" + dataset.name + ")", "iterations", "nDCG@3", {}, {}};
     const auto found = results.front().by_split.find(split);
     if (found == results.front().by_split.end()) {
-      md << "| " << split << " | 0 |";
-      for (std::size_t i = 0; i < variants.size(); ++i) md << " - |";
-      md << "\n";
+      for (std::ostringstream* table : {&md, &control_md}) {
+        *table << "| " << split << " | 0 |";
+        for (std::size_t i = 0; i < variants.size(); ++i) *table << " - |";
+        *table << "\n";
+      }
       continue;
     }
     nlohmann::json curves = nlohmann::json::array();
     md << "| " << split << " | " << found->second.tasks << " |";
+    control_md << "| " << split << " | " << found->second.tasks << " |";
     for (std::size_t k = 0; k < variants.size(); ++k) {
       const auto& c = results[k].by_split.at(split);
+      const auto& shuffled = controls[k].by_split.at(split);
       curves.push_back({{"label", variants[k].label}, {"ndcg1", c.ndcg1}, {"ndcg3", c.ndcg3}, {"tasks", c.tasks},
-                        {"initial_ndcg1", c.initial_ndcg1}, {"initial_ndcg3", c.initial_ndcg3}});
+                        {"initial_ndcg1", c.initial_ndcg1}, {"initial_ndcg3", c.initial_ndcg3},
+                        {"control_ndcg3", shuffled.ndcg3}, {"control_initial_ndcg3", shuffled.initial_ndcg3}});
       Series line{variants[k].label, {0.0}, {c.initial_ndcg3}};
       for (std::size_t i = 0; i < c.ndcg3.size(); ++i) line.x.push_back(static_cast<double>(i + 1)), line.y.push_back(c.ndcg3[i]);
       figure.series.push_back(line);
-      md << " " << number(c.initial_ndcg3, 2) << " / " << number(c.ndcg3.front(), 2) << " -> " << number(c.ndcg3.back(), 2) << " |";
+      md << cell(c);
+      control_md << cell(shuffled);
     }
     md << "\n";
+    control_md << "\n";
     out.data["splits"][split] = curves;
     out.figures.push_back({"generalization-" + split, figure});
   }
-  md << "\nCells: nDCG@3 before any feedback / after the first iteration -> after the last.\n" << chance_line(results.front())
-     << "\n";
+  md << "\nCells: nDCG@3 before any feedback / after the first iteration -> after the last.\n\n"
+     << "*Control*: the same runs with the user's judgement shuffled among each scenario's candidates:\n\n| split | tasks |";
+  for (const Variant& v : variants) md << " " << v.label << " |";
+  md << "\n|---|---|";
+  for (std::size_t i = 0; i < variants.size(); ++i) md << "---|";
+  md << "\n" << control_md.str() << chance_line(results.front()) << "\n";
   for (const auto& [stem, figure] : out.figures) md << "![" << figure.title << "](" << stem << ".svg)\n\n";
   out.markdown = md.str();
   return out;
@@ -303,24 +337,32 @@ ExperimentOutput curves(const Dataset& dataset, const EvalOptions& base, const s
   Figure figure{title + " (" + dataset.name + ")", "iterations", metric, {}, {}};
   std::ostringstream md;
   md << "### " << title << " (" << metric << " against iterations)\n\n" << context_line(dataset, base)
+     << "Each run is followed by its *control*: the same run with the user's judgement shuffled among each scenario's "
+        "candidates (dashed in the figure); a learner that only memorises the set it is shown scores as high there.\n\n"
      << "| run | t = 0 | 1st | 5th | 10th | last | mean | feedbacks given / iterations |\n|---|---|---|---|---|---|---|---|\n";
   EvalResult last;
-  for (const Variant& v : variants) {
-    const EvalResult r = run(dataset, base, v, cache);
-    last = r;
-    out.data["runs"].push_back(result_json(v, r));
+  // One row of the table and one line of the figure, from t = 0 (before any feedback).
+  auto add = [&](const std::string& label, const EvalResult& r, bool control) {
     const auto& y = ndcg1 ? r.ndcg1 : r.ndcg3;
     const double initial = ndcg1 ? r.initial_ndcg1 : r.initial_ndcg3;
-    // The curve from t = 0, before any feedback.
-    Series line{v.label, {0.0}, {initial}};
+    Series line{label, {0.0}, {initial}, control};
     for (std::size_t i = 0; i < y.size(); ++i) line.x.push_back(static_cast<double>(i + 1)), line.y.push_back(y[i]);
     figure.series.push_back(line);
     auto at = [&](std::size_t i) { return i < y.size() ? number(y[i], 3) : std::string("-"); };
-    md << "| " << v.label << " | " << number(initial, 3) << " | " << at(0) << " | " << at(4) << " | " << at(9) << " | "
+    md << "| " << label << " | " << number(initial, 3) << " | " << at(0) << " | " << at(4) << " | " << at(9) << " | "
        << number(y.back(), 3) << " | " << number(ndcg1 ? r.mean_ndcg1 : r.mean_ndcg3, 3) << " | " << r.feedbacks << " / "
        << r.rounds
        << (r.corrections_failed ? " (" + std::to_string(r.corrections_failed) + " corrections not re-planned)" : "")
        << " |\n";
+  };
+  for (const Variant& v : variants) {
+    const EvalResult r = run(dataset, base, v, cache);
+    const EvalResult control = run(dataset, base, control_of(v), cache);
+    last = r;
+    out.data["runs"].push_back(result_json(v, r));
+    out.data["runs"].back()["control"] = result_json(control_of(v), control);
+    add(v.label, r, false);
+    add("control: " + v.label + ", labels shuffled", control, true);
   }
   md << chance_line(last);
   md << "\n![" << figure.title << "](" << name << ".svg)\n\n";
@@ -377,6 +419,16 @@ ExperimentOutput regret(const Dataset& dataset, const EvalOptions& base, RunCach
   for (const std::size_t t : {std::size_t{5}, std::size_t{10}})
     if (t <= r.regret.size()) md << ", " << number(r.regret[t - 1]);
   md << ", " << number(r.regret.back()) << " (Likert points).";
+  {
+    // The control: regret against a judgement shuffled among each scenario's candidates.
+    const EvalResult control = run(dataset, base, control_of(v), cache);
+    out.data["control"] = result_json(control_of(v), control);
+    figure.series.push_back({"control: TPP average regret, labels shuffled", x, control.regret, true});
+    md << " Control (the judgement shuffled among each scenario's candidates): " << number(control.regret.front());
+    for (const std::size_t t : {std::size_t{5}, std::size_t{10}})
+      if (t <= control.regret.size()) md << ", " << number(control.regret[t - 1]);
+    md << ", " << number(control.regret.back()) << ".";
+  }
   if (const auto& ref = r.regret_reference) {
     md << " Theorem 1's reference 2C|w*|/(alpha sqrt T) with C = " << number(ref->feature_bound, 2) << ", |w*| = "
        << number(ref->w_star_norm, 3) << " (least-squares fit of the user's scores on phi, R^2 = " << number(ref->w_star_r2, 2)
@@ -443,22 +495,26 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
   Figure figure{"Noisy feedback (" + dataset.name + ")", "feedback noise sigma (Likert points)", "mean nDCG@1", {}, {}};
   // results[margin][learner][sigma]
   std::vector<std::vector<std::vector<EvalResult>>> results(margins.size(), std::vector<std::vector<EvalResult>>(learners.size()));
+  auto controls = results;
   for (std::size_t m = 0; m < margins.size(); ++m)
     for (std::size_t k = 0; k < learners.size(); ++k)
       for (const double sigma : sigmas) {
         Variant v{learners[k].label, learners[k].learner, "untrained", kRerank, sigma};
         v.feedback_margin = margins[m];
         results[m][k].push_back(run(dataset, base, v, cache));
+        controls[m][k].push_back(run(dataset, base, control_of(v), cache));
         out.data["runs"].push_back(result_json(v, results[m][k].back()));
+        out.data["runs"].back()["control"] = result_json(control_of(v), controls[m][k].back());
       }
   std::ostringstream md;
   md << "### Noisy feedback (mean nDCG@1 (nDCG@3) over " << base.iterations << " iterations, re-rank feedback)\n\n"
      << context_line(dataset, base, true)
      << "The user chooses its feedback from its judgement plus fresh normal noise of standard deviation sigma per "
         "candidate and round, preferring a candidate to the top only when it looks better by more than the margin; "
-        "nDCG is measured on the judgement itself.\n\n"
-     << "| sigma | margin | TPP (untrained) | MMP-online (untrained) | MMP-online's C | TPP minus MMP-online |\n"
-     << "|---|---|---|---|---|---|\n";
+        "nDCG is measured on the judgement itself. *Control*: the same run with the judgement shuffled among each "
+        "scenario's candidates.\n\n"
+     << "| sigma | margin | TPP (untrained) | MMP-online (untrained) | MMP-online's C | TPP minus MMP-online | control: TPP | control: MMP-online |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
   auto signed_number = [](double v) { return (v >= 0 ? "+" : "") + number(v, 3); };
   for (std::size_t m = 0; m < margins.size(); ++m)
     for (std::size_t i = 0; i < sigmas.size(); ++i) {
@@ -467,7 +523,9 @@ ExperimentOutput noise(const Dataset& dataset, const EvalOptions& base, RunCache
       md << "| " << tick_label(sigmas[i]) << " | " << tick_label(margins[m]) << " | " << number(t.mean_ndcg1, 3) << " ("
          << number(t.mean_ndcg3, 3) << ") | " << number(c.mean_ndcg1, 3) << " (" << number(c.mean_ndcg3, 3) << ") | "
          << (c.hindsight ? tick_label(c.hindsight->picked) : std::string("-")) << " | "
-         << signed_number(t.mean_ndcg1 - c.mean_ndcg1) << " (" << signed_number(t.mean_ndcg3 - c.mean_ndcg3) << ") |\n";
+         << signed_number(t.mean_ndcg1 - c.mean_ndcg1) << " (" << signed_number(t.mean_ndcg3 - c.mean_ndcg3) << ") | "
+         << number(controls[m][0][i].mean_ndcg1, 3) << " (" << number(controls[m][0][i].mean_ndcg3, 3) << ") | "
+         << number(controls[m][1][i].mean_ndcg1, 3) << " (" << number(controls[m][1][i].mean_ndcg3, 3) << ") |\n";
     }
   for (std::size_t m = 0; m < margins.size(); ++m)
     for (std::size_t k = 0; k < learners.size(); ++k) {

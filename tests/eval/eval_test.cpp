@@ -724,10 +724,26 @@ TEST_F(SyntheticSuite, ExperimentsAndSplits) {
   const ExperimentOutput regret = run_experiment("regret", dataset, base);
   ASSERT_EQ(regret.figures.size(), 1u);
   EXPECT_EQ(regret.data["run"]["regret"].size(), 3u);
-  // The labels' regret, its 1/sqrt(T) shape, and the linear user's regret (Theorem 1's user).
-  EXPECT_EQ(regret.figures[0].second.series.size(), 3u);
+  // The labels' regret, its control (the labels shuffled, dashed), its 1/sqrt(T) shape, and the
+  // linear user's regret (Theorem 1's user).
+  EXPECT_EQ(regret.figures[0].second.series.size(), 4u);
+  EvalOptions shuffled = base;
+  shuffled.shuffle_labels = true;
+  const EvalResult control = run_evaluation(dataset, shuffled);
+  EXPECT_EQ(regret.data["control"]["regret"].get<std::vector<double>>(), control.regret);
+  EXPECT_EQ(regret.data["control"]["shuffle_labels"], true);
+  EXPECT_NE(regret.data["control"]["regret"], regret.data["run"]["regret"]);
   EXPECT_EQ(regret.data["linear_user"]["regret"].size(), 3u);
   EXPECT_NEAR(regret.data["linear_user"]["regret_reference"]["w_star_r2"].get<double>(), 1.0, 1e-6);
+  // Every run of a table has its control beside it.
+  const ExperimentOutput algorithms = run_experiment("algorithms", dataset, base);
+  ASSERT_EQ(algorithms.data["runs"].size(), 6u);
+  for (const auto& r : algorithms.data["runs"]) {
+    EXPECT_EQ(r["control"]["shuffle_labels"], true) << r["label"];
+    EXPECT_EQ(r["control"]["learner"], r["learner"]);
+    EXPECT_EQ(r["control"]["setting"], r["setting"]);
+  }
+  EXPECT_NE(algorithms.markdown.find("| control: mean |"), std::string::npos) << algorithms.markdown;
   // No task has a new-object, new-environment or new-both test scenario: no figures, rows of 0.
   const ExperimentOutput generalization = run_experiment("generalization", dataset, base);
   EXPECT_TRUE(generalization.figures.empty());
