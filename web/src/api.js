@@ -91,6 +91,8 @@ export const api = {
   waypoint: (id, t, body, modelVersion) => request('POST', `${task(id, t)}/waypoint`, { ...body, model_version: modelVersion }),
   satisfied: (id, t, score, modelVersion) => request('POST', `${task(id, t)}/satisfied`, { score, model_version: modelVersion }),
   undo: (id) => request('POST', `${session(id)}/undo`, {}),
+  /// Why the session's model ranks trajectory a above or below b (feature groups, in words).
+  explain: (id, t, a, b) => request('GET', `${task(id, t)}/explain?a=${encodeURIComponent(a)}&b=${encodeURIComponent(b)}`),
   robotUrl: (id, t) => `${session(id)}/robot.urdf?task=${t}`,
   meshBase: (id) => `${session(id)}/meshes`,
   /// The bytes of a file the server names, such as a scene mesh of a task's scene_meshes.

@@ -155,6 +155,7 @@ function openSession(id) {
 
 async function openSessionNow(id) {
   clearError();
+  hideEffect();
   state.sessionId = id;
   $('session-select').value = id;
   $('export-model').href = withToken(`/api/sessions/${encodeURIComponent(id)}/model/export`);
@@ -368,19 +369,66 @@ async function sendFeedback(send) {
   }
 }
 
-async function afterFeedback(answer) {
+async function afterFeedback(answer, preferred) {
   clearError();
+  const before = state.ranking;
   await refreshSessionList();
   state.session = await api.session(state.sessionId);
   Object.assign(state.taskDoc, await api.task(state.sessionId, state.task, false));
   renderTask();
   await applyRanking(answer.ranking);
+  await showEffect(before, answer.ranking, preferred);
+}
+
+function hideEffect() {
+  $('effect').hidden = true;
+}
+
+const ids = (ranking) => ranking.slice(0, TOP).map((entry) => entry.id).join(', ');
+
+/// Says what a feedback did to the ranking: where the preferred trajectory went, how the top
+/// three changed, and, when the robot still proposes another one, by how much the model
+/// prefers it and why (the explanation of the two by feature group).
+async function showEffect(before, after, preferred) {
+  const rankOf = (ranking, id) => ranking.findIndex((entry) => entry.id === id) + 1;
+  const was = rankOf(before, preferred);
+  const now = rankOf(after, preferred);
+  const top = after[0];
+  const sentences = [];
+  sentences.push(was > 0
+    ? `You preferred ${preferred} (#${was}); it is now #${now} of ${after.length}.`
+    : `Your corrected trajectory ${preferred} is #${now} of ${after.length}.`);
+  const topBefore = ids(before), topAfter = ids(after);
+  sentences.push(topBefore === topAfter ? `The top three are unchanged (${topAfter}).` : `Top three: ${topBefore} → ${topAfter}.`);
+  const reasons = $('effect-reasons');
+  reasons.innerHTML = '';
+  if (top.id === preferred) {
+    sentences.push(`The robot now proposes ${preferred}.`);
+  } else {
+    const entry = after.find((e) => e.id === preferred);
+    const margin = top.score - (entry ? entry.score : 0);
+    sentences.push(`The robot still proposes ${top.id}: the model scores it ${margin.toFixed(3)} above ${preferred}` +
+      (top.id === before[0].id ? ', so the top did not change. More feedback of the same kind moves it further.'
+        : ` (it proposed ${before[0].id} before).`));
+    try {
+      const why = await api.explain(state.sessionId, state.task, top.id, preferred);
+      for (const sentence of why.sentences.slice(0, 3)) {
+        const li = document.createElement('li');
+        li.textContent = sentence;
+        reasons.appendChild(li);
+      }
+    } catch (error) {
+      // The explanation is extra: the feedback itself was stored.
+    }
+  }
+  $('effect-text').textContent = sentences.join(' ');
+  $('effect').hidden = false;
 }
 
 function submitRerank(chosen) {
   return busy('Re-ranking…', async () => {
     const answer = await sendFeedback(() => api.rerank(state.sessionId, state.task, chosen, state.session.model_version));
-    await afterFeedback(answer);
+    await afterFeedback(answer, chosen);
   });
 }
 
@@ -390,7 +438,7 @@ function submitCorrection(correction) {
       const answer = await sendFeedback(() =>
         api.waypoint(state.sessionId, state.task, correction, state.session.model_version));
       state.trajectories.set(answer.trajectory.id, answer.trajectory);
-      await afterFeedback(answer);
+      await afterFeedback(answer, answer.trajectory.id);
     } catch (error) {
       view.resetGizmo();
       throw error;
@@ -403,6 +451,7 @@ $('satisfied').addEventListener('click', () =>
     await sendFeedback(() =>
       api.satisfied(state.sessionId, state.task, Number($('self-score').value), state.session.model_version));
     clearError();
+    hideEffect();
     await refreshSessionList();
     await refresh();
   }),
@@ -412,6 +461,7 @@ $('undo').addEventListener('click', () =>
   busy('Undoing…', async () => {
     await api.undo(state.sessionId);
     clearError();
+    hideEffect();
     await refreshSessionList();
     await refresh();
   }),

@@ -233,6 +233,20 @@ try {
   check((await page.locator('#count-rerank').textContent()) === '1', 'the panel counts one re-rank feedback');
   let { events } = await getJson(`${url}/api/sessions/${sessionId}/events`);
   check(events.some((e) => e.kind === 'rerank' && e.chosen === second && e.top === before[0]), 'the re-rank event is stored');
+  // The panel says what the feedback did: where the preferred candidate went, the top three, and
+  // when the robot still proposes another, by how much and why.
+  check(await page.locator('#effect').isVisible(), 'the effect of the feedback is shown');
+  const effect = await page.locator('#effect-text').textContent();
+  const nowRank = reranked.indexOf(second) + 1;
+  check(effect.includes(`You preferred ${second} (#2); it is now #${nowRank} of`), `the effect names the preferred candidate's move (${effect})`);
+  check(effect.includes('Top three') || effect.includes('top three'), `the effect names the top three (${effect})`);
+  if (reranked[0] === second) {
+    check(effect.includes(`now proposes ${second}`), `the effect says the preferred one is proposed now (${effect})`);
+  } else {
+    check(effect.includes(`still proposes ${reranked[0]}`), `the effect says which one is still proposed (${effect})`);
+    const reasons = await page.locator('#effect-reasons li').allTextContents();
+    check(reasons.length >= 1 && reasons.every((r) => r.includes('favours')), `with the model's reasons (${reasons.join(' | ')})`);
+  }
 
   // Drag the waypoint gizmo of the top trajectory and release: a correction is submitted.
   await page.evaluate(() => window.coactive.setPlaying(false));
