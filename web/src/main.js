@@ -299,7 +299,15 @@ function renderCandidates() {
       });
     }
     li.append(swatch, what, button);
+    // A row is a control of its own: focusable, and Enter or Space shows the candidate.
+    li.tabIndex = 0;
+    li.setAttribute('aria-label', `Candidate ${entry.id}, rank ${entry.rank}: show it`);
     li.addEventListener('click', () => selectCandidate(entry.id));
+    li.addEventListener('keydown', (event) => {
+      if (event.target !== li || (event.key !== 'Enter' && event.key !== ' ')) return;
+      event.preventDefault();
+      selectCandidate(entry.id);
+    });
     list.appendChild(li);
   });
   const total = document.createElement('li');
@@ -423,6 +431,8 @@ async function showEffect(before, after, preferred) {
   }
   $('effect-text').textContent = sentences.join(' ');
   $('effect').hidden = false;
+  // The button pressed is gone with the old list: keyboard focus goes to what the feedback did.
+  $('effect').focus();
 }
 
 function submitRerank(chosen) {
@@ -482,6 +492,8 @@ window.coactive = {
   ranking: () => state.ranking.map((entry) => entry.id),
   lastError: () => state.lastError,
   busy: () => state.busy,
+  /// The id of the candidate the arm is animated along.
+  selected: () => view.selected,
   /// Client coordinates of the gizmo's handle, after putting it on waypoint i when given.
   waypointScreenPosition(i) {
     if (i !== undefined && i !== Number($('waypoint-index').value)) {

@@ -224,6 +224,17 @@ try {
   check(target.every((v, i) => Math.abs(v - tableTop[i]) < 1e-6), `the camera orbits the table's top ${tableTop} (${target})`);
   check(!(await page.locator('#error').isVisible()), 'no error banner on load');
 
+  // Accessibility: axe-core finds no violation in the loaded page (WCAG 2 A and AA rules).
+  await page.addScriptTag({ path: join(webRoot, 'node_modules', 'axe-core', 'axe.min.js') });
+  const audit = await page.evaluate(() => window.axe.run(document, { runOnly: ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'best-practice'] }));
+  const violations = audit.violations.map((v) => `${v.id} (${v.impact}): ${v.nodes.map((n) => n.target.join(' ')).slice(0, 3).join('; ')}`);
+  check(violations.length === 0, `axe-core: no accessibility violations (${violations.join(' | ')})`);
+  log(`axe-core ${audit.testEngine.version}: ${audit.passes.length} rules pass, ${audit.incomplete.length} need a person to judge`);
+  // A candidate row is reached by keyboard and Enter shows it.
+  await page.focus('#candidates li[data-id] >> nth=2');
+  await page.keyboard.press('Enter');
+  check((await page.evaluate(() => window.coactive.selected())) === before[2], 'Enter on a focused row shows that candidate');
+
   // Prefer the second candidate: the ranking changes and the re-rank event is stored.
   const second = before[1];
   const reranked = await preferSecond(page, before);
@@ -236,6 +247,8 @@ try {
   // The panel says what the feedback did: where the preferred candidate went, the top three, and
   // when the robot still proposes another, by how much and why.
   check(await page.locator('#effect').isVisible(), 'the effect of the feedback is shown');
+  check((await page.evaluate(() => document.activeElement && document.activeElement.id)) === 'effect',
+    'keyboard focus moves to what the feedback did');
   const effect = await page.locator('#effect-text').textContent();
   const nowRank = reranked.indexOf(second) + 1;
   check(effect.includes(`You preferred ${second} (#2); it is now #${nowRank} of`), `the effect names the preferred candidate's move (${effect})`);
