@@ -345,6 +345,22 @@ $('play').addEventListener('click', () => {
   view.setPlaying(!view.playing);
   $('play').textContent = view.playing ? 'Pause' : 'Play';
 });
+// The gizmo by keyboard, while the 3-D view has focus: arrows move it along x and y, Page Up and
+// Page Down along z (1 cm, 5 mm with Shift), Enter sends the correction, Escape puts it back.
+$('view').addEventListener('keydown', (event) => {
+  const step = event.shiftKey ? 0.005 : 0.01;
+  const moves = { ArrowRight: [step, 0, 0], ArrowLeft: [-step, 0, 0], ArrowUp: [0, step, 0], ArrowDown: [0, -step, 0],
+    PageUp: [0, 0, step], PageDown: [0, 0, -step] };
+  if (state.busy) return;
+  if (moves[event.key]) {
+    if (view.nudgeGizmo(...moves[event.key])) event.preventDefault();
+  } else if (event.key === 'Enter') {
+    event.preventDefault();
+    view.releaseGizmo();
+  } else if (event.key === 'Escape') {
+    view.resetGizmo();
+  }
+});
 window.addEventListener('keydown', (event) => {
   if (event.target.tagName === 'INPUT') return;
   if (event.key === 'r') view.setGizmoMode('rotate');
@@ -421,8 +437,11 @@ async function showEffect(before, after, preferred) {
     try {
       const why = await api.explain(state.sessionId, state.task, top.id, preferred);
       for (const sentence of why.sentences.slice(0, 3)) {
+        // The reason in words; its strongest feature (named as in docs/features.md) on hover.
         const li = document.createElement('li');
-        li.textContent = sentence;
+        const cut = sentence.indexOf(' (mostly ');
+        li.textContent = cut > 0 ? sentence.slice(0, cut) : sentence;
+        li.title = sentence;
         reasons.appendChild(li);
       }
     } catch (error) {

@@ -558,6 +558,14 @@ export class View {
     this.gizmo.setMode(mode);
   }
 
+  /// Moves the gizmo's handle by (dx, dy, dz) metres in the world, as a drag would (sent by
+  /// releaseGizmo); false when no gizmo is shown.
+  nudgeGizmo(dx, dy, dz) {
+    if (!this.gizmoTarget) return false;
+    this.handle.position.add(new THREE.Vector3(dx, dy, dz));
+    return true;
+  }
+
   resetGizmo() {
     if (!this.gizmoTarget) return;
     this.handle.position.copy(this.gizmoTarget.start);

@@ -330,6 +330,25 @@ try {
   check((await page.locator('#count-rerank').textContent()) === String(reranks + 1), 'the panel counts the new re-rank feedback');
   check(!(await page.locator('#error').isVisible()), 'the banner is gone after the accepted feedback');
 
+  // A waypoint correction by keyboard: the view focused, Page Up twice (2 cm up) and Enter.
+  ({ events } = await getJson(`${url}/api/sessions/${sessionId}/events`));
+  const beforeKeys = events.length;
+  await page.focus('#view');
+  await page.keyboard.press('PageUp');
+  await page.keyboard.press('PageUp');
+  await page.keyboard.press('Enter');
+  await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 60000 });
+  ({ events } = await getJson(`${url}/api/sessions/${sessionId}/events`));
+  const keyed = events.length === beforeKeys + 1 && events.at(-1).kind === 'waypoint';
+  const refused = await page.locator('#error').isVisible();
+  check(keyed || refused, `the keyboard correction is stored as a waypoint event or its failure shown (${events.length - beforeKeys} new events)`);
+  if (keyed) {
+    check(events.at(-1).data.input === 'tool', 'the keyboard correction sends a tool pose');
+    log(`keyboard correction stored as event ${events.at(-1).seq} (${events.at(-1).chosen})`);
+  } else {
+    log(`keyboard correction refused: ${await page.locator('#error-text').textContent()}`);
+  }
+
   check(pageErrors.length === 0, `no script errors in the page (${pageErrors.join('; ')})`);
   if (screenshot) {
     mkdirSync(dirname(resolve(screenshot)), { recursive: true });
