@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev
   liburdfdom-dev libtinyxml2-dev liborocos-kdl-dev
   libfcl-dev libccd-dev libassimp-dev
-  libompl-dev libdlib-dev libtbb-dev libsqlite3-dev
+  libompl-dev libdlib-dev libtbb-dev libsqlite3-dev libpqxx-dev postgresql
   libcli11-dev libcpp-httplib-dev libkissfft-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   doxygen

@@ -104,9 +104,10 @@ add_library(coactive::suites ALIAS coactive_suites)
 target_link_libraries(coactive_suites PUBLIC coactive_eval PRIVATE $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_store
-  store/store.cpp)
+  store/store.cpp
+  store/postgres_store.cpp)
 add_library(coactive::store ALIAS coactive_store)
-target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite3 $<BUILD_INTERFACE:coactive_warnings>)
+target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite3 PkgConfig::PQXX $<BUILD_INTERFACE:coactive_warnings>)
 
 # cpp-httplib is kept to the server's sources.
 add_library(coactive_server
@@ -115,6 +116,7 @@ add_library(coactive_server
   server/service.cpp
   server/session_create.cpp
   server/session_routes.cpp
+  server/shared_sessions.cpp
   server/study_routes.cpp)
 add_library(coactive::server ALIAS coactive_server)
 target_link_libraries(coactive_server PUBLIC coactive_store coactive_suites PRIVATE PkgConfig::HTTPLIB Threads::Threads

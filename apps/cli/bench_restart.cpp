@@ -50,7 +50,7 @@ int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& c
   // turn, each choosing the candidate ranked last.
   const auto fill_start = std::chrono::steady_clock::now();
   {
-    Store store(db, store_options);
+    SqliteStore store(db, store_options);
     Service service(store, service_options);
     std::vector<std::string> ids, last;
     for (std::size_t k = 0; k < options.sessions; ++k) {
@@ -84,14 +84,14 @@ int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& c
   for (std::size_t r = 0; r < options.repeat; ++r) {
     auto start = std::chrono::steady_clock::now();
     {
-      Store store(db, store_options);
+      SqliteStore store(db, store_options);
       Service service(store, service_options);
       restored = service.session_count();
     }
     restart.push_back(seconds_since(start));
     start = std::chrono::steady_clock::now();
     {
-      Store store(db, store_options);
+      SqliteStore store(db, store_options);
       events_read = store.events("").size();
     }
     read_events.push_back(seconds_since(start));

@@ -24,6 +24,7 @@
 #include "coactive/robot/robot_model.h"
 #include "coactive/server/http_server.h"
 #include "coactive/server/service.h"
+#include "coactive/store/postgres_store.h"
 #include "coactive/store/store.h"
 #include "commands.h"
 
@@ -36,15 +37,16 @@ std::filesystem::path default_web_dir() {
   return std::filesystem::is_directory(dist, error) ? dist : std::filesystem::path();
 }
 
-std::unique_ptr<Store> open_store(const std::string& path, const std::string& synchronous) {
+/// The store --db names: a SQLite file, or a PostgreSQL connection URI shared with other servers.
+std::unique_ptr<Store> open_db(const std::string& location, const std::string& synchronous) {
   try {
     StoreOptions options;
     options.synchronous = synchronous;
-    return std::make_unique<Store>(path, options);
+    return open_store(location, options);
   } catch (const StoreInUse& e) {
     throw InputError("", "--db", e.what());
   } catch (const std::runtime_error& e) {
-    throw InputError(path, "--db", e.what());
+    throw InputError(is_postgres_uri(location) ? uri_without_password(location) : location, "--db", e.what());
   }
 }
 
@@ -100,7 +102,7 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
     throw InputError("", "--host",
                      "'" + options.host + "' is reachable from other machines: give an access token (--token or "
                      "COACTIVE_TOKEN), or --insecure to serve it open");
-  std::unique_ptr<Store> store = open_store(options.db, options.synchronous);
+  std::unique_ptr<Store> store = open_db(options.db, options.synchronous);
   ServiceOptions service_options;
   service_options.candidates = options.candidates;
   service_options.threads = options.threads;
@@ -192,7 +194,7 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
 int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common) {
   const ScratchDirectory scratch("coactive-bench-serve-");
   const std::filesystem::path& dir = scratch.path();
-  std::unique_ptr<Store> store = open_store((dir / "bench.db").string(), options.synchronous);
+  std::unique_ptr<Store> store = open_db((dir / "bench.db").string(), options.synchronous);
   ServiceOptions service_options;
   service_options.candidates = options.candidates;
   service_options.max_candidates = std::max<std::size_t>(200, options.candidates);

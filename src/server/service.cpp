@@ -38,6 +38,8 @@ Service::Service(Store& store, ServiceOptions options) : store_(store), options_
 Service::~Service() = default;
 
 std::size_t Service::session_count() const {
+  // Every process's sessions count against the limit of a shared store.
+  if (store_.shared()) return static_cast<std::size_t>(store_.count("sessions"));
   std::lock_guard lock(mutex_);
   return sessions_.size() + unavailable_.size();
 }
@@ -49,7 +51,13 @@ std::map<std::string, std::string> Service::unavailable_sessions() const {
   return out;
 }
 
-std::shared_ptr<Service::Session> Service::find(const std::string& id) const {
+std::shared_ptr<Service::Session> Service::find(const std::string& id) {
+  {
+    std::lock_guard lock(mutex_);
+    if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
+  }
+  // Created by another server process on the shared store since this one started.
+  if (store_.shared() && id.size() <= 64 && store_.session(id)) sync_from_store();
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(id);
   if (it != sessions_.end()) return it->second;
@@ -231,6 +239,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
       return response;
     }
     allow("GET");
+    sync_from_store();  // on a shared store, every process's sessions
     // A session that could not be restored is listed from its record, with why.
     std::vector<std::shared_ptr<Session>> all;
     std::vector<nlohmann::json> unavailable;
@@ -256,7 +265,12 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
         list.push_back(unavailable[i]);
         continue;
       }
-      const auto& s = all[i];
+      std::shared_ptr<Session> s = all[i];
+      try {
+        s = current(s);  // another process may have appended to it
+      } catch (const ApiError&) {
+        continue;  // deleted by another process meanwhile
+      }
       std::lock_guard lock(s->mutex);
       list.push_back({{"id", s->record.id}, {"user", s->record.user}, {"created", s->record.created},
                       {"tasks", s->tasks.size()}, {"current_task", s->current},
@@ -277,7 +291,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     response.body = archive(parts[2]);
     return response;
   }
-  const std::shared_ptr<Session> session = find(parts[2]);
+  const std::shared_ptr<Session> session = current(find(parts[2]));
   std::lock_guard lock(session->mutex);
   if (session->deleted) throw ApiError(404, "no session '" + parts[2] + "' (it was deleted)", "session");
   Session& s = *session;

@@ -251,7 +251,8 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
 
   {
     std::lock_guard lock(mutex_);
-    if (sessions_.size() + unavailable_.size() >= options_.max_sessions)  // others were created meanwhile
+    if ((store_.shared() ? static_cast<std::size_t>(store_.count("sessions")) : sessions_.size() + unavailable_.size()) >=
+        options_.max_sessions)  // others were created meanwhile
       throw ApiError(429, "the server holds " + std::to_string(options_.max_sessions) + " sessions, its limit");
     // Unguessable: knowing one session's id tells nothing of another's.
     std::string id;
@@ -335,17 +336,26 @@ void Service::remove(const std::string& id) {
   order_.erase(std::remove(order_.begin(), order_.end(), id), order_.end());
 }
 
-std::optional<std::string> Service::session_of_participant_key(const std::string& key) const {
+std::optional<std::string> Service::session_of_participant_key(const std::string& key) {
   if (key.empty()) return std::nullopt;
-  std::lock_guard lock(mutex_);
-  std::optional<std::string> found;
-  auto check = [&](const std::string& id, const nlohmann::json& spec) {
-    if (spec.contains("participant_key") && spec["participant_key"].is_string() &&
-        same_secret(spec["participant_key"].get<std::string>(), key))
-      found = id;
+  auto lookup = [&]() {
+    std::lock_guard lock(mutex_);
+    std::optional<std::string> found;
+    auto check = [&](const std::string& id, const nlohmann::json& spec) {
+      if (spec.contains("participant_key") && spec["participant_key"].is_string() &&
+          same_secret(spec["participant_key"].get<std::string>(), key))
+        found = id;
+    };
+    for (const auto& [id, session] : sessions_) check(id, session->record.spec);
+    for (const auto& [id, entry] : unavailable_) check(id, entry.first.spec);
+    return found;
   };
-  for (const auto& [id, session] : sessions_) check(id, session->record.spec);
-  for (const auto& [id, entry] : unavailable_) check(id, entry.first.spec);
+  std::optional<std::string> found = lookup();
+  // A session another server process created on the shared store.
+  if (!found && store_.shared()) {
+    sync_from_store();
+    found = lookup();
+  }
   return found;
 }
 

@@ -86,6 +86,9 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
                               " events, its limit: start a new session");
     event.session = id;
     event.created = unix_time();
+    // Appended only after the last event this process has seen (another process may have
+    // appended to a shared store since).
+    effects.expected_last_seq = s.events.empty() ? 0 : s.events.back().seq;
     s.events.push_back(event);
     const std::size_t index = s.events.size() - 1;
     try {
@@ -112,7 +115,13 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
       s.events.pop_back();
       s.corrections.erase(index);
       s.replay_all();
-      throw;
+      try {
+        throw;
+      } catch (const StoreConflict& e) {
+        throw ApiError(409, std::string("the session changed in another server process since this one read it (") + e.what() +
+                                "); nothing was stored: give the feedback again on the current ranking",
+                       "model_version");
+      }
     }
     return s.events.back();
   };

@@ -112,7 +112,7 @@ double unix_time() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-struct Store::Impl {
+struct SqliteStore::Impl {
   std::filesystem::path path;
   sqlite3* db = nullptr;
   int lock_fd = -1;  // "<path>.lock", held with flock while the Store lives
@@ -178,7 +178,7 @@ struct Store::Impl {
   }
 };
 
-Store::Store(const std::filesystem::path& path, const StoreOptions& options) : impl_(std::make_unique<Impl>()) {
+SqliteStore::SqliteStore(const std::filesystem::path& path, const StoreOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   if (options.synchronous != "full" && options.synchronous != "normal")
     throw std::runtime_error("store: synchronous must be full or normal, got '" + options.synchronous + "'");
@@ -212,11 +212,11 @@ Store::Store(const std::filesystem::path& path, const StoreOptions& options) : i
   }
 }
 
-Store::~Store() = default;
+SqliteStore::~SqliteStore() = default;
 
-const std::filesystem::path& Store::path() const { return impl_->path; }
+const std::filesystem::path& SqliteStore::path() const { return impl_->path; }
 
-void Store::create_session(const SessionRecord& session, const std::vector<CandidateRecord>& candidates,
+void SqliteStore::create_session(const SessionRecord& session, const std::vector<CandidateRecord>& candidates,
                            const ModelRecord& model) {
   std::lock_guard lock(impl_->mutex);
   impl_->transaction([&] {
@@ -231,7 +231,7 @@ namespace {
 SessionRecord read_session(const Statement& s) { return {s.text(0), s.text(1), s.real(2), s.json(3)}; }
 }  // namespace
 
-std::vector<SessionRecord> Store::sessions() const {
+std::vector<SessionRecord> SqliteStore::sessions() const {
   std::lock_guard lock(impl_->mutex);
   std::vector<SessionRecord> out;
   // Insertion order, which is the order of creation (ids are assigned and stored under one lock).
@@ -240,7 +240,7 @@ std::vector<SessionRecord> Store::sessions() const {
   return out;
 }
 
-std::optional<SessionRecord> Store::session(const std::string& id) const {
+std::optional<SessionRecord> SqliteStore::session(const std::string& id) const {
   std::lock_guard lock(impl_->mutex);
   auto& s = impl_->statement("SELECT id, user, created, spec FROM sessions WHERE id = ?");
   s.bind(1, id);
@@ -249,7 +249,7 @@ std::optional<SessionRecord> Store::session(const std::string& id) const {
   return out;
 }
 
-std::vector<CandidateRecord> Store::candidates(const std::string& session) const {
+std::vector<CandidateRecord> SqliteStore::candidates(const std::string& session) const {
   std::lock_guard lock(impl_->mutex);
   std::vector<CandidateRecord> out;
   auto& s = impl_->statement("SELECT session, task, created, trajectories FROM candidates WHERE session = ? ORDER BY task");
@@ -258,10 +258,19 @@ std::vector<CandidateRecord> Store::candidates(const std::string& session) const
   return out;
 }
 
-std::int64_t Store::append_event(const EventRecord& event, const EventSideEffects& effects) {
+std::int64_t SqliteStore::append_event(const EventRecord& event, const EventSideEffects& effects) {
   std::lock_guard lock(impl_->mutex);
   std::int64_t seq = 0;
   impl_->transaction([&] {
+    if (effects.expected_last_seq) {
+      auto& last = impl_->statement("SELECT COALESCE(MAX(seq), 0) FROM events WHERE session = ?");
+      last.bind(1, event.session);
+      std::int64_t found = 0;
+      while (last.next()) found = last.integer(0);
+      if (found != *effects.expected_last_seq)
+        throw StoreConflict("session " + event.session + ": its last event is " + std::to_string(found) + ", not " +
+                            std::to_string(*effects.expected_last_seq) + " (another writer appended first)");
+    }
     impl_->statement("INSERT INTO events (session, task, kind, ranking, top, chosen, data, created) VALUES (?, ?, ?, ?, ?, ?, ?, ?)")
         .bind(1, event.session).bind(2, event.task).bind(3, event.kind).bind(4, dump(nlohmann::json(event.ranking)))
         .bind(5, event.top).bind(6, event.chosen).bind(7, dump(event.data)).bind(8, event.created).run();
@@ -289,7 +298,17 @@ std::int64_t Store::append_event(const EventRecord& event, const EventSideEffect
   return seq;
 }
 
-std::vector<EventRecord> Store::events(const std::string& session) const {
+std::optional<std::int64_t> SqliteStore::last_event_seq(const std::string& session) const {
+  std::lock_guard lock(impl_->mutex);
+  auto& s = impl_->statement(
+      "SELECT (SELECT COALESCE(MAX(seq), 0) FROM events WHERE session = ?1) FROM sessions WHERE id = ?1");
+  s.bind(1, session);
+  std::optional<std::int64_t> out;
+  while (s.next()) out = s.integer(0);
+  return out;
+}
+
+std::vector<EventRecord> SqliteStore::events(const std::string& session) const {
   std::lock_guard lock(impl_->mutex);
   std::vector<EventRecord> out;
   auto& s = session.empty()
@@ -313,7 +332,7 @@ std::vector<EventRecord> Store::events(const std::string& session) const {
   return out;
 }
 
-std::vector<ModelRecord> Store::models(const std::string& session) const {
+std::vector<ModelRecord> SqliteStore::models(const std::string& session) const {
   std::lock_guard lock(impl_->mutex);
   std::vector<ModelRecord> out;
   auto& s = impl_->statement("SELECT session, seq, version, model, created FROM models WHERE session = ? ORDER BY seq");
@@ -322,7 +341,7 @@ std::vector<ModelRecord> Store::models(const std::string& session) const {
   return out;
 }
 
-std::optional<ModelRecord> Store::latest_model(const std::string& session) const {
+std::optional<ModelRecord> SqliteStore::latest_model(const std::string& session) const {
   std::lock_guard lock(impl_->mutex);
   auto& s = impl_->statement(
       "SELECT session, seq, version, model, created FROM models WHERE session = ? ORDER BY seq DESC LIMIT 1");
@@ -332,7 +351,7 @@ std::optional<ModelRecord> Store::latest_model(const std::string& session) const
   return out;
 }
 
-std::vector<StudyRecord> Store::study_records() const {
+std::vector<StudyRecord> SqliteStore::study_records() const {
   std::lock_guard lock(impl_->mutex);
   std::vector<StudyRecord> out;
   auto& s = impl_->statement(
@@ -344,7 +363,7 @@ std::vector<StudyRecord> Store::study_records() const {
   return out;
 }
 
-void Store::add_cross_score(const CrossScoreRecord& score) {
+void SqliteStore::add_cross_score(const CrossScoreRecord& score) {
   std::lock_guard lock(impl_->mutex);
   impl_->transaction([&] {
     impl_->statement("INSERT INTO cross_scores (session, task, rater, score, created) VALUES (?, ?, ?, ?, ?)")
@@ -352,7 +371,7 @@ void Store::add_cross_score(const CrossScoreRecord& score) {
   });
 }
 
-std::vector<CrossScoreRecord> Store::cross_scores() const {
+std::vector<CrossScoreRecord> SqliteStore::cross_scores() const {
   std::lock_guard lock(impl_->mutex);
   std::vector<CrossScoreRecord> out;
   auto& s = impl_->statement("SELECT session, task, rater, score, created FROM cross_scores ORDER BY id");
@@ -360,7 +379,7 @@ std::vector<CrossScoreRecord> Store::cross_scores() const {
   return out;
 }
 
-bool Store::delete_session(const std::string& id) {
+bool SqliteStore::delete_session(const std::string& id) {
   std::lock_guard lock(impl_->mutex);
   bool found = false;
   impl_->transaction([&] {
@@ -381,16 +400,24 @@ bool Store::delete_session(const std::string& id) {
   return found;
 }
 
-std::int64_t Store::count(const std::string& table) const {
+void check_store_table(const std::string& table) {
   static const char* const kTables[] = {"sessions", "candidates", "events", "models", "study", "cross_scores"};
   bool known = false;
   for (const char* t : kTables) known = known || table == t;
   if (!known) throw std::invalid_argument("store: no table " + table);
+}
+
+std::int64_t SqliteStore::count(const std::string& table) const {
+  check_store_table(table);
   std::lock_guard lock(impl_->mutex);
   Statement s(impl_->db, ("SELECT COUNT(*) FROM " + table).c_str());
   std::int64_t n = 0;
   while (s.next()) n = s.integer(0);
   return n;
+}
+
+bool is_postgres_uri(const std::string& location) {
+  return location.rfind("postgresql://", 0) == 0 || location.rfind("postgres://", 0) == 0;
 }
 
 }  // namespace coactive

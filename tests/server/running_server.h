@@ -3,6 +3,10 @@
 // tests share. Include after the Eigen and coactive headers: it pulls in <httplib.h>, whose
 // <resolv.h> defines a _res macro that breaks Eigen headers included after it.
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -30,8 +34,13 @@ class Running {
  public:
   explicit Running(const std::filesystem::path& db, const std::string& access_token = "",
                    const std::function<void(HttpServerOptions&)>& adjust = {},
+                   const std::function<void(ServiceOptions&)>& adjust_service = {})
+      : Running(std::make_unique<SqliteStore>(db, StoreOptions{"normal"}), access_token, adjust, adjust_service) {}
+  /// The same on a store of the caller's (a PostgreSQL one, say).
+  explicit Running(std::unique_ptr<Store> store, const std::string& access_token = "",
+                   const std::function<void(HttpServerOptions&)>& adjust = {},
                    const std::function<void(ServiceOptions&)>& adjust_service = {}) {
-    store_ = std::make_unique<Store>(db, StoreOptions{"normal"});
+    store_ = std::move(store);
     ServiceOptions options;
     options.candidates = 10;
     if (adjust_service) adjust_service(options);
@@ -106,6 +115,40 @@ inline std::string create_default(Running& server, const std::string& user = "al
 inline json ranking(Running& server, const std::string& id, int task = 0) {
   return server.call("GET", "/api/sessions/" + id + "/tasks/" + std::to_string(task) + "/ranking").second["ranking"];
 }
+
+/// Starts `coactive serve` on a free port (with `scene` for its default session when given);
+/// returns its pid and port.
+inline std::pair<pid_t, int> start_cli_server(const std::string& db, const std::string& scene = "default") {
+  int out[2];
+  EXPECT_EQ(pipe(out), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out[1], STDOUT_FILENO);
+    close(out[0]);
+    close(out[1]);
+    execl(COACTIVE_CLI_PATH, COACTIVE_CLI_PATH, "serve", "--port", "0", "--db", db.c_str(), "--candidates", "10",
+          "--synchronous", "normal", "--scene", scene.c_str(), "--json", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(out[1]);
+  std::string line;
+  char c;
+  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
+  close(out[0]);
+  const json started = json::parse(line, nullptr, false);
+  EXPECT_FALSE(started.is_discarded()) << line;
+  return {pid, started.is_discarded() ? 0 : started.value("port", 0)};
+}
+
+/// Ends a server started by start_cli_server with the test, whatever fails.
+struct StopOnExit {
+  pid_t pid;
+  ~StopOnExit() {
+    int status = 0;
+    kill(pid, SIGTERM);
+    waitpid(pid, &status, 0);
+  }
+};
 
 }  // namespace server_testing
 }  // namespace coactive

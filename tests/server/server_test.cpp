@@ -51,7 +51,7 @@ TEST(Store, SchemaWalAndAtomicAppend) {
   testing::TempDir dir;
   const auto path = dir.path() / "store.db";
   {
-    Store store(path);
+    SqliteStore store(path);
     store.create_session({"s1", "alice", 1.0, {{"x", 1}}}, {{"s1", 0, 1.0, json::array()}}, {"s1", 0, 0, {{"w", {0.0}}}, 1.0});
     EventRecord e;
     e.session = "s1";
@@ -80,7 +80,7 @@ TEST(Store, SchemaWalAndAtomicAppend) {
   sqlite3_finalize(stmt);
   sqlite3_close(db);
 
-  Store store(path);
+  SqliteStore store(path);
   const auto events = store.events("s1");
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].ranking, (std::vector<std::string>{"a", "b"}));
@@ -561,7 +561,7 @@ TEST(ServerApi, AccessTokenGuardsEveryApiRouteAndNothingElse) {
   EXPECT_NE(access_token_problem("percent%20sign"), "");
   {
     testing::TempDir dir;
-    Store store(dir.path() / "bad.db");
+    SqliteStore store(dir.path() / "bad.db");
     Service service(store);
     HttpServerOptions http;
     http.access_token = "bad token";
@@ -803,40 +803,6 @@ TEST(ServerApi, ModelEqualsReplayOfTheEventLogAfterEveryEvent) {
   EXPECT_EQ(server.store().models(id).size(), 1 + server.store().events(id).size() / 2);
 }
 
-/// Starts `coactive serve` on a free port (with `scene` for its default session when given);
-/// returns its pid and port.
-std::pair<pid_t, int> start_cli_server(const std::filesystem::path& db, const std::string& scene = "default") {
-  int out[2];
-  EXPECT_EQ(pipe(out), 0);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    dup2(out[1], STDOUT_FILENO);
-    close(out[0]);
-    close(out[1]);
-    execl(COACTIVE_CLI_PATH, COACTIVE_CLI_PATH, "serve", "--port", "0", "--db", db.c_str(), "--candidates", "10",
-          "--synchronous", "normal", "--scene", scene.c_str(), "--json", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(out[1]);
-  std::string line;
-  char c;
-  while (read(out[0], &c, 1) == 1 && c != '\n') line += c;
-  close(out[0]);
-  const json started = json::parse(line, nullptr, false);
-  EXPECT_FALSE(started.is_discarded()) << line;
-  return {pid, started.is_discarded() ? 0 : started.value("port", 0)};
-}
-
-/// Ends a server started by start_cli_server with the test, whatever fails.
-struct StopOnExit {
-  pid_t pid;
-  ~StopOnExit() {
-    int status = 0;
-    kill(pid, SIGTERM);
-    waitpid(pid, &status, 0);
-  }
-};
-
 /// The id of the first session a server lists (its default session).
 std::string first_session_id(httplib::Client& client) {
   auto list = client.Get("/api/sessions");
@@ -934,7 +900,7 @@ TEST(ServerCrash, SigkillMidStreamLosesNoAcknowledgedEvent) {
 
   // Every acknowledged event is in the database, as acknowledged.
   {
-    Store store(db);
+    SqliteStore store(db);
     const auto events = store.events(id);
     std::map<std::int64_t, std::string> stored;
     for (const EventRecord& e : events) stored[e.seq] = e.chosen;
@@ -1018,9 +984,9 @@ TEST(ServerHardening, TheStoreIsHeldByOneServerAtATime) {
   testing::TempDir dir;
   const auto path = dir.path() / "one.db";
   {
-    Store first(path);
+    SqliteStore first(path);
     try {
-      Store second(path);
+      SqliteStore second(path);
       ADD_FAILURE() << "a second store opened a held database";
     } catch (const StoreInUse& e) {
       EXPECT_NE(std::string(e.what()).find("the database is in use by another coactive server (process " +
@@ -1029,7 +995,7 @@ TEST(ServerHardening, TheStoreIsHeldByOneServerAtATime) {
           << e.what();
     }
   }
-  Store again(path);  // released with the first
+  SqliteStore again(path);  // released with the first
   EXPECT_EQ(again.count("sessions"), 0);
 }
 

@@ -101,7 +101,7 @@ class Service {
 
   /// The session whose participant key is `key`, if any (compared in a time that does not
   /// depend on where the keys differ).
-  std::optional<std::string> session_of_participant_key(const std::string& key) const;
+  std::optional<std::string> session_of_participant_key(const std::string& key);
 
   /// The model rebuilt from the session's stored event log alone, and whether it equals both
   /// the session's live model and the model version stored last, replayed up to its event
@@ -118,7 +118,16 @@ class Service {
 
  private:
   struct Session;
-  std::shared_ptr<Session> find(const std::string& id) const;
+  /// The session in memory; on a shared store one another process created is loaded first.
+  /// @throws ApiError 404 (no such session) or 503 (stored but cannot be rebuilt)
+  std::shared_ptr<Session> find(const std::string& id);
+  /// On a shared store (Store::shared, several server processes): the session as the store
+  /// has it now, rebuilt when another process appended to it since this one read it; 404 when
+  /// another process deleted it. The session itself otherwise.
+  std::shared_ptr<Session> current(std::shared_ptr<Session> session);
+  /// On a shared store: loads the sessions other processes created and drops those they
+  /// deleted, keeping the store's order of creation. Nothing otherwise.
+  void sync_from_store();
   /// replay() given the live model (its session's lock is held by the caller).
   nlohmann::json replay(const std::string& id, const nlohmann::json& live_model) const;
   ApiResponse route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,

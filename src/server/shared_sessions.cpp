@@ -1,0 +1,73 @@
+// Several server processes on one shared store (PostgreSQL): each keeps the sessions it
+// serves in memory, loads those another process created, drops those another deleted, and
+// rebuilds a session from the store when another process appended to it. Appends themselves
+// are guarded by the store (an append after an event this process has not seen is refused,
+// session_routes.cpp turns that into 409).
+#include "service_parts.h"
+
+namespace coactive {
+
+void Service::sync_from_store() {
+  if (!store_.shared()) return;
+  const std::vector<SessionRecord> stored = store_.sessions();
+  std::vector<const SessionRecord*> missing;
+  {
+    std::lock_guard lock(mutex_);
+    std::set<std::string> ids;
+    for (const SessionRecord& record : stored) {
+      ids.insert(record.id);
+      if (!sessions_.count(record.id) && !unavailable_.count(record.id)) missing.push_back(&record);
+    }
+    for (auto it = sessions_.begin(); it != sessions_.end();)
+      it = ids.count(it->first) ? std::next(it) : sessions_.erase(it);
+    for (auto it = unavailable_.begin(); it != unavailable_.end();)
+      it = ids.count(it->first) ? std::next(it) : unavailable_.erase(it);
+  }
+  // Rebuilt outside the lock: other sessions keep being served meanwhile.
+  std::map<std::string, std::shared_ptr<Session>> built;
+  std::map<std::string, std::pair<SessionRecord, std::string>> failed;
+  for (const SessionRecord* record : missing) {
+    try {
+      built[record->id] = rebuild(*record);
+    } catch (const std::exception& e) {
+      failed[record->id] = {*record, e.what()};
+    }
+  }
+  std::lock_guard lock(mutex_);
+  for (auto& [id, session] : built) sessions_.emplace(id, std::move(session));
+  for (auto& [id, entry] : failed) unavailable_.emplace(id, std::move(entry));
+  order_.clear();
+  for (const SessionRecord& record : stored)
+    if (sessions_.count(record.id) || unavailable_.count(record.id)) order_.push_back(record.id);
+}
+
+std::shared_ptr<Service::Session> Service::current(std::shared_ptr<Session> session) {
+  if (!store_.shared()) return session;
+  const std::string id = session->record.id;
+  const std::optional<std::int64_t> last = store_.last_event_seq(id);
+  if (!last) {
+    std::lock_guard lock(mutex_);
+    sessions_.erase(id);
+    order_.erase(std::remove(order_.begin(), order_.end(), id), order_.end());
+    throw ApiError(404, "no session '" + id + "' (another server process deleted it)", "session");
+  }
+  std::int64_t seen = 0;
+  {
+    std::lock_guard lock(session->mutex);
+    seen = session->events.empty() ? 0 : session->events.back().seq;
+  }
+  if (*last == seen) return session;
+  const std::optional<SessionRecord> record = store_.session(id);
+  if (!record) throw ApiError(404, "no session '" + id + "' (another server process deleted it)", "session");
+  std::shared_ptr<Session> fresh;
+  try {
+    fresh = rebuild(*record);
+  } catch (const std::exception& e) {
+    throw ApiError(503, "session '" + id + "' cannot be rebuilt from the store now: " + e.what(), "session");
+  }
+  std::lock_guard lock(mutex_);
+  sessions_[id] = fresh;
+  return fresh;
+}
+
+}  // namespace coactive
