@@ -203,6 +203,7 @@ struct BenchServeOptions {
   std::size_t sessions = 3;     ///< new tasks timed
   std::uint64_t seed = 1;
   std::string synchronous = "full";
+  std::string db;  ///< a PostgreSQL URI to measure (empty: a scratch SQLite file)
 };
 
 /// A fresh directory under the system's temporary directory, named `prefix` and the process

@@ -80,6 +80,24 @@ void add_timing_options(CLI::App& command, coactive::TimeParameterizationOptions
 }
 
 /// `coactive bench restart` and its options.
+CLI::App* add_bench_serve_command(CLI::App& parent, coactive::cli::BenchServeOptions& options) {
+  CLI::App* command = parent.add_subcommand(
+      "serve", "Server-side time of a feedback request and of a new task, against references in the same run");
+  command->add_option("--candidates", options.candidates, "Candidates per task")->check(CLI::Range(2, 1000))->capture_default_str();
+  command->add_option("--feedbacks", options.feedbacks, "Re-rank requests timed")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  command->add_option("--sessions", options.sessions, "New tasks timed")->check(CLI::Range(1, 100))->capture_default_str();
+  command->add_option("--seed", options.seed, "Seed of the first session")->check(kSeed)->capture_default_str();
+  command->add_option("--synchronous", options.synchronous, "Store durability: full or normal")
+      ->check(CLI::IsMember({"full", "normal"}))
+      ->capture_default_str();
+  command->add_option("--db", options.db,
+                      "A PostgreSQL database (connection URI) to measure instead of a scratch SQLite file; the "
+                      "benchmark's sessions are deleted from it at the end");
+  return command;
+}
+
 CLI::App* add_bench_restart_command(CLI::App& parent, coactive::cli::BenchRestartOptions& options) {
   CLI::App* bench_restart = parent.add_subcommand(
       "restart", "Time a server's restart on a store of many feedback events, against reading the events alone");
@@ -251,21 +269,7 @@ int main(int argc, char** argv) {
   CLI::App* bench_restart = add_bench_restart_command(*bench, bench_restart_options);
 
   cli::BenchServeOptions bench_serve_options;
-  CLI::App* bench_serve = bench->add_subcommand(
-      "serve", "Server-side time of a feedback request and of a new task, against references in the same run");
-  bench_serve->add_option("--candidates", bench_serve_options.candidates, "Candidates per task")
-      ->check(CLI::Range(2, 1000))
-      ->capture_default_str();
-  bench_serve->add_option("--feedbacks", bench_serve_options.feedbacks, "Re-rank requests timed")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  bench_serve->add_option("--sessions", bench_serve_options.sessions, "New tasks timed")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
-  bench_serve->add_option("--seed", bench_serve_options.seed, "Seed of the first session")->check(kSeed)->capture_default_str();
-  bench_serve->add_option("--synchronous", bench_serve_options.synchronous, "Store durability: full or normal")
-      ->check(CLI::IsMember({"full", "normal"}))
-      ->capture_default_str();
+  CLI::App* bench_serve = add_bench_serve_command(*bench, bench_serve_options);
 
   cli::ServeCommandOptions serve_options;
   CLI::App* serve = add_serve_command(app, serve_options);

@@ -194,7 +194,9 @@ int run_serve(const ServeCommandOptions& options, const CommonOptions& common) {
 int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common) {
   const ScratchDirectory scratch("coactive-bench-serve-");
   const std::filesystem::path& dir = scratch.path();
-  std::unique_ptr<Store> store = open_db((dir / "bench.db").string(), options.synchronous);
+  std::unique_ptr<Store> store = open_db(options.db.empty() ? (dir / "bench.db").string() : options.db, options.synchronous);
+  const std::string store_kind = store->shared() ? "postgresql" : "sqlite";
+  std::vector<std::string> created_sessions;  // deleted at the end from a database that outlives the run
   ServiceOptions service_options;
   service_options.candidates = options.candidates;
   service_options.max_candidates = std::max<std::size_t>(200, options.candidates);
@@ -211,7 +213,8 @@ int run_bench_serve(const BenchServeOptions& options, const CommonOptions& commo
     const ApiResponse created = service.handle("POST", "/api/sessions", request.dump());
     new_task.push_back(seconds_since(start));
     if (created.status != 201) throw std::runtime_error("bench: creating a session failed: " + created.body.dump());
-    if (session.empty()) session = created.body.at("id").get<std::string>();
+    created_sessions.push_back(created.body.at("id").get<std::string>());
+    if (session.empty()) session = created_sessions.back();
 
     const Scene scene = default_scene();
     const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
@@ -281,12 +284,15 @@ int run_bench_serve(const BenchServeOptions& options, const CommonOptions& commo
     }
   }
 
+  if (store->shared())
+    for (const std::string& id : created_sessions) store->delete_session(id);
   const double fb = median(feedback), fb90 = quantile(feedback, 0.9), cm = median(commit), ur = median(update_rank);
   const double nt = median(new_task), so = median(sampling_only);
   if (common.json) {
     std::cout << nlohmann::json{{"machine", machine_text()},
                                 {"candidates", options.candidates},
                                 {"ranked", ranked},
+                                {"store", store_kind},
                                 {"synchronous", options.synchronous},
                                 {"feedback_ms", {{"median", fb * 1e3}, {"p90", fb90 * 1e3}, {"n", feedback.size()}}},
                                 {"store_commit_ms", cm * 1e3},
@@ -300,7 +306,8 @@ int run_bench_serve(const BenchServeOptions& options, const CommonOptions& commo
     return 0;
   }
   std::cout << std::fixed << std::setprecision(3) << "machine            " << machine_text() << "\n"
-            << "store              synchronous=" << options.synchronous << "\n"
+            << "store              " << store_kind
+            << (store->shared() ? std::string() : " synchronous=" + options.synchronous) << "\n"
             << "feedback -> ranking of " << ranked << " candidates, server side: median " << fb * 1e3 << " ms, p90 "
             << fb90 * 1e3 << " ms (" << feedback.size() << " requests)\n"
             << "  reference: store commit of one event + model " << cm * 1e3 << " ms (ratio " << std::setprecision(2)
