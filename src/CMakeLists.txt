@@ -116,6 +116,9 @@ add_library(coactive_server
   server/service.cpp
   server/session_create.cpp
   server/session_routes.cpp
+  server/session_files.cpp
+  server/task_routes.cpp
+  server/feedback_routes.cpp
   server/shared_sessions.cpp
   server/study_routes.cpp)
 add_library(coactive::server ALIAS coactive_server)

@@ -118,6 +118,7 @@ class Service {
 
  private:
   struct Session;
+  struct SessionRequest;  // one request to a session's routes (session_request.h)
   /// The session in memory; on a shared store one another process created is loaded first.
   /// @throws ApiError 404 (no such session) or 503 (stored but cannot be rebuilt)
   std::shared_ptr<Session> find(const std::string& id);
