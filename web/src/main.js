@@ -18,6 +18,7 @@ const state = {
   busy: false,
   lastError: null,
   participant: false, // opened at a participant's link: this session only
+  shownTask: null, // "session/task" whose scene and robot are loaded
 };
 
 const view = new View($('view'), {
@@ -164,6 +165,7 @@ async function openSessionNow(id) {
   window.history.replaceState(null, '', url);
   state.trajectories.clear();
   state.task = null;
+  state.shownTask = null;  // the scene and robot of the session opened, loaded afresh
   await refresh();
 }
 
@@ -171,25 +173,31 @@ async function openSessionNow(id) {
 // The task and its candidates.
 
 /// Reloads the session and its current task (or its last task once every task is done).
+/// Shows the session's current task. Only the trajectories drawn (the top three) are fetched,
+/// each once (a trajectory's id never names another within a task); the scene and the robot
+/// are loaded again only when the task shown changes, not after an undo or a conflict.
 async function refresh() {
   const id = state.sessionId;
   state.session = await api.session(id);
   const tasks = state.session.tasks;
   const t = state.session.complete ? tasks.length - 1 : state.session.current_task;
-  if (state.task !== t) {
+  const shown = `${id}/${t}`;
+  const sameTask = state.shownTask === shown;
+  if (!sameTask) {
     state.trajectories.clear();
     $('waypoint-index').value = '';
   }
   state.task = t;
-  const doc = await api.task(id, t, true);
-  for (const trajectory of doc.trajectories) state.trajectories.set(trajectory.id, trajectory);
-  delete doc.trajectories;
+  const doc = await api.task(id, t, false);
   state.taskDoc = doc;
   state.taskStart = await taskStart(id, t);
-  view.setScene(doc.scene_json, doc.scene_meshes);
-  renderLegend(doc.scene_json);
+  if (!sameTask) {
+    view.setScene(doc.scene_json, doc.scene_meshes);
+    renderLegend(doc.scene_json);
+  }
   renderTask();
-  await view.loadRobot(api.robotUrl(id, t), api.meshBase(id), doc.locked_joints, doc.base_pose);
+  if (!sameTask) await view.loadRobot(api.robotUrl(id, t), api.meshBase(id), doc.locked_joints, doc.base_pose);
+  state.shownTask = shown;
   await applyRanking(doc.ranking);
 }
 

@@ -185,6 +185,11 @@ try {
   const page = await browser.newPage({ viewport: { width: 1360, height: 820 } });
   const pageErrors = [];
   page.on('pageerror', (error) => pageErrors.push(error.message));
+  // The interface fetches the trajectories it draws, never every candidate of a task at once.
+  const wholeSets = [];
+  page.on('request', (request) => { if (request.url().includes('trajectories=1')) wholeSets.push(request.url()); });
+  let robotLoads = 0;
+  page.on('request', (request) => { if (request.url().includes('/robot.urdf')) robotLoads += 1; });
   page.on('console', (message) => {
     if (message.type() === 'error') console.log(`[browser] ${message.text()}`);
   });
@@ -342,6 +347,15 @@ try {
   const keyed = events.length === beforeKeys + 1 && events.at(-1).kind === 'waypoint';
   const refused = await page.locator('#error').isVisible();
   check(keyed || refused, `the keyboard correction is stored as a waypoint event or its failure shown (${events.length - beforeKeys} new events)`);
+  // Undo takes the last feedback back without loading the scene or the robot again.
+  const loadsBeforeUndo = robotLoads;
+  await page.locator('#undo').click();
+  await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 60000 });
+  const afterUndo = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
+  check(afterUndo.at(-1).kind === 'undo', 'undo is stored as an undo event');
+  check(robotLoads === loadsBeforeUndo, `undo does not load the robot again (${robotLoads - loadsBeforeUndo} loads)`);
+  check(!(await page.locator('#effect').isVisible()), 'undo hides what the undone feedback did');
+  check(wholeSets.length === 0, `no request downloads every trajectory of a task (${wholeSets.join(', ')})`);
   if (keyed) {
     check(events.at(-1).data.input === 'tool', 'the keyboard correction sends a tool pose');
     log(`keyboard correction stored as event ${events.at(-1).seq} (${events.at(-1).chosen})`);
