@@ -29,5 +29,7 @@ target_link_libraries(coactive_ompl INTERFACE ${coactive_ompl_libraries})
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# SHA-256 of participants' keys (libcrypto).
+find_package(OpenSSL REQUIRED)
 # The PostgreSQL store (libpqxx, which brings libpq).
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)

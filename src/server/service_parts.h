@@ -7,6 +7,7 @@
 
 #include "coactive/server/service.h"
 
+#include <openssl/evp.h>
 #include <sys/random.h>
 
 #include <algorithm>
@@ -138,6 +139,21 @@ inline std::unique_ptr<Learner> stored_start_model(const nlohmann::json& spec, c
   auto tpp = std::make_unique<TrajectoryPreferencePerceptron>(names.size());
   tpp->set_weights(Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size())));
   return tpp;
+}
+
+/// SHA-256 of `text` as lowercase hex (OpenSSL's EVP digest).
+inline std::string sha256_hex(const std::string& text) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (EVP_Digest(text.data(), text.size(), digest, &length, EVP_sha256(), nullptr) != 1)
+    throw std::runtime_error("SHA-256 failed");
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < length; ++i) {
+    out += kHex[digest[i] >> 4];
+    out += kHex[digest[i] & 15];
+  }
+  return out;
 }
 
 /// Equality of two strings in a time that depends on their lengths only.

@@ -249,6 +249,9 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
                               " are not finite numbers (its weights or scaling are too large)", "model");
   }
 
+  // The participant's key goes to the creator alone; the store keeps its SHA-256, so that an
+  // archive or a copy of the database does not open the session.
+  const std::string key = random_hex(16);
   {
     std::lock_guard lock(mutex_);
     if ((store_.shared() ? static_cast<std::size_t>(store_.count("sessions")) : sessions_.size() + unavailable_.size()) >=
@@ -266,7 +269,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
                         {"scaling", session->scaling.to_json()},
                         {"learner", start_model->name()},
                         {"features", feature_set_name(session->feature_set)},
-                        {"participant_key", random_hex(16)}}};
+                        {"participant_key_sha256", sha256_hex(key)}}};
     // The starting model as the spec keeps it; the session learns from that copy, so a
     // restarted server starts from exactly the same state.
     if (session->started_from_model) session->record.spec["initial_model"] = save_model(*start_model, session->scaling);
@@ -280,7 +283,6 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
     sessions_[id] = session;
     order_.push_back(id);
   }
-  const std::string key = session->record.spec.at("participant_key");
   return {{"id", session->record.id},
           {"participant_key", key},
           {"participant_link", "/?session=" + session->record.id + "&token=" + key}};
@@ -341,7 +343,12 @@ std::optional<std::string> Service::session_of_participant_key(const std::string
   auto lookup = [&]() {
     std::lock_guard lock(mutex_);
     std::optional<std::string> found;
+    const std::string hashed = sha256_hex(key);
     auto check = [&](const std::string& id, const nlohmann::json& spec) {
+      if (spec.contains("participant_key_sha256") && spec["participant_key_sha256"].is_string() &&
+          same_secret(spec["participant_key_sha256"].get<std::string>(), hashed))
+        found = id;
+      // Sessions stored before the keys were hashed keep the key itself.
       if (spec.contains("participant_key") && spec["participant_key"].is_string() &&
           same_secret(spec["participant_key"].get<std::string>(), key))
         found = id;

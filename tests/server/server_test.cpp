@@ -19,6 +19,7 @@
 #include <thread>
 #include <tuple>
 
+#include <openssl/evp.h>
 #include <sqlite3.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -1139,6 +1140,24 @@ TEST(ServerHardening, AParticipantsKeyReachesItsOwnSessionOnly) {
   EXPECT_EQ(status("GET", "/api/sessions", as_operator), 200);
   // Keys survive a restart with their sessions (checked through the service).
   EXPECT_EQ(server.service().session_of_participant_key(key), a["id"].get<std::string>());
+  // The store keeps the key's SHA-256 (here computed with OpenSSL directly), not the key: an
+  // archive or a copy of the database does not open the session.
+  const SessionRecord stored = *server.store().session(a["id"].get<std::string>());
+  EXPECT_FALSE(stored.spec.contains("participant_key"));
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  ASSERT_EQ(EVP_Digest(key.data(), key.size(), digest, &length, EVP_sha256(), nullptr), 1);
+  std::string hex;
+  for (unsigned int i = 0; i < length; ++i) {
+    char pair[3];
+    std::snprintf(pair, sizeof(pair), "%02x", digest[i]);
+    hex += pair;
+  }
+  EXPECT_EQ(stored.spec["participant_key_sha256"], hex);
+  EXPECT_EQ(stored.spec.dump().find(key), std::string::npos);
+  const auto archive = client.Get(("/api/sessions/" + a["id"].get<std::string>() + "/archive").c_str(), as_operator);
+  ASSERT_TRUE(archive);
+  EXPECT_EQ(archive->body.find(key), std::string::npos);
 }
 
 TEST(ServerHardening, APostedSceneNamesFilesInTheSceneDirectoriesOnly) {
