@@ -53,6 +53,140 @@ std::unique_ptr<Learner> request_start_model(const JsonField& body, const Attrib
   return learner;
 }
 
+/// A task a request names: its label, its scene and the request's field that named it.
+struct TaskInput {
+  std::string label;
+  Scene scene;
+  std::string field;
+};
+
+/// Reads the tasks of a request to POST /api/sessions: `tasks` (built-in scene names, scene
+/// objects, suite tasks), `scene`, or the default scene; errors name the request's fields.
+struct TaskInputReader {
+  const JsonField& body;
+  SceneFiles files;
+  const ServiceOptions& options;
+  std::optional<std::string> suite_name = std::nullopt;
+  std::optional<Suite> suite = std::nullopt;
+
+  std::vector<TaskInput> read() {
+    std::vector<TaskInput> inputs;
+    if (body.has("scene") && (body.has("tasks") || body.has("suite")))
+      body.at("scene").fail(std::string("give either \"scene\" or ") +
+                            (body.has("tasks") ? "\"tasks\"" : "\"suite\" with \"tasks\"") + ", not both");
+    if (body.has("suite")) suite_name = body.at("suite").as_nonempty_string();
+    if (body.has("tasks")) {
+      const JsonField list = body.at("tasks");
+      if (!list.value().is_array() || list.array_size() == 0) list.fail("expected a non-empty array of tasks");
+      if (list.array_size() > options.max_tasks) list.fail("at most " + std::to_string(options.max_tasks) + " tasks");
+      for (std::size_t i = 0; i < list.array_size(); ++i)
+        inputs.push_back(scene_input(list.at(i), "tasks[" + std::to_string(i) + "]"));
+    } else if (body.has("scene")) {
+      const JsonField scene = body.at("scene");
+      if (scene.value().is_string()) {
+        inputs.push_back(named_scene(scene, "scene", false));
+      } else {
+        Scene parsed = request_scene(scene, "scene");
+        inputs.push_back({parsed.name, std::move(parsed), "scene"});
+      }
+    } else if (suite_name) {
+      body.at("tasks");  // a suite needs its task ids
+    } else {
+      Scene scene = default_scene();
+      inputs.push_back({scene.name, std::move(scene), "scene"});
+    }
+    return inputs;
+  }
+
+  TaskInput suite_scene(const std::string& name, const std::string& task_id, const std::optional<std::string>& scenario,
+                        const std::string& field) {
+    if (!suite || suite->name != name) {
+      try {
+        suite = make_suite(name, options.suite_seed);
+      } catch (const InputError& e) {
+        throw ApiError(400, e.message(), field + ".suite");
+      }
+    }
+    for (const SuiteTask& task : suite->tasks) {
+      if (task.id != task_id) continue;
+      for (const SuiteScenario& s : task.scenarios)
+        if (!scenario || s.id == *scenario) return {name + "/" + task.id + "/" + s.id, s.scene, field};
+      throw ApiError(404, "suite task " + task_id + " has no scenario '" + scenario.value_or("") + "'", field + ".scenario");
+    }
+    throw ApiError(404, "suite " + name + " has no task '" + task_id + "'", field + ".task");
+  }
+
+  /// A scene given inline: its errors name the request's field (tasks[1].scene.objects[0]...).
+  Scene request_scene(const JsonField& value, const std::string& field) const {
+    if (!value.value().is_object()) value.fail("expected a scene object or the name of a built-in scene");
+    if (files == SceneFiles::kConfined) confine_scene_files(value.value(), options.scene_directories, field);
+    try {
+      return parse_scene(value.value(), kRequest, std::filesystem::current_path());
+    } catch (const InputError& e) {
+      if (e.source() != kRequest) throw;
+      throw InputError(kRequest, e.field() == "(document)" || e.field().empty() ? field : field + "." + e.field(), e.message());
+    }
+  }
+
+  TaskInput named_scene(const JsonField& value, const std::string& field, bool suite_ids) {
+    const std::string name = value.as_nonempty_string();
+    if (suite_ids && suite_name) return suite_scene(*suite_name, name, std::nullopt, field);
+    const auto names = builtin_scene_names();
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      throw ApiError(404, "no built-in scene '" + name + "'", field);
+    Scene scene = builtin_scene(name);
+    return {scene.name, std::move(scene), field};
+  }
+
+  TaskInput scene_input(const JsonField& value, const std::string& field) {
+    if (value.value().is_string()) return named_scene(value, field, true);
+    require_object(value);
+    if (value.has("suite") || value.has("task")) {
+      value.allow_only({"suite", "task", "scenario"});
+      const std::string name = value.has("suite") ? value.at("suite").as_nonempty_string() : suite_name.value_or("");
+      if (name.empty()) value.fail("a suite task needs \"suite\"");
+      std::optional<std::string> scenario;
+      if (value.has("scenario")) scenario = value.at("scenario").as_nonempty_string();
+      return suite_scene(name, value.at("task").as_nonempty_string(), scenario, field);
+    }
+    value.allow_only({"scene"});
+    const JsonField scene = value.at("scene");
+    if (scene.value().is_string()) return named_scene(scene, field + ".scene", false);
+    Scene parsed = request_scene(scene, field + ".scene");
+    return {parsed.name, std::move(parsed), field + ".scene"};
+  }
+};
+
+/// Checks a task (robot, start and goal against its scene) and samples its candidates with
+/// the server's deterministic budgets: the task's candidates become the parsed copy of the
+/// document the store keeps (so that a restarted server computes exactly the same features),
+/// `spec` its entry in the session's spec; returns the document.
+nlohmann::json sample_candidates(TaskState& task, std::uint64_t seed, std::size_t count, std::size_t threads,
+                                 const std::string& field, nlohmann::json& spec) {
+  Eigen::VectorXd start;
+  try {
+    start = validate_task(*task.world);
+  } catch (const InputError& e) {
+    throw ApiError(400, e.what(), field);
+  }
+  const SampleReport report = sample_trajectories(*task.world, start, server_sampler(count, seed, threads));
+  if (report.trajectories.size() < 2)
+    throw ApiError(422, "cannot sample candidates for " + task.label + ": " + sample_status_name(report.status) +
+                            (report.message.empty() ? "" : ": " + report.message), field);
+  nlohmann::json document = trajectory_set_to_json(task.scene.name, *task.robot, report.trajectories,
+                                                   {{"status", sample_status_name(report.status)}});
+  task.trajectories = trajectories_from_json(JsonField(document, kRequest, "candidates"), *task.world);
+  task.base_count = task.trajectories.size();
+  for (std::size_t i = 0; i < task.trajectories.size(); ++i) task.index[task.trajectories[i].id] = i;
+  task.scene_json = scene_to_json(task.scene);
+  spec = {{"label", task.label},
+          {"scene", task.scene_json},
+          {"source", task.scene.source},
+          {"directory", task.scene.directory.string()},
+          {"found", report.trajectories.size()}};
+  return document;
+}
+
 }  // namespace
 
 nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles files) {
@@ -73,92 +207,7 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
                             " sessions, its limit: archive and delete some (DELETE /api/sessions/{id})");
 
   // The tasks: scenes (JSON or built-in names) or tasks of a suite.
-  struct TaskInput {
-    std::string label;
-    Scene scene;
-    std::string field;
-  };
-  std::vector<TaskInput> inputs;
-  if (body.has("scene") && (body.has("tasks") || body.has("suite")))
-    body.at("scene").fail(std::string("give either \"scene\" or ") + (body.has("tasks") ? "\"tasks\"" : "\"suite\" with \"tasks\"") +
-                          ", not both");
-  std::optional<std::string> suite_name;
-  if (body.has("suite")) suite_name = body.at("suite").as_nonempty_string();
-  std::optional<Suite> suite;
-  auto suite_scene = [&](const std::string& name, const std::string& task_id, const std::optional<std::string>& scenario,
-                         const std::string& field) -> TaskInput {
-    if (!suite || suite->name != name) {
-      try {
-        suite = make_suite(name, options_.suite_seed);
-      } catch (const InputError& e) {
-        throw ApiError(400, e.message(), field + ".suite");
-      }
-    }
-    for (const SuiteTask& task : suite->tasks) {
-      if (task.id != task_id) continue;
-      for (const SuiteScenario& s : task.scenarios)
-        if (!scenario || s.id == *scenario) return {name + "/" + task.id + "/" + s.id, s.scene, field};
-      throw ApiError(404, "suite task " + task_id + " has no scenario '" + scenario.value_or("") + "'", field + ".scenario");
-    }
-    throw ApiError(404, "suite " + name + " has no task '" + task_id + "'", field + ".task");
-  };
-  // A scene given inline: its errors name the request's field (tasks[1].scene.objects[0]...).
-  auto request_scene = [&](const JsonField& value, const std::string& field) -> Scene {
-    if (!value.value().is_object()) value.fail("expected a scene object or the name of a built-in scene");
-    if (files == SceneFiles::kConfined) confine_scene_files(value.value(), options_.scene_directories, field);
-    try {
-      return parse_scene(value.value(), kRequest, std::filesystem::current_path());
-    } catch (const InputError& e) {
-      if (e.source() != kRequest) throw;
-      throw InputError(kRequest, e.field() == "(document)" || e.field().empty() ? field : field + "." + e.field(), e.message());
-    }
-  };
-  auto named_scene = [&](const JsonField& value, const std::string& field, bool suite_ids) -> TaskInput {
-    const std::string name = value.as_nonempty_string();
-    if (suite_ids && suite_name) return suite_scene(*suite_name, name, std::nullopt, field);
-    const auto names = builtin_scene_names();
-    if (std::find(names.begin(), names.end(), name) == names.end())
-      throw ApiError(404, "no built-in scene '" + name + "'", field);
-    Scene scene = builtin_scene(name);
-    return {scene.name, std::move(scene), field};
-  };
-  auto scene_input = [&](const JsonField& value, const std::string& field) -> TaskInput {
-    if (value.value().is_string()) return named_scene(value, field, true);
-    require_object(value);
-    if (value.has("suite") || value.has("task")) {
-      value.allow_only({"suite", "task", "scenario"});
-      const std::string name = value.has("suite") ? value.at("suite").as_nonempty_string() : suite_name.value_or("");
-      if (name.empty()) value.fail("a suite task needs \"suite\"");
-      std::optional<std::string> scenario;
-      if (value.has("scenario")) scenario = value.at("scenario").as_nonempty_string();
-      return suite_scene(name, value.at("task").as_nonempty_string(), scenario, field);
-    }
-    value.allow_only({"scene"});
-    const JsonField scene = value.at("scene");
-    if (scene.value().is_string()) return named_scene(scene, field + ".scene", false);
-    Scene parsed = request_scene(scene, field + ".scene");
-    return {parsed.name, std::move(parsed), field + ".scene"};
-  };
-  if (body.has("tasks")) {
-    const JsonField list = body.at("tasks");
-    if (!list.value().is_array() || list.array_size() == 0) list.fail("expected a non-empty array of tasks");
-    if (list.array_size() > options_.max_tasks) list.fail("at most " + std::to_string(options_.max_tasks) + " tasks");
-    for (std::size_t i = 0; i < list.array_size(); ++i)
-      inputs.push_back(scene_input(list.at(i), "tasks[" + std::to_string(i) + "]"));
-  } else if (body.has("scene")) {
-    const JsonField scene = body.at("scene");
-    if (scene.value().is_string()) {
-      inputs.push_back(named_scene(scene, "scene", false));
-    } else {
-      Scene parsed = request_scene(scene, "scene");
-      inputs.push_back({parsed.name, std::move(parsed), "scene"});
-    }
-  } else if (suite_name) {
-    body.at("tasks");  // a suite needs its task ids
-  } else {
-    Scene scene = default_scene();
-    inputs.push_back({scene.name, std::move(scene), "scene"});
-  }
+  std::vector<TaskInput> inputs = TaskInputReader{body, files, options_}.read();
 
   if (inputs.size() * count > options_.max_session_candidates)
     throw ApiError(413, std::to_string(inputs.size()) + " tasks of " + std::to_string(count) + " candidates would be " +
@@ -204,32 +253,10 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
     } else if (feature_names(task->scene.vocabulary, session->feature_set) != session->names) {
       throw ApiError(400, "its attribute vocabulary differs from the first task's: one model cannot rank both", field);
     }
-    Eigen::VectorXd start;
-    try {
-      start = validate_task(*task->world);
-    } catch (const InputError& e) {
-      throw ApiError(400, e.what(), field);
-    }
-    const SampleReport report = sample_trajectories(
-        *task->world, start, server_sampler(count, derive_seed(seed, t), options_.threads));
-    if (report.trajectories.size() < 2)
-      throw ApiError(422, "cannot sample candidates for " + task->label + ": " + sample_status_name(report.status) +
-                              (report.message.empty() ? "" : ": " + report.message), field);
-    // The candidates as the store keeps them: the server always works on the parsed copy, so a
-    // restarted server computes exactly the same features.
-    nlohmann::json document = trajectory_set_to_json(task->scene.name, *task->robot, report.trajectories,
-                                                     {{"status", sample_status_name(report.status)}});
-    task->trajectories = trajectories_from_json(JsonField(document, kRequest, "candidates"), *task->world);
-    task->base_count = task->trajectories.size();
-    for (std::size_t i = 0; i < task->trajectories.size(); ++i) task->index[task->trajectories[i].id] = i;
+    nlohmann::json spec;
+    candidate_docs.push_back(sample_candidates(*task, derive_seed(seed, t), count, options_.threads, field, spec));
     raw_features.push_back(session->raw_features(*task, task->trajectories, options_.threads));
-    task->scene_json = scene_to_json(task->scene);
-    task_specs.push_back({{"label", task->label},
-                          {"scene", task->scene_json},
-                          {"source", task->scene.source},
-                          {"directory", task->scene.directory.string()},
-                          {"found", report.trajectories.size()}});
-    candidate_docs.push_back(std::move(document));
+    task_specs.push_back(std::move(spec));
     session->tasks.push_back(std::move(task));
   }
   // The first task is presented now, when its candidates are ready.
@@ -249,43 +276,45 @@ nlohmann::json Service::create_session(const nlohmann::json& request, SceneFiles
                               " are not finite numbers (its weights or scaling are too large)", "model");
   }
 
+  nlohmann::json spec = {{"user", user},
+                         {"seed", seed},
+                         {"candidates", count},
+                         {"tasks", task_specs},
+                         {"scaling", session->scaling.to_json()},
+                         {"learner", start_model->name()},
+                         {"features", feature_set_name(session->feature_set)}};
+  // The starting model as the spec keeps it; the session learns from that copy, so a
+  // restarted server starts from exactly the same state.
+  if (session->started_from_model) spec["initial_model"] = save_model(*start_model, session->scaling);
+  return store_new_session(session, std::move(spec), std::move(candidate_docs), created);
+}
+
+nlohmann::json Service::store_new_session(const std::shared_ptr<Session>& session, nlohmann::json spec,
+                                          std::vector<nlohmann::json> candidate_docs, double created) {
   // The participant's key goes to the creator alone; the store keeps its SHA-256, so that an
   // archive or a copy of the database does not open the session.
   const std::string key = random_hex(16);
-  {
-    std::lock_guard lock(mutex_);
-    if ((store_.shared() ? static_cast<std::size_t>(store_.count("sessions")) : sessions_.size() + unavailable_.size()) >=
-        options_.max_sessions)  // others were created meanwhile
-      throw ApiError(429, "the server holds " + std::to_string(options_.max_sessions) + " sessions, its limit");
-    // Unguessable: knowing one session's id tells nothing of another's.
-    std::string id;
-    do id = "s" + random_hex(16);
-    while (sessions_.count(id) || unavailable_.count(id));
-    session->record = {id, user, created,
-                       {{"user", user},
-                        {"seed", seed},
-                        {"candidates", count},
-                        {"tasks", task_specs},
-                        {"scaling", session->scaling.to_json()},
-                        {"learner", start_model->name()},
-                        {"features", feature_set_name(session->feature_set)},
-                        {"participant_key_sha256", sha256_hex(key)}}};
-    // The starting model as the spec keeps it; the session learns from that copy, so a
-    // restarted server starts from exactly the same state.
-    if (session->started_from_model) session->record.spec["initial_model"] = save_model(*start_model, session->scaling);
-    session->start = stored_start_model(session->record.spec, id, session->names, session->tasks.front()->scene.vocabulary,
-                                        session->feature_set);
-    session->replay_all();
-    std::vector<CandidateRecord> records;
-    for (std::size_t t = 0; t < candidate_docs.size(); ++t)
-      records.push_back({id, static_cast<int>(t), created, std::move(candidate_docs[t])});
-    store_.create_session(session->record, records, {id, 0, 0, weights_json(*session->learner, 0), created});
-    sessions_[id] = session;
-    order_.push_back(id);
-  }
-  return {{"id", session->record.id},
-          {"participant_key", key},
-          {"participant_link", "/?session=" + session->record.id + "&token=" + key}};
+  spec["participant_key_sha256"] = sha256_hex(key);
+  std::lock_guard lock(mutex_);
+  if ((store_.shared() ? static_cast<std::size_t>(store_.count("sessions")) : sessions_.size() + unavailable_.size()) >=
+      options_.max_sessions)  // others were created meanwhile
+    throw ApiError(429, "the server holds " + std::to_string(options_.max_sessions) + " sessions, its limit");
+  // Unguessable: knowing one session's id tells nothing of another's.
+  std::string id;
+  do id = "s" + random_hex(16);
+  while (sessions_.count(id) || unavailable_.count(id));
+  const std::string user = spec.at("user");
+  session->record = {id, user, created, std::move(spec)};
+  session->start = stored_start_model(session->record.spec, id, session->names, session->tasks.front()->scene.vocabulary,
+                                      session->feature_set);
+  session->replay_all();
+  std::vector<CandidateRecord> records;
+  for (std::size_t t = 0; t < candidate_docs.size(); ++t)
+    records.push_back({id, static_cast<int>(t), created, std::move(candidate_docs[t])});
+  store_.create_session(session->record, records, {id, 0, 0, weights_json(*session->learner, 0), created});
+  sessions_[id] = session;
+  order_.push_back(id);
+  return {{"id", id}, {"participant_key", key}, {"participant_link", "/?session=" + id + "&token=" + key}};
 }
 
 nlohmann::json Service::archive(const std::string& id) const {

@@ -129,6 +129,10 @@ class Service {
   /// On a shared store: loads the sessions other processes created and drops those they
   /// deleted, keeping the store's order of creation. Nothing otherwise.
   void sync_from_store();
+  /// The last step of create_session: an id and a participant key for the session, its spec
+  /// completed, the session stored and served.
+  nlohmann::json store_new_session(const std::shared_ptr<Session>& session, nlohmann::json spec,
+                                   std::vector<nlohmann::json> candidate_docs, double created);
   /// replay() given the live model (its session's lock is held by the caller).
   nlohmann::json replay(const std::string& id, const nlohmann::json& live_model) const;
   ApiResponse route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,

@@ -16,8 +16,8 @@ namespace coactive {
 class PostgresStore : public Store {
  public:
   /// Connects and creates the schema if needed.
-  /// @param uri a libpq connection URI (postgresql://user@host:port/db, or
-  ///        postgresql:///db?host=/socket/dir&port=5432)
+  /// @param uri a libpq connection URI (postgresql://user\@host:port/db, or
+  ///        postgresql:///db?host=/socket/dir&amp;port=5432, any libpq URI)
   /// @throws std::runtime_error naming the location without its password when the server
   ///         cannot be reached or the schema has another version
   explicit PostgresStore(const std::string& uri);
