@@ -36,6 +36,9 @@ target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE u
 
 add_library(coactive_collision
   collision/collision_world.cpp
+  collision/collision_pairs.cpp
+  collision/collision_queries.cpp
+  collision/collision_segments.cpp
   collision/geometry.cpp
   collision/task_check.cpp)
 add_library(coactive::collision ALIAS coactive_collision)

@@ -4,6 +4,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,6 +75,10 @@ struct SegmentCheckCounters {
 };
 
 class CollisionWorld;
+
+// Internal parts of the collision world (src/collision/collision_parts.h).
+struct CheckedPair;
+struct PairGroups;
 
 /// Per-thread scratch space for queries: FCL objects of the moving links and the held object,
 /// and FK frames. Create one per thread with CollisionWorld::make_workspace().
@@ -173,6 +178,18 @@ class CollisionWorld {
 
  private:
   struct Data;
+  // Construction steps, in order (src/collision/collision_world.cpp, collision_pairs.cpp).
+  void add_elements();
+  std::set<std::pair<std::string, std::string>> allowed_link_pairs() const;
+  void choose_pairs(const std::set<std::pair<std::string, std::string>>& allowed);
+  void drop_always_colliding_pairs();
+  void place_static_bounds();
+  void group_checked_pairs(PairGroups& groups);
+  bool apart_within_limits(CollisionWorkspace& scratch, const Eigen::VectorXd& rest, const CheckedPair& pair,
+                           const Eigen::RowVectorXd& row) const;
+  void build_frame_groups();
+  void build_body_clusters();
+  void finish_pair_groups(const PairGroups& groups);
   /// True on contact; fills `contacts` with all of them when given, else stops at the first.
   /// `frames_ready`: the workspace's frames are already those of `q`.
   bool check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts,
