@@ -9,7 +9,8 @@ using namespace server_detail;
 ApiResponse Service::SessionRequest::feedback(std::size_t t) {
   const std::size_t n = parts.size();
   const std::string& action = parts[5];
-  if (n != 6 || (action != "rerank" && action != "waypoint" && action != "satisfied" && action != "cross"))
+  if (n != 6 ||
+      (action != "rerank" && action != "waypoint" && action != "satisfied" && action != "cross" && action != "neither"))
     throw ApiError(404, "no route " + action + " in a task");
   allow("POST");
   const JsonField request(body, kRequest);
@@ -17,6 +18,7 @@ ApiResponse Service::SessionRequest::feedback(std::size_t t) {
   if (action == "rerank") return rerank(t, request);
   if (action == "waypoint") return waypoint(t, request);
   if (action == "satisfied") return satisfied(t, request);
+  if (action == "neither") return neither(t, request);
   return cross(t, request);
 }
 
@@ -137,6 +139,21 @@ ApiResponse Service::SessionRequest::satisfied(std::size_t t, const JsonField& r
   const EventRecord stored = commit(event, effects);
   response.body = {{"event", stored.seq}, {"task", t}, {"self_score", score}, {"top", stored.top},
                    {"session", session_json()}};
+  return response;
+}
+
+// "About equal / neither": the user sees nothing better than the top among the candidates
+// shown and is not satisfied with it either. Stored (the study counts it, undo takes it back),
+// with the ranking shown; the model does not change: coactive feedback needs an improvement.
+ApiResponse Service::SessionRequest::neither(std::size_t t, const JsonField& request) {
+  ApiResponse response;
+  request.allow_only({"model_version"});
+  if (auto conflict = stale(t, request)) return *conflict;
+  require_current(t);
+  EventRecord event = ranked_event(t, "neither");
+  const EventRecord stored = commit(event, {});
+  response.body = {{"event", stored.seq}, {"task", t}, {"model_version", s.model_updates}, {"neither_answers", s.neither[t]},
+                   {"ranking", ranking_json(t)}};
   return response;
 }
 

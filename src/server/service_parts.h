@@ -394,6 +394,7 @@ struct Service::Session {
   std::vector<bool> satisfied;
   std::vector<int> self_scores;
   std::vector<int> reranks, waypoints;
+  std::vector<int> neither;  ///< per task: "about equal" answers (no update)
   std::vector<double> presented;  ///< when each task became the current one (0: not yet)
   std::size_t current = 0;        ///< tasks.size() when every task is satisfied
   std::size_t waypoint_events = 0;
@@ -452,6 +453,8 @@ struct Service::Session {
       }
       learner->update(feedback);
       ++model_updates;
+    } else if (e.kind == "neither") {
+      ++neither[t];  // the user sees no better candidate and is not satisfied: nothing to learn
     } else if (e.kind == "satisfied") {
       satisfied[t] = true;
       self_scores[t] = e.data.at("score").get<int>();
@@ -478,6 +481,7 @@ struct Service::Session {
     satisfied.assign(tasks.size(), false);
     self_scores.assign(tasks.size(), 0);
     reranks.assign(tasks.size(), 0);
+    neither.assign(tasks.size(), 0);
     waypoints.assign(tasks.size(), 0);
     presented.assign(tasks.size(), 0.0);
     if (!presented.empty()) presented[0] = record.created;

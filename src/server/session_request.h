@@ -49,6 +49,7 @@ struct Service::SessionRequest {
   ApiResponse rerank(std::size_t t, const JsonField& request);
   ApiResponse waypoint(std::size_t t, const JsonField& request);
   ApiResponse satisfied(std::size_t t, const JsonField& request);
+  ApiResponse neither(std::size_t t, const JsonField& request);
   ApiResponse cross(std::size_t t, const JsonField& request);
   std::optional<ApiResponse> stale(std::size_t t, const JsonField& request) const;
 };

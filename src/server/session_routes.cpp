@@ -39,6 +39,7 @@ nlohmann::json Service::SessionRequest::task_summary(std::size_t t) const {
                         {"status", s.status(t)},
                         {"candidates", task.trajectories.size()},
                         {"rerank_feedbacks", s.reranks[t]},
+                        {"neither_answers", s.neither[t]},
                         {"waypoint_feedbacks", s.waypoints[t]},
                         {"self_score", s.satisfied[t] ? nlohmann::json(s.self_scores[t]) : nlohmann::json()}};
 }

@@ -78,6 +78,7 @@ function setButtonsEnabled(enabled) {
   const open = state.taskDoc && state.taskDoc.status === 'current';
   for (const button of document.querySelectorAll('#candidates button.prefer')) button.disabled = !enabled || !open;
   $('satisfied').disabled = !enabled || !open;
+  $('neither').disabled = !enabled || !open;
   $('undo').disabled = !enabled || !(state.session && state.session.can_undo);
 }
 
@@ -482,6 +483,23 @@ function submitCorrection(correction) {
     }
   });
 }
+
+$('neither').addEventListener('click', () =>
+  busy('Saving…', async () => {
+    const answer = await sendFeedback(() => api.neither(state.sessionId, state.task, state.session.model_version));
+    clearError();
+    state.session = await api.session(state.sessionId);
+    renderTask();
+    setButtonsEnabled(true);
+    $('effect-reasons').innerHTML = '';
+    $('effect-text').textContent = `Noted: none of the candidates shown is better than ${answer.ranking[0].id} ` +
+      `(${answer.neither_answers} such answer${answer.neither_answers === 1 ? '' : 's'} on this task). The robot keeps ` +
+      'its model: it learns from an improvement, so correct a waypoint of the top, prefer a candidate further down, or ' +
+      'mark the task satisfied.';
+    $('effect').hidden = false;
+    $('effect').focus();
+  }),
+);
 
 $('satisfied').addEventListener('click', () =>
   busy('Saving…', async () => {

@@ -347,6 +347,18 @@ try {
   const keyed = events.length === beforeKeys + 1 && events.at(-1).kind === 'waypoint';
   const refused = await page.locator('#error').isVisible();
   check(keyed || refused, `the keyboard correction is stored as a waypoint event or its failure shown (${events.length - beforeKeys} new events)`);
+  // "About equal": stored as a neither event, the ranking unchanged, the box says so.
+  const rankingBeforeNeither = await page.evaluate(() => window.coactive.ranking());
+  await page.locator('#neither').click();
+  await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 60000 });
+  const afterNeither = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
+  check(afterNeither.at(-1).kind === 'neither', 'the about-equal answer is stored as a neither event');
+  check((await page.evaluate(() => window.coactive.ranking())).join() === rankingBeforeNeither.join(), 'it leaves the ranking');
+  check((await page.locator('#effect-text').textContent()).includes('none of the candidates shown is better'),
+    'the box says the answer was noted and why the ranking stays');
+  await page.locator('#undo').click();
+  await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 60000 });
+
   // Undo takes the last feedback back without loading the scene or the robot again.
   const loadsBeforeUndo = robotLoads;
   await page.locator('#undo').click();
