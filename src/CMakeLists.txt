@@ -47,6 +47,8 @@ target_link_libraries(coactive_collision PUBLIC coactive_robot PRIVATE fcl assim
 add_library(coactive_planning
   planning/ros_formats.cpp
   planning/sampler.cpp
+  planning/sampler_attempt.cpp
+  planning/waypoint_correction.cpp
   planning/time_parameterization.cpp
   planning/trajectory.cpp)
 add_library(coactive::planning ALIAS coactive_planning)
