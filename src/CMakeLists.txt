@@ -87,6 +87,8 @@ add_library(coactive_eval
   eval/carry_over.cpp
   eval/dataset.cpp
   eval/evaluation.cpp
+  eval/evaluation_prepare.cpp
+  eval/evaluation_round.cpp
   eval/feature_arrays.cpp
   eval/feedback_models.cpp
   eval/linear_user.cpp
