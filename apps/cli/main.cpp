@@ -168,6 +168,136 @@ CLI::App* add_serve_command(CLI::App& parent, coactive::cli::ServeCommandOptions
   return serve;
 }
 
+CLI::App* add_sample_command(CLI::App& app, coactive::cli::SampleCommandOptions& options) {
+  CLI::App* sample = app.add_subcommand("sample", "Sample diverse collision-free candidate trajectories of a scene");
+  sample->add_option("--scene", options.scene_file,
+                     "Scene file or built-in scene name (default: the built-in default scene)");
+  sample->add_option("--count", options.count, "Trajectories wanted")->check(CLI::Range(1, 10000))->capture_default_str();
+  sample->add_option("--seed", options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
+  sample->add_option("--planner", options.planner, "rrtconnect or rrt")
+      ->check(CLI::IsMember({"rrtconnect", "rrt"}))
+      ->capture_default_str();
+  sample->add_option("--waypoints", options.waypoints, "Waypoints per trajectory")
+      ->check(CLI::Range(2, 10000))
+      ->capture_default_str();
+  sample->add_option("--out", options.out, "Write the trajectory set here (default: stdout)");
+  sample->add_flag("--geometric", options.geometric,
+                   "The Geometric baseline: the shortest of several simplified RRTConnect paths");
+  sample->add_flag("--quiet", options.quiet, "No progress bar");
+  sample->add_flag("--partial", options.partial, "Write what was found when fewer than --count were found");
+  sample->add_option("--threads", options.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  sample->add_option("--time-per-trajectory", options.time_per_trajectory, "Wall-clock cap of one planner call (s)")
+      ->capture_default_str();
+  sample->add_option("--time-budget", options.time_budget, "Wall-clock cap of the whole run (s)")->capture_default_str();
+  sample->add_option("--min-separation", options.min_separation,
+                     "Smallest mean distance (m) between the object paths of two candidates")
+      ->capture_default_str();
+  sample->add_flag("--no-goal-bias", options.no_goal_bias, "Diversity off: randomised planner parameters");
+  sample->add_flag("--no-random-obstacles", options.no_random_obstacles, "Diversity off: random virtual obstacles");
+  sample->add_flag("--no-block-waypoints", options.no_block_waypoints,
+                   "Diversity off: virtual obstacles on waypoints of earlier trajectories");
+  sample->add_flag("--no-level", options.no_level,
+                   "Diversity off: level candidates (held object's up axis kept near its goal direction)");
+  sample->add_flag("--sampled-segments", options.sampled_segments,
+                   "Final check samples every segment instead of proving stretches free (docs/planning.md)");
+  sample->add_option("--level-focus-fraction", options.level_focus_fraction,
+                     "Share of a level attempt's samples drawn near the straight paths to its goals (0: uniform)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  sample->add_option("--level-focus-sigma", options.level_focus_sigma,
+                     "Standard deviation per joint (rad) of those samples around their point on the path, in (0, 10]")
+      ->capture_default_str();
+  sample->add_option("--format", options.format,
+                     "coactive (the trajectory set), joint-trajectory (ROS 2 JointTrajectory messages as JSON, timed "
+                     "within the joint limits) or joint-trajectory-yaml (the same as YAML documents)")
+      ->check(CLI::IsMember({"coactive", "joint-trajectory", "joint-trajectory-yaml"}))
+      ->capture_default_str();
+  add_timing_options(*sample, options.timing);
+  return sample;
+}
+
+CLI::App* add_eval_command(CLI::App& app, coactive::cli::EvalCommandOptions& options) {
+  CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
+  eval->add_option("--dataset", options.dataset, "Dataset directory (holding suite.json)")->required();
+  eval->add_option("--learner", options.learner,
+                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, oracle-svm, manual or geometric "
+                   "(docs/learning.md)")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm",
+                             "manual", "geometric"}))
+      ->capture_default_str();
+  eval->add_option("--feedback", options.feedback,
+                   "click-one-to-replace-top, click-one-from-5, approximate-argmax, approximate-argmax-robot, "
+                   "waypoint-correction or mixed")
+      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax",
+                             "approximate-argmax-robot", "waypoint-correction", "mixed"}))
+      ->capture_default_str();
+  eval->add_option("--setting", options.setting, "untrained or pretrained")
+      ->check(CLI::IsMember({"untrained", "pretrained"}))
+      ->capture_default_str();
+  eval->add_option("--protocol", options.protocol,
+                   "online: feedback and nDCG on each test scenario (one reading of the paper); held-out: feedback "
+                   "on the training scenarios, nDCG on the test ones; fresh-pool: feedback on half of each test "
+                   "scenario's candidates, nDCG on the other half")
+      ->check(CLI::IsMember({"online", "held-out", "fresh-pool"}))
+      ->capture_default_str();
+  eval->add_option("--pretrain-on", options.pretraining,
+                   "Pretrained setting: all-tasks or other-tasks (leave the evaluated task out); default: all-tasks "
+                   "online, other-tasks held-out and fresh-pool")
+      ->check(CLI::IsMember({"all-tasks", "other-tasks"}));
+  eval->add_option("--features", options.features, "The features the learners see: paper or task-conditioned (docs/features.md)")
+      ->check(CLI::IsMember({"paper", "task-conditioned"}))
+      ->capture_default_str();
+  eval->add_option("--target-ndcg1", options.target_ndcg1,
+                   "Teaching effort: feedbacks given before a task's (held-out) or scenario's measured nDCG@1 reaches this")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  eval->add_flag("--shuffle-labels", options.shuffle_labels,
+                 "The control: the user's judgement of each scenario's candidates shuffled among them (docs/protocol.md)");
+  eval->add_option("--split", options.split,
+                   "Only the test scenarios of this split: new-object, new-environment, new-both or same (default: all)")
+      ->check(CLI::IsMember({"new-object", "new-environment", "new-both", "same"}));
+  eval->add_option("--iterations", options.iterations,
+                   "Feedback rounds per test scenario (online) or per task (held-out)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  eval->add_option("--seed", options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
+  eval->add_option("--seeds", options.seeds, "Runs with seeds seed, seed+1, ...; results averaged")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  eval->add_option("--user", options.user,
+                   "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md), or linear "
+                   "(Theorem 1's user, fitted to the labels, docs/protocol.md), or rules-N (a rule user drawn with seed N, not linear in "
+                   "phi, docs/protocol.md)");
+  eval->add_option("--population", options.population,
+                   "A population prior: these users (names as --user, comma-separated) pre-train the learner in the "
+                   "pretrained setting in place of the user (docs/protocol.md)")
+      ->delimiter(',');
+  eval->add_option("--user-command", options.user_command,
+                   "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
+  eval->add_option("--feedback-noise", options.feedback_noise,
+                   "Standard deviation (Likert points) of the noise in the user's judgement when it chooses its "
+                   "feedback, drawn afresh every round (docs/protocol.md)")
+      ->check(kFiniteNonNegative)
+      ->capture_default_str();
+  eval->add_option("--feedback-margin", options.feedback_margin,
+                   "The user's indifference (Likert points): it prefers a candidate to the top only when it "
+                   "judges it better by more than this (docs/protocol.md)")
+      ->check(kFiniteNonNegative)
+      ->capture_default_str();
+  eval->add_option("--user-timeout", options.user_timeout, "Seconds to wait for each answer of the user program")
+      ->check(kFinitePositive)
+      ->capture_default_str();
+  eval->add_option("--mmp-c", options.mmp_c_grid, "MMP-online's grid of C values (picked in hindsight)")
+      ->check(kFinitePositive)
+      ->delimiter(',')
+      ->capture_default_str();
+  eval->add_option("--threads", options.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  eval->add_flag("--quiet", options.quiet, "No progress bar");
+  return eval;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -195,52 +325,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   cli::SampleCommandOptions sample_options;
-  CLI::App* sample = app.add_subcommand("sample", "Sample diverse collision-free candidate trajectories of a scene");
-  sample->add_option("--scene", sample_options.scene_file,
-                     "Scene file or built-in scene name (default: the built-in default scene)");
-  sample->add_option("--count", sample_options.count, "Trajectories wanted")->check(CLI::Range(1, 10000))->capture_default_str();
-  sample->add_option("--seed", sample_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
-  sample->add_option("--planner", sample_options.planner, "rrtconnect or rrt")
-      ->check(CLI::IsMember({"rrtconnect", "rrt"}))
-      ->capture_default_str();
-  sample->add_option("--waypoints", sample_options.waypoints, "Waypoints per trajectory")
-      ->check(CLI::Range(2, 10000))
-      ->capture_default_str();
-  sample->add_option("--out", sample_options.out, "Write the trajectory set here (default: stdout)");
-  sample->add_flag("--geometric", sample_options.geometric,
-                   "The Geometric baseline: the shortest of several simplified RRTConnect paths");
-  sample->add_flag("--quiet", sample_options.quiet, "No progress bar");
-  sample->add_flag("--partial", sample_options.partial, "Write what was found when fewer than --count were found");
-  sample->add_option("--threads", sample_options.threads, "Worker threads (0: all cores)")
-      ->check(CLI::Range(0, 1024))
-      ->capture_default_str();
-  sample->add_option("--time-per-trajectory", sample_options.time_per_trajectory, "Wall-clock cap of one planner call (s)")
-      ->capture_default_str();
-  sample->add_option("--time-budget", sample_options.time_budget, "Wall-clock cap of the whole run (s)")->capture_default_str();
-  sample->add_option("--min-separation", sample_options.min_separation,
-                     "Smallest mean distance (m) between the object paths of two candidates")
-      ->capture_default_str();
-  sample->add_flag("--no-goal-bias", sample_options.no_goal_bias, "Diversity off: randomised planner parameters");
-  sample->add_flag("--no-random-obstacles", sample_options.no_random_obstacles, "Diversity off: random virtual obstacles");
-  sample->add_flag("--no-block-waypoints", sample_options.no_block_waypoints,
-                   "Diversity off: virtual obstacles on waypoints of earlier trajectories");
-  sample->add_flag("--no-level", sample_options.no_level,
-                   "Diversity off: level candidates (held object's up axis kept near its goal direction)");
-  sample->add_flag("--sampled-segments", sample_options.sampled_segments,
-                   "Final check samples every segment instead of proving stretches free (docs/planning.md)");
-  sample->add_option("--level-focus-fraction", sample_options.level_focus_fraction,
-                     "Share of a level attempt's samples drawn near the straight paths to its goals (0: uniform)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  sample->add_option("--level-focus-sigma", sample_options.level_focus_sigma,
-                     "Standard deviation per joint (rad) of those samples around their point on the path, in (0, 10]")
-      ->capture_default_str();
-  sample->add_option("--format", sample_options.format,
-                     "coactive (the trajectory set), joint-trajectory (ROS 2 JointTrajectory messages as JSON, timed "
-                     "within the joint limits) or joint-trajectory-yaml (the same as YAML documents)")
-      ->check(CLI::IsMember({"coactive", "joint-trajectory", "joint-trajectory-yaml"}))
-      ->capture_default_str();
-  add_timing_options(*sample, sample_options.timing);
+  CLI::App* sample = add_sample_command(app, sample_options);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed measurements");
   bench->require_subcommand(1);
@@ -300,88 +385,13 @@ int main(int argc, char** argv) {
   features->require_subcommand(0, 1);
 
   cli::EvalCommandOptions eval_options;
-  CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
-  eval->add_option("--dataset", eval_options.dataset, "Dataset directory (holding suite.json)")->required();
-  eval->add_option("--learner", eval_options.learner,
-                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, oracle-svm, manual or geometric "
-                   "(docs/learning.md)")
-      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm",
-                             "manual", "geometric"}))
-      ->capture_default_str();
-  eval->add_option("--feedback", eval_options.feedback,
-                   "click-one-to-replace-top, click-one-from-5, approximate-argmax, approximate-argmax-robot, "
-                   "waypoint-correction or mixed")
-      ->check(CLI::IsMember({"click-one-to-replace-top", "click-one-from-5", "approximate-argmax",
-                             "approximate-argmax-robot", "waypoint-correction", "mixed"}))
-      ->capture_default_str();
-  eval->add_option("--setting", eval_options.setting, "untrained or pretrained")
-      ->check(CLI::IsMember({"untrained", "pretrained"}))
-      ->capture_default_str();
-  eval->add_option("--protocol", eval_options.protocol,
-                   "online: feedback and nDCG on each test scenario (one reading of the paper); held-out: feedback "
-                   "on the training scenarios, nDCG on the test ones; fresh-pool: feedback on half of each test "
-                   "scenario's candidates, nDCG on the other half")
-      ->check(CLI::IsMember({"online", "held-out", "fresh-pool"}))
-      ->capture_default_str();
-  eval->add_option("--pretrain-on", eval_options.pretraining,
-                   "Pretrained setting: all-tasks or other-tasks (leave the evaluated task out); default: all-tasks "
-                   "online, other-tasks held-out and fresh-pool")
-      ->check(CLI::IsMember({"all-tasks", "other-tasks"}));
-  eval->add_option("--features", eval_options.features, "The features the learners see: paper or task-conditioned (docs/features.md)")
-      ->check(CLI::IsMember({"paper", "task-conditioned"}))
-      ->capture_default_str();
-  eval->add_option("--target-ndcg1", eval_options.target_ndcg1,
-                   "Teaching effort: feedbacks given before a task's (held-out) or scenario's measured nDCG@1 reaches this")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  eval->add_flag("--shuffle-labels", eval_options.shuffle_labels,
-                 "The control: the user's judgement of each scenario's candidates shuffled among them (docs/protocol.md)");
-  eval->add_option("--split", eval_options.split,
-                   "Only the test scenarios of this split: new-object, new-environment, new-both or same (default: all)")
-      ->check(CLI::IsMember({"new-object", "new-environment", "new-both", "same"}));
-  eval->add_option("--iterations", eval_options.iterations,
-                   "Feedback rounds per test scenario (online) or per task (held-out)")
-      ->check(CLI::Range(1, 100000))
-      ->capture_default_str();
-  eval->add_option("--seed", eval_options.seed, "Seed of every random choice")->check(kSeed)->capture_default_str();
-  eval->add_option("--seeds", eval_options.seeds, "Runs with seeds seed, seed+1, ...; results averaged")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  eval->add_option("--user", eval_options.user,
-                   "A simulated user as the judge instead of the labels: expert, h1, h2, g1..g5 (docs/expert.md), or linear "
-                   "(Theorem 1's user, fitted to the labels, docs/protocol.md), or rules-N (a rule user drawn with seed N, not linear in "
-                   "phi, docs/protocol.md)");
-  eval->add_option("--population", eval_options.population,
-                   "A population prior: these users (names as --user, comma-separated) pre-train the learner in the "
-                   "pretrained setting in place of the user (docs/protocol.md)")
-      ->delimiter(',');
-  eval->add_option("--user-command", eval_options.user_command,
-                   "An external program as the user (JSON lines on stdin/stdout, docs/protocol.md)");
-  eval->add_option("--feedback-noise", eval_options.feedback_noise,
-                   "Standard deviation (Likert points) of the noise in the user's judgement when it chooses its "
-                   "feedback, drawn afresh every round (docs/protocol.md)")
-      ->check(kFiniteNonNegative)
-      ->capture_default_str();
-  eval->add_option("--feedback-margin", eval_options.feedback_margin,
-                   "The user's indifference (Likert points): it prefers a candidate to the top only when it "
-                   "judges it better by more than this (docs/protocol.md)")
-      ->check(kFiniteNonNegative)
-      ->capture_default_str();
-  eval->add_option("--user-timeout", eval_options.user_timeout, "Seconds to wait for each answer of the user program")
-      ->check(kFinitePositive)
-      ->capture_default_str();
-  eval->add_option("--mmp-c", eval_options.mmp_c_grid, "MMP-online's grid of C values (picked in hindsight)")
-      ->check(kFinitePositive)
-      ->delimiter(',')
-      ->capture_default_str();
-  eval->add_option("--threads", eval_options.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
-  eval->add_flag("--quiet", eval_options.quiet, "No progress bar");
+  CLI::App* eval = add_eval_command(app, eval_options);
 
   cli::EvalCommandOptions train_options;
   std::string train_out;
   double train_mmp_c = 1.0;
   CLI::App* train = app.add_subcommand(
-      "train", "Train a model (TPP, MMP-online or Oracle-svm) on a dataset's training scenarios, as eval's pretrained setting");
+      "train", "Train a model (any learner with weights) on a dataset's training scenarios, as eval's pretrained setting");
   train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
   train->add_option("--learner", train_options.learner,
                     "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online or oracle-svm")
