@@ -438,6 +438,20 @@ try {
   }
   check(pageErrors.length === 0, `no script errors after out-of-range waypoints (${pageErrors.join('; ')})`);
 
+  // A phone held upright (390 x 844): the 3-D view keeps more than half the height, the panel
+  // below it.
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.waitForTimeout(300);
+  const narrow = await page.evaluate(() => {
+    const view = document.getElementById('view').getBoundingClientRect();
+    const panel = document.getElementById('panel').getBoundingClientRect();
+    const canvas = document.querySelector('#view canvas').getBoundingClientRect();
+    return { view: view.height, top: view.top, panelTop: panel.top, canvas: canvas.height };
+  });
+  check(narrow.view >= 0.5 * 844 && narrow.canvas >= 0.5 * 844 && narrow.panelTop >= narrow.view - 1,
+    `at 390 x 844 the 3-D view is ${Math.round(narrow.view)} px high with the panel below it (${JSON.stringify(narrow)})`);
+  await page.setViewportSize({ width: 1360, height: 820 });
+
   // A participant's link: its key opens that session alone, without the session list or the
   // new-session form, and does not reach another session.
   check(typeof created.participant_link === 'string' && created.participant_link.includes(created.participant_key),
