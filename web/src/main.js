@@ -477,6 +477,12 @@ function submitCorrection(correction) {
         api.waypoint(state.sessionId, state.task, correction, state.session.model_version));
       state.trajectories.set(answer.trajectory.id, answer.trajectory);
       await afterFeedback(answer, answer.trajectory.id);
+      // The gizmo goes to the corrected point of the new trajectory when it is the top (the
+      // server says at which waypoint the corrected configuration lies), not to the old index.
+      if (topId() === answer.trajectory.id && answer.via_index >= 1 && answer.via_index <= waypointCount() - 2) {
+        $('waypoint-index').value = answer.via_index;
+        placeGizmo();
+      }
     } catch (error) {
       view.resetGizmo();
       throw error;

@@ -289,6 +289,10 @@ try {
     check(ranking.includes(event.chosen), `the corrected trajectory ${event.chosen} is in the ranking`);
     check((await page.locator('#count-waypoint').textContent()) === '1', 'the panel counts one waypoint feedback');
     log(`waypoint correction stored: ${event.chosen}; top three now ${ranking.slice(0, 3).join(', ')}`);
+    if (ranking[0] === event.chosen) {
+      const at = Number(await page.inputValue('#waypoint-index'));
+      check(at === event.data.via_index, `the gizmo moves to the corrected waypoint ${event.data.via_index} of the new top (at ${at})`);
+    }
   } else {
     const message = await page.locator('#error-text').textContent();
     check(message.length > 0, 'the error banner names the failure');
