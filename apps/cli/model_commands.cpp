@@ -15,17 +15,8 @@ struct SavedModel {
 SavedModel read_saved_model(const Scene& scene, const std::string& model_file) {
   const nlohmann::json saved = read_json_file(model_file);
   SavedModel out;
-  // The model's feature set is the one whose names its scaling has (else the paper's, and
-  // load_model names the mismatch).
-  if (saved.is_object() && saved.contains("scaling") && saved["scaling"].is_object() && saved["scaling"].contains("names") &&
-      saved["scaling"]["names"].is_array()) {
-    std::vector<std::string> saved_names;
-    for (const auto& name : saved["scaling"]["names"])
-      if (name.is_string()) saved_names.push_back(name.get<std::string>());
-    out.set = feature_set_of(saved_names, scene.vocabulary).value_or(FeatureSet::kPaper);
-  }
-  std::vector<std::string> names;
-  for (const auto& f : feature_table(scene.vocabulary, out.set)) names.push_back(f.name);
+  out.set = feature_set_of_model(saved, scene.vocabulary);
+  const std::vector<std::string> names = feature_names(scene.vocabulary, out.set);
   out.learner = load_model(JsonField(saved, model_file), names, out.scaling);
   return out;
 }

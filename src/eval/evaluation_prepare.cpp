@@ -30,8 +30,7 @@ Scenario pool_of(const Scenario& scenario, const std::vector<std::size_t>& membe
 /// One scaling for the suite, fitted on the candidates (`rows`, per task and scenario) of every
 /// training scenario.
 FeatureScaling suite_scaling(const Dataset& dataset, const std::vector<std::vector<Eigen::MatrixXd>>& rows, FeatureSet set) {
-  std::vector<std::string> names;
-  for (const auto& f : feature_table(dataset.vocabulary, set)) names.push_back(f.name);
+  const std::vector<std::string> names = feature_names(dataset.vocabulary, set);
   Eigen::Index count = 0;
   for (std::size_t t = 0; t < dataset.tasks.size(); ++t)
     for (std::size_t k = 0; k < dataset.tasks[t].scenarios.size(); ++k)

@@ -9,6 +9,7 @@
 
 #include "coactive/core/error.h"
 #include "coactive/core/files.h"
+#include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
 
 namespace coactive {
@@ -79,8 +80,7 @@ Eigen::MatrixXd read_npy(const std::filesystem::path& path) {
 namespace {
 
 nlohmann::json arrays_index(const Dataset& dataset) {
-  std::vector<std::string> names;
-  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
+  const std::vector<std::string> names = feature_names(dataset.vocabulary);
   nlohmann::json scenarios = nlohmann::json::array();
   Eigen::Index row = 0;
   for (const Task& task : dataset.tasks)

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 
 #include "coactive/core/error.h"
+#include "coactive/features/feature_sets.h"
 #include "coactive/features/features.h"
 
 namespace coactive {
@@ -36,8 +37,7 @@ CentredFit fit_centred(const std::vector<std::pair<const Eigen::MatrixXd*, const
 }
 
 FeatureScaling training_candidates_scaling(const Dataset& dataset) {
-  std::vector<std::string> names;
-  for (const auto& f : feature_table(dataset.vocabulary)) names.push_back(f.name);
+  const std::vector<std::string> names = feature_names(dataset.vocabulary);
   const auto d = static_cast<Eigen::Index>(names.size());
   Eigen::Index rows = 0;
   for (const Task& task : dataset.tasks)

@@ -79,4 +79,20 @@ std::optional<FeatureSet> feature_set_of(const std::vector<std::string>& names, 
   return std::nullopt;
 }
 
+std::vector<std::string> feature_names(const AttributeVocabulary& vocabulary, FeatureSet set) {
+  std::vector<std::string> names;
+  for (const FeatureInfo& info : feature_table(vocabulary, set)) names.push_back(info.name);
+  return names;
+}
+
+FeatureSet feature_set_of_model(const nlohmann::json& model, const AttributeVocabulary& vocabulary) {
+  if (!model.is_object() || !model.contains("scaling") || !model["scaling"].is_object() ||
+      !model["scaling"].contains("names") || !model["scaling"]["names"].is_array())
+    return FeatureSet::kPaper;
+  std::vector<std::string> names;
+  for (const auto& name : model["scaling"]["names"])
+    if (name.is_string()) names.push_back(name.get<std::string>());
+  return feature_set_of(names, vocabulary).value_or(FeatureSet::kPaper);
+}
+
 }  // namespace coactive

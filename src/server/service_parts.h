@@ -83,12 +83,6 @@ struct TaskState {
   }
 };
 
-inline std::vector<std::string> feature_names(const AttributeVocabulary& vocabulary, FeatureSet set) {
-  std::vector<std::string> names;
-  for (const FeatureInfo& info : feature_table(vocabulary, set)) names.push_back(info.name);
-  return names;
-}
-
 /// A fresh learner of a session: one of linear_learner_names() (they learn from each feedback
 /// in a step whose cost does not grow with the feedback so far, and keep a linear score).
 inline std::unique_ptr<Learner> fresh_session_learner(const std::string& name, const AttributeVocabulary& vocabulary,

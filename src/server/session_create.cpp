@@ -36,14 +36,7 @@ std::unique_ptr<Learner> request_start_model(const JsonField& body, const Attrib
     model.at("learner").fail("a saved " + model.at("learner").value().get<std::string>() +
                              " model ranks but does not learn on; a session starts from a tpp, tpp-averaged, bayes, "
                              "bayes-blocks or bayes-active model");
-  set = FeatureSet::kPaper;
-  if (model.has("scaling") && model.at("scaling").value().is_object() && model.at("scaling").has("names") &&
-      model.at("scaling").at("names").value().is_array()) {
-    std::vector<std::string> names;
-    for (const auto& name : model.at("scaling").at("names").value())
-      if (name.is_string()) names.push_back(name.get<std::string>());
-    if (const auto found = feature_set_of(names, vocabulary)) set = *found;
-  }
+  set = feature_set_of_model(model.value(), vocabulary);
   if (features_asked && *features_asked != set)
     body.at("features").fail(std::string("the model is for the ") + feature_set_name(set) + " features, not " +
                              feature_set_name(*features_asked));

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "coactive/core/scene.h"
 #include "coactive/features/features.h"
@@ -42,5 +43,13 @@ Eigen::MatrixXd extend_features(const Eigen::MatrixXd& paper_rows, const Scene& 
 
 /// The feature set whose names are `names` (a model's scaling names), if any.
 std::optional<FeatureSet> feature_set_of(const std::vector<std::string>& names, const AttributeVocabulary& vocabulary);
+
+/// The names of a feature set's dimensions, in order (feature_table's `name`s).
+std::vector<std::string> feature_names(const AttributeVocabulary& vocabulary, FeatureSet set = FeatureSet::kPaper);
+
+/// The feature set of a saved model (save_model's document): the one whose names its scaling
+/// has; the paper's when it has none of them or no readable names (load_model then names the
+/// mismatch).
+FeatureSet feature_set_of_model(const nlohmann::json& model, const AttributeVocabulary& vocabulary);
 
 }  // namespace coactive
