@@ -391,7 +391,8 @@ void bind_learning(py::module_& m) {
                            static_cast<Eigen::Index>(feature_groups.size())};
         },
         py::arg("name"), py::arg("feature_groups"), py::arg("mmp_c") = 1.0,
-        "A fresh learner: tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, manual or geometric; "
+        "A fresh learner: tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, manual or "
+        "geometric; "
         "one feature group name per feature (World.feature_groups())");
   m.def("train_oracle_svm",
         [](const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training, double c) {

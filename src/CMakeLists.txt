@@ -68,6 +68,7 @@ add_library(coactive_learning_core
   learning/learner.cpp
   learning/metrics.cpp
   learning/preference_learners.cpp
+  learning/kernel_learner.cpp
   learning/scaling.cpp)
 add_library(coactive::learning_core ALIAS coactive_learning_core)
 target_link_libraries(coactive_learning_core PUBLIC coactive_core PRIVATE $<BUILD_INTERFACE:coactive_warnings>)

@@ -222,9 +222,9 @@ CLI::App* add_eval_command(CLI::App& app, coactive::cli::EvalCommandOptions& opt
   CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
   eval->add_option("--dataset", options.dataset, "Dataset directory (holding suite.json)")->required();
   eval->add_option("--learner", options.learner,
-                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online, oracle-svm, manual or geometric "
+                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm, manual or geometric "
                    "(docs/learning.md)")
-      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm",
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel", "mmp-online", "oracle-svm",
                              "manual", "geometric"}))
       ->capture_default_str();
   eval->add_option("--feedback", options.feedback,
@@ -394,8 +394,8 @@ int main(int argc, char** argv) {
       "train", "Train a model (any learner with weights) on a dataset's training scenarios, as eval's pretrained setting");
   train->add_option("--dataset", train_options.dataset, "Dataset directory (holding suite.json)")->required();
   train->add_option("--learner", train_options.learner,
-                    "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, mmp-online or oracle-svm")
-      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm"}))
+                    "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online or oracle-svm")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel", "mmp-online", "oracle-svm"}))
       ->capture_default_str();
   train->add_option("--mmp-c", train_mmp_c, "MMP-online's regularisation C")
       ->check(CLI::PositiveNumber)

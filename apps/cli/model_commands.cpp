@@ -1,6 +1,8 @@
 // Saved models: train, rank and explain.
 #include "command_support.h"
 
+#include "coactive/learning/kernel_learner.h"
+
 namespace coactive::cli {
 
 namespace {
@@ -80,6 +82,9 @@ int run_train(const EvalCommandOptions& options, const std::string& out, const C
   } else if (const auto* bayes = dynamic_cast<const BayesianPreferenceLearner*>(learner.get())) {
     summary["updates"] = bayes->updates();
     text = std::to_string(bayes->updates()) + " updates from ";
+  } else if (const auto* kernel = dynamic_cast<const KernelPreferenceLearner*>(learner.get())) {
+    summary["updates"] = kernel->belief().updates();
+    text = std::to_string(kernel->belief().updates()) + " updates from ";
   } else if (const auto* mmp = dynamic_cast<const MaxMarginPlanning*>(learner.get())) {
     summary["feedbacks"] = mmp->samples();
     text = std::to_string(mmp->samples()) + " feedbacks (C = " + nlohmann::json(mmp->c()).dump() + ") from ";
@@ -112,12 +117,16 @@ int run_explain(const ExplainCommandOptions& options, const CommonOptions& commo
   const Trajectory& b = find(options.b, "--b");
   SavedModel saved = read_saved_model(task.scene, options.model_file);
   const Eigen::VectorXd w = saved.learner->linear_weights();
-  if (w.size() == 0) throw InputError(options.model_file, "parameters.w", "the model has no weights to explain");
+  const auto* kernel = dynamic_cast<const KernelPreferenceLearner*>(saved.learner.get());
+  if (w.size() == 0 && !kernel) throw InputError(options.model_file, "parameters.w", "the model has no weights to explain");
   const Eigen::MatrixXd raw = extend_features(candidate_features(task.world, {a, b}, FeatureOptions{}), task.scene, {a, b}, saved.set);
   const Eigen::MatrixXd scaled = saved.scaling.apply_rows(raw);
+  const std::vector<FeatureInfo> table = feature_table(task.scene.vocabulary, saved.set);
   const PreferenceExplanation why =
-      explain_preference(w, scaled.row(0).transpose(), scaled.row(1).transpose(), raw.row(0).transpose(), raw.row(1).transpose(),
-                         feature_table(task.scene.vocabulary, saved.set), saved.learner->weight_covariance());
+      kernel ? explain_kernel_preference(*kernel, scaled.row(0).transpose(), scaled.row(1).transpose(), raw.row(0).transpose(),
+                                         raw.row(1).transpose(), table)
+             : explain_preference(w, scaled.row(0).transpose(), scaled.row(1).transpose(), raw.row(0).transpose(),
+                                  raw.row(1).transpose(), table, saved.learner->weight_covariance());
   const std::vector<std::string> sentences = explanation_sentences(why, a.id, b.id, options.groups);
   if (common.json) {
     nlohmann::json out = {{"scene", task.scene.name}, {"model", options.model_file}, {"learner", saved.learner->name()},

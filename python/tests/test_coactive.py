@@ -127,9 +127,9 @@ def test_learners_update_score_save_load(world, candidates):
     scaling = coactive.FeatureScaling.fit(phi, names)
     scaled = scaling.apply(phi)
     groups = world.feature_groups()
-    assert set(coactive.learner_names()) >= {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active",
+    assert set(coactive.learner_names()) >= {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel",
                                               "mmp-online", "oracle-svm", "manual", "geometric"}
-    for name in ["tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online"]:
+    for name in ["tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel", "mmp-online"]:
         learner = coactive.make_learner(name, groups)
         assert learner.name == name
         order = learner.presentation(scaled)

@@ -534,7 +534,8 @@ std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions
   const auto& learners = feedback_learner_names();
   if (options.learner != "oracle-svm" && std::find(learners.begin(), learners.end(), options.learner) == learners.end())
     throw InputError("", "--learner",
-                     "expected tpp, tpp-averaged, bayes, bayes-blocks, mmp-online or oracle-svm (the learners with a "
+                     "expected tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online or oracle-svm (the "
+                     "learners with a "
                      "model), got '" + options.learner + "'");
   EvalOptions pretrained = options;
   pretrained.setting = "pretrained";

@@ -8,6 +8,8 @@
 #include <map>
 #include <sstream>
 
+#include "coactive/learning/kernel_learner.h"
+
 namespace coactive {
 
 namespace {
@@ -84,6 +86,30 @@ PreferenceExplanation explain_preference(const Eigen::VectorXd& w, const Eigen::
                      [](const auto& x, const auto& y) { return std::abs(x.contribution) > std::abs(y.contribution); });
   std::stable_sort(out.groups.begin(), out.groups.end(),
                    [](const auto& x, const auto& y) { return std::abs(x.contribution) > std::abs(y.contribution); });
+  return out;
+}
+
+PreferenceExplanation explain_kernel_preference(const KernelPreferenceLearner& learner, const Eigen::VectorXd& scaled_a,
+                                                const Eigen::VectorXd& scaled_b, const Eigen::VectorXd& raw_a,
+                                                const Eigen::VectorXd& raw_b, const std::vector<FeatureInfo>& table) {
+  const Eigen::VectorXd& mean = learner.belief().mean();
+  const Eigen::Index d = scaled_a.size();
+  PreferenceExplanation out = explain_preference(mean.head(d), scaled_a, scaled_b, raw_a, raw_b, table);
+  Eigen::MatrixXd pair(2, d);
+  pair.row(0) = scaled_a.transpose();
+  pair.row(1) = scaled_b.transpose();
+  const Eigen::MatrixXd expanded = learner.expand(pair);
+  const Eigen::VectorXd difference = (expanded.row(0) - expanded.row(1)).transpose();
+  const double kernel = difference.tail(mean.size() - d).dot(mean.tail(mean.size() - d));
+  out.score_a = expanded.row(0).dot(mean);
+  out.score_b = expanded.row(1).dot(mean);
+  out.difference_deviation =
+      std::sqrt(std::max(0.0, difference.dot(learner.belief().covariance() * difference)));
+  if (kernel != 0.0) {
+    out.groups.push_back({"kernel", "how the features act together (the kernel part of the score)", kernel, {}});
+    std::stable_sort(out.groups.begin(), out.groups.end(),
+                     [](const auto& x, const auto& y) { return std::abs(x.contribution) > std::abs(y.contribution); });
+  }
   return out;
 }
 

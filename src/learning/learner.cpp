@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "coactive/core/error.h"
+#include "coactive/learning/kernel_learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/preference_learners.h"
 
@@ -78,11 +79,10 @@ SavedLinearRanking::SavedLinearRanking(std::string learner, Eigen::VectorXd w, n
 
 namespace {
 
-/// The checks every saved model passes: format, version, one of `learners`, the scaling of
-/// `feature_names` (into `scaling`) and one weight per feature; the learner's name and weights.
-std::pair<std::string, Eigen::VectorXd> read_saved_weights(const JsonField& model, const std::vector<std::string>& feature_names,
-                                                           FeatureScaling& scaling, const std::vector<std::string>& learners,
-                                                           std::initializer_list<std::string_view> parameter_keys) {
+/// The checks every saved model passes: format, version, one of `learners` and the scaling of
+/// `feature_names` (into `scaling`); the learner's name.
+std::string read_saved_header(const JsonField& model, const std::vector<std::string>& feature_names, FeatureScaling& scaling,
+                              const std::vector<std::string>& learners) {
   model.allow_only({"format", "version", "learner", "parameters", "scaling"});
   if (model.at("format").as_string() != "coactive-model") model.at("format").fail("not a coactive model");
   if (model.at("version").as_number() != kModelFormatVersion)
@@ -94,6 +94,15 @@ std::pair<std::string, Eigen::VectorXd> read_saved_weights(const JsonField& mode
     model.at("learner").fail("expected a model of " + expected + ", got \"" + learner + "\"");
   }
   scaling = FeatureScaling::from_json(model.at("scaling"), feature_names);
+  return learner;
+}
+
+/// read_saved_header, then one weight per feature in the parameters' `w`; the learner's name
+/// and weights.
+std::pair<std::string, Eigen::VectorXd> read_saved_weights(const JsonField& model, const std::vector<std::string>& feature_names,
+                                                           FeatureScaling& scaling, const std::vector<std::string>& learners,
+                                                           std::initializer_list<std::string_view> parameter_keys) {
+  const std::string learner = read_saved_header(model, feature_names, scaling, learners);
   const JsonField parameters = model.at("parameters");
   parameters.allow_only(parameter_keys);
   const std::vector<double> w = parameters.at("w").as_number_array();
@@ -141,15 +150,11 @@ std::unique_ptr<Learner> load_averaged_perceptron(const JsonField& model, const 
   return out;
 }
 
-std::unique_ptr<Learner> load_bayesian(const JsonField& model, const std::vector<std::string>& feature_names,
-                                       FeatureScaling& scaling) {
-  const auto [learner, w] = read_saved_weights(model, feature_names, scaling, {"bayes", "bayes-blocks", "bayes-active"},
-                                               {"w", "covariance", "prior_variance", "noise", "updates", "dataset"});
-  const JsonField parameters = model.at("parameters");
-  const std::size_t n = feature_names.size();
-  BayesianPreferenceOptions options;
-  options.name = learner;
-  options.active = learner == "bayes-active";
+/// The belief of a BayesianPreferenceLearner saved by its parameters(), over n weights: its
+/// options (name and prior) into `options`, mean, covariance and updates into `learner`.
+std::unique_ptr<BayesianPreferenceLearner> read_belief(const JsonField& parameters, std::size_t n, BayesianPreferenceOptions options) {
+  parameters.allow_only({"w", "covariance", "prior_variance", "noise", "updates", "dataset"});
+  const Eigen::VectorXd w = vector_of(parameters.at("w"), n, "one weight per feature");
   options.prior_variance = vector_of(parameters.at("prior_variance"), n, "one value per feature");
   if (!(options.prior_variance.array() > 0.0).all()) parameters.at("prior_variance").fail("every variance must be positive");
   options.noise = parameters.at("noise").as_number();
@@ -166,6 +171,37 @@ std::unique_ptr<Learner> load_bayesian(const JsonField& model, const std::vector
   return out;
 }
 
+std::unique_ptr<Learner> load_bayesian(const JsonField& model, const std::vector<std::string>& feature_names,
+                                       FeatureScaling& scaling) {
+  BayesianPreferenceOptions options;
+  options.name = read_saved_header(model, feature_names, scaling, {"bayes", "bayes-blocks", "bayes-active"});
+  options.active = options.name == "bayes-active";
+  return read_belief(model.at("parameters"), feature_names.size(), options);
+}
+
+std::unique_ptr<Learner> load_kernel(const JsonField& model, const std::vector<std::string>& feature_names,
+                                     FeatureScaling& scaling) {
+  read_saved_header(model, feature_names, scaling, {"bayes-kernel"});
+  const JsonField parameters = model.at("parameters");
+  parameters.allow_only({"features", "belief", "dataset"});
+  const JsonField features = parameters.at("features");
+  features.allow_only({"count", "length_scale", "variance", "seed"});
+  RandomFourierFeatures random;
+  random.count = count_of(features.at("count"));
+  if (random.count == 0 || random.count > 100000) features.at("count").fail("expected 1 to 100000 random features");
+  random.length_scale = features.at("length_scale").as_number();
+  if (!(random.length_scale > 0.0)) features.at("length_scale").fail("must be a positive number");
+  random.variance = features.at("variance").as_number();
+  if (!(random.variance > 0.0)) features.at("variance").fail("must be a positive number");
+  if (!features.at("seed").value().is_number_unsigned()) features.at("seed").fail("expected a whole number >= 0");
+  random.seed = features.at("seed").value().get<std::uint64_t>();
+  auto out = std::make_unique<KernelPreferenceLearner>(std::vector<std::string>(feature_names.size(), "phi"), random);
+  BayesianPreferenceOptions options = out->belief().options();
+  const auto belief = read_belief(parameters.at("belief"), feature_names.size() + random.count, options);
+  out->belief() = *belief;
+  return out;
+}
+
 }  // namespace
 
 std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<std::string>& feature_names,
@@ -176,6 +212,7 @@ std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<st
   if (model.has("learner") && (model.at("learner").value() == "bayes" || model.at("learner").value() == "bayes-blocks" ||
                                  model.at("learner").value() == "bayes-active"))
     return load_bayesian(model, feature_names, scaling);
+  if (model.has("learner") && model.at("learner").value() == "bayes-kernel") return load_kernel(model, feature_names, scaling);
   auto [learner, w] = read_saved_weights(model, feature_names, scaling,
                                          {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "mmp-online", "oracle-svm"},
                                          {"w", "c", "epsilon", "samples", "dataset"});

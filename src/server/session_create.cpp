@@ -16,6 +16,10 @@ std::optional<std::string> session_learner_name(const JsonField& body) {
     body.at("learner").fail("mmp-online re-solves its structural SVM over every feedback so far, so a session's "
                             "replay would grow with the square of its events; sessions learn with tpp, tpp-averaged, "
                             "bayes, bayes-blocks or bayes-active");
+  if (name == "bayes-kernel")
+    body.at("learner").fail("bayes-kernel keeps a belief over its features and 512 random ones (a model of several "
+                            "megabytes), too large to snapshot in a session's events; sessions learn with tpp, "
+                            "tpp-averaged, bayes, bayes-blocks or bayes-active");
   if (!is_session_learner(name))
     body.at("learner").fail("'" + name + "' is not a learner sessions learn with (tpp, tpp-averaged, bayes, "
                             "bayes-blocks or bayes-active)");
@@ -32,9 +36,10 @@ std::unique_ptr<Learner> request_start_model(const JsonField& body, const Attrib
   require_object(model);
   // A learner that does not learn on is named before its parameters are read.
   if (model.has("learner") && model.at("learner").value().is_string() &&
-      (model.at("learner").value() == "mmp-online" || model.at("learner").value() == "oracle-svm"))
+      (model.at("learner").value() == "mmp-online" || model.at("learner").value() == "oracle-svm" ||
+       model.at("learner").value() == "bayes-kernel"))
     model.at("learner").fail("a saved " + model.at("learner").value().get<std::string>() +
-                             " model ranks but does not learn on; a session starts from a tpp, tpp-averaged, bayes, "
+                             " model does not learn on in a session; a session starts from a tpp, tpp-averaged, bayes, "
                              "bayes-blocks or bayes-active model");
   set = feature_set_of_model(model.value(), vocabulary);
   if (features_asked && *features_asked != set)

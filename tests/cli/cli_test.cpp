@@ -757,6 +757,20 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
     EXPECT_EQ(written["scaling"]["names"][271], "motion.joint_length");
     models[learner] = file.string();
   }
+  // The kernel learner: its belief covers the 271 features and 512 random ones.
+  {
+    const auto file = dir.path() / "bayes-kernel.json";
+    const CliRun r = run("train --json --iterations 4 --learner bayes-kernel --dataset " + dir.path().string() + " --out " +
+                         file.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto written = nlohmann::json::parse(testing::read_text(file));
+    EXPECT_EQ(written["learner"], "bayes-kernel");
+    EXPECT_EQ(written["parameters"]["features"]["count"], 512);
+    EXPECT_EQ(written["parameters"]["belief"]["w"].size(), 271u + 512u);
+    EXPECT_EQ(written["parameters"]["belief"]["covariance"].size(), 783u * 784u / 2u);
+    EXPECT_EQ(nlohmann::json::parse(r.out)["updates"], written["parameters"]["belief"]["updates"]);
+    models["bayes-kernel"] = file.string();
+  }
   const CliRun no_model = run("train --learner manual --dataset " + dir.path().string() + " --out " + (dir.path() / "m").string());
   EXPECT_EQ(no_model.code, 2);
   EXPECT_NE(no_model.err.find("--learner"), std::string::npos) << no_model.err;
@@ -792,6 +806,27 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
     EXPECT_EQ(doc["features"], "task-conditioned");
     EXPECT_TRUE(doc["difference_deviation"].is_number());
     EXPECT_FALSE(doc["sentences"].empty());
+    // The kernel model's reasons: the linear part by groups and the kernel part, summing to
+    // the difference of the scores rank prints.
+    const auto by_kernel = nlohmann::json::parse(run("rank --json --scene " + scene + " --trajectories " + set + " --model " +
+                                                     models["bayes-kernel"]).out);
+    const std::string top = by_kernel["ranking"][0]["id"], bottom = by_kernel["ranking"][9]["id"];
+    const CliRun kernel_why = run("explain --json --scene " + scene + " --trajectories " + set + " --model " +
+                                  models["bayes-kernel"] + " --a " + top + " --b " + bottom);
+    ASSERT_EQ(kernel_why.code, 0) << kernel_why.err;
+    const auto kernel_doc = nlohmann::json::parse(kernel_why.out);
+    EXPECT_NEAR(kernel_doc["difference"].get<double>(),
+                by_kernel["ranking"][0]["score"].get<double>() - by_kernel["ranking"][9]["score"].get<double>(), 1e-9);
+    EXPECT_GT(kernel_doc["difference"].get<double>(), 0.0);
+    double kernel_total = 0.0;
+    bool has_kernel_part = false;
+    for (const auto& g : kernel_doc["groups"]) {
+      kernel_total += g["contribution"].get<double>();
+      has_kernel_part = has_kernel_part || g["group"] == "kernel";
+    }
+    EXPECT_NEAR(kernel_total, kernel_doc["difference"].get<double>(), 1e-9);
+    EXPECT_TRUE(has_kernel_part);
+    EXPECT_TRUE(kernel_doc["difference_deviation"].is_number());
     const CliRun text = run("explain --scene " + scene + " --trajectories " + set + " --model " + models["tpp"] + " --a " + first +
                             " --b " + last);
     ASSERT_EQ(text.code, 0) << text.err;

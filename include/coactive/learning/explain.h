@@ -46,6 +46,17 @@ PreferenceExplanation explain_preference(const Eigen::VectorXd& w, const Eigen::
                                          const Eigen::VectorXd& raw_b, const std::vector<FeatureInfo>& table,
                                          const Eigen::MatrixXd* covariance = nullptr);
 
+class KernelPreferenceLearner;
+
+/// Why the kernel learner (kernel_learner.h) ranks a above or below b: the part of its score
+/// linear in phi split by groups as explain_preference does, and the random-feature (kernel)
+/// part as one more reason, group "kernel" (how the features act together, not one by one), so
+/// that the groups still sum to s(a) - s(b); difference_deviation from its belief.
+/// @pre every vector has table.size() entries, the learner's feature count
+PreferenceExplanation explain_kernel_preference(const KernelPreferenceLearner& learner, const Eigen::VectorXd& scaled_a,
+                                                const Eigen::VectorXd& scaled_b, const Eigen::VectorXd& raw_a,
+                                                const Eigen::VectorXd& raw_b, const std::vector<FeatureInfo>& table);
+
 /// The explanation as JSON: {"a", "b", "score_a", "score_b", "difference",
 /// "difference_deviation" (null without a belief), "sentences": [the strongest `groups`],
 /// "groups": [{"group", "description", "contribution", "features": [{"name", "meaning",

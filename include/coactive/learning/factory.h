@@ -12,7 +12,8 @@
 namespace coactive {
 
 /// The learners that learn from feedback, in the order the CLI lists them: tpp, tpp-averaged,
-/// bayes, bayes-blocks, bayes-active (the block prior, choosing its questions), mmp-online.
+/// bayes, bayes-blocks, bayes-active (the block prior, choosing its questions), bayes-kernel
+/// (kernel_learner.h), mmp-online.
 const std::vector<std::string>& feedback_learner_names();
 
 /// A fresh learner of a name among feedback_learner_names(), "manual" or "geometric"
