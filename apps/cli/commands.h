@@ -11,6 +11,10 @@
 #include "coactive/planning/time_parameterization.h"
 #include "coactive/planning/trajectory.h"
 
+namespace CLI {
+class App;
+}
+
 namespace coactive::cli {
 
 /// Options every command shares.
@@ -229,6 +233,19 @@ struct BenchRestartOptions {
   std::uint64_t seed = 1;
 };
 
+struct BenchLoadOptions {
+  std::size_t sessions = 1000;   ///< sessions created before the load
+  std::size_t clients = 100;     ///< clients sending feedback at once
+  std::size_t requests = 20000;  ///< re-rank requests the crowd sends
+  std::size_t candidates = 20;   ///< candidates per session
+  std::size_t processes = 1;     ///< server processes (several need PostgreSQL)
+  std::string db;                ///< a postgresql:// location; empty: a scratch SQLite file
+  std::string synchronous = "full";
+  std::size_t kill_after = 0;  ///< SIGKILL the first server after this many requests (0: never)
+  double think = 0.0;          ///< seconds a client waits between requests (0: at once)
+  std::uint64_t seed = 1;
+};
+
 /// Each returns the process exit code; bad input throws InputError (exit 2, handled in main).
 int run_main_job(const SceneCommandOptions& options, const CommonOptions& common);
 int run_sample(const SampleCommandOptions& options, const CommonOptions& common);
@@ -255,6 +272,9 @@ int run_suite_scenes(const SuiteCommandOptions& options, const CommonOptions& co
 /// Runs the HTTP server until SIGINT or SIGTERM.
 int run_serve(const ServeCommandOptions& options, const CommonOptions& common);
 int run_bench_serve(const BenchServeOptions& options, const CommonOptions& common);
+int run_bench_load(const BenchLoadOptions& options, const CommonOptions& common);
+/// Adds `bench load` and its options under `bench`.
+CLI::App* add_bench_load_command(CLI::App& bench, BenchLoadOptions& options);
 int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& common);
 int run_robot_info(const RobotSelection& selection, const CommonOptions& common);
 int run_fk(const RobotSelection& selection, const std::string& joint_values, const CommonOptions& common);

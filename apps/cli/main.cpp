@@ -355,6 +355,8 @@ int main(int argc, char** argv) {
 
   cli::BenchServeOptions bench_serve_options;
   CLI::App* bench_serve = add_bench_serve_command(*bench, bench_serve_options);
+  cli::BenchLoadOptions bench_load_options;
+  CLI::App* bench_load = cli::add_bench_load_command(*bench, bench_load_options);
 
   cli::ServeCommandOptions serve_options;
   CLI::App* serve = add_serve_command(app, serve_options);
@@ -558,7 +560,7 @@ int main(int argc, char** argv) {
   fk->add_option("--q", joint_values, "Joint values, comma separated, one per chain joint (rad or m)")->required();
 
   for (CLI::App* command :
-       {run, sample, bench_sample, bench_serve, bench_restart, serve, features, feature_table, eval, train, rank, explain, experiment, report,
+       {run, sample, bench_sample, bench_serve, bench_load, bench_restart, serve, features, feature_table, eval, train, rank, explain, experiment, report,
         dataset_build, dataset_featurize, check,
         suite_list, suite_scenes, info, fk}) {
     command->add_flag("--json", common.json, "Machine-readable JSON output on stdout");
@@ -591,6 +593,7 @@ int main(int argc, char** argv) {
       if (*sample) return cli::run_sample(sample_options, common);
       if (*bench_sample) return cli::run_bench_sample(bench_sample_options, common);
       if (*bench_serve) return cli::run_bench_serve(bench_serve_options, common);
+      if (*bench_load) return cli::run_bench_load(bench_load_options, common);
       if (*bench_restart) return cli::run_bench_restart(bench_restart_options, common);
       if (*serve) return cli::run_serve(serve_options, common);
       if (*feature_table) return cli::run_feature_table(table_markdown, common);

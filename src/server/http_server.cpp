@@ -1,6 +1,8 @@
 #include "coactive/server/http_server.h"
 
 #include <httplib.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -229,6 +231,10 @@ HttpServer::HttpServer(Service& service, HttpServerOptions options)
   server.set_socket_options([impl](socket_t socket) {
     int yes = 1;
     setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+    // No Nagle delay: an answer's headers and body are separate writes, and waiting for the
+    // client's delayed acknowledgement of the first held every answer back by 40 ms. Accepted
+    // connections inherit the option from the listening socket.
+    setsockopt(socket, IPPROTO_TCP, TCP_NODELAY, reinterpret_cast<void*>(&yes), sizeof(yes));
     impl->listen_socket = socket;
   });
   server.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {

@@ -43,11 +43,45 @@ TEST(Cli, HelpEverywhere) {
   for (const std::string command :
        {"", "run", "sample", "bench sample", "features", "features table", "eval", "train", "rank", "explain", "experiment",
         "report", "dataset build", "scene check", "suite list", "suite scenes", "robot info", "fk", "serve",
-        "bench serve"}) {
+        "bench serve", "bench load"}) {
     const CliRun r = run(command + " --help");
     EXPECT_EQ(r.code, 0) << command;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << command << ": " << r.out;
   }
+}
+
+TEST(Cli, BenchLoadSendsACrowdToARealServerAndChecksTheStore) {
+  // A small crowd against a real `serve` process: every request answered (200, or 422 when two
+  // clients chose the same candidate and it became the top), and every acknowledged event stored.
+  const CliRun r = run("bench load --json --sessions 3 --clients 3 --requests 30 --candidates 5");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["sessions"], 3);
+  EXPECT_EQ(doc["alone"]["requests"], 30);
+  EXPECT_EQ(doc["alone"]["statuses"]["200"], 30);
+  EXPECT_EQ(doc["crowd"]["requests"], 30);
+  std::size_t answered = 0;
+  for (const auto& [status, count] : doc["crowd"]["statuses"].items()) {
+    EXPECT_TRUE(status == "200" || status == "422") << status;
+    answered += count.get<std::size_t>();
+  }
+  EXPECT_EQ(answered, 30u);
+  EXPECT_EQ(doc["crowd"]["errors"], 0);
+  EXPECT_EQ(doc["store_check"]["lost"], 0);
+  EXPECT_EQ(doc["store_check"]["stored"], doc["store_check"]["acknowledged"]);
+  EXPECT_EQ(doc["store_check"]["acknowledged"].get<std::size_t>(),
+            30u + doc["crowd"]["statuses"]["200"].get<std::size_t>());
+  EXPECT_GT(doc["crowd"]["p99_ms"].get<double>(), 0.0);
+  // Bad input names the option (exit 2) before any server starts.
+  const CliRun two = run("bench load --processes 2 --sessions 1 --requests 1");
+  EXPECT_EQ(two.code, 2);
+  EXPECT_NE(two.err.find("--processes"), std::string::npos) << two.err;
+  const CliRun kill = run("bench load --kill-after 5 --sessions 1 --requests 10");
+  EXPECT_EQ(kill.code, 2);
+  EXPECT_NE(kill.err.find("--kill-after"), std::string::npos) << kill.err;
+  const CliRun file = run("bench load --db some.db --sessions 1 --requests 1");
+  EXPECT_EQ(file.code, 2);
+  EXPECT_NE(file.err.find("--db"), std::string::npos) << file.err;
 }
 
 TEST(Cli, SuiteListJson) {
