@@ -31,55 +31,57 @@ bool scene_callback(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* da
 
 }  // namespace
 
-bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts,
-                           bool frames_ready) const {
-  const Data& d = *data_;
-  auto& ws = *workspace.impl_;
-  if (!frames_ready) robot_.forward_kinematics(q, ws.frames);
-  const double tol = options_.contact_tolerance;
-  bool hit = false;
-  auto done = [&] { return hit && contacts == nullptr; };
-
-  // Bounds first: each frame group's box, then an element's own bound only when its group's box
-  // meets something; an FCL object gets its transform only when one of its pairs needs FCL.
-  for (std::size_t g = 0; g < d.frame_groups.size(); ++g) {
-    const Data::FrameGroup& group = d.frame_groups[g];
-    const Pose& frame = ws.frames[static_cast<std::size_t>(group.frame)];
-    const Eigen::Vector3d centre = frame * group.centre;
-    const Eigen::Vector3d extent = frame.linear().cwiseAbs() * group.half;
-    ws.group_boxes[g] = {centre - extent, centre + extent};
-  }
-  std::fill(ws.bounded.begin(), ws.bounded.end(), 0);
-  std::fill(ws.placed.begin(), ws.placed.end(), 0);
-  ws.held_pose = held_pose(ws.frames.back());
-  place(d.held, ws.held_pose, ws.held_bound);
-  ws.held_placed = false;
-  auto bound_of = [&](std::size_t m) -> const Bound& { return ws.bound_of(d.moving, m); };
+/// One configuration query (check): the world's data, the workspace's poses, bounds and FCL
+/// objects, and the contacts found. Bounds first: each frame group's box, then an element's own
+/// bound only when its group's box meets something; an FCL object gets its transform only when
+/// one of its pairs needs FCL.
+struct CollisionWorld::ConfigurationCheck {
+  const CollisionWorld& world;
+  const Data& d;
+  CollisionWorkspace::Impl& ws;
+  std::vector<Contact>* contacts;
+  double tol = world.options_.contact_tolerance;
   // The frame boxes and body clusters only skip pairs whose own bounds cannot overlap; with
   // the bounding-volume tests off (the reference) every pair is tested on its own bounds.
-  const bool prefilter = options_.bounding_volume_tests;
-  auto boxes_meet = [prefilter](const auto& a, const auto& b) {
+  bool prefilter = world.options_.bounding_volume_tests;
+  bool hit = false;
+
+  bool done() const { return hit && contacts == nullptr; }
+  const Bound& bound_of(std::size_t m) { return ws.bound_of(d.moving, m); }
+  template <typename A, typename B>
+  bool boxes_meet(const A& a, const B& b) const {
     return !prefilter || (a.lo[0] <= b.hi[0] && b.lo[0] <= a.hi[0] && a.lo[1] <= b.hi[1] && b.lo[1] <= a.hi[1] &&
                           a.lo[2] <= b.hi[2] && b.lo[2] <= a.hi[2]);
-  };
-  auto moving_fcl = [&](std::size_t m) -> const fcl::CollisionObjectd& {
+  }
+  const fcl::CollisionObjectd& moving_fcl(std::size_t m) {
     if (!ws.placed[m]) {
       ws.moving[m]->setTransform(to_fcl(ws.poses[m]));
       ws.placed[m] = 1;
     }
     return *ws.moving[m];
-  };
-  auto held_fcl = [&]() -> const fcl::CollisionObjectd& {
+  }
+  const fcl::CollisionObjectd& held_fcl() {
     if (!ws.held_placed) {
       ws.held->setTransform(to_fcl(ws.held_pose));
       ws.held_placed = true;
     }
     return *ws.held;
-  };
+  }
+  auto held_object() {
+    return [this]() -> const fcl::CollisionObjectd& { return held_fcl(); };
+  }
+  auto moving_object(std::size_t m) {
+    return [this, m]() -> const fcl::CollisionObjectd& { return moving_fcl(m); };
+  }
+  static auto fixed(const fcl::CollisionObjectd& object) {
+    return [&object]() -> const fcl::CollisionObjectd& { return object; };
+  }
+
   // The bounds decide most pairs; FCL's narrow phase runs only for those they cannot.
-  auto pair = [&](const Bound& ba, const Element& ea, const Bound& bb, const Element& eb, auto&& fcl_a, auto&& fcl_b) {
+  template <typename FclA, typename FclB>
+  void pair(const Bound& ba, const Element& ea, const Bound& bb, const Element& eb, FclA&& fcl_a, FclB&& fcl_b) {
     if (!overlap(ba, bb)) return;
-    if (options_.bounding_volume_tests &&
+    if (world.options_.bounding_volume_tests &&
         (apart(ba, bb) || ((ea.round || eb.round) && support_gap(ea, ba, eb, bb, 1e-6) > 1e-6)))
       return;
     const double depth = penetration(fcl_a(), fcl_b(), ea.is_mesh() || eb.is_mesh());
@@ -87,60 +89,113 @@ bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspa
       hit = true;
       if (contacts) contacts->push_back({ea.name, eb.name, depth});
     }
-  };
-  auto moving_object = [&](std::size_t m) { return [&, m]() -> const fcl::CollisionObjectd& { return moving_fcl(m); }; };
-  auto fixed = [](const fcl::CollisionObjectd& object) { return [&object]() -> const fcl::CollisionObjectd& { return object; }; };
+  }
 
-  // The held object, then each moving element, against the scene objects.
-  for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
-    pair(ws.held_bound, d.held, d.object_bound[i], d.objects[i], held_fcl, fixed(*d.object_fcl[i]));
-  const std::size_t object_count = d.objects.size();
-  for (std::size_t g = 0; g < d.frame_groups.size(); ++g)
-    for (std::size_t i = 0; i < object_count; ++i)
-      ws.object_near[g * object_count + i] = boxes_meet(ws.group_boxes[g], d.object_bound[i]) ? 1 : 0;
-  for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) {
-    const char* near = ws.object_near.data() + static_cast<std::size_t>(d.frame_group_of[m]) * object_count;
-    for (const int i : d.object_partners[m]) {
-      if (done()) break;
-      const auto k = static_cast<std::size_t>(i);
-      if (!near[k]) continue;
-      pair(bound_of(m), d.moving[m], d.object_bound[k], d.objects[k], moving_object(m), fixed(*d.object_fcl[k]));
+  // The frame groups' boxes and the held object's bound at the workspace's frames; the moving
+  // elements' bounds and FCL transforms not yet computed.
+  void place_group_boxes() {
+    for (std::size_t g = 0; g < d.frame_groups.size(); ++g) {
+      const Data::FrameGroup& group = d.frame_groups[g];
+      const Pose& frame = ws.frames[static_cast<std::size_t>(group.frame)];
+      const Eigen::Vector3d centre = frame * group.centre;
+      const Eigen::Vector3d extent = frame.linear().cwiseAbs() * group.half;
+      ws.group_boxes[g] = {centre - extent, centre + extent};
     }
+    std::fill(ws.bounded.begin(), ws.bounded.end(), 0);
+    std::fill(ws.placed.begin(), ws.placed.end(), 0);
+    ws.held_pose = world.held_pose(ws.frames.back());
+    place(d.held, ws.held_pose, ws.held_bound);
+    ws.held_placed = false;
   }
-  if (!d.body.empty() && overlap(ws.held_bound, d.body_bounds))
-    for (std::size_t b = 0; b < d.body.size() && !done(); ++b)
-      pair(ws.held_bound, d.held, d.body_bound[b], d.body[b], held_fcl, fixed(*d.body_fcl[b]));
-  for (const int m : d.held_vs_moving) {
-    if (done()) break;
-    const auto k = static_cast<std::size_t>(m);
-    if (!boxes_meet(ws.held_bound, ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[k])])) continue;
-    pair(ws.held_bound, d.held, bound_of(k), d.moving[k], held_fcl, moving_object(k));
+
+  void held_against_objects() {
+    for (std::size_t i = 0; i < d.objects.size() && !done(); ++i)
+      pair(ws.held_bound, d.held, d.object_bound[i], d.objects[i], held_object(), fixed(*d.object_fcl[i]));
   }
-  for (const Data::GroupPairs& group : d.group_pairs) {
-    if (done()) break;
-    if (!boxes_meet(ws.group_boxes[static_cast<std::size_t>(group.first)], ws.group_boxes[static_cast<std::size_t>(group.second)]))
-      continue;
-    for (const auto& [i, j] : group.pairs) {
-      if (done()) break;
-      const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-      pair(bound_of(a), d.moving[a], bound_of(b), d.moving[b], moving_object(a), moving_object(b));
-    }
-  }
-  for (std::size_t i = 0; i < d.moving.size() && !done(); ++i) {
-    if (d.body_partners[i].empty() || !boxes_meet(ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[i])], d.body_bounds) ||
-        !overlap(bound_of(i), d.body_bounds))
-      continue;
-    for (const Data::ClusterPartners& partners : d.body_partners_by_cluster[i]) {
-      if (done()) break;
-      if (!boxes_meet(ws.bounds[i], d.body_clusters[static_cast<std::size_t>(partners.cluster)])) continue;
-      for (const int j : partners.elements) {
+
+  // Which scene objects each frame group's box meets, then each moving element against those.
+  void moving_against_objects() {
+    const std::size_t object_count = d.objects.size();
+    for (std::size_t g = 0; g < d.frame_groups.size(); ++g)
+      for (std::size_t i = 0; i < object_count; ++i)
+        ws.object_near[g * object_count + i] = boxes_meet(ws.group_boxes[g], d.object_bound[i]) ? 1 : 0;
+    for (std::size_t m = 0; m < d.moving.size() && !done(); ++m) {
+      const char* near = ws.object_near.data() + static_cast<std::size_t>(d.frame_group_of[m]) * object_count;
+      for (const int i : d.object_partners[m]) {
         if (done()) break;
-        const auto b = static_cast<std::size_t>(j);
-        pair(ws.bounds[i], d.moving[i], d.body_bound[b], d.body[b], moving_object(i), fixed(*d.body_fcl[b]));
+        const auto k = static_cast<std::size_t>(i);
+        if (!near[k]) continue;
+        pair(bound_of(m), d.moving[m], d.object_bound[k], d.objects[k], moving_object(m), fixed(*d.object_fcl[k]));
       }
     }
   }
-  return hit;
+
+  void held_against_body() {
+    if (!d.body.empty() && overlap(ws.held_bound, d.body_bounds))
+      for (std::size_t b = 0; b < d.body.size() && !done(); ++b)
+        pair(ws.held_bound, d.held, d.body_bound[b], d.body[b], held_object(), fixed(*d.body_fcl[b]));
+  }
+
+  void held_against_moving() {
+    for (const int m : d.held_vs_moving) {
+      if (done()) break;
+      const auto k = static_cast<std::size_t>(m);
+      if (!boxes_meet(ws.held_bound, ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[k])])) continue;
+      pair(ws.held_bound, d.held, bound_of(k), d.moving[k], held_object(), moving_object(k));
+    }
+  }
+
+  // The moving pairs by frame group pair, skipped together when the groups' boxes are apart.
+  void moving_against_moving() {
+    for (const Data::GroupPairs& group : d.group_pairs) {
+      if (done()) break;
+      if (!boxes_meet(ws.group_boxes[static_cast<std::size_t>(group.first)],
+                      ws.group_boxes[static_cast<std::size_t>(group.second)]))
+        continue;
+      for (const auto& [i, j] : group.pairs) {
+        if (done()) break;
+        const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+        pair(bound_of(a), d.moving[a], bound_of(b), d.moving[b], moving_object(a), moving_object(b));
+      }
+    }
+  }
+
+  // Each moving element against the static body, cluster by cluster.
+  void moving_against_body() {
+    for (std::size_t i = 0; i < d.moving.size() && !done(); ++i) {
+      if (d.body_partners[i].empty() ||
+          !boxes_meet(ws.group_boxes[static_cast<std::size_t>(d.frame_group_of[i])], d.body_bounds) ||
+          !overlap(bound_of(i), d.body_bounds))
+        continue;
+      for (const Data::ClusterPartners& partners : d.body_partners_by_cluster[i]) {
+        if (done()) break;
+        if (!boxes_meet(ws.bounds[i], d.body_clusters[static_cast<std::size_t>(partners.cluster)])) continue;
+        for (const int j : partners.elements) {
+          if (done()) break;
+          const auto b = static_cast<std::size_t>(j);
+          pair(ws.bounds[i], d.moving[i], d.body_bound[b], d.body[b], moving_object(i), fixed(*d.body_fcl[b]));
+        }
+      }
+    }
+  }
+};
+
+bool CollisionWorld::check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts,
+                           bool frames_ready) const {
+  auto& ws = *workspace.impl_;
+  if (!frames_ready) robot_.forward_kinematics(q, ws.frames);
+  ConfigurationCheck query{*this, *data_, ws, contacts};
+  query.place_group_boxes();
+  // The held object, then each moving element, against the scene objects; the held object
+  // against the static body and the moving elements; the moving elements against each other
+  // and the static body.
+  query.held_against_objects();
+  query.moving_against_objects();
+  query.held_against_body();
+  query.held_against_moving();
+  query.moving_against_moving();
+  query.moving_against_body();
+  return query.hit;
 }
 
 bool CollisionWorld::is_valid(const Eigen::VectorXd& q, CollisionWorkspace& workspace) const {

@@ -194,6 +194,10 @@ class CollisionWorld {
   /// `frames_ready`: the workspace's frames are already those of `q`.
   bool check(const Eigen::VectorXd& q, CollisionWorkspace& workspace, std::vector<Contact>* contacts,
              bool frames_ready = false) const;
+  // One configuration query's and one segment check's state and steps
+  // (src/collision/collision_queries.cpp, collision_segments.cpp).
+  struct ConfigurationCheck;
+  struct SegmentCheck;
   Scene scene_;
   RobotModel robot_;
   CollisionOptions options_;
