@@ -30,7 +30,8 @@ add_library(coactive_robot
   robot/robot_model.cpp
   robot/srdf.cpp
   robot/srdf_groups.cpp
-  robot/urdf_messages.cpp)
+  robot/urdf_messages.cpp
+  robot/urdf_model.cpp)
 add_library(coactive::robot ALIAS coactive_robot)
 target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 $<BUILD_INTERFACE:coactive_warnings>)
 
