@@ -150,104 +150,133 @@ WaypointGeometry waypoint_geometry(const CollisionWorld& world, const Pose& obje
   return geometry;
 }
 
-Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory, const FeatureOptions& options,
-                                    CollisionWorkspace& workspace) {
-  const Scene& scene = world.scene();
-  const RobotModel& robot = world.robot();
-  const std::size_t m = scene.vocabulary.size();
-  const std::size_t n = trajectory.waypoints.size();
-  Eigen::VectorXd phi = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(object_feature_count(scene.vocabulary) + kEnvironmentFeatureCount));
-  const Eigen::Matrix3d base = robot.chain_base_pose().linear();
-  const Eigen::Vector3d goal_position = scene.manipulated.goal.translation();
-  const Eigen::Vector3d goal_axis = trajectory.waypoints.back().object.linear().col(2);
-  auto cap = [&](double d) { return std::min(d, options.distance_cap); };
+namespace {
 
-  // Per-waypoint quantities.
-  std::vector<double> x(n), y(n), z(n), tilts(n), vertical(n), horizontal(n), table(n), goal(n);
-  std::vector<Eigen::Vector3d> wrist(n), elbow(n), tool(n);
+/// The per-waypoint quantities phi_E is computed from: the held object's position, its tilt
+/// from its goal axis, the capped clearances and the distance to the goal; the wrist, elbow and
+/// tool in cylindrical coordinates about the shoulder.
+struct WaypointSignals {
+  explicit WaypointSignals(std::size_t n)
+      : x(n), y(n), z(n), tilts(n), vertical(n), horizontal(n), table(n), goal(n), wrist(n), elbow(n), tool(n) {}
+  std::vector<double> x, y, z, tilts, vertical, horizontal, table, goal;
+  std::vector<Eigen::Vector3d> wrist, elbow, tool;
+};
+
+/// Object-object graph (phi_O): the edges of one waypoint to near objects and to objects below,
+/// added to the blocks of their attribute pairs.
+void add_object_edges(const Scene& scene, const std::vector<ObjectDistance>& distances, const FeatureOptions& options,
+                      Eigen::VectorXd& phi) {
+  const std::size_t m = scene.vocabulary.size();
   const AttributeMask held = scene.manipulated.attributes;
-  // One distance query per waypoint and object that matters: objects with attributes (phi_O,
-  // when the held object has some) and surfaces (clearances).
-  for (std::size_t i = 0; i < n; ++i) {
-    const Waypoint& w = trajectory.waypoints[i];
-    const Eigen::Vector3d p = w.object.translation();
-    x[i] = p.x();
-    y[i] = p.y();
-    z[i] = p.z();
-    tilts[i] = tilt(w.object, goal_axis);
-    wrist[i] = cylindrical(w.wrist, w.shoulder, base);
-    elbow[i] = cylindrical(w.elbow, w.shoulder, base);
-    tool[i] = cylindrical(w.tool.translation(), w.shoulder, base);
-    goal[i] = (p - goal_position).norm();
-    const WaypointGeometry geometry = waypoint_geometry(world, w.object, options, workspace);
-    const std::vector<ObjectDistance>& distances = geometry.distances;
-    const Clearance& c = geometry.clearance;
-    vertical[i] = cap(c.vertical);
-    horizontal[i] = cap(c.horizontal);
-    table[i] = cap(c.table);
-    // Object-object graph: edges to near objects and to objects below.
-    if (held == 0) continue;
-    for (const ObjectDistance& d : distances) {
-      if (!(d.distance < options.edge_distance) && !d.below) continue;
-      const AttributeMask other = scene.objects[d.object].attributes;
-      if (other == 0) continue;
-      const Eigen::Vector3d v = d.vector();
-      const double edge[4] = {v.x(), v.y(), v.z(), d.below ? 1.0 : 0.0};
-      for (std::size_t pa = 0; pa < m; ++pa) {
-        if (!(other & (AttributeMask{1} << pa))) continue;
-        for (std::size_t qa = 0; qa < m; ++qa) {
-          if (!(held & (AttributeMask{1} << qa))) continue;
-          const std::size_t block = 4 * (pa * m + qa);
-          for (int f = 0; f < 4; ++f) phi[static_cast<Eigen::Index>(block + static_cast<std::size_t>(f))] += edge[f];
-        }
+  for (const ObjectDistance& d : distances) {
+    if (!(d.distance < options.edge_distance) && !d.below) continue;
+    const AttributeMask other = scene.objects[d.object].attributes;
+    if (other == 0) continue;
+    const Eigen::Vector3d v = d.vector();
+    const double edge[4] = {v.x(), v.y(), v.z(), d.below ? 1.0 : 0.0};
+    for (std::size_t pa = 0; pa < m; ++pa) {
+      if (!(other & (AttributeMask{1} << pa))) continue;
+      for (std::size_t qa = 0; qa < m; ++qa) {
+        if (!(held & (AttributeMask{1} << qa))) continue;
+        const std::size_t block = 4 * (pa * m + qa);
+        for (int f = 0; f < 4; ++f) phi[static_cast<Eigen::Index>(block + static_cast<std::size_t>(f))] += edge[f];
       }
     }
   }
+}
 
-  // phi_E, in the order of feature_table().
-  Eigen::Index k = static_cast<Eigen::Index>(object_feature_count(scene.vocabulary));
-  auto range = [&](int p) { return std::pair{part_begin(p, n), part_begin(p + 1, n)}; };
+/// The per-waypoint quantities of the trajectory, with phi_O added to `phi` on the way. One
+/// distance query per waypoint and object that matters: objects with attributes (phi_O, when
+/// the held object has some) and surfaces (clearances).
+WaypointSignals waypoint_signals(const CollisionWorld& world, const Trajectory& trajectory,
+                                 const FeatureOptions& options, CollisionWorkspace& workspace, Eigen::VectorXd& phi) {
+  const Scene& scene = world.scene();
+  const std::size_t n = trajectory.waypoints.size();
+  const Eigen::Matrix3d base = world.robot().chain_base_pose().linear();
+  const Eigen::Vector3d goal_position = scene.manipulated.goal.translation();
+  const Eigen::Vector3d goal_axis = trajectory.waypoints.back().object.linear().col(2);
+  auto cap = [&](double d) { return std::min(d, options.distance_cap); };
+  WaypointSignals s(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Waypoint& w = trajectory.waypoints[i];
+    const Eigen::Vector3d p = w.object.translation();
+    s.x[i] = p.x();
+    s.y[i] = p.y();
+    s.z[i] = p.z();
+    s.tilts[i] = tilt(w.object, goal_axis);
+    s.wrist[i] = cylindrical(w.wrist, w.shoulder, base);
+    s.elbow[i] = cylindrical(w.elbow, w.shoulder, base);
+    s.tool[i] = cylindrical(w.tool.translation(), w.shoulder, base);
+    s.goal[i] = (p - goal_position).norm();
+    const WaypointGeometry geometry = waypoint_geometry(world, w.object, options, workspace);
+    const Clearance& c = geometry.clearance;
+    s.vertical[i] = cap(c.vertical);
+    s.horizontal[i] = cap(c.horizontal);
+    s.table[i] = cap(c.table);
+    if (scene.manipulated.attributes == 0) continue;
+    add_object_edges(scene, geometry.distances, options, phi);
+  }
+  return s;
+}
 
-  for (int p = 0; p < 3; ++p) {  // arm
-    const auto [b, e] = range(p);
-    Eigen::Vector3d hi = wrist[b], lo = wrist[b];
+/// The waypoints [begin, end) of part p of n.
+std::pair<std::size_t, std::size_t> part_range(int p, std::size_t n) {
+  return {part_begin(p, n), part_begin(p + 1, n)};
+}
+
+/// The arm's dimensions of phi_E per part (kArmPart), from entry k on.
+void add_arm_features(const WaypointSignals& s, std::size_t n, Eigen::VectorXd& phi, Eigen::Index& k) {
+  for (int p = 0; p < 3; ++p) {
+    const auto [b, e] = part_range(p, n);
+    Eigen::Vector3d hi = s.wrist[b], lo = s.wrist[b];
     std::size_t arg[3] = {b, b, b};
     for (std::size_t i = b; i < e; ++i) {
-      hi = hi.cwiseMax(wrist[i]);
-      lo = lo.cwiseMin(wrist[i]);
+      hi = hi.cwiseMax(s.wrist[i]);
+      lo = lo.cwiseMin(s.wrist[i]);
       for (int c = 0; c < 3; ++c)
-        if (tool[i][c] > tool[arg[c]][c]) arg[c] = i;
+        if (s.tool[i][c] > s.tool[arg[c]][c]) arg[c] = i;
     }
     for (int c = 0; c < 3; ++c) {
       phi[k++] = hi[c];
       phi[k++] = lo[c];
     }
-    for (int c = 0; c < 3; ++c) phi[k++] = elbow[arg[c]][c];
+    for (int c = 0; c < 3; ++c) phi[k++] = s.elbow[arg[c]][c];
   }
+}
+
+/// The held object's dimensions of phi_E: per part (kObjectPart), then the whole (kObjectWhole).
+void add_object_features(const WaypointSignals& s, std::size_t n, const FeatureOptions& options, Eigen::VectorXd& phi,
+                         Eigen::Index& k) {
   double max_tilt = 0.0;
-  for (int p = 0; p < 3; ++p) {  // object
-    const auto [b, e] = range(p);
+  for (int p = 0; p < 3; ++p) {
+    const auto [b, e] = part_range(p, n);
     double part_tilt = 0.0;
-    for (std::size_t i = b; i < e; ++i) part_tilt = std::max(part_tilt, tilts[i]);
+    for (std::size_t i = b; i < e; ++i) part_tilt = std::max(part_tilt, s.tilts[i]);
     max_tilt = std::max(max_tilt, part_tilt);
     phi[k++] = std::cos(part_tilt);
-    for (const std::vector<double>* signal : {&x, &y, &z, &tilts}) {
+    for (const std::vector<double>* signal : {&s.x, &s.y, &s.z, &s.tilts}) {
       const std::vector<double> piece(signal->begin() + static_cast<long>(b), signal->begin() + static_cast<long>(e));
-      const Eigen::MatrixXd s = spectrogram(piece, options.part_window, options.part_hop);
-      const Eigen::Vector2d power = band_power(s, 0, s.rows());
+      const Eigen::MatrixXd spectra = spectrogram(piece, options.part_window, options.part_hop);
+      const Eigen::Vector2d power = band_power(spectra, 0, spectra.rows());
       phi[k++] = power[0];
       phi[k++] = power[1];
     }
   }
   phi[k++] = max_tilt;
-  for (int p = 0; p < 3; ++p) {  // object-environment
-    const auto [b, e] = range(p);
+}
+
+/// The object-environment dimensions of phi_E: per part (kEnvironmentPart), the whole
+/// (kEnvironmentWhole), then the vertical gap's spectrogram by thirds.
+void add_environment_features(const WaypointSignals& s, std::size_t n, const FeatureOptions& options,
+                              Eigen::VectorXd& phi, Eigen::Index& k) {
+  for (int p = 0; p < 3; ++p) {
+    const auto [b, e] = part_range(p, n);
     double v = options.distance_cap, h = options.distance_cap, t = options.distance_cap, g = std::numeric_limits<double>::infinity();
     for (std::size_t i = b; i < e; ++i) {
-      v = std::min(v, vertical[i]);
-      h = std::min(h, horizontal[i]);
-      t = std::min(t, table[i]);
-      g = std::min(g, goal[i]);
+      v = std::min(v, s.vertical[i]);
+      h = std::min(h, s.horizontal[i]);
+      t = std::min(t, s.table[i]);
+      g = std::min(g, s.goal[i]);
     }
     phi[k++] = v;
     phi[k++] = h;
@@ -256,19 +285,35 @@ Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajector
   }
   double h_sum = 0.0, v_sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    h_sum += horizontal[i];
-    v_sum += vertical[i];
+    h_sum += s.horizontal[i];
+    v_sum += s.vertical[i];
   }
   phi[k++] = h_sum / static_cast<double>(n);
   phi[k++] = v_sum / static_cast<double>(n);
-  const Eigen::MatrixXd s = spectrogram(vertical, options.vertical_window, options.vertical_hop);
+  const Eigen::MatrixXd spectra = spectrogram(s.vertical, options.vertical_window, options.vertical_hop);
   for (int third = 0; third < 3; ++third) {
-    const Eigen::Index rows = s.rows();
+    const Eigen::Index rows = spectra.rows();
     const Eigen::Index begin = third * rows / 3, end = std::max(begin + 1, (third + 1) * rows / 3);
-    const Eigen::Vector2d power = band_power(s, std::min(begin, rows - 1), std::min(end, rows));
+    const Eigen::Vector2d power = band_power(spectra, std::min(begin, rows - 1), std::min(end, rows));
     phi[k++] = power[0];
     phi[k++] = power[1];
   }
+}
+
+}  // namespace
+
+Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory,
+                                    const FeatureOptions& options, CollisionWorkspace& workspace) {
+  const Scene& scene = world.scene();
+  const std::size_t n = trajectory.waypoints.size();
+  Eigen::VectorXd phi = Eigen::VectorXd::Zero(
+      static_cast<Eigen::Index>(object_feature_count(scene.vocabulary) + kEnvironmentFeatureCount));
+  const WaypointSignals signals = waypoint_signals(world, trajectory, options, workspace, phi);
+  // phi_E, in the order of feature_table().
+  Eigen::Index k = static_cast<Eigen::Index>(object_feature_count(scene.vocabulary));
+  add_arm_features(signals, n, phi, k);
+  add_object_features(signals, n, options, phi, k);
+  add_environment_features(signals, n, options, phi, k);
   return phi;
 }
 
