@@ -22,17 +22,91 @@ bool DatasetBuildReport::complete() const {
 
 namespace {
 
-/// build_dataset's work, written into `out` as it goes.
-DatasetBuildReport build_dataset_into(const Suite& suite, const DatasetBuildOptions& options, const Labeller& labeller,
-                                      const std::filesystem::path& out, const DatasetBuildProgress& progress) {
-  if (options.candidates == 0) throw InputError("", "candidates", "at least one candidate per scenario is needed");
-  if (!labeller) throw std::logic_error("build_dataset: no labeller");
+/// The ids of the tasks to build (empty: every task), each checked to be one of the suite's.
+std::set<std::string> wanted_task_ids(const Suite& suite, const DatasetBuildOptions& options) {
   std::set<std::string> wanted_tasks(options.tasks.begin(), options.tasks.end());
   for (const std::string& id : wanted_tasks) {
     bool known = false;
     for (const SuiteTask& task : suite.tasks) known = known || task.id == id;
     if (!known) throw InputError("", "tasks", "the suite " + suite.name + " has no task '" + id + "'");
   }
+  return wanted_tasks;
+}
+
+/// The labels of a scenario's candidates by trajectory id, each checked to be in 1..5.
+nlohmann::json label_map_of(const Labeller& labeller, const Scene& scene, const CollisionWorld& world,
+                            const std::vector<Trajectory>& trajectories) {
+  const std::vector<int> labels = labeller(scene, world, trajectories);
+  if (labels.size() != trajectories.size())
+    throw std::runtime_error("build_dataset: the labeller returned " + std::to_string(labels.size()) + " labels for " +
+                             std::to_string(trajectories.size()) + " trajectories");
+  nlohmann::json label_map = nlohmann::json::object();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] < 1 || labels[i] > 5)
+      throw std::runtime_error("build_dataset: label " + std::to_string(labels[i]) + " outside 1..5");
+    label_map[trajectories[i].id] = labels[i];
+  }
+  return label_map;
+}
+
+/// One scenario sampled with the seed of its `index` in the suite and, when it has candidates,
+/// labelled and written to out/TASK/SCENARIO (scene.json, trajectories.json, labels.json).
+ScenarioBuildResult build_scenario(const Suite& suite, const SuiteTask& task, const SuiteScenario& scenario,
+                                   const DatasetBuildOptions& options, const Labeller& labeller, std::uint64_t index,
+                                   const std::filesystem::path& out) {
+  const Scene& scene = scenario.scene;
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions sampler = options.sampler;
+  sampler.count = options.candidates;
+  sampler.seed = derive_seed(options.seed, index);
+  const SampleReport sampled = sample_trajectories(world, start_configuration(scene, robot), sampler);
+
+  ScenarioBuildResult result;
+  result.task = task.id;
+  result.scenario = scenario.id;
+  result.wanted = options.candidates;
+  result.found = sampled.trajectories.size();
+  result.status = sampled.status;
+  result.message = sampled.message;
+  result.seconds = sampled.seconds;
+  result.included = result.found > 0;
+  if (!result.included) return result;
+
+  const nlohmann::json label_map = label_map_of(labeller, scene, world, sampled.trajectories);
+  const std::filesystem::path dir = out / task.id / scenario.id;
+  suites::write_text_file(dir / "scene.json", scene_to_json(scene).dump(2));
+  nlohmann::json info = {{"suite", suite.name},
+                         {"task", task.id},
+                         {"scenario", scenario.id},
+                         {"seed", sampler.seed},
+                         {"status", sample_status_name(sampled.status)},
+                         {"wanted", result.wanted}};
+  suites::write_text_file(dir / "trajectories.json",
+                          trajectory_set_to_json(scene.name, robot, sampled.trajectories, info).dump());
+  suites::write_text_file(dir / "labels.json", nlohmann::json{{"labels", label_map}}.dump(2));
+  return result;
+}
+
+/// The scenarios that got fewer candidates than wanted, for suite.json.
+nlohmann::json shortfalls_of(const DatasetBuildReport& report) {
+  nlohmann::json shortfalls = nlohmann::json::array();
+  for (const ScenarioBuildResult& result : report.scenarios)
+    if (result.found < result.wanted)
+      shortfalls.push_back({{"task", result.task},
+                            {"scenario", result.scenario},
+                            {"found", result.found},
+                            {"wanted", result.wanted},
+                            {"included", result.included}});
+  return shortfalls;
+}
+
+/// build_dataset's work, written into `out` as it goes.
+DatasetBuildReport build_dataset_into(const Suite& suite, const DatasetBuildOptions& options, const Labeller& labeller,
+                                      const std::filesystem::path& out, const DatasetBuildProgress& progress) {
+  if (options.candidates == 0) throw InputError("", "candidates", "at least one candidate per scenario is needed");
+  if (!labeller) throw std::logic_error("build_dataset: no labeller");
+  const std::set<std::string> wanted_tasks = wanted_task_ids(suite, options);
   const auto started = std::chrono::steady_clock::now();
 
   std::size_t total = 0;
@@ -55,46 +129,8 @@ DatasetBuildReport build_dataset_into(const Suite& suite, const DatasetBuildOpti
     bool has_train = false, has_test = false;
     for (std::size_t s = 0; s < task.scenarios.size(); ++s, ++index) {
       const SuiteScenario& scenario = task.scenarios[s];
-      const Scene& scene = scenario.scene;
-      const RobotModel robot = RobotModel::load(scene.robot, scene.source);
-      const CollisionWorld world(scene, robot);
-      SamplerOptions sampler = options.sampler;
-      sampler.count = options.candidates;
-      sampler.seed = derive_seed(options.seed, index);
-      const SampleReport sampled = sample_trajectories(world, start_configuration(scene, robot), sampler);
-
-      ScenarioBuildResult result;
-      result.task = task.id;
-      result.scenario = scenario.id;
-      result.wanted = options.candidates;
-      result.found = sampled.trajectories.size();
-      result.status = sampled.status;
-      result.message = sampled.message;
-      result.seconds = sampled.seconds;
-      result.included = result.found > 0;
-
+      const ScenarioBuildResult result = build_scenario(suite, task, scenario, options, labeller, index, out);
       if (result.included) {
-        const std::vector<int> labels = labeller(scene, world, sampled.trajectories);
-        if (labels.size() != sampled.trajectories.size())
-          throw std::runtime_error("build_dataset: the labeller returned " + std::to_string(labels.size()) +
-                                   " labels for " + std::to_string(sampled.trajectories.size()) + " trajectories");
-        nlohmann::json label_map = nlohmann::json::object();
-        for (std::size_t i = 0; i < labels.size(); ++i) {
-          if (labels[i] < 1 || labels[i] > 5)
-            throw std::runtime_error("build_dataset: label " + std::to_string(labels[i]) + " outside 1..5");
-          label_map[sampled.trajectories[i].id] = labels[i];
-        }
-        const std::filesystem::path dir = out / task.id / scenario.id;
-        suites::write_text_file(dir / "scene.json", scene_to_json(scene).dump(2));
-        nlohmann::json info = {{"suite", suite.name},
-                               {"task", task.id},
-                               {"scenario", scenario.id},
-                               {"seed", sampler.seed},
-                               {"status", sample_status_name(sampled.status)},
-                               {"wanted", result.wanted}};
-        suites::write_text_file(dir / "trajectories.json",
-                                trajectory_set_to_json(scene.name, robot, sampled.trajectories, info).dump());
-        suites::write_text_file(dir / "labels.json", nlohmann::json{{"labels", label_map}}.dump(2));
         nlohmann::json entry = task_json["scenarios"][s];
         entry["candidates_wanted"] = result.wanted;
         entry["candidates_found"] = result.found;
@@ -107,6 +143,7 @@ DatasetBuildReport build_dataset_into(const Suite& suite, const DatasetBuildOpti
       ++done;
       if (progress) progress(done, total, report.scenarios.back());
     }
+    // A task is kept, with its included scenarios, only when they hold a training and a test one.
     if (has_train && has_test) {
       task_json["scenarios"] = scenarios;
       tasks.push_back(task_json);
@@ -115,17 +152,9 @@ DatasetBuildReport build_dataset_into(const Suite& suite, const DatasetBuildOpti
     }
   }
   document["tasks"] = tasks;
-  nlohmann::json shortfalls = nlohmann::json::array();
-  for (const ScenarioBuildResult& result : report.scenarios)
-    if (result.found < result.wanted)
-      shortfalls.push_back({{"task", result.task},
-                            {"scenario", result.scenario},
-                            {"found", result.found},
-                            {"wanted", result.wanted},
-                            {"included", result.included}});
   document["candidates_per_scenario"] = options.candidates;
   document["sampling_seed"] = options.seed;
-  document["shortfalls"] = shortfalls;
+  document["shortfalls"] = shortfalls_of(report);
   document["excluded_tasks"] = report.excluded_tasks;
   suites::write_text_file(out / "suite.json", document.dump(2));
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -332,59 +332,113 @@ ExpertProfile builtin_user(const std::string& name, const std::string& field) {
 
 SimulatedExpert::SimulatedExpert(ExpertProfile profile) : profile_(std::move(profile)) {}
 
-TrajectoryAssessment SimulatedExpert::assess(const Scene& scene, const CollisionWorld& world,
-                                             const Trajectory& trajectory) const {
-  TrajectoryAssessment a;
-  for (Preference p : all_preferences()) a.measure[at_index(p)] = preference_info(p).larger_is_worse ? 0.0 : kInfinity;
-  const auto& waypoints = trajectory.waypoints;
-  if (waypoints.size() < 2) return a;
-  auto set_applies = [&](Preference p, bool applies) { a.applies[at_index(p)] = applies; };
-  auto measure = [&](Preference p) -> double& { return a.measure[at_index(p)]; };
+namespace {
 
-  const AttributeMask held = scene.manipulated.attributes;
-  const bool liquid = has_attribute(scene, held, "liquid");
-  const bool fragile = has_attribute(scene, held, "fragile");
-  const bool heavy = has_attribute(scene, held, "heavy");
-  const bool sharp = has_attribute(scene, held, "sharp");
-  const bool hot = has_attribute(scene, held, "hot");
-  std::vector<bool> is_human(scene.objects.size()), is_fragile(scene.objects.size()), is_electronic(scene.objects.size());
+/// What the held object and the scene's objects are, as far as the preferences ask: the held
+/// object's attributes and blade, the objects that are humans, fragile or electronic, and the
+/// top of the table.
+struct SceneRoles {
+  bool liquid = false, fragile = false, heavy = false, sharp = false, hot = false;
+  std::optional<Eigen::Vector3d> blade;
+  std::vector<bool> is_human, is_fragile, is_electronic;
   bool any_human = false, any_fragile = false, any_electronic = false;
-  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
-    const AttributeMask m = scene.objects[k].attributes;
-    is_human[k] = has_attribute(scene, m, "human");
-    is_fragile[k] = has_attribute(scene, m, "fragile");
-    is_electronic[k] = has_attribute(scene, m, "electronic");
-    any_human = any_human || is_human[k];
-    any_fragile = any_fragile || is_fragile[k];
-    any_electronic = any_electronic || is_electronic[k];
-  }
   std::optional<double> table_top;
-  if (scene.table)
-    if (const auto k = scene.find_object(*scene.table)) table_top = world.object_bounds(*k).max().z();
+};
 
-  set_applies(Preference::kUpright, liquid || is_flower(scene.manipulated.name));
-  set_applies(Preference::kFragileLift, fragile);
-  set_applies(Preference::kFragileSpeed, fragile);
-  set_applies(Preference::kFragileAcceleration, fragile);
-  set_applies(Preference::kHeavyOverFragile, heavy && any_fragile);
-  set_applies(Preference::kLiquidOverElectronics, liquid && any_electronic);
-  set_applies(Preference::kLiquidNearElectronics, liquid && any_electronic);
-  set_applies(Preference::kSpillOverElectronics, liquid && any_electronic);
-  const std::optional<Eigen::Vector3d> blade = blade_axis(scene.manipulated.shape);
-  set_applies(Preference::kSharpNearHuman, sharp && any_human);
-  set_applies(Preference::kSharpPointing, sharp && any_human && blade.has_value());
-  set_applies(Preference::kHotNearHuman, hot && any_human);
-  set_applies(Preference::kOverHuman, any_human);
+SceneRoles scene_roles(const Scene& scene, const CollisionWorld& world) {
+  SceneRoles roles;
+  const AttributeMask held = scene.manipulated.attributes;
+  roles.liquid = has_attribute(scene, held, "liquid");
+  roles.fragile = has_attribute(scene, held, "fragile");
+  roles.heavy = has_attribute(scene, held, "heavy");
+  roles.sharp = has_attribute(scene, held, "sharp");
+  roles.hot = has_attribute(scene, held, "hot");
+  roles.blade = blade_axis(scene.manipulated.shape);
+  const std::size_t count = scene.objects.size();
+  roles.is_human.resize(count);
+  roles.is_fragile.resize(count);
+  roles.is_electronic.resize(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const AttributeMask m = scene.objects[k].attributes;
+    roles.is_human[k] = has_attribute(scene, m, "human");
+    roles.is_fragile[k] = has_attribute(scene, m, "fragile");
+    roles.is_electronic[k] = has_attribute(scene, m, "electronic");
+    roles.any_human = roles.any_human || roles.is_human[k];
+    roles.any_fragile = roles.any_fragile || roles.is_fragile[k];
+    roles.any_electronic = roles.any_electronic || roles.is_electronic[k];
+  }
+  if (scene.table)
+    if (const auto k = scene.find_object(*scene.table)) roles.table_top = world.object_bounds(*k).max().z();
+  return roles;
+}
+
+/// Which preferences apply to the task.
+void set_applicable(TrajectoryAssessment& a, const Scene& scene, const CollisionWorld& world, const SceneRoles& r,
+                    const std::vector<Waypoint>& waypoints) {
+  auto set_applies = [&](Preference p, bool applies) { a.applies[at_index(p)] = applies; };
+  set_applies(Preference::kUpright, r.liquid || is_flower(scene.manipulated.name));
+  set_applies(Preference::kFragileLift, r.fragile);
+  set_applies(Preference::kFragileSpeed, r.fragile);
+  set_applies(Preference::kFragileAcceleration, r.fragile);
+  set_applies(Preference::kHeavyOverFragile, r.heavy && r.any_fragile);
+  set_applies(Preference::kLiquidOverElectronics, r.liquid && r.any_electronic);
+  set_applies(Preference::kLiquidNearElectronics, r.liquid && r.any_electronic);
+  set_applies(Preference::kSpillOverElectronics, r.liquid && r.any_electronic);
+  set_applies(Preference::kSharpNearHuman, r.sharp && r.any_human);
+  set_applies(Preference::kSharpPointing, r.sharp && r.any_human && r.blade.has_value());
+  set_applies(Preference::kHotNearHuman, r.hot && r.any_human);
+  set_applies(Preference::kOverHuman, r.any_human);
   set_applies(Preference::kJerk, true);
-  const RobotModel& robot = world.robot();
-  set_applies(Preference::kJointLimits, waypoints.front().q.size() == static_cast<Eigen::Index>(robot.dof()));
+  set_applies(Preference::kJointLimits, waypoints.front().q.size() == static_cast<Eigen::Index>(world.robot().dof()));
   set_applies(Preference::kElbowRaise, true);
   set_applies(Preference::kWristBend, true);
   set_applies(Preference::kGrazing, std::any_of(scene.objects.begin(), scene.objects.end(),
                                                [&](const SceneObject& o) { return o.surface || (scene.table && o.name == *scene.table); }));
   set_applies(Preference::kDetour, true);
   set_applies(Preference::kUpsAndDowns, true);
+}
 
+/// What the expert sees along the trajectory, waypoint by waypoint: the held object's gap to
+/// its support, what it passes over and near, and the arm's posture against its start.
+struct PathTally {
+  std::vector<double> support_gap;
+  std::size_t over_fragile = 0, over_electronics = 0, over_human = 0;
+  double min_human = kInfinity, min_electronics = kInfinity, min_graze = kInfinity, pointing = 0.0;
+  double joint_margin = kInfinity, elbow_raise = 0.0, wrist_bend = 0.0, spill_tilt = 0.0;
+};
+
+/// The distances of waypoint `w` (object at `p`) to the scene's objects: what it is above,
+/// how near humans and electronics it comes, how far its blade points at a human.
+void tally_distances(PathTally& t, const std::vector<ObjectDistance>& distances, const SceneRoles& r, const Waypoint& w,
+                     const Eigen::Vector3d& p, bool in_transit, double tilt, const ExpertProfile& profile) {
+  bool above_fragile = false, above_electronic = false, above_human = false;
+  for (const ObjectDistance& d : distances) {
+    const std::size_t k = d.object;
+    if (r.is_fragile[k] && d.below) above_fragile = true;
+    if (r.is_electronic[k] && d.below) above_electronic = true;
+    if (r.is_human[k] && d.below) above_human = true;
+    if (r.is_human[k]) {
+      t.min_human = std::min(t.min_human, d.distance);
+      if (r.blade && d.distance < profile.pointing_range) {
+        const Eigen::Vector3d toward = d.on_object - p;
+        if (toward.norm() > 1e-9)
+          t.pointing = std::max(t.pointing, std::abs((w.object.linear() * *r.blade).dot(toward.normalized())));
+      }
+    }
+    if (in_transit && r.is_electronic[k]) t.min_electronics = std::min(t.min_electronics, d.distance);
+  }
+  t.over_fragile += above_fragile ? 1 : 0;
+  t.over_electronics += above_electronic ? 1 : 0;
+  if (above_electronic) t.spill_tilt = std::max(t.spill_tilt, tilt);
+  t.over_human += above_human ? 1 : 0;
+}
+
+/// The waypoints in turn: the held object's path length and tilt (kUpright) go to the
+/// assessment, the rest to the tally.
+PathTally tally_path(TrajectoryAssessment& a, const Scene& scene, const CollisionWorld& world, const SceneRoles& roles,
+                     const std::vector<Waypoint>& waypoints, const ExpertProfile& profile) {
+  auto measure = [&](Preference p) -> double& { return a.measure[at_index(p)]; };
+  const RobotModel& robot = world.robot();
   // The object-frame axis that points up at the goal: "upright" is that axis vertical.
   const Eigen::Vector3d up_in_object = scene.manipulated.goal.linear().transpose() * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d start_position = waypoints.front().object.translation();
@@ -392,11 +446,8 @@ TrajectoryAssessment SimulatedExpert::assess(const Scene& scene, const Collision
   a.straight_line = (goal_position - start_position).norm();
 
   CollisionWorkspace workspace = world.make_workspace();
-  const double n = static_cast<double>(waypoints.size());
-  std::vector<double> support_gap(waypoints.size(), 0.0);
-  std::size_t over_fragile = 0, over_electronics = 0, over_human = 0;
-  double min_human = kInfinity, min_electronics = kInfinity, min_graze = kInfinity, pointing = 0.0;
-  double joint_margin = kInfinity, elbow_raise = 0.0, wrist_bend = 0.0, spill_tilt = 0.0;
+  PathTally t;
+  t.support_gap.assign(waypoints.size(), 0.0);
   const Waypoint& first = waypoints.front();
   const double start_raise = first.elbow.z() - first.shoulder.z();
   const double start_bend = angle_between(first.wrist - first.elbow, first.tool.translation() - first.wrist);
@@ -406,41 +457,22 @@ TrajectoryAssessment SimulatedExpert::assess(const Scene& scene, const Collision
     if (i > 0) a.object_length += (p - waypoints[i - 1].object.translation()).norm();
     const double tilt = angle_between(w.object.linear() * up_in_object, Eigen::Vector3d::UnitZ());
     measure(Preference::kUpright) = std::max(measure(Preference::kUpright), tilt);
-    const bool in_transit = (p - start_position).norm() > profile_.endpoint_radius &&
-                            (p - goal_position).norm() > profile_.endpoint_radius;
+    const bool in_transit =
+        (p - start_position).norm() > profile.endpoint_radius && (p - goal_position).norm() > profile.endpoint_radius;
 
     const std::vector<ObjectDistance> distances = world.object_distances(w.object, workspace);
     const Clearance clearance = world.clearance(w.object, workspace, &distances);
     if (std::isfinite(clearance.vertical)) {
-      support_gap[i] = clearance.vertical;
+      t.support_gap[i] = clearance.vertical;
     } else {
       const Eigen::AlignedBox3d bounds = world_bounds(scene.manipulated.shape, w.object);
       const double bottom = bounds.isEmpty() ? p.z() : bounds.min().z();
-      support_gap[i] = std::max(0.0, bottom - table_top.value_or(0.0));
+      t.support_gap[i] = std::max(0.0, bottom - roles.table_top.value_or(0.0));
     }
-    bool above_fragile = false, above_electronic = false, above_human = false;
-    for (const ObjectDistance& d : distances) {
-      const std::size_t k = d.object;
-      if (is_fragile[k] && d.below) above_fragile = true;
-      if (is_electronic[k] && d.below) above_electronic = true;
-      if (is_human[k] && d.below) above_human = true;
-      if (is_human[k]) {
-        min_human = std::min(min_human, d.distance);
-        if (blade && d.distance < profile_.pointing_range) {
-          const Eigen::Vector3d toward = d.on_object - p;
-          if (toward.norm() > 1e-9)
-            pointing = std::max(pointing, std::abs((w.object.linear() * *blade).dot(toward.normalized())));
-        }
-      }
-      if (in_transit && is_electronic[k]) min_electronics = std::min(min_electronics, d.distance);
-    }
+    tally_distances(t, distances, roles, w, p, in_transit, tilt, profile);
     // Grazing: coming within a few millimetres of a support surface (its top or its edge)
     // away from the start and goal, where the object is placed or picked up.
-    if (in_transit) min_graze = std::min({min_graze, clearance.vertical, clearance.horizontal, clearance.table});
-    over_fragile += above_fragile ? 1 : 0;
-    over_electronics += above_electronic ? 1 : 0;
-    if (above_electronic) spill_tilt = std::max(spill_tilt, tilt);
-    over_human += above_human ? 1 : 0;
+    if (in_transit) t.min_graze = std::min({t.min_graze, clearance.vertical, clearance.horizontal, clearance.table});
 
     // The arm, against its start posture (the robot's given ready pose): joint-limit margins
     // in transit, elbow rise, wrist bend.
@@ -449,38 +481,62 @@ TrajectoryAssessment SimulatedExpert::assess(const Scene& scene, const Collision
         const ChainJoint& joint = robot.joints()[j];
         if (joint.continuous() || !(joint.upper > joint.lower)) continue;
         const double q = w.q[static_cast<Eigen::Index>(j)];
-        joint_margin = std::min(joint_margin, std::min(q - joint.lower, joint.upper - q) / (joint.upper - joint.lower));
+        t.joint_margin =
+            std::min(t.joint_margin, std::min(q - joint.lower, joint.upper - q) / (joint.upper - joint.lower));
       }
     }
-    elbow_raise = std::max(elbow_raise, w.elbow.z() - w.shoulder.z() - start_raise);
-    wrist_bend = std::max(wrist_bend, angle_between(w.wrist - w.elbow, w.tool.translation() - w.wrist) - start_bend);
+    t.elbow_raise = std::max(t.elbow_raise, w.elbow.z() - w.shoulder.z() - start_raise);
+    t.wrist_bend =
+        std::max(t.wrist_bend, angle_between(w.wrist - w.elbow, w.tool.translation() - w.wrist) - start_bend);
   }
-  const double end_gap = std::max(support_gap.front(), support_gap.back());
+  return t;
+}
+
+/// The measures of the path's tally and of the trajectory's perceived kinematics and shape.
+void record_measures(TrajectoryAssessment& a, const PathTally& t, const Trajectory& trajectory,
+                     const ExpertProfile& profile) {
+  auto measure = [&](Preference p) -> double& { return a.measure[at_index(p)]; };
+  const double n = static_cast<double>(trajectory.waypoints.size());
+  const double end_gap = std::max(t.support_gap.front(), t.support_gap.back());
   measure(Preference::kFragileLift) =
-      std::max(0.0, *std::max_element(support_gap.begin(), support_gap.end()) - end_gap);
-  const Kinematics kinematics = perceived_kinematics(trajectory, profile_.perception_step);
+      std::max(0.0, *std::max_element(t.support_gap.begin(), t.support_gap.end()) - end_gap);
+  const Kinematics kinematics = perceived_kinematics(trajectory, profile.perception_step);
   a.peak_speed = kinematics.speed;
   a.peak_acceleration = kinematics.acceleration;
   a.peak_jerk = kinematics.jerk;
   measure(Preference::kFragileSpeed) = kinematics.speed;
   measure(Preference::kFragileAcceleration) = kinematics.acceleration;
   measure(Preference::kJerk) = kinematics.jerk;
-  measure(Preference::kHeavyOverFragile) = static_cast<double>(over_fragile) / n;
-  measure(Preference::kLiquidOverElectronics) = static_cast<double>(over_electronics) / n;
-  measure(Preference::kOverHuman) = static_cast<double>(over_human) / n;
-  measure(Preference::kLiquidNearElectronics) = min_electronics;
-  measure(Preference::kSharpNearHuman) = min_human;
-  measure(Preference::kHotNearHuman) = min_human;
-  measure(Preference::kSharpPointing) = pointing;
-  measure(Preference::kJointLimits) = joint_margin;
-  measure(Preference::kElbowRaise) = elbow_raise;
-  measure(Preference::kSpillOverElectronics) = spill_tilt;
-  measure(Preference::kWristBend) = wrist_bend;
-  measure(Preference::kGrazing) = min_graze;
-  a.vertical_reversals = vertical_reversals(trajectory, profile_.reversal_hysteresis);
+  measure(Preference::kHeavyOverFragile) = static_cast<double>(t.over_fragile) / n;
+  measure(Preference::kLiquidOverElectronics) = static_cast<double>(t.over_electronics) / n;
+  measure(Preference::kOverHuman) = static_cast<double>(t.over_human) / n;
+  measure(Preference::kLiquidNearElectronics) = t.min_electronics;
+  measure(Preference::kSharpNearHuman) = t.min_human;
+  measure(Preference::kHotNearHuman) = t.min_human;
+  measure(Preference::kSharpPointing) = t.pointing;
+  measure(Preference::kJointLimits) = t.joint_margin;
+  measure(Preference::kElbowRaise) = t.elbow_raise;
+  measure(Preference::kSpillOverElectronics) = t.spill_tilt;
+  measure(Preference::kWristBend) = t.wrist_bend;
+  measure(Preference::kGrazing) = t.min_graze;
+  a.vertical_reversals = vertical_reversals(trajectory, profile.reversal_hysteresis);
   measure(Preference::kUpsAndDowns) = a.vertical_reversals > 1 ? static_cast<double>(a.vertical_reversals - 1) : 0.0;
   a.reference_length = a.straight_line;
   measure(Preference::kDetour) = a.straight_line > 1e-9 ? std::max(0.0, a.object_length / a.straight_line - 1.0) : 0.0;
+}
+
+}  // namespace
+
+TrajectoryAssessment SimulatedExpert::assess(const Scene& scene, const CollisionWorld& world,
+                                             const Trajectory& trajectory) const {
+  TrajectoryAssessment a;
+  for (Preference p : all_preferences()) a.measure[at_index(p)] = preference_info(p).larger_is_worse ? 0.0 : kInfinity;
+  const auto& waypoints = trajectory.waypoints;
+  if (waypoints.size() < 2) return a;
+  const SceneRoles roles = scene_roles(scene, world);
+  set_applicable(a, scene, world, roles, waypoints);
+  const PathTally tally = tally_path(a, scene, world, roles, waypoints, profile_);
+  record_measures(a, tally, trajectory, profile_);
   // Measures that do not apply keep their no-violation value.
   for (Preference p : all_preferences())
     if (!a.relevant(p)) a.measure[at_index(p)] = preference_info(p).larger_is_worse ? 0.0 : kInfinity;

@@ -53,6 +53,8 @@ std::map<std::string, Item> household_catalogue() {
   return items;
 }
 
+// A data table longer than 100 lines: the seven household environments, each one entry of
+// furniture, goal slots and clutter read best as one literal next to the others.
 std::map<std::string, Environment> household_environments() {
   std::map<std::string, Environment> environments;
   auto add = [&](Environment environment) { environments.emplace(environment.id, std::move(environment)); };

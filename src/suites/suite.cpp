@@ -89,18 +89,13 @@ Item rename(Item item, const std::string& name) {
   return item;
 }
 
-Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan, Rng& rng) {
-  const Environment& environment = rig.environments.at(task.environments[plan.environment]);
-  const Item& carried = rig.catalogue.at(task.objects[plan.object]);
-  SceneBuilder builder(rig.floor_z);
-  environment.furniture(builder);
-
-  const double support_top = builder.top_of(environment.goal_support);
-  const Eigen::Vector2d slot =
-      environment.goal_slots.at(static_cast<std::size_t>(plan.slot)) + Eigen::Vector2d(jitter(rng, 0.03), jitter(rng, 0.03));
+/// The held object's goal pose for the task's activity, with what the activity puts at the goal
+/// slot (a receptacle, a container, neighbours): on the support at `slot` for placing, tilted
+/// above the receptacle for pouring, lowered into the container, between its neighbours.
+Pose activity_goal(const Rig& rig, const TaskSpec& task, const Environment& environment, const Item& carried,
+                   const Eigen::Vector2d& slot, double support_top, SceneBuilder& builder) {
   const Eigen::Vector3d half = half_extents(carried.shape);
   Pose goal = translation(slot.x(), slot.y(), support_top + half.z() + 0.001);
-
   switch (task.activity) {
     case Activity::kPlace:
       break;
@@ -141,8 +136,12 @@ Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan
       break;
     }
   }
+  return goal;
+}
 
-  // Room for the object at its goal and the hand that brings it there.
+/// Room for the object at its goal and the hand that brings it there, and for the start.
+void keep_room_for_goal(const Rig& rig, const Item& carried, const Pose& goal, double support_top,
+                        SceneBuilder& builder) {
   const Eigen::AlignedBox3d at_goal = posed_bounds(carried.shape, goal);
   Eigen::AlignedBox3d approach = at_goal;
   if (rig.top_grasp) {
@@ -155,12 +154,15 @@ Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan
   approach.min().z() = std::max(approach.min().z(), support_top + 1e-4);
   builder.keep_out(approach);
   builder.keep_out(rig.start_keep_out);
+}
 
+/// The task's hazards near the goal slot: at the given offsets or, when something is in the
+/// way there, the nearest of a few positions 2 cm steps away.
+void place_hazards(const Rig& rig, const TaskSpec& task, const Environment& environment, const Eigen::Vector2d& slot,
+                   SceneBuilder& builder) {
   const Eigen::Vector2d along = rig.toward_start;
   const Eigen::Vector2d across(1.0, 0.0);
   for (const Hazard& hazard : task.hazards) {
-    // At the given offsets or, when something is in the way there, the nearest of a few
-    // positions 2 cm steps away.
     const Item item = rename(hazard.item, builder.unique_name(hazard.item.name));
     const std::string& support = hazard.on.empty() ? environment.goal_support : hazard.on;
     bool placed = false;
@@ -179,15 +181,22 @@ Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan
       builder.require(item, support, at.x(), at.y());  // throws, naming what is in the way
     }
   }
-  if (task.person)
-    builder.stand(cylinder_item("person", 0.22, 1.7, {"human"}), environment.person.x(), environment.person.y(), false);
+}
+
+/// The environment's clutter, each piece jittered by up to 2 cm, where it fits.
+void place_clutter(const Environment& environment, const Item& carried, Rng& rng, SceneBuilder& builder) {
   for (const Clutter& clutter : environment.clutter) {
     std::string name = builder.unique_name(clutter.item.name);
     if (name == carried.name) name = builder.unique_name(name + "_2");
     const double dx = jitter(rng, 0.02), dy = jitter(rng, 0.02);
     builder.place(rename(clutter.item, name), clutter.support, clutter.x + dx, clutter.y + dy, 0.02);
   }
+}
 
+/// The scenario's scene from the builder's objects: the robot, the held object and its goal,
+/// the names and the suite's metadata.
+Scene scenario_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan, const Environment& environment,
+                     const Item& carried, const Pose& goal, SceneBuilder& builder) {
   Scene scene;
   scene.name = rig.suite + "-" + task.id + "-" + plan.id;
   scene.description = task.description + " " + environment.description;
@@ -211,6 +220,24 @@ Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan
                 {"object", carried.name},
                 {"split", plan.split}};
   return scene;
+}
+
+Scene build_scene(const Rig& rig, const TaskSpec& task, const ScenarioPlan& plan, Rng& rng) {
+  const Environment& environment = rig.environments.at(task.environments[plan.environment]);
+  const Item& carried = rig.catalogue.at(task.objects[plan.object]);
+  SceneBuilder builder(rig.floor_z);
+  environment.furniture(builder);
+
+  const double support_top = builder.top_of(environment.goal_support);
+  const Eigen::Vector2d slot = environment.goal_slots.at(static_cast<std::size_t>(plan.slot)) +
+                               Eigen::Vector2d(jitter(rng, 0.03), jitter(rng, 0.03));
+  const Pose goal = activity_goal(rig, task, environment, carried, slot, support_top, builder);
+  keep_room_for_goal(rig, carried, goal, support_top, builder);
+  place_hazards(rig, task, environment, slot, builder);
+  if (task.person)
+    builder.stand(cylinder_item("person", 0.22, 1.7, {"human"}), environment.person.x(), environment.person.y(), false);
+  place_clutter(environment, carried, rng, builder);
+  return scenario_scene(rig, task, plan, environment, carried, goal, builder);
 }
 
 }  // namespace
