@@ -209,100 +209,109 @@ struct HttpServer::Impl {
     }
     return std::nullopt;
   }
-};
 
-HttpServer::HttpServer(Service& service, HttpServerOptions options)
-    : impl_(std::make_unique<Impl>(service, std::move(options))) {
-  if (!impl_->options.access_token.empty())
-    if (const std::string problem = access_token_problem(impl_->options.access_token); !problem.empty())
-      throw std::invalid_argument(problem);
-  httplib::Server& server = impl_->server;
-  Impl* impl = impl_.get();
-  server.set_payload_max_length(impl->options.max_body_bytes);
-  // One worker per connection allowed (a slow client holds a worker, not the server), and a
-  // few more to answer 503 beyond them at once.
-  const std::size_t threads = std::max<std::size_t>(1, impl->options.max_connections) + 8;
-  server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
-  // Without SO_REUSEPORT (the library's default), so that a second server on the same port
-  // fails to bind instead of sharing the clients. The listening socket is kept to raise its
-  // backlog once bound.
-  server.set_socket_options([impl](socket_t socket) {
-    int yes = 1;
-    setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
-    impl->listen_socket = socket;
-  });
-  server.set_pre_routing_handler([impl](const httplib::Request& req, httplib::Response& res) {
+  /// The library's limits and pool: the body limit, one worker per connection allowed (a slow
+  /// client holds a worker, not the server) and a few more to answer 503 beyond them at once.
+  /// Without SO_REUSEPORT (the library's default), so that a second server on the same port
+  /// fails to bind instead of sharing the clients. The listening socket is kept to raise its
+  /// backlog once bound.
+  void configure_connections() {
+    server.set_payload_max_length(options.max_body_bytes);
+    const std::size_t threads = std::max<std::size_t>(1, options.max_connections) + 8;
+    server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+    server.set_socket_options([this](socket_t socket) {
+      int yes = 1;
+      setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
+      listen_socket = socket;
+    });
+  }
+
+  /// Before the routes: requests refused by the Host, Origin and Content-Type rules, and API
+  /// requests beyond the address's rate, are answered here.
+  httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res) {
     // A request without a body is read whole by now: what remains is answering it (a static
     // file is written under the answer deadline; a route's handler lifts it while it runs).
     if (!is_write(req.method) || req.method == "DELETE") detail::GuardedServer::answering();
-    if (auto refusal = impl->refused(req)) {
+    if (auto refusal = refused(req)) {
       send(*refusal, res);
       return httplib::Server::HandlerResponse::Handled;
     }
-    if (req.path.rfind("/api", 0) == 0 && !impl->rates.take(req.remote_addr)) {
+    if (req.path.rfind("/api", 0) == 0 && !rates.take(req.remote_addr)) {
       ApiResponse slow = error_response(429, "too many requests from this address: slow down", "");
       slow.headers["Retry-After"] = "1";
       send(slow, res);
       return httplib::Server::HandlerResponse::Handled;
     }
     return httplib::Server::HandlerResponse::Unhandled;
-  });
-  server.set_post_routing_handler([](const httplib::Request&, httplib::Response&) { detail::GuardedServer::answering(); });
-  auto api = [impl](const httplib::Request& req, httplib::Response& res) {
+  }
+
+  /// With an access token: the answer to a request that does not present it, or nothing. The
+  /// operator's token reaches every route; a participant's key (a session's participant_key)
+  /// reaches that session's routes and GET /api only.
+  std::optional<ApiResponse> denied(const httplib::Request& req) const {
+    const std::string& token = options.access_token;
+    if (token.empty()) return std::nullopt;
+    const std::string presented = presented_token(req);
+    if (same_secret(presented, token)) return std::nullopt;
+    const auto participant = service.session_of_participant_key(presented);
+    const auto path_session = session_of_path(req.path);
+    // Not the operator's acts on it: deleting it or taking its archive.
+    const bool operator_only = req.method == "DELETE" || req.path.ends_with("/archive");
+    const bool own = participant && !operator_only &&
+                     ((path_session && *path_session == *participant) || (req.path == "/api" && req.method == "GET"));
+    if (own) return std::nullopt;
+    ApiResponse denial =
+        participant ? error_response(403, "a participant's link reaches its own session only", "Authorization")
+                    : error_response(401,
+                                     "this server needs its access token: send the header 'Authorization: Bearer "
+                                     "TOKEN' or add ?token=TOKEN",
+                                     "Authorization");
+    if (!participant) denial.headers["WWW-Authenticate"] = "Bearer realm=\"coactive\"";
+    return denial;
+  }
+
+  /// An API request, answered by the service (the query without the token).
+  void serve_api(const httplib::Request& req, httplib::Response& res) {
     detail::GuardedServer::handling();  // the service's work has no deadline (sampling may take a while)
-    const std::string& token = impl->options.access_token;
-    if (!token.empty()) {
-      // The operator's token reaches every route; a participant's key (a session's
-      // participant_key) reaches that session's routes and GET /api only.
-      const std::string presented = presented_token(req);
-      if (!same_secret(presented, token)) {
-        const auto participant = impl->service.session_of_participant_key(presented);
-        const auto path_session = session_of_path(req.path);
-        // Not the operator's acts on it: deleting it or taking its archive.
-        const bool operator_only = req.method == "DELETE" || req.path.ends_with("/archive");
-        const bool own = participant && !operator_only &&
-                         ((path_session && *path_session == *participant) || (req.path == "/api" && req.method == "GET"));
-        if (!own) {
-          ApiResponse denied =
-              participant ? error_response(403, "a participant's link reaches its own session only", "Authorization")
-                          : error_response(401,
-                                           "this server needs its access token: send the header 'Authorization: Bearer "
-                                           "TOKEN' or add ?token=TOKEN",
-                                           "Authorization");
-          if (!participant) denied.headers["WWW-Authenticate"] = "Bearer realm=\"coactive\"";
-          send(denied, res);
-          return;
-        }
-      }
+    if (const auto denial = denied(req)) {
+      send(*denial, res);
+      return;
     }
+    const std::string& token = options.access_token;
     std::map<std::string, std::string> query;
     for (const auto& [key, value] : req.params)
       if (token.empty() || key != "token") query[key] = value;
-    send(impl->service.handle(req.method, req.path, req.body, query), res);
-  };
-  const std::string pattern = R"(/api(/.*)?)";
-  server.Get(pattern, api);
-  server.Post(pattern, api);
-  server.Put(pattern, api);
-  server.Delete(pattern, api);
-  server.Patch(pattern, api);
-  if (!impl->options.web_dir.empty()) {
-    if (!server.set_mount_point("/", impl->options.web_dir.string()))
-      throw std::runtime_error(impl->options.web_dir.string() + ": --web: not a directory");
-  } else {
-    server.Get("/", [](const httplib::Request&, httplib::Response& res) {
-      res.set_content(kBuiltinPage, "text/html; charset=utf-8");
-    });
+    send(service.handle(req.method, req.path, req.body, query), res);
   }
-  // Every error the library produces itself (unknown route, body too large, bad request
-  // line) gets the JSON error body too.
-  server.set_error_handler([impl](const httplib::Request& req, httplib::Response& res) {
+
+  /// The API under /api for every method, and the web directory (or the built-in page) at /.
+  void add_routes() {
+    auto api = [this](const httplib::Request& req, httplib::Response& res) { serve_api(req, res); };
+    const std::string pattern = R"(/api(/.*)?)";
+    server.Get(pattern, api);
+    server.Post(pattern, api);
+    server.Put(pattern, api);
+    server.Delete(pattern, api);
+    server.Patch(pattern, api);
+    if (!options.web_dir.empty()) {
+      if (!server.set_mount_point("/", options.web_dir.string()))
+        throw std::runtime_error(options.web_dir.string() + ": --web: not a directory");
+    } else {
+      server.Get("/", [](const httplib::Request&, httplib::Response& res) {
+        res.set_content(kBuiltinPage, "text/html; charset=utf-8");
+      });
+    }
+  }
+
+  /// Every error the library produces itself (unknown route, body too large, bad request
+  /// line, a request not delivered in time) gets the JSON error body too.
+  void answer_library_error(const httplib::Request& req, httplib::Response& res) const {
     if (!res.body.empty()) return;
     if (detail::GuardedServer::request_expired()) {  // a slow client: the connection ends after this
       detail::GuardedServer::answering();  // time to write the answer
       res.status = 408;
       std::ostringstream text;
-      text << "the request was not delivered within " << impl->options.request_deadline << " s";
+      text << "the request was not delivered within " << options.request_deadline << " s";
       send(error_response(408, text.str()), res);
       return;
     }
@@ -310,14 +319,16 @@ HttpServer::HttpServer(Service& service, HttpServerOptions options)
     switch (res.status) {
       case 404: message = "no route " + req.method + " " + req.path; break;
       case 413:
-        message = "request body over the limit of " + std::to_string(impl->options.max_body_bytes) + " bytes";
+        message = "request body over the limit of " + std::to_string(options.max_body_bytes) + " bytes";
         break;
       case 400: message = "malformed HTTP request"; break;
       default: message = "HTTP error " + std::to_string(res.status); break;
     }
     send(error_response(res.status, message), res);
-  });
-  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+  }
+
+  /// An exception out of a handler: 500 with its message.
+  static void answer_exception(const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
     std::string message = "internal error";
     try {
       if (error) std::rethrow_exception(error);
@@ -326,7 +337,25 @@ HttpServer::HttpServer(Service& service, HttpServerOptions options)
     } catch (...) {
     }
     send(error_response(500, message), res);
-  });
+  }
+};
+
+HttpServer::HttpServer(Service& service, HttpServerOptions options)
+    : impl_(std::make_unique<Impl>(service, std::move(options))) {
+  if (!impl_->options.access_token.empty())
+    if (const std::string problem = access_token_problem(impl_->options.access_token); !problem.empty())
+      throw std::invalid_argument(problem);
+  Impl* impl = impl_.get();
+  httplib::Server& server = impl->server;
+  impl->configure_connections();
+  server.set_pre_routing_handler(
+      [impl](const httplib::Request& req, httplib::Response& res) { return impl->pre_route(req, res); });
+  server.set_post_routing_handler(
+      [](const httplib::Request&, httplib::Response&) { detail::GuardedServer::answering(); });
+  impl->add_routes();
+  server.set_error_handler(
+      [impl](const httplib::Request& req, httplib::Response& res) { impl->answer_library_error(req, res); });
+  server.set_exception_handler(Impl::answer_exception);
 }
 
 HttpServer::~HttpServer() { stop(); }

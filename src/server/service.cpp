@@ -180,6 +180,90 @@ ApiResponse Service::handle(const std::string& method, const std::string& path, 
   }
 }
 
+namespace {
+
+/// GET /api: what the server is and its routes.
+nlohmann::json api_index() {
+  return {{"name", "coactive"},
+          {"version", "0.1.0"},
+          {"documentation", "docs/api.md"},
+          {"max_body_bytes", kMaxRequestBytes},
+          {"routes",
+           {"GET /api", "GET /api/scenes", "GET /api/sessions", "POST /api/sessions",
+            "GET /api/sessions/{id}", "DELETE /api/sessions/{id}", "GET /api/sessions/{id}/archive",
+            "GET /api/sessions/{id}/events", "GET /api/sessions/{id}/model",
+            "GET /api/sessions/{id}/model/export", "GET /api/sessions/{id}/replay",
+            "POST /api/sessions/{id}/undo", "GET /api/sessions/{id}/robot.urdf",
+            "GET /api/sessions/{id}/meshes/{package}/{path}", "GET /api/sessions/{id}/files/{path}", "GET /api/sessions/{id}/tasks",
+            "GET /api/sessions/{id}/tasks/{t}", "GET /api/sessions/{id}/tasks/{t}/ranking",
+            "GET /api/sessions/{id}/tasks/{t}/trajectories",
+            "GET /api/sessions/{id}/tasks/{t}/trajectories/{trajectory}",
+            "GET /api/sessions/{id}/tasks/{t}/meshes/{object}",
+            "POST /api/sessions/{id}/tasks/{t}/rerank", "POST /api/sessions/{id}/tasks/{t}/waypoint",
+            "POST /api/sessions/{id}/tasks/{t}/satisfied", "POST /api/sessions/{id}/tasks/{t}/neither",
+            "POST /api/sessions/{id}/tasks/{t}/cross",
+            "GET /api/study", "GET /api/study.csv", "GET /api/study/table"}}};
+}
+
+/// GET /api/scenes: the built-in scenes and the suites' tasks and scenarios (generated with `suite_seed`).
+nlohmann::json scene_listing(std::uint64_t suite_seed) {
+  nlohmann::json suites = nlohmann::json::array();
+  for (const std::string& name : suite_names()) {
+    const Suite suite = make_suite(name, suite_seed);
+    nlohmann::json tasks = nlohmann::json::array();
+    for (const SuiteTask& task : suite.tasks) {
+      nlohmann::json scenarios = nlohmann::json::array();
+      for (const SuiteScenario& s : task.scenarios) scenarios.push_back(s.id);
+      tasks.push_back({{"id", task.id}, {"activity", task.activity}, {"scenarios", scenarios}});
+    }
+    suites.push_back({{"name", suite.name}, {"robot", suite.robot}, {"tasks", tasks}});
+  }
+  return {{"scenes", builtin_scene_names()}, {"suites", suites}};
+}
+
+}  // namespace
+
+nlohmann::json Service::session_list() {
+  // A session that could not be restored is listed from its record, with why.
+  std::vector<std::shared_ptr<Session>> all;
+  std::vector<nlohmann::json> unavailable;
+  {
+    std::lock_guard lock(mutex_);
+    for (const std::string& id : order_) {
+      const auto it = sessions_.find(id);
+      all.push_back(it == sessions_.end() ? nullptr : it->second);
+      if (it != sessions_.end()) {
+        unavailable.emplace_back();
+        continue;
+      }
+      const auto& [record, why] = unavailable_.at(id);
+      unavailable.push_back({{"id", record.id},
+                             {"user", record.user},
+                             {"created", record.created},
+                             {"unavailable", why}});
+    }
+  }
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (!all[i]) {
+      list.push_back(unavailable[i]);
+      continue;
+    }
+    std::shared_ptr<Session> s = all[i];
+    try {
+      s = current(s);  // another process may have appended to it
+    } catch (const ApiError&) {
+      continue;  // deleted by another process meanwhile
+    }
+    std::lock_guard lock(s->mutex);
+    list.push_back({{"id", s->record.id}, {"user", s->record.user}, {"created", s->record.created},
+                    {"tasks", s->tasks.size()}, {"current_task", s->current},
+                    {"complete", s->current >= s->tasks.size()}, {"events", s->events.size()},
+                    {"model_version", s->model_updates}, {"learner", s->learner->name()}});
+  }
+  return {{"sessions", list}};
+}
+
 ApiResponse Service::route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
                            const std::map<std::string, std::string>& query) {
   ApiResponse response;
@@ -189,41 +273,12 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
   };
   if (n == 1) {
     allow("GET");
-    response.body = {{"name", "coactive"},
-                     {"version", "0.1.0"},
-                     {"documentation", "docs/api.md"},
-                     {"max_body_bytes", kMaxRequestBytes},
-                     {"routes",
-                      {"GET /api", "GET /api/scenes", "GET /api/sessions", "POST /api/sessions",
-                       "GET /api/sessions/{id}", "DELETE /api/sessions/{id}", "GET /api/sessions/{id}/archive",
-                       "GET /api/sessions/{id}/events", "GET /api/sessions/{id}/model",
-                       "GET /api/sessions/{id}/model/export", "GET /api/sessions/{id}/replay",
-                       "POST /api/sessions/{id}/undo", "GET /api/sessions/{id}/robot.urdf",
-                       "GET /api/sessions/{id}/meshes/{package}/{path}", "GET /api/sessions/{id}/files/{path}", "GET /api/sessions/{id}/tasks",
-                       "GET /api/sessions/{id}/tasks/{t}", "GET /api/sessions/{id}/tasks/{t}/ranking",
-                       "GET /api/sessions/{id}/tasks/{t}/trajectories",
-                       "GET /api/sessions/{id}/tasks/{t}/trajectories/{trajectory}",
-                       "GET /api/sessions/{id}/tasks/{t}/meshes/{object}",
-                       "POST /api/sessions/{id}/tasks/{t}/rerank", "POST /api/sessions/{id}/tasks/{t}/waypoint",
-                       "POST /api/sessions/{id}/tasks/{t}/satisfied", "POST /api/sessions/{id}/tasks/{t}/neither",
-                       "POST /api/sessions/{id}/tasks/{t}/cross",
-                       "GET /api/study", "GET /api/study.csv", "GET /api/study/table"}}};
+    response.body = api_index();
     return response;
   }
   if (parts[1] == "scenes" && n == 2) {
     allow("GET");
-    nlohmann::json suites = nlohmann::json::array();
-    for (const std::string& name : suite_names()) {
-      const Suite suite = make_suite(name, options_.suite_seed);
-      nlohmann::json tasks = nlohmann::json::array();
-      for (const SuiteTask& task : suite.tasks) {
-        nlohmann::json scenarios = nlohmann::json::array();
-        for (const SuiteScenario& s : task.scenarios) scenarios.push_back(s.id);
-        tasks.push_back({{"id", task.id}, {"activity", task.activity}, {"scenarios", scenarios}});
-      }
-      suites.push_back({{"name", suite.name}, {"robot", suite.robot}, {"tasks", tasks}});
-    }
-    response.body = {{"scenes", builtin_scene_names()}, {"suites", suites}};
+    response.body = scene_listing(options_.suite_seed);
     return response;
   }
   if (parts[1] == "study" || parts[1] == "study.csv") return study_route(method, parts);
@@ -241,44 +296,7 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     }
     allow("GET");
     sync_from_store();  // on a shared store, every process's sessions
-    // A session that could not be restored is listed from its record, with why.
-    std::vector<std::shared_ptr<Session>> all;
-    std::vector<nlohmann::json> unavailable;
-    {
-      std::lock_guard lock(mutex_);
-      for (const std::string& id : order_) {
-        const auto it = sessions_.find(id);
-        all.push_back(it == sessions_.end() ? nullptr : it->second);
-        if (it != sessions_.end()) {
-          unavailable.emplace_back();
-          continue;
-        }
-        const auto& [record, why] = unavailable_.at(id);
-        unavailable.push_back({{"id", record.id},
-                               {"user", record.user},
-                               {"created", record.created},
-                               {"unavailable", why}});
-      }
-    }
-    nlohmann::json list = nlohmann::json::array();
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      if (!all[i]) {
-        list.push_back(unavailable[i]);
-        continue;
-      }
-      std::shared_ptr<Session> s = all[i];
-      try {
-        s = current(s);  // another process may have appended to it
-      } catch (const ApiError&) {
-        continue;  // deleted by another process meanwhile
-      }
-      std::lock_guard lock(s->mutex);
-      list.push_back({{"id", s->record.id}, {"user", s->record.user}, {"created", s->record.created},
-                      {"tasks", s->tasks.size()}, {"current_task", s->current},
-                      {"complete", s->current >= s->tasks.size()}, {"events", s->events.size()},
-                      {"model_version", s->model_updates}, {"learner", s->learner->name()}});
-    }
-    response.body = {{"sessions", list}};
+    response.body = session_list();
     return response;
   }
 

@@ -137,6 +137,8 @@ class Service {
   nlohmann::json replay(const std::string& id, const nlohmann::json& live_model) const;
   ApiResponse route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
                     const std::map<std::string, std::string>& query);
+  /// GET /api/sessions: every session, those that could not be restored listed from their records.
+  nlohmann::json session_list();
   /// The routes of one session (session_routes.cpp), its lock held.
   ApiResponse session_route(const std::string& method, const std::vector<std::string>& parts, const nlohmann::json& body,
                             const std::map<std::string, std::string>& query, Session& session);
