@@ -300,6 +300,9 @@ CLI::App* add_eval_command(CLI::App& app, coactive::cli::EvalCommandOptions& opt
 
 }  // namespace
 
+// Longer than 100 lines: every command is registered here, its options' struct and subcommand
+// kept in scope for the dispatch below. CLI11 is kept to this file (slow to compile), and the
+// file has no room under 650 lines for a registration function per command.
 int main(int argc, char** argv) {
   using namespace coactive;
   CLI::App app{
