@@ -57,7 +57,7 @@ std::shared_ptr<Service::Session> Service::find(const std::string& id) {
     if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
   }
   // Created by another server process on the shared store since this one started.
-  if (store_.shared() && id.size() <= 64 && store_.session(id)) sync_from_store();
+  if (id.size() <= 64) load_from_store(id);
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(id);
   if (it != sessions_.end()) return it->second;

@@ -457,6 +457,16 @@ struct Service::Session {
     }
   }
 
+  /// Applies the log's last event to the derived state, as replay_all would have: an undo
+  /// replays the log, any other event is applied after the effective ones.
+  void apply_last() {
+    const std::size_t index = events.size() - 1;
+    if (events[index].kind == "undo") return replay_all();
+    effective.push_back(index);
+    if (events[index].kind == "waypoint") ++waypoint_events;
+    apply(index);
+  }
+
   /// Recomputes every derived field from the event log: undo events cancel the latest
   /// effective event, then the effective events are applied in order from the initial state.
   void replay_all() {

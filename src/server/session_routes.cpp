@@ -85,13 +85,7 @@ EventRecord Service::SessionRequest::commit(EventRecord event, EventSideEffects 
   s.events.push_back(event);
   const std::size_t index = s.events.size() - 1;
   try {
-    if (event.kind == "undo") {
-      s.replay_all();
-    } else {
-      s.effective.push_back(index);
-      if (event.kind == "waypoint") ++s.waypoint_events;
-      s.apply(index);
-    }
+    s.apply_last();
     if (event.kind == "satisfied") {
       StudyRecord& r = *effects.study;
       const auto t = static_cast<std::size_t>(event.task);

@@ -1,6 +1,6 @@
 // Several server processes on one shared store (PostgreSQL): each keeps the sessions it
 // serves in memory, loads those another process created, drops those another deleted, and
-// rebuilds a session from the store when another process appended to it. Appends themselves
+// brings a session up to date with the events another process appended to it. Appends themselves
 // are guarded by the store (an append after an event this process has not seen is refused,
 // session_routes.cpp turns that into 409).
 #include "service_parts.h"
@@ -9,6 +9,7 @@ namespace coactive {
 
 void Service::sync_from_store() {
   if (!store_.shared()) return;
+  const std::lock_guard sync(sync_mutex_);
   const std::vector<SessionRecord> stored = store_.sessions();
   std::vector<const SessionRecord*> missing;
   {
@@ -41,6 +42,27 @@ void Service::sync_from_store() {
     if (sessions_.count(record.id) || unavailable_.count(record.id)) order_.push_back(record.id);
 }
 
+bool Service::load_from_store(const std::string& id) {
+  if (!store_.shared()) return false;
+  const std::optional<SessionRecord> record = store_.session(id);
+  if (!record) return false;
+  std::shared_ptr<Session> built;
+  std::string failure;
+  try {
+    built = rebuild(*record);
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::lock_guard lock(mutex_);
+  if (sessions_.count(id) || unavailable_.count(id)) return true;  // another request loaded it meanwhile
+  if (built)
+    sessions_.emplace(id, std::move(built));
+  else
+    unavailable_.emplace(id, std::make_pair(*record, failure));
+  order_.push_back(id);
+  return true;
+}
+
 std::shared_ptr<Service::Session> Service::current(std::shared_ptr<Session> session) {
   if (!store_.shared()) return session;
   const std::string id = session->record.id;
@@ -57,6 +79,31 @@ std::shared_ptr<Service::Session> Service::current(std::shared_ptr<Session> sess
     seen = session->events.empty() ? 0 : session->events.back().seq;
   }
   if (*last == seen) return session;
+  // Another process appended: the log here is a prefix of the store's (an append after an
+  // event this process has not seen is refused), so the newer events are applied in order to
+  // the session as it is, as its own feedback would have been. Only when that fails (a
+  // correction's trajectory this build cannot read, say) is the session rebuilt whole.
+  const std::vector<EventRecord> stored = store_.events(id);
+  {
+    std::lock_guard lock(session->mutex);
+    const std::int64_t here = session->events.empty() ? 0 : session->events.back().seq;
+    const std::size_t known = session->events.size();
+    const bool prefix = stored.size() >= known && (known == 0 || stored[known - 1].seq == here);
+    if (prefix && !session->deleted) {
+      try {
+        for (std::size_t i = known; i < stored.size(); ++i) {
+          session->events.push_back(stored[i]);
+          session->apply_last();
+        }
+        return session;
+      } catch (const std::exception&) {
+        // Back to the state it had, for requests that still hold it; then rebuilt below.
+        session->events.resize(known);
+        std::erase_if(session->corrections, [known](const auto& entry) { return entry.first >= known; });
+        session->replay_all();
+      }
+    }
+  }
   const std::optional<SessionRecord> record = store_.session(id);
   if (!record) throw ApiError(404, "no session '" + id + "' (another server process deleted it)", "session");
   std::shared_ptr<Session> fresh;

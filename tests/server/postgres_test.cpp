@@ -152,6 +152,22 @@ TEST(ServerOnPostgres, TwoServersServeTheSameSessions) {
   ASSERT_EQ(b.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", now.back()["id"]}, {"model_version", 1}}).first, 200);
   EXPECT_EQ(ranking(a, id), ranking(b, id));
   EXPECT_EQ(a.call("GET", "/api/sessions/" + id).second["model_version"], 2);
+  // A waypoint correction and an undo on a, several re-ranks on b: each process brings the
+  // session up to date with the other's events (the correction's trajectory included).
+  const std::string base = ranking(a, id).front()["id"];
+  const json trajectory = a.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/" + base).second;
+  std::vector<double> q = trajectory["waypoints"][5]["q"];
+  q[0] += 0.01;
+  const auto corrected = a.post("/api/sessions/" + id + "/tasks/0/waypoint", {{"trajectory", base}, {"index", 5}, {"q", q}});
+  ASSERT_EQ(corrected.first, 200) << corrected.second.dump();
+  EXPECT_EQ(ranking(b, id), ranking(a, id));
+  EXPECT_EQ(b.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/w1").first, 200);
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(b.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", ranking(b, id).back()["id"]}}).first, 200);
+  ASSERT_EQ(a.call("POST", "/api/sessions/" + id + "/undo").first, 200);
+  EXPECT_EQ(ranking(b, id), ranking(a, id));
+  EXPECT_EQ(b.call("GET", "/api/sessions/" + id).second["model_version"], a.call("GET", "/api/sessions/" + id).second["model_version"]);
+  EXPECT_EQ(a.call("GET", "/api/sessions/" + id).second["model_version"], 5);
   // Both replays equal the live model; the event log is one.
   EXPECT_EQ(a.call("GET", "/api/sessions/" + id + "/replay").second["equal"], true);
   EXPECT_EQ(b.call("GET", "/api/sessions/" + id + "/replay").second["equal"], true);

@@ -123,12 +123,16 @@ class Service {
   /// @throws ApiError 404 (no such session) or 503 (stored but cannot be rebuilt)
   std::shared_ptr<Session> find(const std::string& id);
   /// On a shared store (Store::shared, several server processes): the session as the store
-  /// has it now, rebuilt when another process appended to it since this one read it; 404 when
-  /// another process deleted it. The session itself otherwise.
+  /// has it now, the events another process appended since this one read it applied to it;
+  /// 404 when another process deleted it. The session itself otherwise.
   std::shared_ptr<Session> current(std::shared_ptr<Session> session);
   /// On a shared store: loads the sessions other processes created and drops those they
-  /// deleted, keeping the store's order of creation. Nothing otherwise.
+  /// deleted, keeping the store's order of creation. Nothing otherwise. One call at a time
+  /// (others wait for it rather than rebuild the same sessions again).
   void sync_from_store();
+  /// On a shared store: the one session `id` another process created, loaded from the store
+  /// (false when the store has no such session).
+  bool load_from_store(const std::string& id);
   /// The last step of create_session: an id and a participant key for the session, its spec
   /// completed, the session stored and served.
   nlohmann::json store_new_session(const std::shared_ptr<Session>& session, nlohmann::json spec,
@@ -151,6 +155,7 @@ class Service {
   Store& store_;
   ServiceOptions options_;
   mutable std::mutex mutex_;
+  std::mutex sync_mutex_;  ///< held by sync_from_store
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   /// Sessions that could not be rebuilt: their records and why.
   std::map<std::string, std::pair<SessionRecord, std::string>> unavailable_;
