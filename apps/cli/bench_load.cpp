@@ -230,6 +230,25 @@ void create_sessions(Sessions& sessions, const std::vector<ServerProcess>& serve
   if (failed) throw std::runtime_error("bench load: creating a session failed: " + failure);
 }
 
+/// Every server reads every session once (GET its ranking), so that the timed phases see
+/// servers that have loaded the sessions, as long-running ones have.
+void warm_up(const Sessions& sessions, const std::vector<ServerProcess>& servers) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  auto work = [&] {
+    std::vector<std::unique_ptr<httplib::Client>> clients;
+    for (const ServerProcess& server : servers) clients.push_back(client_for(server.port));
+    for (std::size_t k = next++; k < sessions.ids.size() * servers.size() && !failed; k = next++) {
+      const auto answer = clients[k % servers.size()]->Get("/api/sessions/" + sessions.ids[k / servers.size()] + "/tasks/0/ranking");
+      if (!answer || answer->status != 200) failed = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t c = 0; c < 4; ++c) threads.emplace_back(work);
+  for (std::thread& t : threads) t.join();
+  if (failed) throw std::runtime_error("bench load: a server could not read a session while warming up");
+}
+
 nlohmann::json phase_json(const Phase& phase) {
   nlohmann::json statuses = nlohmann::json::object();
   std::size_t errors = 0;
@@ -330,6 +349,9 @@ int run_bench_load(const BenchLoadOptions& options, const CommonOptions& common)
   const auto created = Clock::now();
   create_sessions(sessions, servers, options);
   const double creating = seconds_since(created);
+  const auto warming = Clock::now();
+  warm_up(sessions, servers);
+  const double warm = seconds_since(warming);
 
   // Reference: one client alone, then the crowd.
   const std::size_t alone_requests = std::min<std::size_t>(options.requests, 200);
@@ -355,6 +377,7 @@ int run_bench_load(const BenchLoadOptions& options, const CommonOptions& common)
                               {"think_seconds", options.think},
                               {"synchronous", options.synchronous},
                               {"creating_sessions_seconds", creating},
+                              {"warm_up_seconds", warm},
                               {"alone", alone_json},
                               {"crowd", crowd_json},
                               {"crowd_p99_over_alone_p50", ratio},
@@ -365,7 +388,8 @@ int run_bench_load(const BenchLoadOptions& options, const CommonOptions& common)
   } else {
     std::cout << options.processes << " server process" << (options.processes > 1 ? "es" : "") << " on "
               << out["store"].get<std::string>() << ", " << options.sessions << " sessions of " << options.candidates
-              << " candidates (created in " << std::fixed << std::setprecision(1) << creating << " s)\n";
+              << " candidates (created in " << std::fixed << std::setprecision(1) << creating
+              << " s; every server read every session in " << warm << " s)\n";
     print_phase("1 client (reference)", alone_json);
     print_phase(std::to_string(options.clients) + " clients" + (options.think > 0 ? " (think " + [&] { std::ostringstream t; t << std::fixed << std::setprecision(2) << options.think; return t.str(); }() + " s)" : ""),
                 crowd_json);

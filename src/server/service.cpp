@@ -310,11 +310,21 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
     response.body = archive(parts[2]);
     return response;
   }
-  const std::shared_ptr<Session> session = current(find(parts[2]));
-  std::lock_guard lock(session->mutex);
-  if (session->deleted) throw ApiError(404, "no session '" + parts[2] + "' (it was deleted)", "session");
-  Session& s = *session;
-  return session_route(method, parts, body, query, s);
+  // On a shared store another process may append between this one's catching up and its own
+  // append: a conflict (409 naming model_version). Feedback that did not pin a model_version
+  // is to be applied to the model as it is, so it is given again on the session as it now is
+  // (a few times at most, for a session taught fast on several processes at once).
+  const bool pinned = body.is_object() && body.contains("model_version");
+  for (int attempt = 1;; ++attempt) {
+    const std::shared_ptr<Session> session = current(find(parts[2]));
+    std::lock_guard lock(session->mutex);
+    if (session->deleted) throw ApiError(404, "no session '" + parts[2] + "' (it was deleted)", "session");
+    try {
+      return session_route(method, parts, body, query, *session);
+    } catch (const ApiError& e) {
+      if (e.status() != 409 || e.field() != "model_version" || pinned || !store_.shared() || attempt >= 5) throw;
+    }
+  }
 }
 
 }  // namespace coactive
