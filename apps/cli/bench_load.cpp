@@ -121,6 +121,7 @@ struct Phase {
   std::vector<double> latency;
   std::map<int, std::size_t> statuses;  ///< 0: no answer (connection failed)
   double seconds = 0.0;
+  std::size_t resent = 0;  ///< requests in flight to the killed server, sent again to another
 };
 
 double percentile(std::vector<double> values, double p) {
@@ -142,6 +143,7 @@ Phase run_phase(Sessions& sessions, std::vector<ServerProcess>& servers, std::si
   Phase phase;
   std::atomic<std::size_t> next{0};
   std::atomic<bool> killed{false};
+  std::atomic<std::size_t> resent{0};
   std::mutex merge;
   const auto start = Clock::now();
   auto work = [&](std::size_t c) {
@@ -164,8 +166,17 @@ Phase run_phase(Sessions& sessions, std::vector<ServerProcess>& servers, std::si
         chosen = sessions.last_ranked[s];
       }
       const std::string body = nlohmann::json{{"chosen", chosen}}.dump();
+      const std::string path = "/api/sessions/" + sessions.ids[s] + "/tasks/0/rerank";
       const auto sent = Clock::now();
-      const auto answer = client->Post("/api/sessions/" + sessions.ids[s] + "/tasks/0/rerank", body, "application/json");
+      auto answer = client->Post(path, body, "application/json");
+      if (!answer && killed && server == 0 && servers.size() > 1) {
+        // In flight to the killed server: sent again to another, as a load balancer would
+        // (not acknowledged, so nothing may be counted lost for it).
+        ++resent;
+        server = 1 + c % (servers.size() - 1);
+        client = client_for(servers[server].port);
+        answer = client->Post(path, body, "application/json");
+      }
       const double seconds = seconds_since(sent);
       const int status = answer ? answer->status : 0;
       ++statuses[status];
@@ -186,6 +197,7 @@ Phase run_phase(Sessions& sessions, std::vector<ServerProcess>& servers, std::si
   for (std::size_t c = 0; c < clients; ++c) threads.emplace_back(work, c);
   for (std::thread& t : threads) t.join();
   phase.seconds = seconds_since(start);
+  phase.resent = resent;
   return phase;
 }
 
@@ -266,6 +278,7 @@ nlohmann::json phase_json(const Phase& phase) {
           {"p99_ms", 1e3 * percentile(phase.latency, 0.99)},
           {"max_ms", 1e3 * percentile(phase.latency, 1.0)},
           {"statuses", statuses},
+          {"resent_after_kill", phase.resent},
           {"errors", errors}};
 }
 
@@ -394,7 +407,9 @@ int run_bench_load(const BenchLoadOptions& options, const CommonOptions& common)
     print_phase(std::to_string(options.clients) + " clients" + (options.think > 0 ? " (think " + [&] { std::ostringstream t; t << std::fixed << std::setprecision(2) << options.think; return t.str(); }() + " s)" : ""),
                 crowd_json);
     std::cout << "crowd p99 / alone p50: " << std::setprecision(1) << ratio << "\n";
-    if (options.kill_after > 0) std::cout << "server 1 killed (SIGKILL) after " << options.kill_after << " requests\n";
+    if (options.kill_after > 0)
+      std::cout << "server 1 killed (SIGKILL) after " << options.kill_after << " requests; "
+                << crowd_json["resent_after_kill"] << " in flight to it sent again to another\n";
     std::cout << "store: " << check["acknowledged"] << " acknowledged re-rank events, " << check["stored"] << " stored, "
               << check["lost"] << " lost\n";
   }

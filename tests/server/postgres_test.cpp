@@ -236,5 +236,35 @@ TEST(ServerOnPostgres, TwoServeProcessesOnOneDatabase) {
   }
 }
 
+TEST(ServerOnPostgres, ACrowdOnTwoProcessesLosesNothingWhenOneIsKilled) {
+  PrivatePostgres server;
+  COACTIVE_NEED_POSTGRES(server);
+  // `bench load`: two serve processes on the database, clients on both, the first killed with
+  // SIGKILL half way; every acknowledged event must be in the store, and no request fail but
+  // the 422 of a candidate another client made the top.
+  const std::string command = std::string(COACTIVE_CLI_PATH) + " bench load --json --processes 2 --db '" + server.uri() +
+                              "' --sessions 4 --clients 4 --requests 80 --candidates 5 --kill-after 40 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  const int status = pclose(pipe);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  const json doc = json::parse(out.substr(out.find('{')));
+  EXPECT_EQ(doc["processes"], 2);
+  EXPECT_EQ(doc["killed_after"], 40);
+  EXPECT_EQ(doc["crowd"]["errors"], 0) << doc["crowd"].dump();
+  EXPECT_EQ(doc["crowd"]["requests"], 80);
+  EXPECT_EQ(doc["store_check"]["lost"], 0);
+  EXPECT_GE(doc["store_check"]["stored"].get<std::size_t>(), doc["store_check"]["acknowledged"].get<std::size_t>());
+  EXPECT_EQ(doc["store_check"]["acknowledged"].get<std::size_t>(),
+            80u + doc["crowd"]["statuses"]["200"].get<std::size_t>());  // the lone client's 80, the crowd's 200s
+  // The benchmark's sessions are deleted from the database at the end.
+  PostgresStore store(server.uri());
+  EXPECT_EQ(store.count("sessions"), 0);
+}
+
 }  // namespace
 }  // namespace coactive
