@@ -288,9 +288,15 @@ function renderCandidates() {
     score.className = 'score';
     // A Bayesian learner's score comes with its standard deviation; a learner that chooses its
     // questions says how much the comparison with the top would tell it.
-    score.textContent = `score ${entry.score.toFixed(3)}`
+    // Before any feedback (a fresh model scores every candidate 0) the order is the seeded
+    // tie-break: say so instead of printing "score 0.000" on every row.
+    const untaught = state.session.model_version === 0 && !state.session.started_from_model && entry.score === 0
+      && entry.score_sd === undefined;
+    score.textContent = (untaught ? 'not scored yet' : `score ${entry.score.toFixed(3)}`)
       + (entry.score_sd !== undefined ? ` ± ${entry.score_sd.toFixed(3)}` : '')
       + (entry.information_bits !== undefined ? ` · asks ${entry.information_bits.toFixed(2)} bits` : '');
+    if (untaught)
+      score.title = 'The robot has learned nothing yet: until your first feedback every candidate scores 0 and the order is a fixed tie-break';
     if (entry.information_bits !== undefined)
       score.title = 'Shown here because comparing it with the top would tell the robot this much about your preference';
     what.appendChild(score);

@@ -207,6 +207,10 @@ try {
   check(sessionId === created.id, `the interface opened the session (${sessionId})`);
   const before = await page.evaluate(() => window.coactive.ranking());
   log(`session ${sessionId}, top three ${before.slice(0, 3).join(', ')}`);
+  // Before any feedback the fresh TPP model scores every candidate 0: the rows say so.
+  const untaught = await page.locator('#candidates li .score').allTextContents();
+  check(untaught.length === 3 && untaught.every((text) => text === 'not scored yet'),
+    `before any feedback the rows say the candidates are not scored yet (${untaught.join(' | ')})`);
 
   // The bowl is drawn from its mesh file, at its pose and scale; no object is a marker.
   await page.waitForFunction(() => window.coactive.sceneObjects().every((o) => o.drawn !== 'loading'), null, { timeout: 20000 });
