@@ -80,19 +80,19 @@ std::shared_ptr<Service::Session> Service::current(std::shared_ptr<Session> sess
   }
   if (*last == seen) return session;
   // Another process appended: the log here is a prefix of the store's (an append after an
-  // event this process has not seen is refused), so the newer events are applied in order to
-  // the session as it is, as its own feedback would have been. Only when that fails (a
-  // correction's trajectory this build cannot read, say) is the session rebuilt whole.
-  const std::vector<EventRecord> stored = store_.events(id);
+  // event this process has not seen is refused), so the newer events are read and applied in
+  // order to the session as it is, as its own feedback would have been. Only when that fails
+  // (a correction's trajectory this build cannot read, say) is the session rebuilt whole.
+  const std::vector<EventRecord> newer = store_.events_after(id, seen);
   {
     std::lock_guard lock(session->mutex);
-    const std::int64_t here = session->events.empty() ? 0 : session->events.back().seq;
     const std::size_t known = session->events.size();
-    const bool prefix = stored.size() >= known && (known == 0 || stored[known - 1].seq == here);
-    if (prefix && !session->deleted) {
+    if (!session->deleted) {
       try {
-        for (std::size_t i = known; i < stored.size(); ++i) {
-          session->events.push_back(stored[i]);
+        for (const EventRecord& event : newer) {
+          // Another request may have brought the session this far already.
+          if (!session->events.empty() && event.seq <= session->events.back().seq) continue;
+          session->events.push_back(event);
           session->apply_last();
         }
         return session;

@@ -233,29 +233,41 @@ std::optional<std::int64_t> PostgresStore::last_event_seq(const std::string& ses
   });
 }
 
+namespace {
+std::vector<EventRecord> read_events(const pqxx::result& rows) {
+  std::vector<EventRecord> out;
+  for (const pqxx::row& r : rows) {
+    EventRecord e;
+    e.seq = integer(r[0]);
+    e.session = text(r[1]);
+    e.task = static_cast<int>(integer(r[2]));
+    e.kind = text(r[3]);
+    e.ranking = json(r[4]).get<std::vector<std::string>>();
+    e.top = text(r[5]);
+    e.chosen = text(r[6]);
+    e.data = json(r[7]);
+    e.created = real(r[8]);
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+}  // namespace
+
 std::vector<EventRecord> PostgresStore::events(const std::string& session) const {
   return impl_->with_transaction([&](pqxx::work& txn) {
-    const pqxx::result rows =
-        session.empty()
-            ? txn.exec("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events ORDER BY seq")
-            : txn.exec_params("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
-                              "WHERE session = $1 ORDER BY seq",
-                              session);
-    std::vector<EventRecord> out;
-    for (const pqxx::row& r : rows) {
-      EventRecord e;
-      e.seq = integer(r[0]);
-      e.session = text(r[1]);
-      e.task = static_cast<int>(integer(r[2]));
-      e.kind = text(r[3]);
-      e.ranking = json(r[4]).get<std::vector<std::string>>();
-      e.top = text(r[5]);
-      e.chosen = text(r[6]);
-      e.data = json(r[7]);
-      e.created = real(r[8]);
-      out.push_back(std::move(e));
-    }
-    return out;
+    return read_events(session.empty()
+                           ? txn.exec("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events ORDER BY seq")
+                           : txn.exec_params("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
+                                             "WHERE session = $1 ORDER BY seq",
+                                             session));
+  });
+}
+
+std::vector<EventRecord> PostgresStore::events_after(const std::string& session, std::int64_t seq) const {
+  return impl_->with_transaction([&](pqxx::work& txn) {
+    return read_events(txn.exec_params("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
+                                       "WHERE session = $1 AND seq > $2 ORDER BY seq",
+                                       session, seq));
   });
 }
 

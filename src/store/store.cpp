@@ -308,21 +308,17 @@ std::optional<std::int64_t> SqliteStore::last_event_seq(const std::string& sessi
   return out;
 }
 
-std::vector<EventRecord> SqliteStore::events(const std::string& session) const {
-  std::lock_guard lock(impl_->mutex);
+namespace {
+template <typename Statement>
+std::vector<EventRecord> read_events(Statement& s) {
   std::vector<EventRecord> out;
-  auto& s = session.empty()
-                ? impl_->statement("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events ORDER BY seq")
-                : impl_->statement("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
-                                   "WHERE session = ? ORDER BY seq");
-  if (!session.empty()) s.bind(1, session);
   while (s.next()) {
     EventRecord e;
     e.seq = s.integer(0);
     e.session = s.text(1);
     e.task = static_cast<int>(s.integer(2));
     e.kind = s.text(3);
-    e.ranking = s.json(4).get<std::vector<std::string>>();
+    e.ranking = s.json(4).template get<std::vector<std::string>>();
     e.top = s.text(5);
     e.chosen = s.text(6);
     e.data = s.json(7);
@@ -330,6 +326,25 @@ std::vector<EventRecord> SqliteStore::events(const std::string& session) const {
     out.push_back(std::move(e));
   }
   return out;
+}
+}  // namespace
+
+std::vector<EventRecord> SqliteStore::events(const std::string& session) const {
+  std::lock_guard lock(impl_->mutex);
+  auto& s = session.empty()
+                ? impl_->statement("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events ORDER BY seq")
+                : impl_->statement("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
+                                   "WHERE session = ? ORDER BY seq");
+  if (!session.empty()) s.bind(1, session);
+  return read_events(s);
+}
+
+std::vector<EventRecord> SqliteStore::events_after(const std::string& session, std::int64_t seq) const {
+  std::lock_guard lock(impl_->mutex);
+  auto& s = impl_->statement("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
+                             "WHERE session = ? AND seq > ? ORDER BY seq");
+  s.bind(1, session).bind(2, seq);
+  return read_events(s);
 }
 
 std::vector<ModelRecord> SqliteStore::models(const std::string& session) const {

@@ -38,6 +38,14 @@ json contents(const Store& store, const std::vector<std::string>& ids) {
     for (const EventRecord& e : store.events(id))
       session["events"].push_back({e.seq, e.task, e.kind, e.ranking, e.top, e.chosen, e.data, e.created});
     for (const ModelRecord& m : store.models(id)) session["models"].push_back({m.seq, m.version, m.model, m.created});
+    // The events after each one: the tail of the log, by seq.
+    session["after"] = json::array();
+    for (const EventRecord& e : store.events(id)) {
+      json tail = json::array();
+      for (const EventRecord& later : store.events_after(id, e.seq)) tail.push_back(later.seq);
+      session["after"].push_back(tail);
+    }
+    session["after_0"] = store.events_after(id, 0).size();
     const auto last = store.last_event_seq(id);
     session["last"] = last ? json(*last) : json(nullptr);
     const auto latest = store.latest_model(id);

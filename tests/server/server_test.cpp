@@ -86,6 +86,11 @@ TEST(Store, SchemaWalAndAtomicAppend) {
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].ranking, (std::vector<std::string>{"a", "b"}));
   EXPECT_EQ(events[0].chosen, "b");
+  // The events after one: none after the last, the whole log after 0.
+  EXPECT_EQ(store.events_after("s1", 0).size(), 1u);
+  EXPECT_EQ(store.events_after("s1", 0)[0].seq, events[0].seq);
+  EXPECT_TRUE(store.events_after("s1", events[0].seq).empty());
+  EXPECT_TRUE(store.events_after("nobody", 0).empty());
   EXPECT_EQ(store.count("events"), 1);
   EXPECT_EQ(store.models("s1").size(), 2u);
   EXPECT_EQ(store.latest_model("s1")->model["w"][0], 0.5);

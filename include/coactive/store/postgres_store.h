@@ -36,6 +36,7 @@ class PostgresStore : public Store {
   std::int64_t append_event(const EventRecord& event, const EventSideEffects& effects = {}) override;
   std::optional<std::int64_t> last_event_seq(const std::string& session) const override;
   std::vector<EventRecord> events(const std::string& session) const override;
+  std::vector<EventRecord> events_after(const std::string& session, std::int64_t seq) const override;
   std::vector<ModelRecord> models(const std::string& session) const override;
   std::optional<ModelRecord> latest_model(const std::string& session) const override;
   std::vector<StudyRecord> study_records() const override;

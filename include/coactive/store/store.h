@@ -141,6 +141,9 @@ class Store {
   virtual std::optional<std::int64_t> last_event_seq(const std::string& session) const = 0;
   /// Events of a session in order (all sessions when `session` is empty).
   virtual std::vector<EventRecord> events(const std::string& session) const = 0;
+  /// The events of a session after event `seq` (every one for 0), in order: what another
+  /// process appended since this one last read the session.
+  virtual std::vector<EventRecord> events_after(const std::string& session, std::int64_t seq) const = 0;
   virtual std::vector<ModelRecord> models(const std::string& session) const = 0;
   virtual std::optional<ModelRecord> latest_model(const std::string& session) const = 0;
 
@@ -180,6 +183,7 @@ class SqliteStore : public Store {
   std::int64_t append_event(const EventRecord& event, const EventSideEffects& effects = {}) override;
   std::optional<std::int64_t> last_event_seq(const std::string& session) const override;
   std::vector<EventRecord> events(const std::string& session) const override;
+  std::vector<EventRecord> events_after(const std::string& session, std::int64_t seq) const override;
   std::vector<ModelRecord> models(const std::string& session) const override;
   std::optional<ModelRecord> latest_model(const std::string& session) const override;
   std::vector<StudyRecord> study_records() const override;
