@@ -16,13 +16,6 @@
 #include "commands.h"
 
 namespace coactive::cli {
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
 
 ScratchDirectory::ScratchDirectory(const std::string& prefix)
     : path_(std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()))) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -209,6 +210,11 @@ struct BenchServeOptions {
   std::string synchronous = "full";
   std::string db;  ///< a PostgreSQL URI to measure (empty: a scratch SQLite file)
 };
+
+/// Seconds since `start` on the steady clock (the benchmarks' timer).
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 /// A fresh directory under the system's temporary directory, named `prefix` and the process
 /// id, removed with everything in it when this goes out of scope (the benchmarks' scratch).

@@ -63,10 +63,6 @@ double quantile(std::vector<double> values, double q) {
   return values[std::min(values.size() - 1, static_cast<std::size_t>(q * static_cast<double>(values.size())))];
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
 std::string machine_text() {
   std::ifstream cpuinfo("/proc/cpuinfo");
   std::string line, cpu = "unknown CPU";

@@ -150,8 +150,9 @@ std::unique_ptr<Learner> load_averaged_perceptron(const JsonField& model, const 
   return out;
 }
 
-/// The belief of a BayesianPreferenceLearner saved by its parameters(), over n weights: its
-/// options (name and prior) into `options`, mean, covariance and updates into `learner`.
+/// A BayesianPreferenceLearner restored from the parameters() it saved, over n weights: the
+/// prior and noise read from them into `options` (whose name and activity are kept), then the
+/// mean, covariance and update count.
 std::unique_ptr<BayesianPreferenceLearner> read_belief(const JsonField& parameters, std::size_t n, BayesianPreferenceOptions options) {
   parameters.allow_only({"w", "covariance", "prior_variance", "noise", "updates", "dataset"});
   const Eigen::VectorXd w = vector_of(parameters.at("w"), n, "one weight per feature");

@@ -1,8 +1,6 @@
 #include "coactive/server/http_server.h"
 
 #include <httplib.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -221,13 +219,12 @@ struct HttpServer::Impl {
     server.set_payload_max_length(options.max_body_bytes);
     const std::size_t threads = std::max<std::size_t>(1, options.max_connections) + 8;
     server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+    // No Nagle delay: an answer's headers and body are separate writes, and waiting for the
+    // client's delayed acknowledgement of the first held every answer back by 40 ms.
+    server.set_tcp_nodelay(true);
     server.set_socket_options([this](socket_t socket) {
       int yes = 1;
       setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<void*>(&yes), sizeof(yes));
-      // No Nagle delay: an answer's headers and body are separate writes, and waiting for the
-      // client's delayed acknowledgement of the first held every answer back by 40 ms. Accepted
-      // connections inherit the option from the listening socket.
-      setsockopt(socket, IPPROTO_TCP, TCP_NODELAY, reinterpret_cast<void*>(&yes), sizeof(yes));
       listen_socket = socket;
     });
   }
