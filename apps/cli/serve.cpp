@@ -15,12 +15,15 @@
 #include "coactive/collision/collision_world.h"
 #include "coactive/collision/task_check.h"
 #include "coactive/core/error.h"
+#include "coactive/core/json_input.h"
+#include "coactive/core/pose.h"
 #include "coactive/core/random.h"
 #include "coactive/core/scene.h"
 #include "coactive/features/features.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/planning/sampler.h"
+#include "coactive/robot/ik.h"
 #include "coactive/robot/robot_model.h"
 #include "coactive/server/http_server.h"
 #include "coactive/server/service.h"
@@ -224,6 +227,8 @@ namespace {
 struct ServeBenchTimes {
   std::vector<double> new_task, sampling_only;
   std::vector<double> feedback, commit, update_rank;
+  std::vector<double> preview, ik_only;  // waypoint previews and the IK alone for the same poses
+  std::size_t previews_bent = 0;
   std::string session;     // the first session created, which the feedback goes to
   std::size_t ranked = 0;  // candidates in its ranking
 };
@@ -276,6 +281,41 @@ void time_feedback(Service& service, const BenchServeOptions& options, ServeBenc
   }
 }
 
+/// (c) Waypoint previews (POST .../waypoint/preview, what the interface sends while a gizmo is
+/// dragged): the top trajectory's tool at each of 20 interior waypoints raised by 1 to 4 cm,
+/// against IK alone for the same poses (the same solver, seed and collision check).
+void time_previews(Service& service, const CommonOptions& common, ServeBenchTimes& times) {
+  const std::string& session = times.session;
+  const std::string top =
+      service.handle("GET", "/api/sessions/" + session + "/tasks/0/ranking", "").body.at("ranking").front().at("id");
+  const nlohmann::json trajectory =
+      service.handle("GET", "/api/sessions/" + session + "/tasks/0/trajectories/" + top, "").body;
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source, common.package_paths);
+  const CollisionWorld world(scene, robot);
+  IkSolver solver(robot);
+  const std::size_t n = trajectory.at("waypoints").size();
+  for (std::size_t k = 0; k < 20; ++k) {
+    const std::size_t index = 1 + k * (n - 3) / 19;
+    nlohmann::json tool = trajectory.at("waypoints")[index].at("tool");
+    tool["position"][2] = tool["position"][2].get<double>() + 0.01 * static_cast<double>(1 + k % 4);
+    const std::string body = nlohmann::json{{"trajectory", top}, {"index", index}, {"tool", tool}}.dump();
+    auto start = std::chrono::steady_clock::now();
+    const ApiResponse r = service.handle("POST", "/api/sessions/" + session + "/tasks/0/waypoint/preview", body);
+    times.preview.push_back(seconds_since(start));
+    if (r.status != 200) throw std::runtime_error("bench: a waypoint preview failed: " + r.body.dump());
+    if (r.body.value("bend", false)) ++times.previews_bent;
+    IkOptions ik;
+    ik.initial_guess = Eigen::Map<const Eigen::VectorXd>(
+        trajectory.at("waypoints")[index].at("q").get<std::vector<double>>().data(), static_cast<Eigen::Index>(robot.dof()));
+    auto workspace = world.make_workspace();
+    const Pose target = pose_from_json(JsonField(tool, "bench"));
+    start = std::chrono::steady_clock::now();
+    (void)solver.solve(target, ik, [&](const Eigen::VectorXd& q) { return world.is_valid(q, workspace); });
+    times.ik_only.push_back(seconds_since(start));
+  }
+}
+
 /// A reference in the same run: the store's commit of one event with its model version alone.
 void time_store_commits(Store& store, const BenchServeOptions& options, ServeBenchTimes& times) {
   const auto events = store.events(times.session);
@@ -319,6 +359,7 @@ void report_serve_bench(const ServeBenchTimes& times, const BenchServeOptions& o
   const double fb = median(times.feedback), fb90 = quantile(times.feedback, 0.9), cm = median(times.commit),
                ur = median(times.update_rank);
   const double nt = median(times.new_task), so = median(times.sampling_only);
+  const double pv = median(times.preview), pv90 = quantile(times.preview, 0.9), ik = median(times.ik_only);
   if (common.json) {
     std::cout << nlohmann::json{{"machine", machine_text()},
                                 {"candidates", options.candidates},
@@ -332,7 +373,12 @@ void report_serve_bench(const ServeBenchTimes& times, const BenchServeOptions& o
                                 {"ratio_feedback_to_commit", fb / cm},
                                 {"new_task_s", {{"median", nt}, {"n", times.new_task.size()}}},
                                 {"sampling_only_s", so},
-                                {"ratio_new_task_to_sampling", nt / so}}
+                                {"ratio_new_task_to_sampling", nt / so},
+                                {"waypoint_preview_ms",
+                                 {{"median", pv * 1e3}, {"p90", pv90 * 1e3}, {"n", times.preview.size()},
+                                  {"bent", times.previews_bent}}},
+                                {"ik_only_ms", ik * 1e3},
+                                {"ratio_preview_to_ik", pv / ik}}
                      .dump(2)
               << "\n";
     return;
@@ -346,7 +392,10 @@ void report_serve_bench(const ServeBenchTimes& times, const BenchServeOptions& o
             << fb / cm << "), TPP update + ranking alone " << std::setprecision(4) << ur * 1e3 << " ms\n"
             << std::setprecision(3) << "new task (sample + featurise + rank " << options.candidates << "): median "
             << nt << " s (" << times.new_task.size() << " sessions)\n"
-            << "  reference: sampling alone " << so << " s (ratio " << std::setprecision(2) << nt / so << ")\n";
+            << "  reference: sampling alone " << so << " s (ratio " << std::setprecision(2) << nt / so << ")\n"
+            << std::setprecision(3) << "waypoint preview (IK + bend, " << times.previews_bent << " of "
+            << times.preview.size() << " bent): median " << pv * 1e3 << " ms, p90 " << pv90 * 1e3 << " ms\n"
+            << "  reference: IK alone " << ik * 1e3 << " ms (ratio " << std::setprecision(2) << pv / ik << ")\n";
 }
 
 }  // namespace
@@ -365,6 +414,7 @@ int run_bench_serve(const BenchServeOptions& options, const CommonOptions& commo
 
   ServeBenchTimes times;
   time_new_tasks(service, options, common, times, created_sessions);
+  time_previews(service, common, times);
   time_feedback(service, options, times);
   time_store_commits(*store, options, times);
   time_update_rank(options, times);

@@ -1,6 +1,6 @@
-// A trajectory re-planned through a corrected waypoint (replan_through_waypoint,
-// docs/planning.md): the straight segments to and from the corrected configuration when they
-// are free, else shortcut RRTConnect paths, resampled to the trajectory's waypoint count.
+// A trajectory corrected at one waypoint (replan_through_waypoint, docs/planning.md): the
+// path bent near the moved waypoint, else re-planned between the waypoints kCorrectionWindow
+// away on either side; the rest of the path is kept as it was.
 #include "sampler_parts.h"
 
 namespace coactive {
@@ -57,7 +57,8 @@ const char* correction_status_name(CorrectionStatus status) {
 }
 
 CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Trajectory& base, std::size_t index,
-                                         const Eigen::VectorXd& via, const SamplerOptions& options) {
+                                         const Eigen::VectorXd& via, const SamplerOptions& options,
+                                         bool replan_window) {
   check_options(options);
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   const RobotModel& robot = world.robot();
@@ -84,47 +85,89 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
     report.message = "the corrected waypoint " + std::to_string(index) + " is in collision";
     return report;
   }
-  const Eigen::VectorXd& start = base.waypoints.front().q;
-  const Eigen::VectorXd& goal = base.waypoints.back().q;
+  std::string why;
+  auto finish = [&](std::vector<Eigen::VectorXd> samples, std::size_t from, std::size_t to, const char* how,
+                    std::size_t attempt) -> bool {
+    Trajectory trajectory = trajectory_from_waypoints(world, samples, options.timing);
+    if (!trajectory_is_valid(world, trajectory, options.segment_resolution, &why)) return false;
+    trajectory.id = base.id + "+w" + std::to_string(index);
+    trajectory.method = "waypoint-correction";
+    trajectory.diversity = {{"corrected_from", base.id}, {"waypoint", index},          {"via_index", index},
+                            {"changed", {from, to}},    {"local", how},               {"attempt", attempt}};
+    report.via_index = index;
+    report.first_changed = from;
+    report.last_changed = to;
+    report.status = CorrectionStatus::kPlanned;
+    report.trajectory = std::move(trajectory);
+    return true;
+  };
+  std::vector<Eigen::VectorXd> original;
+  original.reserve(count);
+  for (const Waypoint& w : base.waypoints) original.push_back(w.q);
+  const Eigen::VectorXd delta = target - original[index];
+
+  // 1. Deform the path near the waypoint: waypoint i moves by delta times a raised cosine of
+  //    its distance to `index`, 1 there and 0 at `width` waypoints away, so the path keeps its
+  //    shape, bends smoothly and everything `width` or more waypoints away stays as it was.
+  //    Widest first (the gentlest bend), then narrower when the bend collides.
+  std::size_t deformations = 0;
+  for (const std::size_t width : {kCorrectionWindow, std::size_t{3}, std::size_t{2}}) {
+    ++report.attempts;
+    ++deformations;
+    const std::size_t left = std::min(width, index), right = std::min(width, count - 1 - index);
+    std::vector<Eigen::VectorXd> samples = original;
+    bool inside = true;
+    for (std::size_t i = index - left + 1; i < index + right; ++i) {
+      const double side = static_cast<double>(i < index ? left : right);
+      const double distance = std::abs(static_cast<double>(i) - static_cast<double>(index)) / side;
+      samples[i] = original[i] + 0.5 * (1.0 + std::cos(std::numbers::pi * distance)) * delta;
+      inside = inside && robot.within_limits(samples[i], 1e-9);
+    }
+    samples[index] = target;
+    if (inside && finish(std::move(samples), index - left + 1, index + right - 1, "deformed", report.attempts - 1))
+      return report;
+  }
+
+  if (!replan_window) {
+    report.status = CorrectionStatus::kNoPath;
+    report.message = "every bend through the corrected waypoint " + std::to_string(index) + " is invalid" +
+                     (why.empty() ? "" : ": " + why);
+    return report;
+  }
+
+  // 2. Re-plan only the window: from waypoint index - w to `via` and from `via` to waypoint
+  //    index + w (w = kCorrectionWindow), each side resampled to its waypoint count.
+  const std::size_t left = std::min(kCorrectionWindow, index), right = std::min(kCorrectionWindow, count - 1 - index);
+  const Eigen::VectorXd& from = original[index - left];
+  const Eigen::VectorXd& to = original[index + right];
   constexpr std::size_t kAttempts = 4;
   std::size_t no_path = 0, invalid = 0;
-  std::string why;
   for (std::size_t attempt = 0; attempt < kAttempts; ++attempt) {
     ++report.attempts;
     const std::uint64_t seed = derive_seed(options.seed ^ 0xc022ec7ULL, attempt);
-    const auto first = plan_segment(world, start, target, options, derive_seed(seed, 0));
-    const auto second = first ? plan_segment(world, target, goal, options, derive_seed(seed, 1)) : std::nullopt;
+    const auto first = plan_segment(world, from, target, options, derive_seed(seed, 0));
+    const auto second = first ? plan_segment(world, target, to, options, derive_seed(seed, 1)) : std::nullopt;
     if (!first || !second) {
       ++no_path;
       continue;
     }
-    // Waypoints shared between the two sides in proportion to their joint-space lengths, so
-    // the spacing stays even and `via` is one of them.
-    const double l1 = joint_path_length(*first), l2 = joint_path_length(*second);
-    const double share = l1 + l2 > 0.0 ? l1 / (l1 + l2) : 0.5;
-    const auto via_index = std::clamp<std::size_t>(
-        static_cast<std::size_t>(std::lround(share * static_cast<double>(count - 1))), 1, count - 2);
-    std::vector<Eigen::VectorXd> samples = resample_path(*first, via_index + 1);
-    const std::vector<Eigen::VectorXd> rest = resample_path(*second, count - via_index);
-    samples.insert(samples.end(), rest.begin() + 1, rest.end());
-    Trajectory trajectory = trajectory_from_waypoints(world, samples, options.timing);
-    if (!trajectory_is_valid(world, trajectory, options.segment_resolution, &why)) {
-      ++invalid;
-      continue;
-    }
-    trajectory.id = base.id + "+w" + std::to_string(index);
-    trajectory.method = "waypoint-correction";
-    trajectory.diversity = {
-        {"corrected_from", base.id}, {"waypoint", index}, {"via_index", via_index}, {"attempt", attempt}};
-    report.via_index = via_index;
-    report.status = CorrectionStatus::kPlanned;
-    report.trajectory = std::move(trajectory);
-    return report;
+    std::vector<Eigen::VectorXd> samples(original.begin(), original.begin() + static_cast<std::ptrdiff_t>(index - left));
+    const std::vector<Eigen::VectorXd> before = resample_path(*first, left + 1);
+    const std::vector<Eigen::VectorXd> after = resample_path(*second, right + 1);
+    samples.insert(samples.end(), before.begin(), before.end());
+    samples.insert(samples.end(), after.begin() + 1, after.end());
+    samples.insert(samples.end(), original.begin() + static_cast<std::ptrdiff_t>(index + right + 1), original.end());
+    samples[index] = target;  // exactly, not a resampled copy
+    if (finish(std::move(samples), index - left + 1, index + right - 1, "re-planned", report.attempts - 1))
+      return report;
+    ++invalid;
   }
   report.status = CorrectionStatus::kNoPath;
-  report.message = "no valid path through the corrected waypoint " + std::to_string(index) + " in " +
-                   std::to_string(kAttempts) + " attempts (" + std::to_string(no_path) + " without a path, " +
-                   std::to_string(invalid) + " invalid once resampled" + (why.empty() ? "" : ": " + why) + ")";
+  report.message = "no valid path through the corrected waypoint " + std::to_string(index) + " within " +
+                   std::to_string(kCorrectionWindow) + " waypoints of it (" + std::to_string(deformations) +
+                   " bends in collision; " + std::to_string(kAttempts) + " re-planning attempts: " +
+                   std::to_string(no_path) + " without a path, " + std::to_string(invalid) + " invalid" +
+                   (why.empty() ? "" : "; last: " + why) + ")";
   return report;
 }
 

@@ -1,4 +1,5 @@
-// Feedback on a task (POST .../tasks/{t}/rerank, waypoint, satisfied and cross): each checked
+// Feedback on a task (POST .../tasks/{t}/rerank, waypoint, satisfied and cross; waypoint/preview
+// answers what a correction would do and stores nothing): each checked
 // against the model version its user saw, then committed as an event (session_routes.cpp).
 #include "session_request.h"
 
@@ -9,12 +10,14 @@ using namespace server_detail;
 ApiResponse Service::SessionRequest::feedback(std::size_t t) {
   const std::size_t n = parts.size();
   const std::string& action = parts[5];
-  if (n != 6 ||
+  const bool preview = n == 7 && action == "waypoint" && parts[6] == "preview";
+  if ((n != 6 && !preview) ||
       (action != "rerank" && action != "waypoint" && action != "satisfied" && action != "cross" && action != "neither"))
-    throw ApiError(404, "no route " + action + " in a task");
+    throw ApiError(404, "no route " + action + (n == 7 ? "/" + parts[6] : "") + " in a task");
   allow("POST");
   const JsonField request(body, kRequest);
   require_object(request);
+  if (preview) return waypoint_preview(t, request);
   if (action == "rerank") return rerank(t, request);
   if (action == "waypoint") return waypoint(t, request);
   if (action == "satisfied") return satisfied(t, request);
@@ -60,38 +63,100 @@ ApiResponse Service::SessionRequest::rerank(std::size_t t, const JsonField& requ
   return response;
 }
 
+// The configuration a waypoint request moves waypoint k of base to: "q" as given, or "tool"
+// solved by IK seeded from the waypoint (collision-free solutions only). Empty, with the
+// reason in *unreachable, when no such solution exists.
+Eigen::VectorXd Service::SessionRequest::corrected_configuration(const TaskState& task, const Trajectory& base,
+                                                                 std::size_t k, const JsonField& request,
+                                                                 std::string* unreachable) const {
+  if (request.has("q")) return task.robot->checked_configuration(request.at("q").as_number_array(), kRequest, "q");
+  const Pose target = pose_from_json(request.at("tool"));
+  IkSolver solver(*task.robot);
+  IkOptions ik;
+  ik.seed = derive_seed(s.seed, 0x1c0ffeeULL + s.events.size());
+  ik.initial_guess = base.waypoints[k].q;
+  auto workspace = task.world->make_workspace();
+  const IkResult result =
+      solver.solve(target, ik, [&](const Eigen::VectorXd& q) { return task.world->is_valid(q, workspace); });
+  if (result.success) return result.q;
+  *unreachable = "the corrected tool pose is unreachable without collision: " + result.reason;
+  return {};
+}
+
+// The waypoint request's trajectory and index, checked (shared by the correction and its preview).
+std::pair<const Trajectory*, std::size_t> Service::SessionRequest::waypoint_target(TaskState& task,
+                                                                                   const JsonField& request) const {
+  const std::string base_id = request.at("trajectory").as_nonempty_string();
+  const JsonField index_field = request.at("index");
+  const bool has_q = request.has("q"), has_tool = request.has("tool");
+  if (has_q == has_tool) throw ApiError(400, "give exactly one of \"q\" (joint values) and \"tool\" (a tool pose)", has_q ? "tool" : "q");
+  const Trajectory& base = task.trajectory(base_id, "trajectory");
+  const long long last = static_cast<long long>(base.waypoints.size()) - 2;
+  return {&base, static_cast<std::size_t>(integer_field(index_field, 1, last))};
+}
+
+ApiResponse Service::SessionRequest::waypoint_preview(std::size_t t, const JsonField& request) {
+  ApiResponse response;
+  TaskState& task = s.task(t);
+  request.allow_only({"trajectory", "index", "q", "tool"});
+  const auto [base, k] = waypoint_target(task, request);
+  std::string unreachable;
+  const Eigen::VectorXd via = corrected_configuration(task, *base, k, request, &unreachable);
+  response.body = {{"task", t}, {"trajectory", base->id}, {"index", k}, {"reachable", !unreachable.empty() ? false : true}};
+  if (!unreachable.empty()) {
+    response.body["reason"] = unreachable;
+    return response;
+  }
+  response.body["q"] = std::vector<double>(via.data(), via.data() + via.size());
+  SamplerOptions sampler = server_sampler(s.candidate_count, derive_seed(s.seed, 0xc0117ec7ULL + s.events.size()), 1);
+  const CorrectionReport report = replan_through_waypoint(*task.world, *base, k, via, sampler, false);
+  if (report.status == CorrectionStatus::kWaypointInvalid) {
+    response.body["reachable"] = false;
+    response.body["reason"] = report.message;
+    return response;
+  }
+  const bool bent = report.status == CorrectionStatus::kPlanned;
+  response.body["bend"] = bent;
+  if (!bent) {
+    const std::size_t n = base->waypoints.size();
+    response.body["changed"] = {k - std::min(k, kCorrectionWindow) + 1, k + std::min(n - 1 - k, kCorrectionWindow) - 1};
+    response.body["reason"] = "the arm cannot bend its path through this pose without a collision: when sent, the robot "
+                              "re-plans the waypoints next to it, which may take a detour";
+    return response;
+  }
+  // The bent path over the waypoints that change (tool and held object), and how far the tool moves.
+  nlohmann::json tools = nlohmann::json::array(), objects = nlohmann::json::array();
+  double deviation = 0.0;
+  for (std::size_t i = report.first_changed; i <= report.last_changed; ++i) {
+    const Eigen::Vector3d p = report.trajectory.waypoints[i].tool.translation();
+    const Eigen::Vector3d o = report.trajectory.waypoints[i].object.translation();
+    tools.push_back({p.x(), p.y(), p.z()});
+    objects.push_back({o.x(), o.y(), o.z()});
+    deviation = std::max(deviation, (p - base->waypoints[i].tool.translation()).norm());
+  }
+  response.body["changed"] = {report.first_changed, report.last_changed};
+  response.body["tool_path"] = tools;
+  response.body["object_path"] = objects;
+  response.body["max_deviation"] = deviation;
+  return response;
+}
+
 ApiResponse Service::SessionRequest::waypoint(std::size_t t, const JsonField& request) {
   ApiResponse response;
   TaskState& task = s.task(t);
   request.allow_only({"trajectory", "index", "q", "tool", "model_version"});
   if (auto conflict = stale(t, request)) return *conflict;
-  const std::string base_id = request.at("trajectory").as_nonempty_string();
-  const JsonField index_field = request.at("index");
-  const bool has_q = request.has("q"), has_tool = request.has("tool");
-  if (has_q == has_tool) throw ApiError(400, "give exactly one of \"q\" (joint values) and \"tool\" (a tool pose)", has_q ? "tool" : "q");
+  const auto [base_pointer, k] = waypoint_target(task, request);
+  const Trajectory& base = *base_pointer;
+  const std::string base_id = base.id;
+  const bool has_q = request.has("q");
   require_current(t);
   if (task.trajectories.size() - task.base_count >= service.options_.max_corrections_per_task)
     throw ApiError(429, "task " + std::to_string(t) + " has " + std::to_string(service.options_.max_corrections_per_task) +
                             " corrected trajectories, its limit: re-rank them, undo some or mark the task satisfied");
-  const Trajectory& base = task.trajectory(base_id, "trajectory");
-  const long long last = static_cast<long long>(base.waypoints.size()) - 2;
-  const auto k = static_cast<std::size_t>(integer_field(index_field, 1, last));
-  Eigen::VectorXd via;
-  if (has_q) {
-    via = task.robot->checked_configuration(request.at("q").as_number_array(), kRequest, "q");
-  } else {
-    const Pose target = pose_from_json(request.at("tool"));
-    IkSolver solver(*task.robot);
-    IkOptions ik;
-    ik.seed = derive_seed(s.seed, 0x1c0ffeeULL + s.events.size());
-    ik.initial_guess = base.waypoints[k].q;
-    auto workspace = task.world->make_workspace();
-    const IkResult result =
-        solver.solve(target, ik, [&](const Eigen::VectorXd& q) { return task.world->is_valid(q, workspace); });
-    if (!result.success)
-      throw ApiError(422, "the corrected tool pose is unreachable without collision: " + result.reason, "tool");
-    via = result.q;
-  }
+  std::string unreachable;
+  const Eigen::VectorXd via = corrected_configuration(task, base, k, request, &unreachable);
+  if (!unreachable.empty()) throw ApiError(422, unreachable, "tool");
   SamplerOptions sampler = server_sampler(s.candidate_count, derive_seed(s.seed, 0xc0117ec7ULL + s.events.size()), 1);
   const CorrectionReport report = replan_through_waypoint(*task.world, base, k, via, sampler);
   if (report.status != CorrectionStatus::kPlanned)
@@ -119,6 +184,7 @@ ApiResponse Service::SessionRequest::waypoint(std::size_t t, const JsonField& re
                    {"previous_top", stored.top},
                    {"trajectory", trajectory_to_json(task.trajectory(corrected.id, "trajectory"))},
                    {"via_index", report.via_index},
+                   {"changed", {report.first_changed, report.last_changed}},
                    {"ranking", ranking_json(t)}};
   return response;
 }

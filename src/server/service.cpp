@@ -200,6 +200,7 @@ nlohmann::json api_index() {
             "GET /api/sessions/{id}/tasks/{t}/trajectories/{trajectory}",
             "GET /api/sessions/{id}/tasks/{t}/meshes/{object}",
             "POST /api/sessions/{id}/tasks/{t}/rerank", "POST /api/sessions/{id}/tasks/{t}/waypoint",
+            "POST /api/sessions/{id}/tasks/{t}/waypoint/preview",
             "POST /api/sessions/{id}/tasks/{t}/satisfied", "POST /api/sessions/{id}/tasks/{t}/neither",
             "POST /api/sessions/{id}/tasks/{t}/cross",
             "GET /api/study", "GET /api/study.csv", "GET /api/study/table"}}};

@@ -48,6 +48,10 @@ struct Service::SessionRequest {
  private:
   ApiResponse rerank(std::size_t t, const JsonField& request);
   ApiResponse waypoint(std::size_t t, const JsonField& request);
+  ApiResponse waypoint_preview(std::size_t t, const JsonField& request);
+  std::pair<const Trajectory*, std::size_t> waypoint_target(TaskState& task, const JsonField& request) const;
+  Eigen::VectorXd corrected_configuration(const TaskState& task, const Trajectory& base, std::size_t k,
+                                          const JsonField& request, std::string* unreachable) const;
   ApiResponse satisfied(std::size_t t, const JsonField& request);
   ApiResponse neither(std::size_t t, const JsonField& request);
   ApiResponse cross(std::size_t t, const JsonField& request);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -435,10 +436,14 @@ TEST(WaypointCorrection, ReplansThroughTheMovedWaypoint) {
     const CorrectionReport again = replan_through_waypoint(task.world, base, index, via, options);
     ASSERT_EQ(again.status, CorrectionStatus::kPlanned);
     for (std::size_t i = 0; i < t.waypoints.size(); ++i) EXPECT_EQ(again.trajectory.waypoints[i].q, t.waypoints[i].q);
-    // Waypoints are spread evenly: no step is more than twice the mean step.
-    const double mean_step = t.joint_length / static_cast<double>(t.waypoints.size() - 1);
-    for (std::size_t i = 1; i < t.waypoints.size(); ++i)
-      EXPECT_LE((t.waypoints[i].q - t.waypoints[i - 1].q).norm(), 2.0 * mean_step + 1e-9) << i;
+    // Only the waypoints near the moved one change.
+    EXPECT_EQ(corrected.via_index, index);
+    EXPECT_EQ(corrected.first_changed, index - std::min(index, kCorrectionWindow) + 1);
+    EXPECT_EQ(corrected.last_changed, index + std::min(base.waypoints.size() - 1 - index, kCorrectionWindow) - 1);
+    for (std::size_t i = 0; i < t.waypoints.size(); ++i)
+      if (i < corrected.first_changed || i > corrected.last_changed) {
+        EXPECT_EQ(t.waypoints[i].q, base.waypoints[i].q) << i;
+      }
   }
   // A waypoint in collision is reported, not planned around.
   Rng rng(3);
@@ -461,6 +466,64 @@ TEST(WaypointCorrection, ReplansThroughTheMovedWaypoint) {
   Eigen::VectorXd nan = base.waypoints[5].q;
   nan[0] = std::numeric_limits<double>::quiet_NaN();
   COACTIVE_EXPECT_INPUT_ERROR(replan_through_waypoint(task.world, base, 5, nan, options), "q: joint values must be finite");
+}
+
+TEST(WaypointCorrection, RandomDragsStayLocal) {
+  // Many random drags of random waypoints of sampled trajectories, small (0.02 to 0.3 rad) and
+  // large (to another candidate's waypoint): every planned correction leaves the tool where it
+  // was at every waypoint kCorrectionWindow or more from the moved one (the interface's target:
+  // under 2 cm there), and a small drag's bend moves no waypoint farther than the moved one.
+  const Task task(default_scene());
+  const SampleReport sampled = sample_trajectories(task.world, task.start(), fast_options(4));
+  ASSERT_EQ(sampled.status, SampleStatus::kComplete) << sampled.message;
+  SamplerOptions options = fast_options(1);
+  std::map<std::string, int> outcomes;
+  // The largest tool displacement inside the window over the moved waypoint's own.
+  auto check = [&](const Trajectory& base, std::size_t index, const Eigen::VectorXd& via, std::uint64_t seed) {
+    options.seed = seed;
+    const CorrectionReport report = replan_through_waypoint(task.world, base, index, via, options);
+    if (report.status != CorrectionStatus::kPlanned) {
+      ++outcomes[correction_status_name(report.status)];
+      return -1.0;
+    }
+    const Trajectory& t = report.trajectory;
+    ++outcomes[t.diversity.at("local").get<std::string>()];
+    EXPECT_EQ(t.waypoints.size(), base.waypoints.size());
+    EXPECT_LT((t.waypoints[index].q - via).norm(), 1e-12);
+    double inside = 0.0;
+    for (std::size_t i = 0; i < base.waypoints.size(); ++i) {
+      const double deviation = (t.waypoints[i].tool.translation() - base.waypoints[i].tool.translation()).norm();
+      if ((i > index ? i - index : index - i) >= kCorrectionWindow) {
+        EXPECT_EQ(t.waypoints[i].q, base.waypoints[i].q) << "waypoint " << i << " of a drag of " << index;
+        EXPECT_LT(deviation, 1e-12);
+      } else {
+        inside = std::max(inside, deviation);
+      }
+    }
+    const double moved = (t.waypoints[index].tool.translation() - base.waypoints[index].tool.translation()).norm();
+    return t.diversity.at("local") == "deformed" ? inside / std::max(moved, 1e-3) : -1.0;
+  };
+  Rng rng(11);
+  double worst_ratio = 0.0;
+  for (int drag = 0; drag < 60; ++drag) {
+    const Trajectory& base = sampled.trajectories[static_cast<std::size_t>(drag) % sampled.trajectories.size()];
+    const std::size_t n = base.waypoints.size();
+    const auto index = static_cast<std::size_t>(uniform(rng, 1.0, static_cast<double>(n - 1) - 1e-9));
+    Eigen::VectorXd delta(static_cast<Eigen::Index>(task.robot.dof()));
+    for (Eigen::Index j = 0; j < delta.size(); ++j) delta[j] = uniform(rng, -1.0, 1.0);
+    delta *= uniform(rng, 0.02, 0.3) / delta.norm();
+    const Eigen::VectorXd via = base.waypoints[index].q + delta;
+    if (task.robot.within_limits(via)) worst_ratio = std::max(worst_ratio, check(base, index, via, static_cast<std::uint64_t>(drag)));
+  }
+  EXPECT_GT(worst_ratio, 0.0);
+  EXPECT_LE(worst_ratio, 1.0 + 1e-9);
+  for (std::size_t a = 0; a < sampled.trajectories.size(); ++a)
+    for (std::size_t b = 0; b < sampled.trajectories.size(); ++b)
+      for (std::size_t index = 3; a != b && index < 48; index += 4)
+        check(sampled.trajectories[a], index, sampled.trajectories[b].waypoints[index].q, index);
+  // Both ways of correcting were exercised.
+  EXPECT_GT(outcomes["deformed"], 50);
+  EXPECT_GT(outcomes["re-planned"], 10);
 }
 
 TEST(Trajectory, ResamplingIsEvenInJointSpace) {

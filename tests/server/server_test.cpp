@@ -173,6 +173,40 @@ TEST(ServerApi, EveryRouteOfASession) {
   for (std::size_t j = 0; j < q.size(); ++j)
     EXPECT_NEAR(r.second["trajectory"]["waypoints"][via]["q"][j].get<double>(), q[j], 1e-9);
   EXPECT_EQ(r.second["ranking"].size(), 11u);
+  // The correction is local: waypoints 5 or more from the moved one are as they were.
+  EXPECT_EQ(via, 25u);
+  EXPECT_EQ(r.second["changed"], json::array({21, 29}));
+  for (std::size_t i = 0; i < trajectory["waypoints"].size(); ++i)
+    if (i < 21 || i > 29) {
+      EXPECT_EQ(r.second["trajectory"]["waypoints"][i]["q"], trajectory["waypoints"][i]["q"]) << i;
+    }
+
+  // A preview of a correction by a tool pose 1 cm higher: where the arm goes and how the path
+  // bends, stored nowhere.
+  json raised = trajectory["waypoints"][20]["tool"];
+  raised["position"][2] = raised["position"][2].get<double>() + 0.01;
+  const std::string preview_path = "/api/sessions/" + id + "/tasks/0/waypoint/preview";
+  r = server.post(preview_path, {{"trajectory", base}, {"index", 20}, {"tool", raised}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_TRUE(r.second["reachable"].get<bool>()) << r.second.dump();
+  EXPECT_TRUE(r.second["bend"].get<bool>()) << r.second.dump();
+  EXPECT_EQ(r.second["changed"], json::array({16, 24}));
+  ASSERT_EQ(r.second["tool_path"].size(), 9u);
+  EXPECT_NEAR(r.second["tool_path"][4][2].get<double>(), raised["position"][2].get<double>(), 1e-4);  // IK tolerance
+  EXPECT_GT(r.second["max_deviation"].get<double>(), 0.009);
+  EXPECT_LT(r.second["max_deviation"].get<double>(), 0.011);
+  EXPECT_EQ(r.second["q"].size(), q.size());
+  EXPECT_EQ(server.call("GET", "/api/sessions/" + id).second["model_version"], 2);
+  // Out of reach: not an error, the reason in words.
+  json far = raised;
+  far["position"][0] = 5.0;
+  r = server.post(preview_path, {{"trajectory", base}, {"index", 20}, {"tool", far}});
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_FALSE(r.second["reachable"].get<bool>());
+  EXPECT_NE(r.second["reason"].get<std::string>().find("unreachable"), std::string::npos) << r.second.dump();
+  EXPECT_EQ(server.post(preview_path, {{"trajectory", base}, {"index", 0}, {"tool", raised}}).first, 400);
+  EXPECT_EQ(server.post(preview_path, {{"trajectory", base}, {"index", 20}}).first, 400);
+  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/0/waypoint/other", {{"trajectory", base}}).first, 404);
 
   // Waypoint correction by a tool pose (IK seeded from the waypoint).
   const json tool = trajectory["waypoints"][20]["tool"];

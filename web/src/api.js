@@ -89,6 +89,8 @@ export const api = {
   /// (another tab) is answered 409 with the current one.
   rerank: (id, t, chosen, modelVersion) => request('POST', `${task(id, t)}/rerank`, { chosen, model_version: modelVersion }),
   waypoint: (id, t, body, modelVersion) => request('POST', `${task(id, t)}/waypoint`, { ...body, model_version: modelVersion }),
+  /// What a correction would do (the arm's configuration, the bent path, or why not); stores nothing.
+  previewWaypoint: (id, t, body) => request('POST', `${task(id, t)}/waypoint/preview`, body),
   neither: (id, t, modelVersion) => request('POST', `${task(id, t)}/neither`, { model_version: modelVersion }),
   satisfied: (id, t, score, modelVersion) => request('POST', `${task(id, t)}/satisfied`, { score, model_version: modelVersion }),
   undo: (id) => request('POST', `${session(id)}/undo`, {}),

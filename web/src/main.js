@@ -18,6 +18,7 @@ const state = {
   busy: false,
   lastError: null,
   participant: false, // opened at a participant's link: this session only
+  detour: null, // a correction waiting for 'Send anyway'
   shownTask: null, // "session/task" whose scene and robot are loaded
 };
 
@@ -26,6 +27,7 @@ const view = new View($('view'), {
   urlModifier: withToken,
   onError: (error) => showError(error),
   onCorrection: (correction) => submitCorrection(correction),
+  onPreview: (correction) => requestPreview(correction),
   onPick: (candidate, index) => {
     if (candidate === topId() && index > 0 && index < waypointCount() - 1) {
       $('waypoint-index').value = index;
@@ -351,6 +353,8 @@ function waypointToCorrect() {
 }
 
 function placeGizmo() {
+  $('gizmo-status').textContent = '';
+  $('detour').hidden = true;
   const open = state.taskDoc && state.taskDoc.status === 'current';
   view.setGizmo(open ? topId() : null, waypointToCorrect());
 }
@@ -476,24 +480,125 @@ function submitRerank(chosen) {
   });
 }
 
-function submitCorrection(correction) {
-  return busy('Re-planning through the corrected waypoint…', async () => {
-    try {
-      const answer = await sendFeedback(() =>
-        api.waypoint(state.sessionId, state.task, correction, state.session.model_version));
-      state.trajectories.set(answer.trajectory.id, answer.trajectory);
-      await afterFeedback(answer, answer.trajectory.id);
-      // The gizmo goes to the corrected point of the new trajectory when it is the top (the
-      // server says at which waypoint the corrected configuration lies), not to the old index.
-      if (topId() === answer.trajectory.id && answer.via_index >= 1 && answer.via_index <= waypointCount() - 2) {
-        $('waypoint-index').value = answer.via_index;
-        placeGizmo();
-      }
-    } catch (error) {
-      view.resetGizmo();
-      throw error;
+// Previews while the gizmo moves: one request at a time, at most 10 a second, the latest pose
+// only; the answer is drawn when it is still for the pose the gizmo shows.
+const preview = { inFlight: null, pending: null, last: null, lastKey: null, requests: 0 };
+const PREVIEW_INTERVAL_MS = 100;
+
+function requestPreview(correction) {
+  preview.pending = correction;
+  $('detour').hidden = true;
+  if (!preview.inFlight) pumpPreview();
+}
+
+function fetchPreview(correction) {
+  const key = JSON.stringify(correction);
+  const sessionId = state.sessionId, t = state.task;
+  ++preview.requests;
+  const started = performance.now();
+  const promise = api.previewWaypoint(sessionId, t, correction).then((answer) => {
+    preview.last = answer;
+    preview.lastKey = key;
+    if (JSON.stringify(view.gizmoCorrection()) === key) {
+      view.showPreview(answer);
+      $('gizmo-status').textContent = previewText(answer);
     }
+    return answer;
   });
+  preview.inFlight = promise
+    .catch((error) => {
+      $('gizmo-status').textContent = `No preview: ${error.message}`;
+    })
+    .finally(() => {
+      preview.inFlight = null;
+      if (preview.pending) setTimeout(pumpPreview, Math.max(0, PREVIEW_INTERVAL_MS - (performance.now() - started)));
+    });
+  return promise;
+}
+
+function pumpPreview() {
+  if (preview.inFlight || !preview.pending) return;
+  const correction = preview.pending;
+  preview.pending = null;
+  fetchPreview(correction);
+}
+
+/// The preview of exactly this correction (waiting for the one in flight, asking when needed).
+async function previewFor(correction) {
+  preview.pending = null;
+  while (preview.inFlight) await preview.inFlight;
+  if (preview.lastKey === JSON.stringify(correction)) return preview.last;
+  return fetchPreview(correction);
+}
+
+function previewText(answer) {
+  const at = `Waypoint ${answer.index}`;
+  if (!answer.reachable) return `${at}: out of reach here (${answer.reason}).`;
+  const [first, last] = answer.changed;
+  if (!answer.bend)
+    return `${at}: reachable, but the path cannot bend through it without a collision: when sent, the robot ` +
+      `re-plans waypoints ${first} to ${last}, which may take a detour.`;
+  return `${at}: reachable. The path bends over waypoints ${first} to ${last} (the tool moves up to ` +
+    `${(answer.max_deviation * 100).toFixed(1)} cm); the rest stays as it is. Let go or press Enter to send.`;
+}
+
+/// A correction checked first: a pose out of reach is not sent (the reason is shown and the
+/// gizmo goes back); one the path cannot bend through asks before the robot re-plans.
+function submitCorrection(correction) {
+  return busy('Checking the corrected pose…', async () => {
+    let answer = null;
+    try {
+      answer = await previewFor(correction);
+    } catch {
+      // The preview is advice: without it the server still checks the correction.
+    }
+    if (answer && !answer.reachable) {
+      view.resetGizmo();
+      throw new Error(`Not sent: waypoint ${answer.index} cannot go there (${answer.reason}).`);
+    }
+    if (answer && !answer.bend) {
+      state.detour = correction;
+      $('detour-text').textContent = previewText(answer);
+      $('detour').hidden = false;
+      $('detour-send').focus();
+      return;
+    }
+    await sendCorrection(correction);
+  });
+}
+
+$('detour-send').addEventListener('click', () => {
+  const correction = state.detour;
+  $('detour').hidden = true;
+  state.detour = null;
+  if (correction) busy('Re-planning near the corrected waypoint…', () => sendCorrection(correction));
+});
+$('detour-reset').addEventListener('click', () => {
+  $('detour').hidden = true;
+  state.detour = null;
+  view.resetGizmo();
+  $('gizmo-status').textContent = '';
+});
+
+async function sendCorrection(correction) {
+  $('busy-text').textContent = 'Correcting the path near the waypoint…';
+  try {
+    const answer = await sendFeedback(() =>
+      api.waypoint(state.sessionId, state.task, correction, state.session.model_version));
+    state.trajectories.set(answer.trajectory.id, answer.trajectory);
+    await afterFeedback(answer, answer.trajectory.id);
+    // The gizmo goes to the corrected point of the new trajectory when it is the top (the
+    // server says at which waypoint the corrected configuration lies), not to the old index.
+    if (topId() === answer.trajectory.id && answer.via_index >= 1 && answer.via_index <= waypointCount() - 2) {
+      $('waypoint-index').value = answer.via_index;
+      placeGizmo();
+    }
+    $('gizmo-status').textContent = `${answer.trajectory.id}: waypoints ${answer.changed[0]} to ${answer.changed[1]} ` +
+      `of ${(answer.trajectory.diversity || {}).corrected_from || 'the path'} changed; the rest is as it was.`;
+  } catch (error) {
+    view.resetGizmo();
+    throw error;
+  }
 }
 
 $('neither').addEventListener('click', () =>
@@ -567,6 +672,10 @@ window.coactive = {
   cameraTarget: () => view.orbit.target.toArray(),
   /// Joints of the robot model drawn (0 until its URDF is loaded).
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
+  /// Waypoint previews: requests sent and the last answer.
+  previews: () => ({ requests: preview.requests, last: preview.last }),
+  /// The arm's drawn value of each chain joint (the task's joint order).
+  armJoints: () => (view.robot ? view.jointNames.map((name) => (view.robot.joints[name] ? view.robot.joints[name].angle : null)) : []),
 };
 
 /// A participant's link (`/?session=ID&token=KEY`, docs/api.md): the key reaches that session

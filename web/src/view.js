@@ -131,9 +131,12 @@ export class View {
   /// `fetchBytes(url)` resolves with a file's bytes (scene meshes); `onError(error)` reports
   /// a mesh that cannot be drawn; `urlModifier(url)` rewrites the addresses of the robot's
   /// URDF and meshes before they are loaded (the server's access token).
-  constructor(container, { onCorrection, onPick, onError, fetchBytes, urlModifier }) {
+  /// `onPreview(correction)` is called as the gizmo moves (drag or keys) with the correction
+  /// its pose would send; showPreview() draws the server's answer.
+  constructor(container, { onCorrection, onPreview, onPick, onError, fetchBytes, urlModifier }) {
     this.container = container;
     this.onCorrection = onCorrection;
+    this.onPreview = onPreview || (() => {});
     this.onPick = onPick;
     this.onError = onError;
     this.fetchBytes = fetchBytes;
@@ -182,6 +185,11 @@ export class View {
       this.orbit.enabled = !event.value;
       if (!event.value) this.releaseGizmo();
     });
+    this.gizmo.addEventListener('objectChange', () => this.gizmoMoved());
+    this.previewGroup = new THREE.Group();
+    this.scene.add(this.previewGroup);
+    this.previewQ = null; // joint values the arm shows while a correction is previewed
+    this.ghost = null; // the held object's ghost on the gizmo
     this.scene.add(this.gizmo.getHelper());
 
     this.robot = null;
@@ -526,10 +534,12 @@ export class View {
   setGizmo(candidateId, index) {
     const candidate = this.candidates.find((c) => c.id === candidateId);
     const waypoint = candidate ? candidate.trajectory.waypoints[index] : undefined;
+    this.clearPreview();
     if (!waypoint) {  // no open task (the marker goes with the gizmo), or no such waypoint
       this.gizmo.detach();
       clearGroup(this.handle);
       this.gizmoTarget = null;
+      this.ghost = null;
       return;
     }
     applyPose(this.handle, waypoint.tool);
@@ -545,6 +555,7 @@ export class View {
       this.heldName,
     );
     relative.decompose(ghost.position, ghost.quaternion, ghost.scale);
+    this.ghost = ghost;
     const tag = label(`waypoint ${index}`, 'label waypoint');
     tag.element.style.color = '#e65100';
     tag.position.set(0, 0, 0.09);
@@ -563,6 +574,7 @@ export class View {
   nudgeGizmo(dx, dy, dz) {
     if (!this.gizmoTarget) return false;
     this.handle.position.add(new THREE.Vector3(dx, dy, dz));
+    this.gizmoMoved();
     return true;
   }
 
@@ -570,19 +582,62 @@ export class View {
     if (!this.gizmoTarget) return;
     this.handle.position.copy(this.gizmoTarget.start);
     this.handle.quaternion.copy(this.gizmoTarget.startQuaternion);
+    this.clearPreview();
   }
 
-  releaseGizmo() {
+  /// The correction the gizmo's pose stands for, or null when it has not moved.
+  gizmoCorrection() {
     const target = this.gizmoTarget;
-    if (!target) return;
+    if (!target) return null;
     const moved = this.handle.position.distanceTo(target.start) > 1e-4 || this.handle.quaternion.angleTo(target.startQuaternion) > 1e-4;
-    if (!moved) return;
+    if (!moved) return null;
     const q = this.handle.quaternion;
-    this.onCorrection({
+    return {
       trajectory: target.trajectory,
       index: target.index,
       tool: { position: this.handle.position.toArray(), orientation: [q.x, q.y, q.z, q.w] },
-    });
+    };
+  }
+
+  gizmoMoved() {
+    const correction = this.gizmoCorrection();
+    if (correction) this.onPreview(correction);
+  }
+
+  releaseGizmo() {
+    const correction = this.gizmoCorrection();
+    if (correction) this.onCorrection(correction);
+  }
+
+  /// Shows the server's preview of a correction (POST .../waypoint/preview): the arm at the
+  /// solved configuration, the bent path over the waypoints it changes, and the ghost red when
+  /// the pose is out of reach, amber when the path cannot bend there (the robot would re-plan).
+  showPreview(preview) {
+    clearGroup(this.previewGroup);
+    this.previewQ = preview.reachable && preview.q ? preview.q : null;
+    if (this.previewQ && this.robot)
+      this.jointNames.forEach((name, j) => {
+        if (this.robot.joints[name]) this.robot.setJointValue(name, this.previewQ[j]);
+      });
+    const tint = !preview.reachable ? '#c62828' : preview.bend ? '#ff6f00' : '#f9a825';
+    if (this.ghost) this.ghost.traverse((o) => o.material && o.material.color && o.material.color.set(tint));
+    const candidate = this.candidates.find((c) => c.id === preview.trajectory);
+    if (preview.object_path && candidate) {
+      const w = candidate.trajectory.waypoints;
+      const [first, last] = preview.changed;
+      // From the last unchanged waypoint before to the first unchanged one after.
+      const points = [w[first - 1].object.position, ...preview.object_path, w[last + 1].object.position].map(toVector);
+      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points),
+        new THREE.LineDashedMaterial({ color: '#ff6f00', dashSize: 0.015, gapSize: 0.01 }));
+      line.computeLineDistances();
+      this.previewGroup.add(line);
+    }
+  }
+
+  clearPreview() {
+    clearGroup(this.previewGroup);
+    this.previewQ = null;
+    if (this.ghost) this.ghost.traverse((o) => o.material && o.material.color && o.material.color.set('#ff6f00'));
   }
 
   /// A click on a waypoint dot of a path: selects that candidate, or moves the gizmo there.
@@ -604,7 +659,7 @@ export class View {
   frame() {
     const dt = this.clock.getDelta();
     const candidate = this.candidates.find((c) => c.id === this.selected);
-    if (candidate && this.playing && !this.gizmo.dragging) {
+    if (candidate && this.playing && !this.gizmo.dragging && !this.previewQ) {
       const duration = candidate.trajectory.waypoints.at(-1).t;
       this.time += dt;
       if (this.time > duration + 1.0) this.time = 0;

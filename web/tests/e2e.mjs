@@ -6,10 +6,11 @@
 // default scene plus a fruit bowl given as an STL mesh, opens the interface, checks that the
 // bowl is drawn from its mesh file (not as a marker) at its pose and scale, waits for the three
 // top candidates, prefers the second one (the ranking must change and the re-rank event be
-// stored), drags the waypoint gizmo of the top trajectory (a waypoint event must be stored, or
-// the re-plan failure be shown in the error banner), drags it far out of the arm's reach (the
-// server must answer 422, the banner show its message, nothing be stored and the gizmo go
-// back), prefers a candidate again (the interface still works), saves a screenshot, then
+// stored), drags the waypoint gizmo of the top trajectory (mid-drag the arm must be drawn at the
+// previewed configuration; a waypoint event must be stored that leaves the path as it was 5 or
+// more waypoints away, or the failure be shown in the error banner), drags it far out of the
+// arm's reach (the previews must say so, the correction not be sent, the banner say why,
+// nothing be stored and the gizmo go back; sent directly the server answers 422), prefers a candidate again (the interface still works), saves a screenshot, then
 // exports the model through its link and starts a new session from the file. The
 // server runs with an access token (COACTIVE_TOKEN): a request without it must get 401, the
 // page is opened at the address the server prints (?token=...), takes the token out of the
@@ -277,7 +278,31 @@ try {
   const index = Math.floor(n / 2);
   const at = await page.evaluate((i) => window.coactive.waypointScreenPosition(i), index);
   log(`dragging waypoint ${index} of ${top} from (${at.x.toFixed(0)}, ${at.y.toFixed(0)})`);
-  await dragGizmo(page, at, 25, -35);
+  // Mid-drag, the arm follows the gizmo: it is drawn at the configuration the preview solved.
+  await page.mouse.move(at.x, at.y);
+  await page.mouse.down();
+  await page.mouse.move(at.x + 12, at.y - 18, { steps: 6 });
+  const midPreview = await until('a preview of the half-way pose', 20, async () => {
+    const { last } = await page.evaluate(() => window.coactive.previews());
+    return last && last.index === index ? last : null;
+  });
+  await page.waitForTimeout(300);
+  const { last: drawnPreview } = await page.evaluate(() => window.coactive.previews());
+  if (drawnPreview.reachable) {
+    const arm = await page.evaluate(() => window.coactive.armJoints());
+    check(arm.every((v, j) => Math.abs(v - drawnPreview.q[j]) < 1e-6), `mid-drag the arm is drawn at the previewed configuration (${arm.map((v) => v.toFixed(3)).join(', ')})`);
+  }
+  check((await page.locator('#gizmo-status').textContent()).startsWith(`Waypoint ${index}:`),
+    `the panel says what the correction would do (${await page.locator('#gizmo-status').textContent()})`);
+  log(`mid-drag preview: ${JSON.stringify({ reachable: midPreview.reachable, bend: midPreview.bend, changed: midPreview.changed, max_deviation: midPreview.max_deviation })}`);
+  await page.mouse.move(at.x + 25, at.y - 35, { steps: 6 });
+  await page.mouse.up();
+  // A pose the path cannot bend through asks first: send it anyway.
+  await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 20000 });
+  if (await page.locator('#detour').isVisible()) {
+    log(`asked before a re-plan: ${await page.locator('#detour-text').textContent()}`);
+    await page.locator('#detour-send').click();
+  }
   const outcome = await until('a waypoint event or an error banner', 40, async () => {
     const stored = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
     if (stored.some((e) => e.kind === 'waypoint')) return 'waypoint';
@@ -293,6 +318,18 @@ try {
     check(ranking.includes(event.chosen), `the corrected trajectory ${event.chosen} is in the ranking`);
     check((await page.locator('#count-waypoint').textContent()) === '1', 'the panel counts one waypoint feedback');
     log(`waypoint correction stored: ${event.chosen}; top three now ${ranking.slice(0, 3).join(', ')}`);
+    // The correction is local: 5 or more waypoints from the moved one, the path is as it was.
+    const before = await getJson(`${url}/api/sessions/${sessionId}/tasks/0/trajectories/${top}`);
+    const after = await getJson(`${url}/api/sessions/${sessionId}/tasks/0/trajectories/${event.chosen}`);
+    let far = 0;
+    after.waypoints.forEach((w, i) => {
+      if (Math.abs(i - event.data.via_index) < 5) return;
+      const a = w.tool.position, b = before.waypoints[i].tool.position;
+      far = Math.max(far, Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]));
+    });
+    check(event.data.via_index === index && far < 0.02,
+      `the tool is where it was 5 or more waypoints from the moved one (at most ${(far * 100).toFixed(2)} cm away)`);
+    check((await page.locator('#gizmo-status').textContent()).includes('of the path changed'), 'the panel says which waypoints changed');
     if (ranking[0] === event.chosen) {
       const at = Number(await page.inputValue('#waypoint-index'));
       check(at === event.data.via_index, `the gizmo moves to the corrected waypoint ${event.data.via_index} of the new top (at ${at})`);
@@ -304,33 +341,47 @@ try {
     await page.locator('#error-close').click();
   }
 
-  // Drag the gizmo far above the table, out of the arm's reach: the server answers 422, the
-  // banner shows its message, nothing is stored, the gizmo goes back, and the interface goes on.
+  // Drag the gizmo far above the table, out of the arm's reach: the previews during the drag say
+  // so (the ghost turns red), the correction is not sent, nothing is stored, the banner says why,
+  // the gizmo goes back, and the interface goes on.
   const storedBefore = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
   const rankingBefore = await page.evaluate(() => window.coactive.ranking());
   const farTop = rankingBefore[0];
   const farN = await page.evaluate((id) => window.coactive.state.trajectories.get(id).waypoints.length, farTop);
   const farIndex = Math.floor(farN / 2);
   const from = await page.evaluate((i) => window.coactive.waypointScreenPosition(i), farIndex);
-  const answered = page.waitForResponse((r) => r.request().method() === 'POST' && r.url().endsWith(`/tasks/0/waypoint`), { timeout: 60000 });
+  let corrections = 0;
+  const countCorrections = (r) => {
+    if (r.method() === 'POST' && r.url().endsWith('/tasks/0/waypoint')) ++corrections;
+  };
+  page.on('request', countCorrections);
+  const previewsBefore = (await page.evaluate(() => window.coactive.previews())).requests;
   log(`dragging waypoint ${farIndex} of ${farTop} 320 px up from (${from.x.toFixed(0)}, ${from.y.toFixed(0)})`);
   await dragGizmo(page, from, 0, -320);
-  const response = await answered;
-  const sent = response.request().postDataJSON();
-  const reply = await response.json();
-  check(response.status() === 422, `the server rejects the far correction with 422 (HTTP ${response.status()}: ${JSON.stringify(reply)})`);
-  check(sent.trajectory === farTop && sent.index === farIndex && sent.tool, `the correction moves waypoint ${farIndex} of ${farTop}`);
-  log(`tool sent to ${sent.tool.position.map((v) => v.toFixed(2)).join(', ')}; server: ${reply.error.message}`);
   await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 20000 });
+  page.off('request', countCorrections);
+  const previewed = await page.evaluate(() => window.coactive.previews());
+  check(previewed.requests > previewsBefore, `the drag asked for previews (${previewed.requests - previewsBefore})`);
+  check(previewed.last && previewed.last.reachable === false && previewed.last.index === farIndex,
+    `the last preview says waypoint ${farIndex} is out of reach (${JSON.stringify(previewed.last)})`);
+  check(corrections === 0, `the far correction is not sent (${corrections} requests)`);
   check(await page.locator('#error').isVisible(), 'the error banner is shown');
   const bannerText = await page.locator('#error-text').textContent();
-  check(bannerText === `${reply.error.message} (HTTP 422)`, `the banner shows the server's message (${bannerText})`);
-  check((await page.evaluate(() => window.coactive.lastError())) === reply.error.message, 'lastError() is the server message');
+  check(bannerText.startsWith('Not sent') && bannerText.includes(previewed.last.reason),
+    `the banner says why, in the server's words (${bannerText})`);
+  log(`far correction not sent: ${bannerText}`);
   const storedAfter = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events;
-  check(storedAfter.length === storedBefore.length, `no event is stored by the rejected correction (${storedBefore.length} -> ${storedAfter.length})`);
+  check(storedAfter.length === storedBefore.length, `no event is stored by the far correction (${storedBefore.length} -> ${storedAfter.length})`);
   check((await page.evaluate(() => window.coactive.ranking())).join() === rankingBefore.join(), 'the ranking is unchanged');
   const back = await page.evaluate(() => window.coactive.waypointScreenPosition());
   check(Math.hypot(back.x - from.x, back.y - from.y) < 0.5, `the gizmo is back on the waypoint (${back.x}, ${back.y})`);
+  // The server still refuses such a correction sent directly (422, nothing stored).
+  const farTool = (await getJson(`${url}/api/sessions/${sessionId}/tasks/0/trajectories/${farTop}`)).waypoints[farIndex].tool;
+  farTool.position[2] += 2.0;
+  const direct = await fetch(`${url}/api/sessions/${sessionId}/tasks/0/waypoint`, {
+    method: 'POST', headers: { Authorization: `Bearer ${TOKEN}`, 'Content-Type': 'application/json' },
+    body: JSON.stringify({ trajectory: farTop, index: farIndex, tool: farTool }) });
+  check(direct.status === 422, `the server refuses it sent directly (HTTP ${direct.status})`);
 
   // The interface still works: preferring the second candidate re-ranks and clears the banner.
   const reranks = storedAfter.filter((e) => e.kind === 'rerank').length;

@@ -128,27 +128,37 @@ const char* sample_status_name(SampleStatus status);
 /// Why a waypoint correction did or did not give a trajectory.
 enum class CorrectionStatus { kPlanned, kWaypointInvalid, kNoPath };
 
+/// How far a waypoint correction may reach: waypoints this many or more away from the moved one
+/// keep their configuration.
+inline constexpr std::size_t kCorrectionWindow = 5;
+
 struct CorrectionReport {
   CorrectionStatus status = CorrectionStatus::kNoPath;
   Trajectory trajectory;  ///< the corrected trajectory, when planned
-  std::size_t via_index = 0;  ///< the waypoint of `trajectory` that is the corrected configuration
+  std::size_t via_index = 0;  ///< the waypoint of `trajectory` that is the corrected configuration (the moved one)
+  std::size_t first_changed = 0;  ///< the first waypoint that differs from base's, when planned
+  std::size_t last_changed = 0;   ///< the last waypoint that differs from base's, when planned
   std::size_t attempts = 0;
   std::string message;    ///< for the user when not planned
 };
 
 /// The paper's zero-G and interactive waypoint feedback: the user moved waypoint `index` of
-/// `base` to the configuration `via`; the robot re-plans from base's first configuration
-/// through `via` to base's last (a straight joint-space segment when it is free, else
-/// RRTConnect with shortcutting on each side, so smoothing never moves `via`). The result has
-/// base's waypoint count, spread over the two sides in proportion to their joint-space
-/// lengths; waypoint `via_index` equals `via` (continuous joints unwrapped to the value
-/// nearest base's); it is time-stamped like the sampler's output and passes
-/// trajectory_is_valid at options.segment_resolution. Up to 4 attempts with seeds derived from
-/// options.seed; deterministic by seed.
+/// `base` to the configuration `via`; the robot changes the trajectory near that waypoint only.
+/// First it bends the path: waypoint i moves by (via - q_index) times a raised cosine of
+/// |i - index| / w, tried with w = kCorrectionWindow, 3, 2; when every bend collides it
+/// re-plans from waypoint index - kCorrectionWindow to `via` and from `via` to waypoint
+/// index + kCorrectionWindow (straight when free, else RRTConnect with shortcutting, up to 4
+/// attempts with seeds derived from options.seed). Waypoints kCorrectionWindow or more away
+/// from `index` keep base's configurations; the result has base's waypoint count, waypoint
+/// `index` equals `via` (continuous joints unwrapped to the value nearest base's), it is
+/// time-stamped like the sampler's output and passes trajectory_is_valid at
+/// options.segment_resolution. Deterministic by seed. With `replan_window` false only the bends
+/// are tried (a fast preview): when they all fail the status is no-path.
 /// @throws InputError naming "waypoint" when index is not an interior waypoint of base, and
 ///         "q" when via has the wrong size, a non-finite value or a value outside the limits
 CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Trajectory& base, std::size_t index,
-                                         const Eigen::VectorXd& via, const SamplerOptions& options);
+                                         const Eigen::VectorXd& via, const SamplerOptions& options,
+                                         bool replan_window = true);
 
 const char* correction_status_name(CorrectionStatus status);
 
