@@ -74,13 +74,39 @@ Eigen::VectorXd Service::SessionRequest::corrected_configuration(const TaskState
   IkSolver solver(*task.robot);
   IkOptions ik;
   ik.seed = derive_seed(s.seed, 0x1c0ffeeULL + s.events.size());
-  ik.initial_guess = base.waypoints[k].q;
+  const Eigen::VectorXd& seed = base.waypoints[k].q;
+  ik.initial_guess = seed;
   auto workspace = task.world->make_workspace();
-  const IkResult result =
-      solver.solve(target, ik, [&](const Eigen::VectorXd& q) { return task.world->is_valid(q, workspace); });
-  if (result.success) return result.q;
-  *unreachable = "the corrected tool pose is unreachable without collision: " + result.reason;
-  return {};
+  auto valid = [&](const Eigen::VectorXd& q) { return task.world->is_valid(q, workspace); };
+  // Solved from the waypoint's configuration first: a small drag stays on the arm's branch.
+  IkOptions local = ik;
+  local.max_attempts = 1;
+  const IkResult near = solver.solve(target, local, valid);
+  if (near.success) return near.q;
+  // That solution collides or does not converge: of the valid solutions the restarts find,
+  // the nearest to the waypoint's configuration (continuous joints by their shortest turn), so
+  // a correction does not swing the arm to another branch when a nearer one exists.
+  std::vector<Eigen::VectorXd> found;
+  const IkResult result = solver.solve(target, ik, [&](const Eigen::VectorXd& q) {
+    if (valid(q)) found.push_back(q);
+    return false;
+  });
+  if (found.empty()) {
+    *unreachable = "the corrected tool pose is unreachable without collision: " + result.reason;
+    return {};
+  }
+  auto distance = [&](const Eigen::VectorXd& q) {
+    double sum = 0.0;
+    for (std::size_t j = 0; j < task.robot->dof(); ++j) {
+      const auto i = static_cast<Eigen::Index>(j);
+      const double d = task.robot->joints()[j].continuous() ? std::remainder(q[i] - seed[i], 2 * std::numbers::pi)
+                                                            : q[i] - seed[i];
+      sum += d * d;
+    }
+    return sum;
+  };
+  return *std::min_element(found.begin(), found.end(),
+                           [&](const auto& a, const auto& b) { return distance(a) < distance(b); });
 }
 
 // The waypoint request's trajectory and index, checked (shared by the correction and its preview).
