@@ -12,7 +12,8 @@ ApiResponse Service::SessionRequest::feedback(std::size_t t) {
   const std::string& action = parts[5];
   const bool preview = n == 7 && action == "waypoint" && parts[6] == "preview";
   if ((n != 6 && !preview) ||
-      (action != "rerank" && action != "waypoint" && action != "satisfied" && action != "cross" && action != "neither"))
+      (action != "rerank" && action != "waypoint" && action != "satisfied" && action != "cross" && action != "neither" &&
+       action != "shown"))
     throw ApiError(404, "no route " + action + (n == 7 ? "/" + parts[6] : "") + " in a task");
   allow("POST");
   const JsonField request(body, kRequest);
@@ -22,6 +23,7 @@ ApiResponse Service::SessionRequest::feedback(std::size_t t) {
   if (action == "waypoint") return waypoint(t, request);
   if (action == "satisfied") return satisfied(t, request);
   if (action == "neither") return neither(t, request);
+  if (action == "shown") return shown(t, request);
   return cross(t, request);
 }
 
@@ -246,6 +248,22 @@ ApiResponse Service::SessionRequest::neither(std::size_t t, const JsonField& req
   const EventRecord stored = commit(event, {});
   response.body = {{"event", stored.seq}, {"task", t}, {"model_version", s.model_updates}, {"neither_answers", s.neither[t]},
                    {"ranking", ranking_json(t)}};
+  return response;
+}
+
+// The page displayed task t to its user: the first time since the task became current, the
+// task's clock (time to satisfaction) starts now instead of when it became current, so loading
+// the page does not count as the participant's time. Later calls store nothing.
+ApiResponse Service::SessionRequest::shown(std::size_t t, const JsonField& request) {
+  ApiResponse response;
+  request.allow_only({});
+  require_current(t);
+  bool stored = false;
+  if (!s.shown[t]) {
+    commit(ranked_event(t, "shown"), {});
+    stored = true;
+  }
+  response.body = {{"task", t}, {"stored", stored}, {"presented", s.presented[t]}};
   return response;
 }
 

@@ -202,7 +202,7 @@ nlohmann::json api_index() {
             "POST /api/sessions/{id}/tasks/{t}/rerank", "POST /api/sessions/{id}/tasks/{t}/waypoint",
             "POST /api/sessions/{id}/tasks/{t}/waypoint/preview",
             "POST /api/sessions/{id}/tasks/{t}/satisfied", "POST /api/sessions/{id}/tasks/{t}/neither",
-            "POST /api/sessions/{id}/tasks/{t}/cross",
+            "POST /api/sessions/{id}/tasks/{t}/cross", "POST /api/sessions/{id}/tasks/{t}/shown",
             "GET /api/study", "GET /api/study.csv", "GET /api/study/table"}}};
 }
 

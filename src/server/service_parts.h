@@ -389,7 +389,8 @@ struct Service::Session {
   std::vector<int> self_scores;
   std::vector<int> reranks, waypoints;
   std::vector<int> neither;  ///< per task: "about equal" answers (no update)
-  std::vector<double> presented;  ///< when each task became the current one (0: not yet)
+  std::vector<double> presented;  ///< when each task's clock started: its first display, else when it became current (0: not yet)
+  std::vector<bool> shown;        ///< the task was displayed (a "shown" event) since it became current
   std::size_t current = 0;        ///< tasks.size() when every task is satisfied
   std::size_t waypoint_events = 0;
   std::mutex mutex;
@@ -453,8 +454,22 @@ struct Service::Session {
       satisfied[t] = true;
       self_scores[t] = e.data.at("score").get<int>();
       current = t + 1;
-      if (current < tasks.size()) presented[current] = e.created;
+      if (current < tasks.size()) {
+        presented[current] = e.created;
+        shown[current] = false;
+      }
+    } else if (e.kind == "shown" && t == current && !shown[t]) {
+      presented[t] = e.created;  // the participant's time counts from the first display
+      shown[t] = true;
     }
+  }
+
+  /// The position in `effective` of the event an undo cancels: the latest that is not a
+  /// "shown" record (a display is not feedback), or none.
+  std::optional<std::size_t> undoable() const {
+    for (std::size_t k = effective.size(); k-- > 0;)
+      if (events[effective[k]].kind != "shown") return k;
+    return std::nullopt;
   }
 
   /// Applies the log's last event to the derived state, as replay_all would have: an undo
@@ -474,7 +489,7 @@ struct Service::Session {
     waypoint_events = 0;
     for (std::size_t i = 0; i < events.size(); ++i) {
       if (events[i].kind == "undo") {
-        if (!effective.empty()) effective.pop_back();
+        if (const auto k = undoable()) effective.erase(effective.begin() + static_cast<std::ptrdiff_t>(*k));
       } else {
         effective.push_back(i);
       }
@@ -488,6 +503,7 @@ struct Service::Session {
     neither.assign(tasks.size(), 0);
     waypoints.assign(tasks.size(), 0);
     presented.assign(tasks.size(), 0.0);
+    shown.assign(tasks.size(), false);
     if (!presented.empty()) presented[0] = record.created;
     current = 0;
     for (auto& task : tasks) task->truncate(task->base_count);

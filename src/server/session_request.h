@@ -54,6 +54,7 @@ struct Service::SessionRequest {
                                           const JsonField& request, std::string* unreachable) const;
   ApiResponse satisfied(std::size_t t, const JsonField& request);
   ApiResponse neither(std::size_t t, const JsonField& request);
+  ApiResponse shown(std::size_t t, const JsonField& request);
   ApiResponse cross(std::size_t t, const JsonField& request);
   std::optional<ApiResponse> stale(std::size_t t, const JsonField& request) const;
 };

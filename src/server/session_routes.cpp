@@ -41,7 +41,9 @@ nlohmann::json Service::SessionRequest::task_summary(std::size_t t) const {
                         {"rerank_feedbacks", s.reranks[t]},
                         {"neither_answers", s.neither[t]},
                         {"waypoint_feedbacks", s.waypoints[t]},
-                        {"self_score", s.satisfied[t] ? nlohmann::json(s.self_scores[t]) : nlohmann::json()}};
+                        {"self_score", s.satisfied[t] ? nlohmann::json(s.self_scores[t]) : nlohmann::json()},
+                        {"presented", s.presented[t] > 0.0 ? nlohmann::json(s.presented[t]) : nlohmann::json()},
+                        {"shown", static_cast<bool>(s.shown[t])}};
 }
 
 nlohmann::json Service::SessionRequest::session_json() const {
@@ -60,7 +62,7 @@ nlohmann::json Service::SessionRequest::session_json() const {
                         {"started_from_model", s.started_from_model},
                         {"learner", s.learner->name()},
                         {"features", feature_set_name(s.feature_set)},
-                        {"can_undo", !s.effective.empty()},
+                        {"can_undo", s.undoable().has_value()},
                         {"tasks", tasks}};
 }
 
@@ -135,8 +137,9 @@ ApiResponse Service::SessionRequest::undo() {
   allow("POST");
   if (!body.is_object()) throw ApiError(400, "expected a JSON object or an empty body");
   JsonField(body, kRequest).allow_only({});
-  if (s.effective.empty()) throw ApiError(409, "nothing to undo in session " + id);
-  const EventRecord undone = s.events[s.effective.back()];
+  const auto undoable = s.undoable();
+  if (!undoable) throw ApiError(409, "nothing to undo in session " + id);
+  const EventRecord undone = s.events[s.effective[*undoable]];
   EventRecord event;
   event.task = undone.task;
   event.kind = "undo";

@@ -313,14 +313,49 @@ TEST(ServerApi, StudySessionOfSuiteTasks) {
   EXPECT_EQ(r.second["robot"], "baxter");
   ASSERT_EQ(r.second["tasks"].size(), 2u);
   EXPECT_EQ(r.second["tasks"][1]["status"], "pending");
+  EXPECT_EQ(r.second["tasks"][0]["presented"], r.second["created"]);  // the clock runs from creation ...
+  EXPECT_FALSE(r.second["tasks"][0]["shown"].get<bool>());
+  EXPECT_TRUE(r.second["tasks"][1]["presented"].is_null());
   const std::string chosen = ranking(server, id, 1).back()["id"];
   expect_error(server.post("/api/sessions/" + id + "/tasks/1/rerank", {{"chosen", chosen}}), 409, "task");
-  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 5}}).first, 200);
-  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/1/rerank", {{"chosen", chosen}}).first, 200);
-  EXPECT_EQ(server.post("/api/sessions/" + id + "/tasks/1/satisfied", {{"score", 2}}).first, 200);
+  // ... until the page first shows the task: then from that display.
+  const std::string base = "/api/sessions/" + id;
+  expect_error(server.post(base + "/tasks/1/shown", json::object()), 409, "task");
+  r = server.post(base + "/tasks/0/shown", json::object());
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_TRUE(r.second["stored"].get<bool>());
+  auto events = server.call("GET", base + "/events").second["events"];
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0]["kind"], "shown");
+  EXPECT_EQ(r.second["presented"], events[0]["created"]);
+  r = server.post(base + "/tasks/0/shown", json::object());  // shown again: nothing stored
+  EXPECT_FALSE(r.second["stored"].get<bool>());
+  EXPECT_EQ(r.second["presented"], events[0]["created"]);
+  EXPECT_EQ(server.call("GET", base + "/events").second["events"].size(), 1u);
+  auto session = server.call("GET", base).second;
+  EXPECT_EQ(session["tasks"][0]["presented"], events[0]["created"]);
+  EXPECT_TRUE(session["tasks"][0]["shown"].get<bool>());
+  EXPECT_FALSE(session["can_undo"].get<bool>());  // a display is not feedback: nothing to undo
+  expect_error(server.post(base + "/undo", json::object()), 409);
+  expect_error(server.post(base + "/tasks/0/shown", {{"at", 1}}), 400, "at");
+  EXPECT_EQ(server.post(base + "/tasks/0/satisfied", {{"score", 5}}).first, 200);
+  EXPECT_EQ(server.post(base + "/tasks/1/shown", json::object()).first, 200);
+  EXPECT_EQ(server.post(base + "/tasks/1/rerank", {{"chosen", chosen}}).first, 200);
+  EXPECT_EQ(server.post(base + "/tasks/1/satisfied", {{"score", 2}}).first, 200);
+  // Undo takes back the satisfaction, not the display; satisfied again, the clock is the display's.
+  r = server.post(base + "/undo", json::object());
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second["undone"]["kind"], "satisfied");
+  EXPECT_EQ(server.post(base + "/tasks/1/satisfied", {{"score", 2}}).first, 200);
+  events = server.call("GET", base + "/events").second["events"];
+  ASSERT_EQ(events.size(), 7u);  // shown, satisfied, shown, rerank, satisfied, undo, satisfied
   const auto study = server.call("GET", "/api/study").second;
   ASSERT_EQ(study["records"].size(), 2u);
   EXPECT_EQ(study["records"][1]["rerank_feedbacks"], 1);
+  EXPECT_DOUBLE_EQ(study["records"][0]["seconds_to_satisfaction"].get<double>(),
+                   events[1]["created"].get<double>() - events[0]["created"].get<double>());
+  EXPECT_DOUBLE_EQ(study["records"][1]["seconds_to_satisfaction"].get<double>(),
+                   events[6]["created"].get<double>() - events[2]["created"].get<double>());
   EXPECT_EQ(study["users"][0]["self_score"]["mean"], 3.5);
   EXPECT_NEAR(study["users"][0]["self_score"]["sd"].get<double>(), std::sqrt(4.5), 1e-12);
 }

@@ -94,6 +94,9 @@ export const api = {
   neither: (id, t, modelVersion) => request('POST', `${task(id, t)}/neither`, { model_version: modelVersion }),
   satisfied: (id, t, score, modelVersion) => request('POST', `${task(id, t)}/satisfied`, { score, model_version: modelVersion }),
   undo: (id) => request('POST', `${session(id)}/undo`, {}),
+  /// The page shows task t to its user now: the task's clock starts (the first time only).
+  shown: (id, t) => request('POST', `${task(id, t)}/shown`, {}),
+  study: () => request('GET', '/api/study'),
   /// Why the session's model ranks trajectory a above or below b (feature groups, in words).
   explain: (id, t, a, b) => request('GET', `${task(id, t)}/explain?a=${encodeURIComponent(a)}&b=${encodeURIComponent(b)}`),
   robotUrl: (id, t) => `${session(id)}/robot.urdf?task=${t}`,

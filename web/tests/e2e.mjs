@@ -524,6 +524,23 @@ try {
   check(await participant.evaluate(() => window.coactive.state.sessionId) === created.id, 'the participant page opened its session');
   check(await participant.locator('#session-select').isDisabled(), 'the participant cannot switch sessions');
   check(!(await participant.locator('#new-session').isVisible()), 'the participant sees no new-session form');
+  // The study: instructions first; the task's clock starts when the participant presses Start.
+  check(await participant.locator('#study-overlay').isVisible() &&
+    (await participant.locator('#study-title').textContent()) === 'Welcome' &&
+    (await participant.locator('#study-start').textContent()) === 'Start task 1',
+    'the participant first sees the instructions and a Start button');
+  check(!(await getJson(`${url}/api/sessions/${created.id}/events`)).events.some((e) => e.kind === 'shown'),
+    'no display is recorded before Start');
+  await participant.addScriptTag({ path: join(webRoot, 'node_modules', 'axe-core', 'axe.min.js') });
+  const introAudit = await participant.evaluate(() => window.axe.run(document, { runOnly: ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'best-practice'] }));
+  const introViolations = introAudit.violations.filter((v) => v.impact === 'serious' || v.impact === 'critical').map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(' ')).slice(0, 4).join('; ')}`);
+  check(introViolations.length === 0, `axe-core on the instructions: no serious or critical violations (${introViolations.join(' | ')})`);
+  await participant.locator('#study-start').click();
+  await participant.waitForFunction(() => !window.coactive.busy() && document.getElementById('study-overlay').hidden, null, { timeout: 20000 });
+  const shownEvents = (await getJson(`${url}/api/sessions/${created.id}/events`)).events.filter((e) => e.kind === 'shown');
+  const presented = (await getJson(`${url}/api/sessions/${created.id}`)).tasks[0].presented;
+  check(shownEvents.length === 1 && presented === shownEvents[0].created,
+    `Start records the display and the task's clock starts then (${JSON.stringify({ shown: shownEvents.length, presented })})`);
   // The participant gives feedback; the page does not ask for the session list it may not see.
   const participantBefore = await participant.evaluate(() => window.coactive.ranking());
   const participantAfter = await preferSecond(participant, participantBefore);
@@ -547,6 +564,21 @@ try {
   const current = (await getJson(`${url}/api/sessions/${created.id}/tasks/0/ranking`)).ranking.map((r) => r.id);
   check(JSON.stringify(await page.evaluate(() => window.coactive.ranking())) === JSON.stringify(current),
     `the stale tab now shows the current ranking (was ${staleShown.slice(0, 3).join(', ')})`);
+  // The participant is satisfied with the last (only) task: a thank-you page; the study record's
+  // time runs from the display; the operator's study view lists the participant.
+  await participant.selectOption('#self-score', '5');
+  await participant.locator('#satisfied').click();
+  await participant.waitForFunction(() => !window.coactive.busy() && !document.getElementById('study-overlay').hidden, null, { timeout: 20000 });
+  check((await participant.locator('#study-title').textContent()) === 'Thank you', 'after the last task the participant sees a thank-you page');
+  const finalEvents = (await getJson(`${url}/api/sessions/${created.id}/events`)).events;
+  const satisfiedEvent = finalEvents.filter((e) => e.kind === 'satisfied').at(-1);
+  const record = (await getJson(`${url}/api/study`)).records.find((r) => r.session === created.id);
+  check(record && record.self_score === 5 && Math.abs(record.seconds_to_satisfaction - (satisfiedEvent.created - shownEvents[0].created)) < 1e-9,
+    `the study record's time counts from Start (${record && record.seconds_to_satisfaction} s)`);
+  await page.locator('#study-results summary').click();
+  await page.waitForFunction(() => document.querySelector('#study-table table'), null, { timeout: 20000 });
+  const studyUsers = await page.locator('#study-table tbody tr td:first-child').allTextContents();
+  check(studyUsers.includes('e2e'), `the operator's study view lists the participant (${studyUsers.join(', ')})`);
   check(pageErrors.length === 0, `no script errors in the participant's page (${pageErrors.join('; ')})`);
   log('passed');
 } catch (error) {
