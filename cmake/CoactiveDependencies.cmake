@@ -31,5 +31,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # SHA-256 of participants' keys (libcrypto).
 find_package(OpenSSL REQUIRED)
+find_package(ZLIB REQUIRED)
 # The PostgreSQL store (libpqxx, which brings libpq).
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)

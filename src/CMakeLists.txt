@@ -131,7 +131,7 @@ add_library(coactive_server
   server/shared_sessions.cpp
   server/study_routes.cpp)
 add_library(coactive::server ALIAS coactive_server)
-target_link_libraries(coactive_server PUBLIC coactive_store coactive_suites PRIVATE PkgConfig::HTTPLIB OpenSSL::Crypto Threads::Threads
+target_link_libraries(coactive_server PUBLIC coactive_store coactive_suites PRIVATE PkgConfig::HTTPLIB OpenSSL::Crypto ZLIB::ZLIB Threads::Threads
   $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_coactive INTERFACE)

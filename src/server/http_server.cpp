@@ -1,6 +1,7 @@
 #include "coactive/server/http_server.h"
 
 #include <httplib.h>
+#include <zlib.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -45,14 +46,54 @@ fetch('/api/sessions', headers).then(r => r.json()).then(d => {
 </body></html>
 )html";
 
-void send(const ApiResponse& response, httplib::Response& res) {
+// Compression. The HTTP library compresses a body by its content type alone and prefers
+// brotli at its slowest quality: a second to compress the interface's script, tens of
+// milliseconds per trajectory document. It leaves alone a content type it does not list, such
+// as one naming its charset, so the server gives JSON and scripts their charset and gzips them
+// itself (zlib's default level, a few milliseconds), when the client accepts gzip. (A text/
+// type it always compresses, charset or not: the pages, the style sheet and CSV are small.)
+
+bool accepts_gzip(const httplib::Request& req) {
+  return req.get_header_value("Accept-Encoding").find("gzip") != std::string::npos;
+}
+
+std::string gzip(const std::string& bytes) {
+  z_stream stream{};
+  if (deflateInit2(&stream, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw std::runtime_error("zlib: deflateInit2 failed");
+  std::string out(deflateBound(&stream, static_cast<uLong>(bytes.size())), '\0');
+  stream.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  stream.avail_in = static_cast<uInt>(bytes.size());
+  stream.next_out = reinterpret_cast<Bytef*>(out.data());
+  stream.avail_out = static_cast<uInt>(out.size());
+  const int status = deflate(&stream, Z_FINISH);
+  out.resize(stream.total_out);
+  deflateEnd(&stream);
+  if (status != Z_STREAM_END) throw std::runtime_error("zlib: deflate did not finish");
+  return out;
+}
+
+constexpr std::size_t kCompressFrom = 1024;  // bytes: smaller bodies go as they are
+constexpr const char* kJson = "application/json; charset=utf-8";
+
+void set_body(const httplib::Request& req, httplib::Response& res, const std::string& body, const std::string& type,
+              bool compressible) {
+  res.set_header("Vary", "Accept-Encoding");
+  if (compressible && body.size() >= kCompressFrom && accepts_gzip(req)) {
+    res.set_header("Content-Encoding", "gzip");
+    res.set_content(gzip(body), type.c_str());
+  } else {
+    res.set_content(body, type.c_str());
+  }
+}
+
+void send(const httplib::Request& req, const ApiResponse& response, httplib::Response& res) {
   res.status = response.status;
   for (const auto& [key, value] : response.headers) res.set_header(key, value);
   if (response.content_type == "application/json")
-    res.set_content(response.body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
-                    "application/json");
+    set_body(req, res, response.body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n", kJson, true);
   else
-    res.set_content(response.raw, response.content_type.c_str());
+    set_body(req, res, response.raw, response.content_type, false);  // text/* (CSV) the library compresses
 }
 
 /// Equality of two strings in a time that depends on their lengths only.
@@ -159,6 +200,20 @@ struct HttpServer::Impl {
   RateLimiter rates;
   int port = -1;
   std::atomic<int> listen_socket{-1};
+  /// Gzipped static files by path, with the bytes they were made from (a changed file is
+  /// compressed again).
+  std::mutex compressed_mutex;
+  std::map<std::string, std::pair<std::string, std::string>> compressed;
+
+  std::string compressed_file(const std::string& path, const std::string& bytes) {
+    std::lock_guard lock(compressed_mutex);
+    auto& [source, zipped] = compressed[path];
+    if (source != bytes || zipped.empty()) {
+      source = bytes;
+      zipped = gzip(bytes);
+    }
+    return zipped;
+  }
 
   static detail::ConnectionLimits limits(const HttpServerOptions& o) {
     detail::ConnectionLimits limits;
@@ -236,13 +291,13 @@ struct HttpServer::Impl {
     // file is written under the answer deadline; a route's handler lifts it while it runs).
     if (!is_write(req.method) || req.method == "DELETE") detail::GuardedServer::answering();
     if (auto refusal = refused(req)) {
-      send(*refusal, res);
+      send(req, *refusal, res);
       return httplib::Server::HandlerResponse::Handled;
     }
     if (req.path.rfind("/api", 0) == 0 && !rates.take(req.remote_addr)) {
       ApiResponse slow = error_response(429, "too many requests from this address: slow down", "");
       slow.headers["Retry-After"] = "1";
-      send(slow, res);
+      send(req, slow, res);
       return httplib::Server::HandlerResponse::Handled;
     }
     return httplib::Server::HandlerResponse::Unhandled;
@@ -277,14 +332,14 @@ struct HttpServer::Impl {
   void serve_api(const httplib::Request& req, httplib::Response& res) {
     detail::GuardedServer::handling();  // the service's work has no deadline (sampling may take a while)
     if (const auto denial = denied(req)) {
-      send(*denial, res);
+      send(req, *denial, res);
       return;
     }
     const std::string& token = options.access_token;
     std::map<std::string, std::string> query;
     for (const auto& [key, value] : req.params)
       if (token.empty() || key != "token") query[key] = value;
-    send(service.handle(req.method, req.path, req.body, query), res);
+    send(req, service.handle(req.method, req.path, req.body, query), res);
   }
 
   /// The API under /api for every method, and the web directory (or the built-in page) at /.
@@ -299,6 +354,16 @@ struct HttpServer::Impl {
     if (!options.web_dir.empty()) {
       if (!server.set_mount_point("/", options.web_dir.string()))
         throw std::runtime_error(options.web_dir.string() + ": --web: not a directory");
+      // Scripts with their charset, gzipped here once per file version (see set_body).
+      server.set_file_extension_and_mimetype_mapping("js", "application/javascript; charset=utf-8");
+      server.set_file_request_handler([this](const httplib::Request& req, httplib::Response& res) {
+        if (res.get_header_value("Content-Type").rfind("application/javascript", 0) != 0 || !accepts_gzip(req) ||
+            req.has_header("Range"))
+          return;
+        res.set_header("Vary", "Accept-Encoding");
+        res.set_header("Content-Encoding", "gzip");
+        res.body = compressed_file(req.path, res.body);
+      });
     } else {
       server.Get("/", [](const httplib::Request&, httplib::Response& res) {
         res.set_content(kBuiltinPage, "text/html; charset=utf-8");
@@ -315,7 +380,7 @@ struct HttpServer::Impl {
       res.status = 408;
       std::ostringstream text;
       text << "the request was not delivered within " << options.request_deadline << " s";
-      send(error_response(408, text.str()), res);
+      send(req, error_response(408, text.str()), res);
       return;
     }
     std::string message;
@@ -327,11 +392,11 @@ struct HttpServer::Impl {
       case 400: message = "malformed HTTP request"; break;
       default: message = "HTTP error " + std::to_string(res.status); break;
     }
-    send(error_response(res.status, message), res);
+    send(req, error_response(res.status, message), res);
   }
 
   /// An exception out of a handler: 500 with its message.
-  static void answer_exception(const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+  static void answer_exception(const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
     std::string message = "internal error";
     try {
       if (error) std::rethrow_exception(error);
@@ -339,7 +404,7 @@ struct HttpServer::Impl {
       message += std::string(": ") + e.what();
     } catch (...) {
     }
-    send(error_response(500, message), res);
+    send(req, error_response(500, message), res);
   }
 };
 

@@ -279,7 +279,13 @@ ApiResponse Service::route(const std::string& method, const std::vector<std::str
   }
   if (parts[1] == "scenes" && n == 2) {
     allow("GET");
-    response.body = scene_listing(options_.suite_seed);
+    // The same for the server's life (built-in scenes and the suites of one seed): built once.
+    static std::mutex listing_mutex;
+    static std::map<std::uint64_t, nlohmann::json> listings;
+    std::lock_guard lock(listing_mutex);
+    auto it = listings.find(options_.suite_seed);
+    if (it == listings.end()) it = listings.emplace(options_.suite_seed, scene_listing(options_.suite_seed)).first;
+    response.body = it->second;
     return response;
   }
   if (parts[1] == "study" || parts[1] == "study.csv") return study_route(method, parts);

@@ -21,6 +21,8 @@
 
 #include <openssl/evp.h>
 #include <sqlite3.h>
+#include <fstream>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -1053,6 +1055,56 @@ class RawConnection {
 
 int status_of(const std::string& response) {
   return response.size() > 12 && response.rfind("HTTP/1.1 ", 0) == 0 ? std::stoi(response.substr(9, 3)) : -1;
+}
+
+TEST(ServerApi, AnswersAreGzippedWhenAcceptedAndNeverBrotli) {
+  // The HTTP library would compress with brotli at its slowest quality (a second for the
+  // interface's script); the server gzips JSON and scripts itself and sends the rest as the
+  // library does for small text.
+  testing::TempDir dir;
+  const auto web = dir.path() / "web";
+  std::filesystem::create_directories(web);
+  std::string script;
+  for (int i = 0; i < 400; ++i) script += "export const value" + std::to_string(i) + " = " + std::to_string(i * 7) + ";\n";
+  std::ofstream(web / "app.js") << script;
+  std::ofstream(web / "index.html") << "<!doctype html><title>t</title>";
+  Running server(dir.path() / "gzip.db", "", [&](HttpServerOptions& o) { o.web_dir = web; });
+  httplib::Client raw("127.0.0.1", server.port());
+  raw.set_decompress(false);
+  httplib::Client plain("127.0.0.1", server.port());
+  const auto identity = raw.Get("/api/scenes", httplib::Headers{{"Accept-Encoding", "identity"}});
+  ASSERT_TRUE(identity);
+  EXPECT_FALSE(identity->has_header("Content-Encoding"));
+  EXPECT_EQ(identity->get_header_value("Content-Type"), "application/json; charset=utf-8");
+  const auto zipped = raw.Get("/api/scenes", httplib::Headers{{"Accept-Encoding", "gzip, deflate, br"}});
+  ASSERT_TRUE(zipped);
+  EXPECT_EQ(zipped->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_EQ(zipped->get_header_value("Vary"), "Accept-Encoding");
+  EXPECT_LT(zipped->body.size(), identity->body.size() / 2);
+  const auto unzipped = plain.Get("/api/scenes", httplib::Headers{{"Accept-Encoding", "gzip"}});
+  ASSERT_TRUE(unzipped);
+  EXPECT_EQ(unzipped->body, identity->body);  // the client's gunzip gives the same bytes
+  const auto brotli_only = raw.Get("/api/scenes", httplib::Headers{{"Accept-Encoding", "br"}});
+  ASSERT_TRUE(brotli_only);
+  EXPECT_FALSE(brotli_only->has_header("Content-Encoding"));
+  EXPECT_EQ(brotli_only->body, identity->body);
+  // The script: gzipped (once per version of the file), the same bytes once unzipped.
+  const auto js = raw.Get("/app.js", httplib::Headers{{"Accept-Encoding", "gzip, br"}});
+  ASSERT_TRUE(js);
+  EXPECT_EQ(js->status, 200);
+  EXPECT_EQ(js->get_header_value("Content-Encoding"), "gzip");
+  EXPECT_EQ(js->get_header_value("Content-Type"), "application/javascript; charset=utf-8");
+  EXPECT_LT(js->body.size(), script.size() / 3);
+  const auto js_plain = plain.Get("/app.js", httplib::Headers{{"Accept-Encoding", "gzip"}});
+  ASSERT_TRUE(js_plain);
+  EXPECT_EQ(js_plain->body, script);
+  std::ofstream(web / "app.js") << "export const changed = 1;\n" << script;  // a new version is compressed anew
+  const auto changed = plain.Get("/app.js", httplib::Headers{{"Accept-Encoding", "gzip"}});
+  ASSERT_TRUE(changed);
+  EXPECT_EQ(changed->body, "export const changed = 1;\n" + script);
+  const auto js_identity = raw.Get("/app.js");
+  ASSERT_TRUE(js_identity);
+  EXPECT_FALSE(js_identity->has_header("Content-Encoding"));
 }
 
 TEST(ServerHardening, TheStoreIsHeldByOneServerAtATime) {

@@ -2,7 +2,7 @@
 // trajectories of its current task, and improve on the top one by preferring another or by
 // dragging one of its waypoints. Every answer of the server updates the ranking at once.
 import { api, ApiError, withToken } from './api.js';
-import { View, RANK_COLOURS, attributeColour } from './view.js';
+import { View, RANK_COLOURS, RANK_PATTERNS, attributeColour } from './view.js';
 
 const $ = (id) => document.getElementById(id);
 const TOP = 3;
@@ -22,12 +22,18 @@ const state = {
   shownTask: null, // "session/task" whose scene and robot are loaded
 };
 
+// The session list is asked for before the 3-D view is set up (creating a WebGL context and
+// compiling its shaders takes a while in a software renderer), so the two overlap.
+let earlySessions = api.sessions();
+earlySessions.catch(() => {});  // its error is handled where it is awaited
+
 const view = new View($('view'), {
   fetchBytes: api.bytes,
   urlModifier: withToken,
   onError: (error) => showError(error),
   onCorrection: (correction) => submitCorrection(correction),
   onPreview: (correction) => requestPreview(correction),
+  onSelect: (id, alternate) => showSelection(id, alternate),
   onPick: (candidate, index) => {
     if (candidate === topId() && index > 0 && index < waypointCount() - 1) {
       $('waypoint-index').value = index;
@@ -37,6 +43,23 @@ const view = new View($('view'), {
     }
   },
 });
+
+// The legend in the 3-D view: the three paths by colour and pattern, the goal, the gizmo.
+(function renderViewLegend() {
+  const items = [
+    ...['1: the robot\'s proposal', '2', '3'].map((text, i) => ({ text, style: `border-top: 3px ${RANK_PATTERNS[i]} ${RANK_COLOURS[i]}` })),
+    { text: 'goal of the held object', style: 'border: 2px solid #2e7d32; height: 8px' },
+    { text: 'the held object at the waypoint to correct (red: out of reach)', style: 'background: #ff6f00; height: 10px; opacity: 0.7' },
+  ];
+  $('view-legend-list').replaceChildren(...items.map(({ text, style }) => {
+    const li = document.createElement('li');
+    const mark = document.createElement('span');
+    mark.className = 'mark';
+    mark.style.cssText = style;
+    li.append(mark, document.createTextNode(text));
+    return li;
+  }));
+})();
 
 // ---------------------------------------------------------------------------------------------
 // Feedback on errors and long requests.
@@ -88,7 +111,9 @@ function setButtonsEnabled(enabled) {
 // Sessions.
 
 async function loadSessions() {
-  const { sessions } = await api.sessions();
+  const pending = earlySessions || api.sessions();
+  earlySessions = null;
+  const { sessions } = await pending;
   const select = $('session-select');
   select.innerHTML = '';
   for (const s of sessions) {
@@ -199,7 +224,11 @@ async function refresh() {
     renderLegend(doc.scene_json);
   }
   renderTask();
+  // The top trajectories download while the robot loads.
+  const trajectories = fetchTrajectories(doc.ranking.slice(0, TOP));
+  trajectories.catch(() => {});  // awaited below
   if (!sameTask) await view.loadRobot(api.robotUrl(id, t), api.meshBase(id), doc.locked_joints, doc.base_pose);
+  await trajectories;
   state.shownTask = shown;
   await applyRanking(doc.ranking);
   participantStep();
@@ -263,7 +292,7 @@ function participantStep() {
     ? [description, 'The time of this task counts from when you press Start.']
     : [
       `You will teach a robot arm how you like objects to be moved, in ${tasksText}. In each, the robot shows ` +
-        'its three best trajectories: 1 (pink) is what it proposes, 2 (blue) and 3 (green) the next.',
+        'its three best trajectories: 1 (black, solid) is what it proposes, 2 (blue, dashed) and 3 (green, dotted) the next.',
       'Improve on its proposal: press “Prefer this” on a trajectory you like better, or drag the orange gizmo to ' +
         'move one waypoint of the proposal (with the 3-D view focused, the arrow keys and Page Up/Down move it too). ' +
         'The robot learns from each answer and proposes again.',
@@ -321,12 +350,18 @@ function renderLegend(scene) {
 const topId = () => (state.ranking[0] ? state.ranking[0].id : null);
 const waypointCount = () => (topId() ? state.trajectories.get(topId()).waypoints.length : 0);
 
+/// Fetches the trajectories of these ranking entries not yet known, all at once.
+async function fetchTrajectories(entries) {
+  const missing = entries.filter((entry) => !state.trajectories.has(entry.id));
+  const fetched = await Promise.all(missing.map((entry) => api.trajectory(state.sessionId, state.task, entry.id)));
+  missing.forEach((entry, i) => state.trajectories.set(entry.id, fetched[i]));
+}
+
 /// Shows a new ranking: fetches the top candidates not yet known, redraws list and paths.
 async function applyRanking(ranking) {
   state.ranking = ranking;
   const top = ranking.slice(0, TOP);
-  for (const entry of top)
-    if (!state.trajectories.has(entry.id)) state.trajectories.set(entry.id, await api.trajectory(state.sessionId, state.task, entry.id));
+  await fetchTrajectories(top);
   view.setCandidates(
     top.map((entry) => ({ id: entry.id, trajectory: state.trajectories.get(entry.id) })),
     state.taskDoc.joint_names,
@@ -350,7 +385,7 @@ function renderCandidates() {
     if (entry.id === view.selected) li.classList.add('selected');
     const swatch = document.createElement('span');
     swatch.className = 'swatch';
-    swatch.style.background = RANK_COLOURS[i];
+    swatch.style.border = `3px ${RANK_PATTERNS[i]} ${RANK_COLOURS[i]}`;
     const what = document.createElement('span');
     what.className = 'what';
     what.innerHTML = `<strong>#${entry.rank}</strong> ${entry.id}${entry.corrected ? ' (corrected)' : ''}<br>`;
@@ -383,7 +418,22 @@ function renderCandidates() {
         submitRerank(entry.id);
       });
     }
-    li.append(swatch, what, button);
+    li.append(swatch, what);
+    if (i > 0) {
+      // A/B: the arm plays the top and this one in turn, to compare them.
+      const ab = document.createElement('button');
+      ab.className = 'ab';
+      ab.textContent = 'A/B';
+      ab.title = `Play the top (${state.ranking[0].id}) and ${entry.id} in turn`;
+      ab.setAttribute('aria-label', `Play the top, ${state.ranking[0].id}, and ${entry.id} in turn`);
+      ab.addEventListener('click', (event) => {
+        event.stopPropagation();
+        view.playAlternately(state.ranking[0].id, entry.id);
+        $('play').textContent = 'Pause';
+      });
+      li.appendChild(ab);
+    }
+    li.appendChild(button);
     // A row is a control of its own: focusable, and Enter or Space shows the candidate.
     li.tabIndex = 0;
     li.setAttribute('aria-label', `Candidate ${entry.id}, rank ${entry.rank}: show it`);
@@ -404,7 +454,16 @@ function renderCandidates() {
 
 function selectCandidate(id) {
   view.select(id);
+}
+
+/// The candidate the arm plays, marked in the list and said in the view (with the A/B pair).
+function showSelection(id, alternate) {
   for (const li of document.querySelectorAll('#candidates li')) li.classList.toggle('selected', li.dataset.id === id);
+  const rankOf = (c) => state.ranking.findIndex((entry) => entry.id === c) + 1;
+  const name = (c) => `${c} (#${rankOf(c)})`;
+  $('view-playing').textContent = !id ? '' : alternate
+    ? `A/B: playing ${name(id)}, then ${name(alternate[0] === id ? alternate[1] : alternate[0])}`
+    : `Watching ${name(id)}`;
 }
 
 /// The waypoint to correct as the input gives it, kept to the interior waypoints (1..n-2) of
@@ -794,7 +853,11 @@ async function start() {
     const wanted = new URL(window.location.href).searchParams.get('session');
     let listed;
     try {
-      [listed] = await Promise.all([loadSessions(), loadScenes()]);
+      // The scenes fill the new-session form only: they do not hold up the first view.
+      loadScenes().catch((error) => {
+        if (!(error instanceof ApiError && error.status === 403)) showError(error);
+      });
+      listed = await loadSessions();
     } catch (error) {
       if (!(error instanceof ApiError && error.status === 403 && wanted)) throw error;
       await startParticipant(wanted);

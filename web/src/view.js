@@ -11,7 +11,12 @@ import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import URDFLoader from 'urdf-loader';
 
 /// Colours of the ranks 1, 2, 3.
-export const RANK_COLOURS = ['#e91e63', '#3949ab', '#00897b'];
+// Rank colours: dark and saturated where the attribute colours below are light or mid tones,
+// told apart by lightness and by line pattern too (solid, dashed, dotted), so they read for
+// colour-blind eyes (black, Okabe and Ito's blue and bluish green).
+export const RANK_COLOURS = ['#222222', '#0072b2', '#009e73'];
+export const RANK_PATTERNS = ['solid', 'dashed', 'dotted'];
+const RANK_DASHES = [null, [0.03, 0.015], [0.006, 0.012]];
 
 const ATTRIBUTE_COLOURS = {
   heavy: '#8d6e63',
@@ -133,8 +138,10 @@ export class View {
   /// URDF and meshes before they are loaded (the server's access token).
   /// `onPreview(correction)` is called as the gizmo moves (drag or keys) with the correction
   /// its pose would send; showPreview() draws the server's answer.
-  constructor(container, { onCorrection, onPreview, onPick, onError, fetchBytes, urlModifier }) {
+  constructor(container, { onCorrection, onPreview, onPick, onSelect, onError, fetchBytes, urlModifier }) {
     this.container = container;
+    this.onSelect = onSelect || (() => {});
+    this.alternate = null; // [a, b] while an A/B playback runs
     this.onCorrection = onCorrection;
     this.onPreview = onPreview || (() => {});
     this.onPick = onPick;
@@ -465,35 +472,43 @@ export class View {
     this.candidates.forEach((candidate, rank) => {
       const points = candidate.trajectory.waypoints.map((w) => toVector(w.object.position));
       const colour = new THREE.Color(candidate.colour);
-      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points), new THREE.LineBasicMaterial({ color: colour }));
+      const dash = RANK_DASHES[rank % RANK_DASHES.length];
+      const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points), dash
+        ? new THREE.LineDashedMaterial({ color: colour, dashSize: dash[0], gapSize: dash[1] })
+        : new THREE.LineBasicMaterial({ color: colour }));
+      if (dash) line.computeLineDistances();
       const dots = new THREE.Points(
         new THREE.BufferGeometry().setFromPoints(points),
         new THREE.PointsMaterial({ color: colour, size: rank === 0 ? 9 : 6, sizeAttenuation: false }),
       );
       dots.userData = { candidate: candidate.id, rank };
       this.pathGroup.add(line, dots);
-      // Waypoint numbers: the first, every fifth and the last.
-      points.forEach((p, i) => {
-        if (i % 5 && i !== points.length - 1) return;
-        const tag = label(String(i), 'label waypoint');
-        tag.element.style.color = candidate.colour;
-        tag.position.copy(p).add(new THREE.Vector3(0, 0, 0.02 + 0.015 * rank));
-        this.pathGroup.add(tag);
-      });
     });
     const ids = this.candidates.map((c) => c.id);
     if (!ids.includes(this.selected)) this.selected = ids[0] || null;
     this.select(this.selected);
   }
 
-  /// The candidate the arm is animated along; ghosts of the held object at its numbered waypoints.
-  select(id) {
+  /// The candidate the arm is animated along; ghosts of the held object at its numbered
+  /// waypoints, and the numbers of that path only (the first, every fifth and the last, under
+  /// the path so the held object's label does not cover them). Ends an A/B playback unless
+  /// `alternating`.
+  select(id, alternating = false) {
+    if (!alternating) this.alternate = null;
     this.selected = id;
     this.time = 0;
     clearGroup(this.ghostGroup);
     const candidate = this.candidates.find((c) => c.id === id);
+    this.onSelect(id, this.alternate);
     if (!candidate) return;
     const waypoints = candidate.trajectory.waypoints;
+    waypoints.forEach((w, i) => {
+      if (i % 5 && i !== waypoints.length - 1) return;
+      const tag = label(String(i), 'label waypoint');
+      tag.element.style.color = candidate.colour;
+      tag.position.copy(toVector(w.object.position)).add(new THREE.Vector3(0, 0, -0.035));
+      this.ghostGroup.add(tag);
+    });
     waypoints.forEach((w, i) => {
       if (i % 5 && i !== waypoints.length - 1) return;
       const ghost = this.shapeObject(
@@ -509,6 +524,13 @@ export class View {
 
   setPlaying(playing) {
     this.playing = playing;
+  }
+
+  /// A/B playback: the arm plays candidate a, then b, then a again, ... until another is selected.
+  playAlternately(a, b) {
+    this.alternate = [a, b];
+    this.playing = true;
+    this.select(a, true);
   }
 
   /// Puts the arm and the held object at time `time` of `trajectory` (joint values and object
@@ -662,7 +684,10 @@ export class View {
     if (candidate && this.playing && !this.gizmo.dragging && !this.previewQ) {
       const duration = candidate.trajectory.waypoints.at(-1).t;
       this.time += dt;
-      if (this.time > duration + 1.0) this.time = 0;
+      if (this.time > duration + 1.0) {
+        if (this.alternate) this.select(this.alternate[0] === this.selected ? this.alternate[1] : this.alternate[0], true);
+        else this.time = 0;
+      }
       this.pose(candidate.trajectory, Math.min(this.time, duration));
     }
     this.renderer.render(this.scene, this.camera);

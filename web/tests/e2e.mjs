@@ -194,15 +194,39 @@ try {
   page.on('console', (message) => {
     if (message.type() === 'error') console.log(`[browser] ${message.text()}`);
   });
+  // The first view: from navigation to the three candidates listed and drawn and the robot
+  // drawn (logged, not asserted: docs/benchmarks.md records it), against fetching the same API
+  // documents directly in the same run.
   await page.goto(started.open);
   log('page loaded');
 
-  // Three candidates, listed and drawn.
-  await page.waitForFunction(() => window.coactive && window.coactive.ready && window.coactive.ranking().length >= 3, null, { timeout: 60000 });
+  // Three candidates, listed and drawn; the first view's time is the page's own clock (from
+  // the navigation's start) when the list and the robot are both there.
+  const shownAt = await page.waitForFunction(() => window.coactive && window.coactive.ready && window.coactive.ranking().length >= 3 &&
+    window.coactive.robotJoints() > 0 && document.querySelectorAll('#candidates li[data-id]').length === 3 && performance.now(),
+  null, { timeout: 60000, polling: 10 });
+  const firstView = (await shownAt.jsonValue()) / 1000;
   await page.waitForSelector('#candidates li[data-id] >> nth=2');
   check((await page.locator('#candidates li[data-id]').count()) === 3, 'three candidates are listed');
   check(!page.url().includes('token'), `the token is taken out of the address bar (${page.url()})`);
-  await page.waitForFunction(() => window.coactive.robotJoints() > 0, null, { timeout: 30000 });
+  const fetchStart = Date.now();
+  {
+    const auth = { headers: { Authorization: `Bearer ${TOKEN}` } };
+    const id = created.id;
+    await (await fetch(`${url}/api/sessions/${id}`, auth)).json();
+    const doc = await (await fetch(`${url}/api/sessions/${id}/tasks/0`, auth)).json();
+    await Promise.all(doc.ranking.slice(0, 3).map(async (r) => (await fetch(`${url}/api/sessions/${id}/tasks/0/trajectories/${r.id}`, auth)).json()));
+    await (await fetch(`${url}/api/sessions/${id}/robot.urdf?task=0`, auth)).text();
+  }
+  log(`timing: first view ${firstView.toFixed(2)} s; the same API documents fetched directly ${((Date.now() - fetchStart) / 1000).toFixed(3)} s`);
+  // Only the watched path is numbered (the first, every fifth and the last waypoint).
+  await page.waitForFunction(() => [...document.querySelectorAll('.label.waypoint')].some((e) => /^\d+$/.test(e.textContent)), null, { timeout: 10000 });
+  const numbers = await page.locator('.label.waypoint').allTextContents();
+  const watchedLength = await page.evaluate(() => window.coactive.state.trajectories.get(window.coactive.selected()).waypoints.length);
+  const expectedNumbers = Math.floor((watchedLength - 1) / 5) + 1 + ((watchedLength - 1) % 5 ? 1 : 0);
+  check(numbers.filter((t) => /^\d+$/.test(t)).length === expectedNumbers,
+    `only the watched path's waypoints are numbered (${numbers.filter((t) => /^\d+$/.test(t)).length} numbers for ${watchedLength} waypoints)`);
+  check((await page.locator('#view-legend-list li').count()) === 5, 'the 3-D view has a legend of the paths, the goal and the gizmo');
   log(`robot drawn with ${await page.evaluate(() => window.coactive.robotJoints())} joints (its URDF fetched with the token)`);
   const sessionId = await page.evaluate(() => window.coactive.state.sessionId);
   check(sessionId === created.id, `the interface opened the session (${sessionId})`);
@@ -234,6 +258,21 @@ try {
   check(target.every((v, i) => Math.abs(v - tableTop[i]) < 1e-6), `the camera orbits the table's top ${tableTop} (${target})`);
   check(!(await page.locator('#error').isVisible()), 'no error banner on load');
 
+  // A/B playback: the top and the second candidate in turn; selecting a row ends it.
+  {
+    const [first, second] = await page.evaluate(() => window.coactive.ranking().slice(0, 2));
+    await page.locator('#candidates li[data-id] >> nth=1').locator('button.ab').click();
+    check((await page.locator('#view-playing').textContent()) === `A/B: playing ${first} (#1), then ${second} (#2)`,
+      `A/B starts with the top (${await page.locator('#view-playing').textContent()})`);
+    await page.waitForFunction((id) => window.coactive.selected() === id, second, { timeout: 30000 });
+    check((await page.locator('#view-playing').textContent()) === `A/B: playing ${second} (#2), then ${first} (#1)`,
+      'then plays the second candidate');
+    check(await page.locator(`#candidates li[data-id="${second}"]`).evaluate((li) => li.classList.contains('selected')),
+      'the row of the candidate playing is marked');
+    await page.locator(`#candidates li[data-id="${first}"]`).click();
+    check((await page.locator('#view-playing').textContent()) === `Watching ${first} (#1)`, 'selecting a row ends the A/B playback');
+  }
+
   // Accessibility: axe-core finds no violation in the loaded page (WCAG 2 A and AA rules).
   await page.addScriptTag({ path: join(webRoot, 'node_modules', 'axe-core', 'axe.min.js') });
   const audit = await page.evaluate(() => window.axe.run(document, { runOnly: ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'best-practice'] }));
@@ -247,7 +286,22 @@ try {
 
   // Prefer the second candidate: the ranking changes and the re-rank event is stored.
   const second = before[1];
-  const reranked = await preferSecond(page, before);
+  // Timed in the page: from the click to the new ranking listed.
+  const { ranking: reranked, ms: feedbackMs } = await page.evaluate(async (old) => {
+    const start = performance.now();
+    document.querySelectorAll('#candidates li[data-id]')[1].querySelector('button.prefer').click();
+    await new Promise((done) => {
+      const poll = () => {
+        const now = window.coactive.ranking();
+        const listed = [...document.querySelectorAll('#candidates li[data-id]')].map((li) => li.dataset.id).join();
+        if (!window.coactive.busy() && now.join() !== old.join() && listed === now.slice(0, 3).join()) done();
+        else setTimeout(poll, 5);
+      };
+      poll();
+    });
+    return { ranking: window.coactive.ranking(), ms: performance.now() - start };
+  }, before);
+  log(`timing: feedback to the new ranking listed ${feedbackMs.toFixed(0)} ms (in the page)`);
   log(`after preferring ${second}: top three ${reranked.slice(0, 3).join(', ')}`);
   const shown = await page.locator('#candidates li[data-id]').evaluateAll((items) => items.map((li) => li.dataset.id));
   check(shown.join() === reranked.slice(0, 3).join(), 'the list shows the new ranking');
