@@ -824,6 +824,8 @@ window.coactive = {
   sceneObjects: () => view.describeScene(),
   /// The point the camera orbits: [x, y, z].
   cameraTarget: () => view.orbit.target.toArray(),
+  /// How the drawn paths sit in the view: {target, inside, heightShare}.
+  framing: () => view.framing(),
   /// Joints of the robot model drawn (0 until its URDF is loaded).
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
   /// Waypoint previews: requests sent and the last answer.

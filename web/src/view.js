@@ -345,6 +345,7 @@ export class View {
   /// maps object names to their mesh files ({url, format}, the task's scene_meshes).
   setScene(sceneJson, meshes = {}) {
     clearGroup(this.sceneGroup);
+    this.pathsFramed = false;  // the next candidates frame the view
     this.meshSources = meshes;
     const wanted = new Set(Object.values(meshes).map((source) => source.url));
     for (const url of [...this.meshTemplates.keys()]) {
@@ -397,9 +398,43 @@ export class View {
       // A mesh table is measured once its file is drawn.
       if (table.userData.drawn === 'loading')
         table.userData.ready.then((bounds) => {
-          if (bounds && table.parent === this.sceneGroup) this.aimAtTop(table);
+          if (bounds && table.parent === this.sceneGroup && !this.pathsFramed) this.aimAtTop(table);
         });
     }
+  }
+
+  /// Frames the candidates' paths: the camera orbits the middle of their bounds, from as far
+  /// along its current direction as makes their bounding sphere fill most of the view (at
+  /// least 15 cm of radius). Done once per scene, so the view does not jump at each ranking.
+  framePaths() {
+    const box = new THREE.Box3();
+    for (const c of this.candidates) for (const w of c.trajectory.waypoints) box.expandByPoint(toVector(w.object.position));
+    if (box.isEmpty()) return;
+    const centre = box.getCenter(new THREE.Vector3());
+    const radius = Math.max(0.15, box.getBoundingSphere(new THREE.Sphere()).radius);
+    const direction = this.camera.position.clone().sub(this.orbit.target).normalize();
+    const fov = THREE.MathUtils.degToRad(this.camera.fov);
+    const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
+    this.orbit.target.copy(centre);
+    this.camera.position.copy(centre).addScaledVector(direction, (1.3 * radius) / Math.sin(fit / 2));
+    this.orbit.update();
+    this.pathsFramed = true;
+  }
+
+  /// How the paths sit in the view: whether every waypoint of the drawn paths projects inside
+  /// it, and the share of the view's height their projections span.
+  framing() {
+    this.camera.updateMatrixWorld();
+    let inside = true;
+    let low = Infinity, high = -Infinity;
+    for (const c of this.candidates)
+      for (const w of c.trajectory.waypoints) {
+        const p = toVector(w.object.position).project(this.camera);
+        inside = inside && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1 && p.z < 1;
+        low = Math.min(low, p.y);
+        high = Math.max(high, p.y);
+      }
+    return { target: this.orbit.target.toArray(), inside, heightShare: (high - low) / 2 };
   }
 
   /// Points the camera at the middle of the top of a drawn object's world bounds.
@@ -484,6 +519,7 @@ export class View {
       dots.userData = { candidate: candidate.id, rank };
       this.pathGroup.add(line, dots);
     });
+    if (!this.pathsFramed) this.framePaths();
     const ids = this.candidates.map((c) => c.id);
     if (!ids.includes(this.selected)) this.selected = ids[0] || null;
     this.select(this.selected);

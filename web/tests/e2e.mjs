@@ -251,11 +251,14 @@ try {
     check(near(bowl.min[axis], bowlPosition[axis] - half[axis]) && near(bowl.max[axis], bowlPosition[axis] + half[axis]),
       `the bowl spans ${bowlPosition[axis]} ± ${half[axis]} along axis ${axis} (${bowl.min[axis]}..${bowl.max[axis]})`);
   }
-  // The camera orbits the middle of the table's top, from its drawn bounds.
-  const table = scene.objects.find((o) => o.name === scene.table);
-  const tableTop = [table.pose.position[0], table.pose.position[1], table.pose.position[2] + table.shape.size[2] / 2];
-  const target = await page.evaluate(() => window.coactive.cameraTarget());
-  check(target.every((v, i) => Math.abs(v - tableTop[i]) < 1e-6), `the camera orbits the table's top ${tableTop} (${target})`);
+  // The view frames the three paths: the camera orbits the middle of their bounds, every
+  // waypoint is in view and they span a good part of its height.
+  const paths = await page.evaluate(() => window.coactive.ranking().slice(0, 3).map((id) => window.coactive.state.trajectories.get(id).waypoints.map((w) => w.object.position)));
+  const lo = [0, 1, 2].map((a) => Math.min(...paths.flat().map((p) => p[a])));
+  const hi = [0, 1, 2].map((a) => Math.max(...paths.flat().map((p) => p[a])));
+  const framing = await page.evaluate(() => window.coactive.framing());
+  check(framing.target.every((v, a) => Math.abs(v - (lo[a] + hi[a]) / 2) < 1e-6), `the camera orbits the middle of the paths (${framing.target})`);
+  check(framing.inside && framing.heightShare > 0.25, `every waypoint of the paths is in view, spanning ${(framing.heightShare * 100).toFixed(0)}% of its height`);
   check(!(await page.locator('#error').isVisible()), 'no error banner on load');
 
   // A/B playback: the top and the second candidate in turn; selecting a row ends it.
