@@ -57,8 +57,8 @@ struct TaskState {
   std::string label;
   nlohmann::json scene_json;
   Scene scene;
-  std::unique_ptr<RobotModel> robot;
-  std::unique_ptr<CollisionWorld> world;
+  std::shared_ptr<const CollisionWorld> world;  ///< shared by the tasks of one scene (SharedWorlds)
+  const RobotModel* robot = nullptr;            ///< the world's robot
   std::vector<Trajectory> trajectories;
   std::size_t base_count = 0;
   Eigen::MatrixXd phi;  ///< scaled features, one row per trajectory
@@ -346,10 +346,67 @@ inline std::string csv_escape(const std::string& text) {
 }
 
 
-/// Loads the robot and collision world of a task's scene.
+/// What a scene's collision world is built from: the scene as written, where it came from, the
+/// package directories, and the files it reads (URDF, SRDF, meshes) with their sizes and times,
+/// so an edited file gives a new world.
+inline std::string world_key(const Scene& scene, const std::vector<std::filesystem::path>& package_paths) {
+  // Built with append: GCC 12 warns falsely on "\n" + string here.
+  std::string key = scene_to_json(scene).dump();
+  key.append("\n").append(scene.source);
+  for (const auto& dir : package_paths) key.append("\n").append(dir.string());
+  auto stamp = [&](const std::string& path) {
+    if (path.empty()) return;
+    std::error_code error;
+    const auto size = std::filesystem::file_size(path, error);
+    const auto time = std::filesystem::last_write_time(path, error).time_since_epoch().count();
+    key.append("\n").append(path).append(" ").append(std::to_string(error ? 0 : size)).append(" ");
+    key.append(std::to_string(error ? 0 : time));
+  };
+  stamp(scene.robot.urdf_path);
+  stamp(scene.robot.srdf_path);
+  auto mesh_of = [&](const Shape& shape) {
+    if (const auto* mesh = std::get_if<Mesh>(&shape)) stamp(mesh->resolved_path);
+  };
+  for (const SceneObject& object : scene.objects) mesh_of(object.shape);
+  mesh_of(scene.manipulated.shape);
+  return key;
+}
+
+/// The collision worlds (with their robots) of the scenes the process's sessions use, shared:
+/// every session of one scene reads one world (its queries are const and take the caller's
+/// scratch), instead of each holding its own robot meshes and collision objects. A world lives
+/// as long as a session uses it.
+class SharedWorlds {
+ public:
+  std::shared_ptr<const CollisionWorld> get(const Scene& scene, const std::vector<std::filesystem::path>& package_paths) {
+    const std::string key = world_key(scene, package_paths);
+    {
+      std::lock_guard lock(mutex_);
+      if (auto world = worlds_[key].lock()) return world;
+    }
+    // Built outside the lock (loading meshes takes a while); the first one stored wins.
+    auto built = std::make_shared<const CollisionWorld>(scene, RobotModel::load(scene.robot, scene.source, package_paths));
+    std::lock_guard lock(mutex_);
+    if (auto world = worlds_[key].lock()) return world;
+    worlds_[key] = built;
+    for (auto it = worlds_.begin(); it != worlds_.end();) it = it->second.expired() ? worlds_.erase(it) : std::next(it);
+    return built;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::weak_ptr<const CollisionWorld>> worlds_;
+};
+
+inline SharedWorlds& shared_worlds() {
+  static SharedWorlds worlds;
+  return worlds;
+}
+
+/// Loads (or shares) the robot and collision world of a task's scene.
 inline void load_task_world(TaskState& task, const std::vector<std::filesystem::path>& package_paths) {
-  task.robot = std::make_unique<RobotModel>(RobotModel::load(task.scene.robot, task.scene.source, package_paths));
-  task.world = std::make_unique<CollisionWorld>(task.scene, *task.robot);
+  task.world = shared_worlds().get(task.scene, package_paths);
+  task.robot = &task.world->robot();
 }
 
 
