@@ -10,7 +10,7 @@ packages=(
   liburdfdom-dev libtinyxml2-dev liborocos-kdl-dev
   libfcl-dev libccd-dev libassimp-dev
   libompl-dev libdlib-dev libtbb-dev libsqlite3-dev libpqxx-dev postgresql
-  libcli11-dev libcpp-httplib-dev libssl-dev zlib1g-dev libkissfft-dev
+  libcli11-dev libcpp-httplib-dev libssl-dev zlib1g-dev libyaml-cpp-dev libkissfft-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   doxygen
   python3-dev python3-pybind11 python3-numpy python3-pytest

@@ -19,12 +19,14 @@ coactive_embed(coactive_core
   ${PROJECT_SOURCE_DIR}/robots/baxter.urdf
   ${PROJECT_SOURCE_DIR}/robots/panda.urdf
   ${PROJECT_SOURCE_DIR}/robots/panda.srdf
+  ${PROJECT_SOURCE_DIR}/robots/panda.joint_limits.yaml
   ${PROJECT_SOURCE_DIR}/scenes/default.json
   ${PROJECT_SOURCE_DIR}/scenes/baxter-checkout.json
   ${PROJECT_SOURCE_DIR}/scenes/panda-kitchen.json)
 
 add_library(coactive_robot
   robot/ik.cpp
+  robot/joint_limits.cpp
   robot/kinematics.cpp
   robot/mesh_uris.cpp
   robot/robot_model.cpp
@@ -33,7 +35,8 @@ add_library(coactive_robot
   robot/urdf_messages.cpp
   robot/urdf_model.cpp)
 add_library(coactive::robot ALIAS coactive_robot)
-target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 $<BUILD_INTERFACE:coactive_warnings>)
+target_link_libraries(coactive_robot PUBLIC coactive_core coactive_kdl PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp
+  $<BUILD_INTERFACE:coactive_warnings>)
 
 add_library(coactive_collision
   collision/collision_world.cpp

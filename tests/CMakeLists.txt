@@ -22,7 +22,8 @@ target_compile_definitions(coactive_test_support INTERFACE
   COACTIVE_TEST_USER_PATH="$<TARGET_FILE:coactive_test_user>")
 
 coactive_test(core_test core/scene_test.cpp core/json_input_test.cpp core/files_test.cpp core/moveit_scene_test.cpp)
-coactive_test(robot_test robot/robot_model_test.cpp robot/vendor_fk_test.cpp robot/ik_test.cpp robot/srdf_test.cpp)
+coactive_test(robot_test robot/robot_model_test.cpp robot/vendor_fk_test.cpp robot/ik_test.cpp robot/srdf_test.cpp
+              robot/joint_limits_test.cpp)
 coactive_test(collision_test collision/collision_world_test.cpp collision/distance_test.cpp collision/segment_check_test.cpp)
 coactive_test(cli_test cli/cli_test.cpp)
 add_dependencies(cli_test coactive_cli)

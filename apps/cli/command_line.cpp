@@ -55,7 +55,7 @@ void add_robot_options(CLI::App& command, RobotSelection& selection) {
 /// The limits and sampling of the timed trajectory formats (docs/planning.md).
 void add_timing_options(CLI::App& command, TimeParameterizationOptions& timing) {
   command.add_option("--max-acceleration", timing.acceleration,
-                     "Every joint's acceleration limit for the timed formats (rad/s^2; URDF gives none)")
+                     "Acceleration limit for the timed formats of the joints whose robot gives none (rad/s^2; a URDF cannot, a joint_limits.yaml can)")
       ->capture_default_str();
   command.add_option("--default-velocity", timing.default_velocity, "Velocity limit (rad/s) of a joint the URDF gives none")
       ->capture_default_str();

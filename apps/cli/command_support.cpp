@@ -56,7 +56,8 @@ const char* joint_type_name(JointType type) {
 nlohmann::json robot_json(const RobotModel& robot) {
   nlohmann::json joints = nlohmann::json::array();
   for (const ChainJoint& joint : robot.joints()) {
-    nlohmann::json entry = {{"name", joint.name}, {"type", joint_type_name(joint.type)}, {"velocity", joint.velocity}};
+    nlohmann::json entry = {{"name", joint.name}, {"type", joint_type_name(joint.type)}, {"velocity", joint.velocity},
+                            {"acceleration", joint.acceleration > 0.0 ? nlohmann::json(joint.acceleration) : nlohmann::json()}};
     if (joint.continuous()) {
       entry["lower"] = nullptr;
       entry["upper"] = nullptr;

@@ -189,11 +189,13 @@ int run_robot_info(const RobotSelection& selection, const CommonOptions& common)
   }
   print_robot(robot);
   std::cout << "joints     " << std::left << std::setw(26) << "name" << std::setw(12) << "type" << std::right
-            << std::setw(10) << "lower" << std::setw(10) << "upper" << std::setw(10) << "velocity" << "\n";
+            << std::setw(10) << "lower" << std::setw(10) << "upper" << std::setw(10) << "velocity" << std::setw(14)
+            << "acceleration" << "\n";
   for (const ChainJoint& joint : robot.joints())
     std::cout << "           " << std::left << std::setw(26) << joint.name << std::setw(12) << joint_type_name(joint.type)
               << std::right << std::setw(10) << (joint.continuous() ? "-inf" : fixed(joint.lower, 4)) << std::setw(10)
-              << (joint.continuous() ? "inf" : fixed(joint.upper, 4)) << std::setw(10) << fixed(joint.velocity, 3) << "\n";
+              << (joint.continuous() ? "inf" : fixed(joint.upper, 4)) << std::setw(10) << fixed(joint.velocity, 3)
+              << std::setw(14) << (joint.acceleration > 0.0 ? fixed(joint.acceleration, 2) : std::string("-")) << "\n";
   std::size_t moving = 0;
   for (const auto& c : robot.collisions()) moving += c.frame >= 0 ? 1 : 0;
   std::cout << "collision  " << moving << " moving and " << robot.collisions().size() - moving << " static elements\n";

@@ -1,5 +1,7 @@
 #include "coactive/core/scene.h"
 
+#include <cmath>
+
 #include <map>
 #include <set>
 #include <system_error>
@@ -40,7 +42,7 @@ std::string read_name(const JsonField& field) {
 
 RobotSpec read_robot(const JsonField& field, const std::filesystem::path& directory) {
   field.allow_only({"model", "srdf", "group", "arm", "chain", "base_pose", "start", "locked_joints", "landmarks",
-                    "allowed_collisions"});
+                    "allowed_collisions", "joint_limits_file", "joint_limits"});
   RobotSpec robot;
   const JsonField model = field.at("model");
   robot.model = model.as_nonempty_string();
@@ -97,6 +99,31 @@ RobotSpec read_robot(const JsonField& field, const std::filesystem::path& direct
       const auto names = pair.as_string_array();
       if (names.size() != 2) pair.fail("expected a pair of link names [\"a\", \"b\"]");
       robot.allowed_collisions.emplace_back(names[0], names[1]);
+    }
+  }
+  if (const auto file = field.find("joint_limits_file")) {
+    std::filesystem::path path(file->as_nonempty_string());
+    if (path.is_relative()) path = directory / path;
+    if (const std::string problem = file_problem(path); !problem.empty())
+      file->fail("expected the path of a MoveIt joint_limits.yaml; '" + path.string() + "' " + problem);
+    robot.joint_limits_path = std::filesystem::absolute(path).lexically_normal().string();
+  }
+  if (const auto limits = field.find("joint_limits")) {
+    if (!limits->value().is_object()) limits->fail("expected an object {\"joint\": {\"max_velocity\": v, \"max_acceleration\": a}}");
+    for (const auto& [joint, unused] : limits->value().items()) {
+      const JsonField entry = limits->at(joint);
+      entry.allow_only({"max_velocity", "max_acceleration"});
+      JointLimitSpec limit;
+      auto positive = [&](const char* key, std::optional<double>& out) {
+        if (const auto value = entry.find(key)) {
+          const double v = value->as_number();
+          if (!(v > 0.0) || !std::isfinite(v)) value->fail("expected a positive number");
+          out = v;
+        }
+      };
+      positive("max_velocity", limit.max_velocity);
+      positive("max_acceleration", limit.max_acceleration);
+      robot.joint_limits[joint] = limit;
     }
   }
   return robot;
@@ -282,6 +309,17 @@ nlohmann::json scene_to_json(const Scene& scene) {
     nlohmann::json pairs = nlohmann::json::array();
     for (const auto& [a, b] : scene.robot.allowed_collisions) pairs.push_back({a, b});
     robot["allowed_collisions"] = pairs;
+  }
+  if (!scene.robot.joint_limits_path.empty()) robot["joint_limits_file"] = scene.robot.joint_limits_path;
+  if (!scene.robot.joint_limits.empty()) {
+    nlohmann::json limits = nlohmann::json::object();
+    for (const auto& [joint, limit] : scene.robot.joint_limits) {
+      nlohmann::json entry = nlohmann::json::object();
+      if (limit.max_velocity) entry["max_velocity"] = *limit.max_velocity;
+      if (limit.max_acceleration) entry["max_acceleration"] = *limit.max_acceleration;
+      limits[joint] = entry;
+    }
+    robot["joint_limits"] = limits;
   }
   nlohmann::json objects = nlohmann::json::array();
   for (const SceneObject& object : scene.objects) {

@@ -145,10 +145,11 @@ JointLimits joint_limits(const RobotModel& robot, const TimeParameterizationOpti
   JointLimits limits;
   const auto n = static_cast<Eigen::Index>(robot.dof());
   limits.velocity.resize(n);
-  limits.acceleration = Eigen::VectorXd::Constant(n, options.acceleration * options.acceleration_scale);
+  limits.acceleration.resize(n);
   for (Eigen::Index j = 0; j < n; ++j) {
-    const double v = robot.joints()[static_cast<std::size_t>(j)].velocity;
-    limits.velocity[j] = (v > 0.0 ? v : options.default_velocity) * options.velocity_scale;
+    const ChainJoint& joint = robot.joints()[static_cast<std::size_t>(j)];
+    limits.velocity[j] = (joint.velocity > 0.0 ? joint.velocity : options.default_velocity) * options.velocity_scale;
+    limits.acceleration[j] = (joint.acceleration > 0.0 ? joint.acceleration : options.acceleration) * options.acceleration_scale;
   }
   return limits;
 }

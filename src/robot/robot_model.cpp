@@ -100,6 +100,21 @@ RobotModel RobotModel::load(const RobotSpec& spec, const std::string& scene_sour
     options.urdf_directory = std::filesystem::path(spec.urdf_path).parent_path();
   }
   if (!spec.srdf_path.empty()) options.srdf = read_srdf_file(spec.srdf_path);
+  // Joint limits: the scene's MoveIt joint_limits.yaml, else the built-in robot's own.
+  if (!spec.joint_limits_path.empty()) {
+    std::ifstream in(spec.joint_limits_path, std::ios::binary);
+    if (!in) throw InputError(spec.joint_limits_path, "", "cannot open the joint limits file for reading");
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    options.joint_limits_yaml = buffer.str();
+    options.joint_limits_source = spec.joint_limits_path;
+  } else if (spec.urdf_path.empty()) {
+    if (const auto text = embedded_resource("robots/" + spec.model + ".joint_limits.yaml")) {
+      options.joint_limits_yaml = std::string(*text);
+      options.joint_limits_source = "<built-in " + spec.model + " joint limits>";
+    }
+  }
+  options.joint_limits = spec.joint_limits;
   return from_urdf(xml, options);
 }
 

@@ -13,6 +13,7 @@
 #include "coactive/core/error.h"
 #include "coactive/robot/robot_model.h"
 #include "number_text.h"
+#include "joint_limits.h"
 #include "srdf_groups.h"
 #include "urdf_messages.h"
 
@@ -458,6 +459,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const RobotLoadOpt
   ArmChain arm = read_chain(chain_links(*urdf, chain, options), chain, options);
   model.frames_ = std::move(arm.frames);
   model.joints_ = std::move(arm.joints);
+  detail::apply_joint_limits(model.joints_, options);
   model.coordinate_axis_ = std::move(arm.coordinate_axis);
   model.origin_turns_ = std::move(arm.origin_turns);
   model.origin_moves_ = std::move(arm.origin_moves);

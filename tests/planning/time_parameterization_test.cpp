@@ -194,3 +194,44 @@ TEST(RosFormats, CandidatesPlannedElsewhereReadAsTrajectories) {
 
 }  // namespace
 }  // namespace coactive
+
+namespace coactive {
+namespace {
+
+TEST(TimeParameterization, EachJointKeepsItsOwnAccelerationLimit) {
+  // The built-in Panda's published limits differ per joint (7.5 to 20 rad/s^2): the timed
+  // candidates use them, each joint within its own, re-checked by finite differences.
+  const Scene scene = builtin_scene("panda-kitchen");
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions options;
+  options.count = 2;
+  options.seed = 3;
+  const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
+  ASSERT_EQ(report.trajectories.size(), 2u) << report.message;
+  const TimeParameterizationOptions timing;
+  const JointLimits limits = joint_limits(robot, timing);
+  EXPECT_DOUBLE_EQ(limits.acceleration[1], 7.5);
+  EXPECT_DOUBLE_EQ(limits.acceleration[6], 20.0);
+  double above_default = 0.0;  // the largest acceleration beyond the uniform 1.5 rad/s^2 of robots without limits
+  for (const Trajectory& t : report.trajectories) {
+    const TimedTrajectory timed = time_parameterize(t, robot, timing);
+    const auto& s = timed.samples;
+    for (std::size_t k = 1; k + 1 < s.size(); ++k) {
+      const double h0 = s[k].t - s[k - 1].t, h1 = s[k + 1].t - s[k].t;
+      const Eigen::VectorXd a =
+          2.0 * ((s[k + 1].position - s[k].position) / h1 - (s[k].position - s[k - 1].position) / h0) / (h0 + h1);
+      for (Eigen::Index j = 0; j < a.size(); ++j) {
+        EXPECT_LE(std::abs(a[j]), limits.acceleration[j] * (1.0 + 1e-9)) << t.id << " joint " << j << " sample " << k;
+        above_default = std::max(above_default, std::abs(a[j]));
+      }
+    }
+    const LimitCheck check = check_limits(timed, limits);
+    EXPECT_LE(check.acceleration_ratio, 1.0 + 1e-9);
+    EXPECT_LE(check.velocity_ratio, 1.0 + 1e-9);
+  }
+  EXPECT_GT(above_default, 1.5);  // the per-joint limits are what bounds the motion
+}
+
+}  // namespace
+}  // namespace coactive

@@ -30,6 +30,13 @@ struct LandmarkSpec {
 };
 
 /// The robot part of a scene: which model, which arm, where it stands, where it starts.
+/// A joint's limits as a scene gives them, overriding the URDF's velocity and giving the
+/// acceleration it has none of (the keys of MoveIt's joint_limits.yaml).
+struct JointLimitSpec {
+  std::optional<double> max_velocity;      ///< rad/s or m/s
+  std::optional<double> max_acceleration;  ///< rad/s^2 or m/s^2
+};
+
 struct RobotSpec {
   std::string model = "pr2";  ///< "pr2", "baxter", "panda" or a path to a .urdf file
   std::string urdf_path;      ///< absolute path when `model` is a file, else empty
@@ -45,6 +52,10 @@ struct RobotSpec {
   std::map<std::string, double> locked_joints;
   /// Pairs of link names whose contact is ignored in self-collision checks.
   std::vector<std::pair<std::string, std::string>> allowed_collisions;
+  /// Absolute path of a MoveIt joint_limits.yaml for the robot, if the scene names one.
+  std::string joint_limits_path;
+  /// Per chain joint, applied after the file's (they win).
+  std::map<std::string, JointLimitSpec> joint_limits;
 };
 
 /// True for the names of the built-in robot models: "pr2", "baxter" and "panda".

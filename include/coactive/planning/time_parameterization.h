@@ -22,7 +22,8 @@ struct JointLimits {
 struct TimeParameterizationOptions {
   /// Used when the URDF gives a joint no velocity limit (rad/s or m/s).
   double default_velocity = 1.0;
-  /// Every joint's acceleration limit (URDF has none): rad/s^2 or m/s^2.
+  /// The acceleration limit of a joint whose robot gives none (a URDF cannot; the robot's
+  /// joint limits may, RobotModel): rad/s^2 or m/s^2.
   double acceleration = 1.5;
   double velocity_scale = 1.0;      ///< in (0, 1]: the share of the velocity limits used
   double acceleration_scale = 1.0;  ///< in (0, 1]: the share of the acceleration limits used
@@ -34,8 +35,9 @@ struct TimeParameterizationOptions {
   double tool_tolerance = 0.001;
 };
 
-/// The limits a robot's chain has under `options`: the URDF's velocity limits (the default
-/// where it gives none) and the acceleration limit, each times its scale.
+/// The limits a robot's chain has under `options`: each joint's velocity and acceleration
+/// limits (ChainJoint: the URDF's velocity, the robot's joint limits), options' defaults where
+/// it has none, each times its scale.
 /// @throws InputError naming the option for a non-positive or non-finite limit or scale
 JointLimits joint_limits(const RobotModel& robot, const TimeParameterizationOptions& options);
 

@@ -25,7 +25,9 @@ struct ChainJoint {
   JointType type = JointType::kRevolute;
   double lower = 0.0;     ///< rad or m
   double upper = 0.0;     ///< rad or m
-  double velocity = 0.0;  ///< rad/s or m/s, 0 when the URDF gives none
+  double velocity = 0.0;  ///< rad/s or m/s, 0 when the URDF gives none (or the joint limits' max_velocity)
+  /// rad/s^2 or m/s^2 from the robot's joint limits (a URDF has none), 0 when none is known
+  double acceleration = 0.0;
   double effort = 0.0;
   bool continuous() const { return type == JointType::kContinuous; }
 };
@@ -73,6 +75,12 @@ struct RobotLoadOptions {
   std::optional<SemanticRobotDescription> srdf;
   std::string group;        ///< the SRDF planning group used as the chain; empty: its only arm group
   std::string group_field;  ///< names the group in messages when it did not come from a scene (e.g. "--group")
+  /// A MoveIt joint_limits.yaml (its text): max_velocity and max_acceleration of the chain's
+  /// joints (entries for joints off the chain are ignored).
+  std::optional<std::string> joint_limits_yaml;
+  std::string joint_limits_source;  ///< that file's name, for messages
+  /// Per chain joint, applied after the file's; a name that is not a chain joint is bad input.
+  std::map<std::string, JointLimitSpec> joint_limits;
 };
 
 /// A robot arm read from URDF: the chain from a base link to a tool link, the collision
