@@ -46,20 +46,18 @@ RobotSpec read_robot(const JsonField& field, const std::filesystem::path& direct
   RobotSpec robot;
   const JsonField model = field.at("model");
   robot.model = model.as_nonempty_string();
-  if (!is_builtin_robot(robot.model)) {
-    std::filesystem::path path(robot.model);
+  // A file the robot entry names (relative to the scene): its absolute path, or bad input.
+  auto existing_file = [&](const JsonField& entry, const std::string& name, const std::string& expected) {
+    std::filesystem::path path(name);
     if (path.is_relative()) path = directory / path;
     if (const std::string problem = file_problem(path); !problem.empty())
-      model.fail("expected \"pr2\", \"baxter\", \"panda\" or the path of a URDF file; '" + path.string() + "' " + problem);
-    robot.urdf_path = std::filesystem::absolute(path).lexically_normal().string();
-  }
-  if (const auto srdf = field.find("srdf")) {
-    std::filesystem::path path(srdf->as_nonempty_string());
-    if (path.is_relative()) path = directory / path;
-    if (const std::string problem = file_problem(path); !problem.empty())
-      srdf->fail("expected the path of an SRDF file; '" + path.string() + "' " + problem);
-    robot.srdf_path = std::filesystem::absolute(path).lexically_normal().string();
-  }
+      entry.fail("expected " + expected + "; '" + path.string() + "' " + problem);
+    return std::filesystem::absolute(path).lexically_normal().string();
+  };
+  if (!is_builtin_robot(robot.model))
+    robot.urdf_path = existing_file(model, robot.model, "\"pr2\", \"baxter\", \"panda\" or the path of a URDF file");
+  if (const auto srdf = field.find("srdf"))
+    robot.srdf_path = existing_file(*srdf, srdf->as_nonempty_string(), "the path of an SRDF file");
   if (const auto group = field.find("group")) {
     robot.group = group->as_nonempty_string();
     if (field.find("chain")) group->fail("give either a chain or an SRDF group, not both");
@@ -101,13 +99,8 @@ RobotSpec read_robot(const JsonField& field, const std::filesystem::path& direct
       robot.allowed_collisions.emplace_back(names[0], names[1]);
     }
   }
-  if (const auto file = field.find("joint_limits_file")) {
-    std::filesystem::path path(file->as_nonempty_string());
-    if (path.is_relative()) path = directory / path;
-    if (const std::string problem = file_problem(path); !problem.empty())
-      file->fail("expected the path of a MoveIt joint_limits.yaml; '" + path.string() + "' " + problem);
-    robot.joint_limits_path = std::filesystem::absolute(path).lexically_normal().string();
-  }
+  if (const auto file = field.find("joint_limits_file"))
+    robot.joint_limits_path = existing_file(*file, file->as_nonempty_string(), "the path of a MoveIt joint_limits.yaml");
   if (const auto limits = field.find("joint_limits")) {
     if (!limits->value().is_object()) limits->fail("expected an object {\"joint\": {\"max_velocity\": v, \"max_acceleration\": a}}");
     for (const auto& [joint, unused] : limits->value().items()) {
