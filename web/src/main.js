@@ -3,6 +3,10 @@
 // dragging one of its waypoints. Every answer of the server updates the ranking at once.
 import { api, ApiError, withToken } from './api.js';
 import { View, RANK_COLOURS, RANK_PATTERNS, attributeColour } from './view.js';
+import { createPreviews, previewText } from './previews.js';
+import { participantStep as studyStep, renderStudy } from './study.js';
+import { hideEffect, showEffect } from './effect.js';
+import { renderCandidateList } from './candidates.js';
 
 const $ = (id) => document.getElementById(id);
 const TOP = 3;
@@ -32,7 +36,7 @@ const view = new View($('view'), {
   urlModifier: withToken,
   onError: (error) => showError(error),
   onCorrection: (correction) => submitCorrection(correction),
-  onPreview: (correction) => requestPreview(correction),
+  onPreview: (correction) => previews.request(correction),
   onSelect: (id, alternate) => showSelection(id, alternate),
   onPick: (candidate, index) => {
     if (candidate === topId() && index > 0 && index < waypointCount() - 1) {
@@ -43,6 +47,8 @@ const view = new View($('view'), {
     }
   },
 });
+
+const previews = createPreviews({ state, api, view });
 
 // The legend in the 3-D view: the three paths by colour and pattern, the goal, the gizmo.
 (function renderViewLegend() {
@@ -231,83 +237,7 @@ async function refresh() {
   await trajectories;
   state.shownTask = shown;
   await applyRanking(doc.ranking);
-  participantStep();
-}
-
-// ---------------------------------------------------------------------------------------------
-// A participant's study: instructions before the first task, the next task's description before
-// each other, its clock started by "Start" (POST .../shown, so loading the page is not counted),
-// and a thank-you page after the last. Only a participant's page starts the clock: an operator
-// looking at the session does not.
-
-function showOverlay(title, paragraphs, button, onPress) {
-  $('study-title').textContent = title;
-  $('study-text').replaceChildren(...paragraphs.map((text) => {
-    const p = document.createElement('p');
-    p.textContent = text;
-    return p;
-  }));
-  $('study-start').textContent = button;
-  $('study-start').onclick = onPress;
-  $('study-overlay').hidden = false;
-  // A modal page: what is behind it is out of reach (keyboard, pointer and screen readers).
-  for (const behind of [$('panel'), $('view')]) {
-    behind.inert = true;
-    behind.setAttribute('aria-hidden', 'true');
-  }
-  $('study-start').focus();
-}
-
-function hideOverlay() {
-  $('study-overlay').hidden = true;
-  for (const behind of [$('panel'), $('view')]) {
-    behind.inert = false;
-    behind.removeAttribute('aria-hidden');
-  }
-}
-
-function participantStep() {
-  if (!state.participant) return;
-  const session = state.session;
-  const total = session.tasks.length;
-  const tasksText = `${total} task${total === 1 ? '' : 's'}`;
-  if (session.complete) {
-    showOverlay('Thank you', [
-      `You have finished all ${tasksText}. Your answers are saved; you can close this page.`,
-    ], 'Look at my last task again', () => {
-      hideOverlay();
-      $('view').focus();
-    });
-    return;
-  }
-  const t = session.current_task;
-  if (session.tasks[t].shown) {
-    hideOverlay();
-    return;
-  }
-  const scene = state.taskDoc.scene_json;
-  const description = scene.description || `Move the ${scene.manipulated.name} to its goal (green outline).`;
-  const started = session.tasks.some((task) => task.shown || task.status === 'satisfied');
-  const paragraphs = started
-    ? [description, 'The time of this task counts from when you press Start.']
-    : [
-      `You will teach a robot arm how you like objects to be moved, in ${tasksText}. In each, the robot shows ` +
-        'its three best trajectories: 1 (black, solid) is what it proposes, 2 (blue, dashed) and 3 (green, dotted) the next.',
-      'Improve on its proposal: press “Prefer this” on a trajectory you like better, or drag the orange gizmo to ' +
-        'move one waypoint of the proposal (with the 3-D view focused, the arrow keys and Page Up/Down move it too). ' +
-        'The robot learns from each answer and proposes again.',
-      'When you are happy with its proposal, say how good it is (1 very bad to 5 very good) and press Satisfied. ' +
-        'The time of each task counts from when you press Start.',
-      `Task 1: ${description}`,
-    ];
-  showOverlay(started ? `Task ${t + 1} of ${total}` : 'Welcome', paragraphs, `Start task ${t + 1}`, () =>
-    busy('Starting…', async () => {
-      const answer = await api.shown(state.sessionId, t);
-      state.taskStart = answer.presented;
-      state.session = await api.session(state.sessionId);
-      hideOverlay();
-      $('view').focus();
-    }));
+  if (state.participant) studyStep({ state, api, busy });
 }
 
 function renderTask() {
@@ -376,80 +306,14 @@ async function applyRanking(ranking) {
 }
 
 function renderCandidates() {
-  const list = $('candidates');
-  list.innerHTML = '';
-  state.ranking.slice(0, TOP).forEach((entry, i) => {
-    const li = document.createElement('li');
-    li.dataset.id = entry.id;
-    li.dataset.rank = entry.rank;
-    if (entry.id === view.selected) li.classList.add('selected');
-    const swatch = document.createElement('span');
-    swatch.className = 'swatch';
-    swatch.style.border = `3px ${RANK_PATTERNS[i]} ${RANK_COLOURS[i]}`;
-    const what = document.createElement('span');
-    what.className = 'what';
-    what.innerHTML = `<strong>#${entry.rank}</strong> ${entry.id}${entry.corrected ? ' (corrected)' : ''}<br>`;
-    const score = document.createElement('span');
-    score.className = 'score';
-    // A Bayesian learner's score comes with its standard deviation; a learner that chooses its
-    // questions says how much the comparison with the top would tell it.
-    // Before any feedback (a fresh model scores every candidate 0) the order is the seeded
-    // tie-break: say so instead of printing "score 0.000" on every row.
-    const untaught = state.session.model_version === 0 && !state.session.started_from_model && entry.score === 0
-      && entry.score_sd === undefined;
-    score.textContent = (untaught ? 'not scored yet' : `score ${entry.score.toFixed(3)}`)
-      + (entry.score_sd !== undefined ? ` ± ${entry.score_sd.toFixed(3)}` : '')
-      + (entry.information_bits !== undefined ? ` · asks ${entry.information_bits.toFixed(2)} bits` : '');
-    if (untaught)
-      score.title = 'The robot has learned nothing yet: until your first feedback every candidate scores 0 and the order is a fixed tie-break';
-    if (entry.information_bits !== undefined)
-      score.title = 'Shown here because comparing it with the top would tell the robot this much about your preference';
-    what.appendChild(score);
-    const button = document.createElement('button');
-    button.className = 'prefer';
-    if (i === 0) {
-      button.textContent = 'top';
-      button.disabled = true;
-      button.classList.remove('prefer');
-    } else {
-      button.textContent = 'Prefer this';
-      button.addEventListener('click', (event) => {
-        event.stopPropagation();
-        submitRerank(entry.id);
-      });
-    }
-    li.append(swatch, what);
-    if (i > 0) {
-      // A/B: the arm plays the top and this one in turn, to compare them.
-      const ab = document.createElement('button');
-      ab.className = 'ab';
-      ab.textContent = 'A/B';
-      ab.title = `Play the top (${state.ranking[0].id}) and ${entry.id} in turn`;
-      ab.setAttribute('aria-label', `Play the top, ${state.ranking[0].id}, and ${entry.id} in turn`);
-      ab.addEventListener('click', (event) => {
-        event.stopPropagation();
-        view.playAlternately(state.ranking[0].id, entry.id);
-        $('play').textContent = 'Pause';
-      });
-      li.appendChild(ab);
-    }
-    li.appendChild(button);
-    // A row is a control of its own: focusable, and Enter or Space shows the candidate.
-    li.tabIndex = 0;
-    li.setAttribute('aria-label', `Candidate ${entry.id}, rank ${entry.rank}: show it`);
-    li.addEventListener('click', () => selectCandidate(entry.id));
-    li.addEventListener('keydown', (event) => {
-      if (event.target !== li || (event.key !== 'Enter' && event.key !== ' ')) return;
-      event.preventDefault();
-      selectCandidate(entry.id);
-    });
-    list.appendChild(li);
+  renderCandidateList(state, view.selected, {
+    prefer: (id) => submitRerank(id),
+    show: (id) => selectCandidate(id),
+    alternate: (a, b) => {
+      view.playAlternately(a, b);
+      $('play').textContent = 'Pause';
+    },
   });
-  const total = document.createElement('li');
-  total.className = 'hint';
-  total.style.cursor = 'default';
-  total.textContent = `${state.taskDoc.candidates} candidates in all`;
-  list.appendChild(total);
 }
 
 function selectCandidate(id) {
@@ -547,57 +411,7 @@ async function afterFeedback(answer, preferred) {
   Object.assign(state.taskDoc, await api.task(state.sessionId, state.task, false));
   renderTask();
   await applyRanking(answer.ranking);
-  await showEffect(before, answer.ranking, preferred);
-}
-
-function hideEffect() {
-  $('effect').hidden = true;
-}
-
-const ids = (ranking) => ranking.slice(0, TOP).map((entry) => entry.id).join(', ');
-
-/// Says what a feedback did to the ranking: where the preferred trajectory went, how the top
-/// three changed, and, when the robot still proposes another one, by how much the model
-/// prefers it and why (the explanation of the two by feature group).
-async function showEffect(before, after, preferred) {
-  const rankOf = (ranking, id) => ranking.findIndex((entry) => entry.id === id) + 1;
-  const was = rankOf(before, preferred);
-  const now = rankOf(after, preferred);
-  const top = after[0];
-  const sentences = [];
-  sentences.push(was > 0
-    ? `You preferred ${preferred} (#${was}); it is now #${now} of ${after.length}.`
-    : `Your corrected trajectory ${preferred} is #${now} of ${after.length}.`);
-  const topBefore = ids(before), topAfter = ids(after);
-  sentences.push(topBefore === topAfter ? `The top three are unchanged (${topAfter}).` : `Top three: ${topBefore} → ${topAfter}.`);
-  const reasons = $('effect-reasons');
-  reasons.innerHTML = '';
-  if (top.id === preferred) {
-    sentences.push(`The robot now proposes ${preferred}.`);
-  } else {
-    const entry = after.find((e) => e.id === preferred);
-    const margin = top.score - (entry ? entry.score : 0);
-    sentences.push(`The robot still proposes ${top.id}: the model scores it ${margin.toFixed(3)} above ${preferred}` +
-      (top.id === before[0].id ? ', so the top did not change. More feedback of the same kind moves it further.'
-        : ` (it proposed ${before[0].id} before).`));
-    try {
-      const why = await api.explain(state.sessionId, state.task, top.id, preferred);
-      for (const sentence of why.sentences.slice(0, 3)) {
-        // The reason in words; its strongest feature (named as in docs/features.md) on hover.
-        const li = document.createElement('li');
-        const cut = sentence.indexOf(' (mostly ');
-        li.textContent = cut > 0 ? sentence.slice(0, cut) : sentence;
-        li.title = sentence;
-        reasons.appendChild(li);
-      }
-    } catch (error) {
-      // The explanation is extra: the feedback itself was stored.
-    }
-  }
-  $('effect-text').textContent = sentences.join(' ');
-  $('effect').hidden = false;
-  // The button pressed is gone with the old list: keyboard focus goes to what the feedback did.
-  $('effect').focus();
+  await showEffect({ state, api }, before, answer.ranking, preferred);
 }
 
 function submitRerank(chosen) {
@@ -607,75 +421,13 @@ function submitRerank(chosen) {
   });
 }
 
-// Previews while the gizmo moves: one request at a time, at most 10 a second, the latest pose
-// only; the answer is drawn when it is still for the pose the gizmo shows.
-const preview = { inFlight: null, pending: null, last: null, lastKey: null, requests: 0 };
-const PREVIEW_INTERVAL_MS = 100;
-
-function requestPreview(correction) {
-  preview.pending = correction;
-  $('detour').hidden = true;
-  if (!preview.inFlight) pumpPreview();
-}
-
-function fetchPreview(correction) {
-  const key = JSON.stringify(correction);
-  const sessionId = state.sessionId, t = state.task;
-  ++preview.requests;
-  const started = performance.now();
-  const promise = api.previewWaypoint(sessionId, t, correction).then((answer) => {
-    preview.last = answer;
-    preview.lastKey = key;
-    if (JSON.stringify(view.gizmoCorrection()) === key) {
-      view.showPreview(answer);
-      $('gizmo-status').textContent = previewText(answer);
-    }
-    return answer;
-  });
-  preview.inFlight = promise
-    .catch((error) => {
-      $('gizmo-status').textContent = `No preview: ${error.message}`;
-    })
-    .finally(() => {
-      preview.inFlight = null;
-      if (preview.pending) setTimeout(pumpPreview, Math.max(0, PREVIEW_INTERVAL_MS - (performance.now() - started)));
-    });
-  return promise;
-}
-
-function pumpPreview() {
-  if (preview.inFlight || !preview.pending) return;
-  const correction = preview.pending;
-  preview.pending = null;
-  fetchPreview(correction);
-}
-
-/// The preview of exactly this correction (waiting for the one in flight, asking when needed).
-async function previewFor(correction) {
-  preview.pending = null;
-  while (preview.inFlight) await preview.inFlight;
-  if (preview.lastKey === JSON.stringify(correction)) return preview.last;
-  return fetchPreview(correction);
-}
-
-function previewText(answer) {
-  const at = `Waypoint ${answer.index}`;
-  if (!answer.reachable) return `${at}: out of reach here (${answer.reason}).`;
-  const [first, last] = answer.changed;
-  if (!answer.bend)
-    return `${at}: reachable, but the path cannot bend through it without a collision: when sent, the robot ` +
-      `re-plans waypoints ${first} to ${last}, which may take a detour.`;
-  return `${at}: reachable. The path bends over waypoints ${first} to ${last} (the tool moves up to ` +
-    `${(answer.max_deviation * 100).toFixed(1)} cm); the rest stays as it is. Let go or press Enter to send.`;
-}
-
 /// A correction checked first: a pose out of reach is not sent (the reason is shown and the
 /// gizmo goes back); one the path cannot bend through asks before the robot re-plans.
 function submitCorrection(correction) {
   return busy('Checking the corrected pose…', async () => {
     let answer = null;
     try {
-      answer = await previewFor(correction);
+      answer = await previews.previewFor(correction);
     } catch {
       // The preview is advice: without it the server still checks the correction.
     }
@@ -753,34 +505,13 @@ $('satisfied').addEventListener('click', () =>
     hideEffect();
     await refreshSessionList();
     await refresh();
-    if ($('study-results').open) await renderStudy();
+    if ($('study-results').open) await renderStudy(api);
   }),
 );
 
-// The operator's view of the study: the paper's table per user, fetched when opened.
-async function renderStudy() {
-  const { users, records } = await api.study();
-  const table = document.createElement('table');
-  const head = table.createTHead().insertRow();
-  for (const name of ['user', 'tasks', 're-ranks', 'waypoints', 'minutes', 'self score', 'cross score']) {
-    const th = document.createElement('th');
-    th.scope = 'col';
-    th.textContent = name;
-    head.appendChild(th);
-  }
-  const body = table.createTBody();
-  const cell = (stat, digits = 1) => (stat.n ? `${stat.mean.toFixed(digits)} ± ${stat.sd.toFixed(digits)}` : '-');
-  for (const u of users) {
-    const row = body.insertRow();
-    for (const text of [u.user, String(u.tasks), cell(u.rerank_feedbacks), cell(u.waypoint_feedbacks),
-      cell(u.minutes_to_satisfaction, 2), cell(u.self_score), cell(u.cross_score)]) row.insertCell().textContent = text;
-  }
-  $('study-table').replaceChildren(users.length ? table : document.createTextNode('No task is satisfied yet.'));
-  $('study-table').dataset.records = String(records.length);
-}
 $('study-csv').href = withToken('/api/study.csv');
 $('study-results').addEventListener('toggle', () => {
-  if ($('study-results').open) renderStudy().catch(showError);
+  if ($('study-results').open) renderStudy(api).catch(showError);
 });
 
 $('undo').addEventListener('click', () =>
@@ -829,7 +560,7 @@ window.coactive = {
   /// Joints of the robot model drawn (0 until its URDF is loaded).
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
   /// Waypoint previews: requests sent and the last answer.
-  previews: () => ({ requests: preview.requests, last: preview.last }),
+  previews: () => previews.stats(),
   /// The arm's drawn value of each chain joint (the task's joint order).
   armJoints: () => (view.robot ? view.jointNames.map((name) => (view.robot.joints[name] ? view.robot.joints[name].angle : null)) : []),
 };
