@@ -165,7 +165,7 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
   report.status = CorrectionStatus::kNoPath;
   report.message = "no valid path through the corrected waypoint " + std::to_string(index) + " within " +
                    std::to_string(kCorrectionWindow) + " waypoints of it (" + std::to_string(deformations) +
-                   " bends in collision; " + std::to_string(kAttempts) + " re-planning attempts: " +
+                   " bends invalid or beyond the joint limits; " + std::to_string(kAttempts) + " re-planning attempts: " +
                    std::to_string(no_path) + " without a path, " + std::to_string(invalid) + " invalid" +
                    (why.empty() ? "" : "; last: " + why) + ")";
   return report;

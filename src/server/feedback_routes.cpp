@@ -130,7 +130,7 @@ ApiResponse Service::SessionRequest::waypoint_preview(std::size_t t, const JsonF
   const auto [base, k] = waypoint_target(task, request);
   std::string unreachable;
   const Eigen::VectorXd via = corrected_configuration(task, *base, k, request, &unreachable);
-  response.body = {{"task", t}, {"trajectory", base->id}, {"index", k}, {"reachable", !unreachable.empty() ? false : true}};
+  response.body = {{"task", t}, {"trajectory", base->id}, {"index", k}, {"reachable", unreachable.empty()}};
   if (!unreachable.empty()) {
     response.body["reason"] = unreachable;
     return response;
