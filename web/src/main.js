@@ -557,6 +557,11 @@ window.coactive = {
   cameraTarget: () => view.orbit.target.toArray(),
   /// How the drawn paths sit in the view: {target, inside, heightShare}.
   framing: () => view.framing(),
+  /// Moves the camera `scale` times as far from the point it orbits (a zoom).
+  zoom: (scale) => {
+    view.camera.position.sub(view.orbit.target).multiplyScalar(scale).add(view.orbit.target);
+    view.orbit.update();
+  },
   /// Joints of the robot model drawn (0 until its URDF is loaded).
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
   /// Waypoint previews: requests sent and the last answer.

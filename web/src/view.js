@@ -608,5 +608,34 @@ export class View {
     }
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
+    this.spreadLabels();
+  }
+
+  /// Moves overlapping name labels apart (every frame): the objects' and the gizmo's
+  /// labels, each kept at its place or pushed just below the labels above it that it would
+  /// cover. Waypoint numbers are left where they are.
+  spreadLabels() {
+    const boxes = [];
+    for (const element of this.labels.domElement.querySelectorAll('.label')) {
+      if (/^\d+$/.test(element.textContent) || element.style.display === 'none') continue;
+      const offset = Number(element.dataset.offset || 0);
+      const rect = element.getBoundingClientRect();
+      if (!rect.width) continue;
+      boxes.push({ element, left: rect.left, right: rect.right, top: rect.top - offset, height: rect.height, offset });
+    }
+    boxes.sort((a, b) => a.top - b.top || a.left - b.left);
+    const placed = [];
+    for (const box of boxes) {
+      let top = box.top;
+      for (const other of placed)
+        if (box.left < other.right && other.left < box.right && top < other.top + other.height + 1 && other.top < top + box.height)
+          top = other.top + other.height + 1;
+      placed.push({ ...box, top });
+      const offset = Math.round(top - box.top);
+      if (offset !== box.offset) {
+        box.element.dataset.offset = String(offset);
+        box.element.style.marginTop = `${offset}px`;
+      }
+    }
   }
 }

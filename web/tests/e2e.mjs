@@ -259,6 +259,31 @@ try {
   const framing = await page.evaluate(() => window.coactive.framing());
   check(framing.target.every((v, a) => Math.abs(v - (lo[a] + hi[a]) / 2) < 1e-6), `the camera orbits the middle of the paths (${framing.target})`);
   check(framing.inside && framing.heightShare > 0.25, `every waypoint of the paths is in view, spanning ${(framing.heightShare * 100).toFixed(0)}% of its height`);
+  // Name labels do not cover each other, even zoomed out 4 times, where they crowd together
+  // (the arm paused, a few frames later).
+  await page.evaluate(() => {
+    window.coactive.setPlaying(false);
+    window.coactive.zoom(4);
+  });
+  await page.waitForTimeout(1500);
+  const overlaps = await page.evaluate(() => {
+    const rects = [...document.querySelectorAll('#view .label')]
+      .filter((e) => !/^\d+$/.test(e.textContent) && e.style.display !== 'none')
+      .map((e) => ({ text: e.textContent, r: e.getBoundingClientRect() }))
+      .filter(({ r }) => r.width > 0);
+    const out = [];
+    for (let i = 0; i < rects.length; ++i)
+      for (let j = i + 1; j < rects.length; ++j) {
+        const a = rects[i].r, b = rects[j].r;
+        if (a.left < b.right - 1 && b.left < a.right - 1 && a.top < b.bottom - 1 && b.top < a.bottom - 1) out.push(`${rects[i].text} / ${rects[j].text}`);
+      }
+    return { count: rects.length, out };
+  });
+  check(overlaps.count >= 3 && overlaps.out.length === 0, `no two of the ${overlaps.count} name labels overlap (${overlaps.out.join('; ')})`);
+  await page.evaluate(() => {
+    window.coactive.zoom(0.25);
+    window.coactive.setPlaying(true);
+  });
   check(!(await page.locator('#error').isVisible()), 'no error banner on load');
 
   // A/B playback: the top and the second candidate in turn; selecting a row ends it.
