@@ -3,6 +3,8 @@
 // away on either side; the rest of the path is kept as it was.
 #include "sampler_parts.h"
 
+#include <array>
+
 namespace coactive {
 
 using namespace sampler_detail;
@@ -110,10 +112,9 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
   //    its distance to `index`, 1 there and 0 at `width` waypoints away, so the path keeps its
   //    shape, bends smoothly and everything `width` or more waypoints away stays as it was.
   //    Widest first (the gentlest bend), then narrower when the bend collides.
-  std::size_t deformations = 0;
-  for (const std::size_t width : {kCorrectionWindow, std::size_t{3}, std::size_t{2}}) {
+  constexpr std::array<std::size_t, 3> kBendWidths{kCorrectionWindow, 3, 2};
+  for (const std::size_t width : kBendWidths) {
     ++report.attempts;
-    ++deformations;
     const std::size_t left = std::min(width, index), right = std::min(width, count - 1 - index);
     std::vector<Eigen::VectorXd> samples = original;
     bool inside = true;
@@ -128,16 +129,17 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
       return report;
   }
 
+  // 2. Re-plan only the window: from waypoint index - w to `via` and from `via` to waypoint
+  //    index + w (w = kCorrectionWindow), each side resampled to its waypoint count.
+  const std::size_t left = std::min(kCorrectionWindow, index), right = std::min(kCorrectionWindow, count - 1 - index);
+  report.first_changed = index - left + 1;  // what re-planning may change
+  report.last_changed = index + right - 1;
   if (!replan_window) {
     report.status = CorrectionStatus::kNoPath;
     report.message = "every bend through the corrected waypoint " + std::to_string(index) + " is invalid" +
                      (why.empty() ? "" : ": " + why);
     return report;
   }
-
-  // 2. Re-plan only the window: from waypoint index - w to `via` and from `via` to waypoint
-  //    index + w (w = kCorrectionWindow), each side resampled to its waypoint count.
-  const std::size_t left = std::min(kCorrectionWindow, index), right = std::min(kCorrectionWindow, count - 1 - index);
   const Eigen::VectorXd& from = original[index - left];
   const Eigen::VectorXd& to = original[index + right];
   constexpr std::size_t kAttempts = 4;
@@ -164,7 +166,7 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
   }
   report.status = CorrectionStatus::kNoPath;
   report.message = "no valid path through the corrected waypoint " + std::to_string(index) + " within " +
-                   std::to_string(kCorrectionWindow) + " waypoints of it (" + std::to_string(deformations) +
+                   std::to_string(kCorrectionWindow) + " waypoints of it (" + std::to_string(kBendWidths.size()) +
                    " bends invalid or beyond the joint limits; " + std::to_string(kAttempts) + " re-planning attempts: " +
                    std::to_string(no_path) + " without a path, " + std::to_string(invalid) + " invalid" +
                    (why.empty() ? "" : "; last: " + why) + ")";

@@ -145,9 +145,8 @@ ApiResponse Service::SessionRequest::waypoint_preview(std::size_t t, const JsonF
   }
   const bool bent = report.status == CorrectionStatus::kPlanned;
   response.body["bend"] = bent;
+  response.body["changed"] = {report.first_changed, report.last_changed};
   if (!bent) {
-    const std::size_t n = base->waypoints.size();
-    response.body["changed"] = {k - std::min(k, kCorrectionWindow) + 1, k + std::min(n - 1 - k, kCorrectionWindow) - 1};
     response.body["reason"] = "the arm cannot bend its path through this pose without a collision: when sent, the robot "
                               "re-plans the waypoints next to it, which may take a detour";
     return response;
@@ -162,7 +161,6 @@ ApiResponse Service::SessionRequest::waypoint_preview(std::size_t t, const JsonF
     objects.push_back({o.x(), o.y(), o.z()});
     deviation = std::max(deviation, (p - base->waypoints[i].tool.translation()).norm());
   }
-  response.body["changed"] = {report.first_changed, report.last_changed};
   response.body["tool_path"] = tools;
   response.body["object_path"] = objects;
   response.body["max_deviation"] = deviation;

@@ -78,7 +78,7 @@ constexpr const char* kJson = "application/json; charset=utf-8";
 
 void set_body(const httplib::Request& req, httplib::Response& res, const std::string& body, const std::string& type,
               bool compressible) {
-  res.set_header("Vary", "Accept-Encoding");
+  if (compressible) res.set_header("Vary", "Accept-Encoding");
   if (compressible && body.size() >= kCompressFrom && accepts_gzip(req)) {
     res.set_header("Content-Encoding", "gzip");
     res.set_content(gzip(body), type.c_str());

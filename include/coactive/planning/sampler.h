@@ -136,8 +136,10 @@ struct CorrectionReport {
   CorrectionStatus status = CorrectionStatus::kNoPath;
   Trajectory trajectory;  ///< the corrected trajectory, when planned
   std::size_t via_index = 0;  ///< the waypoint of `trajectory` that is the corrected configuration (the moved one)
-  std::size_t first_changed = 0;  ///< the first waypoint that differs from base's, when planned
-  std::size_t last_changed = 0;   ///< the last waypoint that differs from base's, when planned
+  /// The waypoints that may differ from base's, first to last: those the correction changed when
+  /// planned, those re-planning would change when no bend was free (no-path)
+  std::size_t first_changed = 0;
+  std::size_t last_changed = 0;
   std::size_t attempts = 0;
   std::string message;    ///< for the user when not planned
 };
