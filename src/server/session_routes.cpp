@@ -134,7 +134,6 @@ void Service::SessionRequest::require_current(std::size_t t) const {
 ApiResponse Service::SessionRequest::undo() {
   allow("POST");
   ApiResponse response;
-  allow("POST");
   if (!body.is_object()) throw ApiError(400, "expected a JSON object or an empty body");
   JsonField(body, kRequest).allow_only({});
   const auto undoable = s.undoable();
@@ -179,6 +178,21 @@ ApiResponse Service::session_route(const std::string& method, const std::vector<
     return response;
   }
   const std::string& what = parts[3];
+  if (n == 4 && what == "version") {
+    // What a page asks every few seconds to learn that the session changed elsewhere.
+    allow("GET");
+    nlohmann::json last;
+    if (!s.events.empty())
+      last = {{"seq", s.events.back().seq}, {"kind", s.events.back().kind}, {"task", s.events.back().task},
+              {"created", s.events.back().created}};
+    response.body = {{"session", id},
+                     {"events", s.events.size()},
+                     {"last_event", last},
+                     {"model_version", s.model_updates},
+                     {"current_task", s.current},
+                     {"complete", s.current >= s.tasks.size()}};
+    return response;
+  }
   if (n == 4 && what == "events") {
     allow("GET");
     nlohmann::json list = nlohmann::json::array();

@@ -56,5 +56,37 @@ TEST(ServerFeedback, NeitherIsStoredCountedUndoneAndLeavesTheModel) {
   EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/replay").second["equal"], true);
 }
 
+TEST(ServerSession, VersionSaysWhenTheSessionChanged) {
+  testing::TempDir dir;
+  Running server(dir.path() / "version.db");
+  const std::string id = create_default(server);
+  const std::string path = "/api/sessions/" + id + "/version";
+  auto r = server.call("GET", path);
+  ASSERT_EQ(r.first, 200) << r.second.dump();
+  EXPECT_EQ(r.second, (json{{"session", id}, {"events", 0}, {"last_event", nullptr}, {"model_version", 0},
+                            {"current_task", 0}, {"complete", false}}));
+  // A re-rank moves the model; a neither answer adds an event and leaves the model.
+  const json shown = ranking(server, id);
+  ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", shown.back()["id"]}}).first, 200);
+  ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/neither", json::object()).first, 200);
+  r = server.call("GET", path);
+  ASSERT_EQ(r.first, 200);
+  EXPECT_EQ(r.second["events"], 2);
+  EXPECT_EQ(r.second["model_version"], 1);
+  EXPECT_EQ(r.second["last_event"]["kind"], "neither");
+  EXPECT_EQ(r.second["last_event"]["task"], 0);
+  const json events = server.call("GET", "/api/sessions/" + id + "/events").second["events"];
+  EXPECT_EQ(r.second["last_event"]["seq"], events.back()["seq"]);
+  EXPECT_EQ(r.second["last_event"]["created"], events.back()["created"]);
+  // Satisfied with its only task: the session is complete.
+  ASSERT_EQ(server.post("/api/sessions/" + id + "/tasks/0/satisfied", {{"score", 4}}).first, 200);
+  r = server.call("GET", path);
+  EXPECT_EQ(r.second["complete"], true);
+  EXPECT_EQ(r.second["current_task"], 1);
+  // Only GET; an unknown session is 404.
+  expect_error(server.post(path, json::object()), 405);
+  expect_error(server.call("GET", "/api/sessions/nosuchsession/version"), 404, "session");
+}
+
 }  // namespace
 }  // namespace coactive

@@ -172,7 +172,13 @@ TEST(ServerOnPostgres, TwoServersServeTheSameSessions) {
   EXPECT_EQ(b.call("GET", "/api/sessions/" + id + "/tasks/0/trajectories/w1").first, 200);
   for (int k = 0; k < 3; ++k)
     ASSERT_EQ(b.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", ranking(b, id).back()["id"]}}).first, 200);
+  const json version_before = b.call("GET", "/api/sessions/" + id + "/version").second;
   ASSERT_EQ(a.call("POST", "/api/sessions/" + id + "/undo").first, 200);
+  // What a page on b polls tells it of the undo on a.
+  const json version_after = b.call("GET", "/api/sessions/" + id + "/version").second;
+  EXPECT_EQ(version_after["events"], version_before["events"].get<int>() + 1);
+  EXPECT_EQ(version_after["last_event"]["kind"], "undo");
+  EXPECT_EQ(version_after["model_version"], version_before["model_version"].get<int>() - 1);
   EXPECT_EQ(ranking(b, id), ranking(a, id));
   EXPECT_EQ(b.call("GET", "/api/sessions/" + id).second["model_version"], a.call("GET", "/api/sessions/" + id).second["model_version"]);
   EXPECT_EQ(a.call("GET", "/api/sessions/" + id).second["model_version"], 5);

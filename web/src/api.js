@@ -82,6 +82,8 @@ export const api = {
   scenes: () => request('GET', '/api/scenes'),
   createSession: (body) => request('POST', '/api/sessions', body),
   session: (id) => request('GET', session(id)),
+  /// A few bytes that change whenever the session does (its event count and last event).
+  version: (id) => request('GET', `${session(id)}/version`),
   events: (id) => request('GET', `${session(id)}/events`),
   task: (id, t, withTrajectories) => request('GET', task(id, t) + (withTrajectories ? '?trajectories=1' : '')),
   trajectory: (id, t, trajectory) => request('GET', `${task(id, t)}/trajectories/${encodeURIComponent(trajectory)}`),

@@ -7,6 +7,7 @@ import { createPreviews, previewText } from './previews.js';
 import { participantStep as studyStep, renderStudy } from './study.js';
 import { hideEffect, showEffect } from './effect.js';
 import { renderCandidateList } from './candidates.js';
+import { changeText, createSync } from './sync.js';
 
 const $ = (id) => document.getElementById(id);
 const TOP = 3;
@@ -24,6 +25,7 @@ const state = {
   participant: false, // opened at a participant's link: this session only
   detour: null, // a correction waiting for 'Send anyway'
   shownTask: null, // "session/task" whose scene and robot are loaded
+  epoch: 0, // counts the page's own requests begun and ended (sync.js ignores answers across them)
 };
 
 // The session list is asked for before the 3-D view is set up (creating a WebGL context and
@@ -88,6 +90,8 @@ $('error-close').addEventListener('click', clearError);
 async function busy(text, work) {
   if (state.busy) return undefined;
   state.busy = true;
+  ++state.epoch;
+  $('sync-status').hidden = true;
   $('busy-text').textContent = text;
   $('busy').hidden = false;
   document.body.classList.add('busy');
@@ -99,6 +103,7 @@ async function busy(text, work) {
     return undefined;
   } finally {
     state.busy = false;
+    ++state.epoch;
     $('busy').hidden = true;
     document.body.classList.remove('busy');
     setButtonsEnabled(true);
@@ -524,6 +529,22 @@ $('undo').addEventListener('click', () =>
   }),
 );
 
+// Another tab, window or person changed the session: show it as it is now, and say so.
+const sync = createSync({
+  state,
+  api,
+  idle: () => !state.busy && !state.detour && !view.gizmo.dragging && !view.gizmoCorrection(),
+  onChange: (version, added) =>
+    busy('Updating…', async () => {
+      hideEffect();
+      await refreshSessionList();
+      await refresh();
+      $('sync-status').textContent = changeText(version, added);
+      $('sync-status').hidden = false;
+    }),
+  onError: (error) => showError(error),
+});
+
 setInterval(() => {
   if (state.taskStart === null) return;
   const seconds = Math.max(0, Math.floor(Date.now() / 1000 - state.taskStart));
@@ -564,6 +585,8 @@ window.coactive = {
   },
   /// Joints of the robot model drawn (0 until its URDF is loaded).
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
+  /// The watch on the session: {polls, updates, inFlight}.
+  sync: () => sync.stats(),
   /// Waypoint previews: requests sent and the last answer.
   previews: () => previews.stats(),
   /// The arm's drawn value of each chain joint (the task's joint order).

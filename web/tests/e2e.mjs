@@ -16,12 +16,11 @@
 // page is opened at the address the server prints (?token=...), takes the token out of the
 // address bar and sends it with every request, the robot's URDF included.
 // Exits 77 (skipped) when Chromium, playwright-core or the built interface is missing.
-import { spawn } from 'node:child_process';
 import { existsSync, mkdtempSync, readFileSync, rmSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { createInterface } from 'node:readline';
+import { TOKEN, boxStl, check, dragGizmo, getJson, postJson, preferSecond, startServer, until } from './e2e-helpers.mjs';
 
 const SKIP = 77;
 const here = dirname(fileURLToPath(import.meta.url));
@@ -55,101 +54,9 @@ try {
   skip(`playwright-core is not installed (cd web && npm ci): ${error.message}`);
 }
 
-function check(condition, message) {
-  if (!condition) throw new Error(`check failed: ${message}`);
-}
-
-/// Polls `probe` until it returns a truthy value (returned) or `seconds` pass.
-async function until(what, seconds, probe) {
-  const deadline = Date.now() + seconds * 1000;
-  for (;;) {
-    const value = await probe();
-    if (value) return value;
-    if (Date.now() > deadline) throw new Error(`timed out after ${seconds} s waiting for ${what}`);
-    await new Promise((r) => setTimeout(r, 200));
-  }
-}
-
-const TOKEN = 'e2e-access-token-1';
-const authorised = { Authorization: `Bearer ${TOKEN}` };
-
-/// Starts the server and resolves with its first line of JSON output ({url, open, ...}).
-function startServer(db, sceneDir) {
-  const server = spawn(
-    coactive,
-    ['serve', '--port', '0', '--json', '--db', db, '--web', dist, '--no-default-session', '--synchronous', 'normal',
-      '--scene-dir', sceneDir],
-    { stdio: ['ignore', 'pipe', 'pipe'], env: { ...process.env, COACTIVE_TOKEN: TOKEN } },
-  );
-  server.stderr.on('data', (chunk) => process.stderr.write(`[server] ${chunk}`));
-  const url = new Promise((resolveUrl, reject) => {
-    const lines = createInterface({ input: server.stdout });
-    lines.once('line', (line) => {
-      try {
-        resolveUrl(JSON.parse(line));
-      } catch (error) {
-        reject(new Error(`unexpected first line from the server: ${line}`));
-      }
-    });
-    server.once('exit', (code, signal) => reject(new Error(`the server exited early (code ${code}, signal ${signal})`)));
-    server.once('error', reject);
-  });
-  return { server, url };
-}
-
-async function getJson(url) {
-  const response = await fetch(url, { headers: authorised });
-  check(response.ok, `GET ${url}: HTTP ${response.status}`);
-  return response.json();
-}
-
-async function postJson(url, body) {
-  const response = await fetch(url, {
-    method: 'POST',
-    headers: { 'Content-Type': 'application/json', ...authorised },
-    body: JSON.stringify(body),
-  });
-  const answer = await response.json();
-  check(response.ok, `POST ${url}: HTTP ${response.status}: ${JSON.stringify(answer)}`);
-  return answer;
-}
-
-/// An ASCII STL of a box centred on the origin with full edge lengths `size`.
-function boxStl(name, size) {
-  const corner = (i) => [0, 1, 2].map((axis) => ((i >> axis) & 1 ? 0.5 : -0.5) * size[axis]).join(' ');
-  // Two triangles per face, corners numbered by their bits (x: 1, y: 2, z: 4).
-  const faces = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-  const facets = faces.flatMap((f) => [[f[0], f[1], f[2]], [f[0], f[2], f[3]]]);
-  const body = facets.map((t) => `facet normal 0 0 0\nouter loop\n${t.map((c) => `vertex ${corner(c)}\n`).join('')}endloop\nendfacet\n`);
-  return `solid ${name}\n${body.join('')}endsolid ${name}\n`;
-}
-
-/// Clicks "Prefer this" on the second candidate; resolves with the new ranking once shown.
-async function preferSecond(page, before) {
-  await page.locator('#candidates li[data-id] >> nth=1').locator('button.prefer').click();
-  const after = await page.waitForFunction(
-    (old) => {
-      const now = window.coactive.ranking();
-      return !window.coactive.busy() && now.join() !== old.join() && now;
-    },
-    before,
-    { timeout: 20000 },
-  );
-  return after.jsonValue();
-}
-
-/// Drags the gizmo from its handle by (dx, dy) pixels, in small steps, and releases it.
-async function dragGizmo(page, at, dx, dy) {
-  await page.mouse.move(at.x, at.y);
-  await page.mouse.down();
-  await page.mouse.move(at.x + dx / 2, at.y + dy / 2, { steps: 6 });
-  await page.mouse.move(at.x + dx, at.y + dy, { steps: 6 });
-  await page.mouse.up();
-}
-
 const scratch = mkdtempSync(join(tmpdir(), 'coactive-e2e-'));
 // The scene posted below names a mesh file of the scratch folder: the server may read it.
-const { server, url: urlPromise } = startServer(join(scratch, 'e2e.db'), scratch);
+const { server, url: urlPromise } = startServer(coactive, dist, join(scratch, 'e2e.db'), scratch);
 let browser;
 let failed = false;
 try {
@@ -634,9 +541,20 @@ try {
   await page.goto(`${url}/?session=${created.id}&token=${TOKEN}`);
   await page.waitForFunction((id) => window.coactive.ready && window.coactive.state.sessionId === id && !window.coactive.busy(),
     created.id, { timeout: 60000 });
+  // The operator's tab goes to the background: a hidden page does not ask for the session's
+  // version, so it stays stale while the participant answers.
+  const setVisibility = (shown) => page.evaluate((visible) => {
+    Object.defineProperty(document, 'visibilityState', { configurable: true, get: () => (visible ? 'visible' : 'hidden') });
+    document.dispatchEvent(new Event('visibilitychange'));
+  }, shown);
+  await setVisibility(false);
+  await page.waitForFunction(() => !window.coactive.sync().inFlight, null, { timeout: 20000 });
+  const pollsHidden = (await page.evaluate(() => window.coactive.sync())).polls;
   const staleShown = await page.evaluate(() => window.coactive.ranking());
   const eventsBefore = (await getJson(`${url}/api/sessions/${created.id}/events`)).events.length;
   await preferSecond(participant, await participant.evaluate(() => window.coactive.ranking()));
+  await new Promise((r) => setTimeout(r, 2500));  // longer than the visible page's interval
+  check((await page.evaluate(() => window.coactive.sync())).polls === pollsHidden, 'a hidden page does not poll');
   await page.locator('#candidates li[data-id] >> nth=1').locator('button.prefer').click();
   await page.waitForFunction(() => !window.coactive.busy() && window.coactive.lastError(), null, { timeout: 20000 });
   const staleError = await page.evaluate(() => window.coactive.lastError());
@@ -646,6 +564,19 @@ try {
   const current = (await getJson(`${url}/api/sessions/${created.id}/tasks/0/ranking`)).ranking.map((r) => r.id);
   check(JSON.stringify(await page.evaluate(() => window.coactive.ranking())) === JSON.stringify(current),
     `the stale tab now shows the current ranking (was ${staleShown.slice(0, 3).join(', ')})`);
+  // Visible again, the operator's tab follows the participant's next answer on its own.
+  await setVisibility(true);
+  const updatesBefore = (await page.evaluate(() => window.coactive.sync())).updates;
+  await preferSecond(participant, await participant.evaluate(() => window.coactive.ranking()));
+  const followed = (await getJson(`${url}/api/sessions/${created.id}/tasks/0/ranking`));
+  await page.waitForFunction(({ ids, version }) => !window.coactive.busy() &&
+    window.coactive.state.session.model_version === version && window.coactive.ranking().join() === ids,
+  { ids: followed.ranking.map((r) => r.id).join(), version: followed.model_version }, { timeout: 20000 });
+  const syncText = await page.locator('#sync-status').textContent();
+  check(await page.locator('#sync-status').isVisible() && /changed in another tab or window, last a re-rank on task 1/.test(syncText),
+    `the operator's tab shows the participant's answer without being asked, and says so (${syncText})`);
+  check((await page.evaluate(() => window.coactive.sync())).updates === updatesBefore + 1, 'it reloaded once');
+  check((await page.locator('#model-version').textContent()) === String(followed.model_version), 'its panel shows the new model version');
   // The participant is satisfied with the last (only) task: a thank-you page; the study record's
   // time runs from the display; the operator's study view lists the participant.
   await participant.selectOption('#self-score', '5');
