@@ -71,17 +71,26 @@ int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& c
     if (std::filesystem::exists(part, error)) bytes += std::filesystem::file_size(part, error);
   }
 
-  // Restart: the store opened and every session rebuilt; the reference reads the events alone.
-  std::vector<double> restart, read_events;
+  // Restart: the store opened and the session list answered (the server serving), then every
+  // session's first request (each rebuilt: candidate sets parsed and featurised, the event log
+  // replayed); the reference reads the events alone.
+  std::vector<double> restart, rebuilt, read_events;
   std::size_t restored = 0, events_read = 0;
   for (std::size_t r = 0; r < options.repeat; ++r) {
     auto start = std::chrono::steady_clock::now();
     {
       SqliteStore store(db, store_options);
       Service service(store, service_options);
-      restored = service.session_count();
+      const ApiResponse list = service.handle("GET", "/api/sessions", "");
+      if (list.status != 200) throw std::runtime_error("bench restart: the session list failed: " + list.body.dump());
+      restart.push_back(seconds_since(start));
+      restored = list.body.at("sessions").size();
+      for (const auto& entry : list.body.at("sessions")) {
+        const ApiResponse one = service.handle("GET", "/api/sessions/" + entry.at("id").get<std::string>(), "");
+        if (one.status != 200) throw std::runtime_error("bench restart: a session failed: " + one.body.dump());
+      }
+      rebuilt.push_back(seconds_since(start));
     }
-    restart.push_back(seconds_since(start));
     start = std::chrono::steady_clock::now();
     {
       SqliteStore store(db, store_options);
@@ -90,7 +99,7 @@ int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& c
     read_events.push_back(seconds_since(start));
   }
   auto best = [](std::vector<double> v) { return *std::min_element(v.begin(), v.end()); };
-  const double restart_s = best(restart), read_s = best(read_events);
+  const double restart_s = best(restart), rebuilt_s = best(rebuilt), read_s = best(read_events);
   if (common.json) {
     std::cout << nlohmann::json{{"sessions", restored},
                                 {"events", events_read},
@@ -98,6 +107,7 @@ int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& c
                                 {"store_bytes", bytes},
                                 {"fill_seconds", fill},
                                 {"restart_seconds", restart_s},
+                                {"every_session_rebuilt_seconds", rebuilt_s},
                                 {"read_events_seconds", read_s},
                                 {"ratio", read_s > 0 ? restart_s / read_s : 0.0}}
                      .dump(2)
@@ -107,7 +117,8 @@ int run_bench_restart(const BenchRestartOptions& options, const CommonOptions& c
               << " events, " << std::setprecision(1) << static_cast<double>(bytes) / 1e6 << " MB (filled in "
               << fill << " s)\n"
               << std::setprecision(3) << "restart            " << restart_s << " s (best of " << options.repeat
-              << "): store opened, every session rebuilt\n"
+              << "): store opened, the session list answered\n"
+              << "  every session's first request answered (each rebuilt) after " << rebuilt_s << " s\n"
               << "  reference: reading the events alone " << read_s << " s (ratio " << std::setprecision(2)
               << (read_s > 0 ? restart_s / read_s : 0.0) << ")\n";
   }

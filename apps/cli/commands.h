@@ -199,6 +199,7 @@ struct ServeCommandOptions {
   double request_deadline = 15.0;
   double requests_per_second = 100.0;
   std::size_t max_sessions = 10000;
+  bool rebuild_at_start = false;  ///< --rebuild-at-start
 };
 
 /// `coactive bench serve`.

@@ -22,7 +22,16 @@ ApiResponse error_response(int status, const std::string& message, const std::st
 }
 
 Service::Service(Store& store, ServiceOptions options) : store_(store), options_(std::move(options)) {
+  // Nothing is rebuilt here unless asked: a store of many sessions is served at once, each
+  // session rebuilt on its first request (wake). Only sessions stored before events recorded
+  // the state after them are rebuilt now, for the list.
+  std::map<std::string, EventRecord> last;
+  for (EventRecord& event : store_.last_events()) last[event.session] = std::move(event);
+  std::lock_guard lock(mutex_);
   for (const SessionRecord& record : store_.sessions()) {
+    order_.push_back(record.id);
+    const auto it = last.find(record.id);
+    if (!options_.rebuild_sessions_at_start && keep_dormant(record, it == last.end() ? nullptr : &it->second)) continue;
     // One session that cannot be rebuilt (its scene's mesh file moved away, say) must not
     // take the others down: it is kept aside, its records untouched, until a restart finds
     // what it needs again.
@@ -31,8 +40,49 @@ Service::Service(Store& store, ServiceOptions options) : store_(store), options_
     } catch (const std::exception& e) {
       unavailable_[record.id] = {record, e.what()};
     }
-    order_.push_back(record.id);
   }
+}
+
+bool Service::keep_dormant(const SessionRecord& record, const EventRecord* last) {
+  nlohmann::json after = {{"events", 0}, {"current_task", 0}, {"model_version", 0}};
+  if (last) {
+    const nlohmann::json recorded = last->data.contains("after") ? last->data.at("after") : nlohmann::json();
+    if (!recorded.is_object() || !recorded.contains("events") || !recorded.contains("current_task") ||
+        !recorded.contains("model_version"))
+      return false;
+    after = recorded;
+  }
+  dormant_[record.id] = Dormant{record, std::move(after)};
+  return true;
+}
+
+std::shared_ptr<Service::Session> Service::wake(const std::string& id) {
+  SessionRecord record;
+  {
+    std::lock_guard lock(mutex_);
+    if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
+    const auto it = dormant_.find(id);
+    if (it == dormant_.end()) return nullptr;
+    record = it->second.record;
+  }
+  // Rebuilt outside the lock: other sessions keep being served meanwhile. Two first requests
+  // of one session may both rebuild it; the first one done is kept.
+  std::shared_ptr<Session> built;
+  std::string failure;
+  try {
+    built = rebuild(record);
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::lock_guard lock(mutex_);
+  if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
+  if (!dormant_.erase(id)) return nullptr;  // deleted meanwhile, or found unavailable by another request
+  if (!built) {
+    unavailable_.emplace(id, std::make_pair(record, failure));
+    return nullptr;
+  }
+  sessions_.emplace(id, built);
+  return built;
 }
 
 Service::~Service() = default;
@@ -41,7 +91,12 @@ std::size_t Service::session_count() const {
   // Every process's sessions count against the limit of a shared store.
   if (store_.shared()) return static_cast<std::size_t>(store_.count("sessions"));
   std::lock_guard lock(mutex_);
-  return sessions_.size() + unavailable_.size();
+  return sessions_.size() + unavailable_.size() + dormant_.size();
+}
+
+std::size_t Service::loaded_session_count() const {
+  std::lock_guard lock(mutex_);
+  return sessions_.size();
 }
 
 std::map<std::string, std::string> Service::unavailable_sessions() const {
@@ -56,14 +111,15 @@ std::shared_ptr<Service::Session> Service::find(const std::string& id) {
     std::lock_guard lock(mutex_);
     if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
   }
-  // Created by another server process on the shared store since this one started.
-  if (id.size() <= 64) load_from_store(id);
+  // Stored and not rebuilt yet; or created by another server process on the shared store
+  // since this one started.
+  if (!wake(id) && id.size() <= 64) load_from_store(id);
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(id);
   if (it != sessions_.end()) return it->second;
   if (const auto kept = unavailable_.find(id); kept != unavailable_.end())
     throw ApiError(503,
-                   "session '" + id + "' could not be restored when the server started: " + kept->second.second +
+                   "session '" + id + "' could not be restored from the store: " + kept->second.second +
                        " (its records are kept; restart the server once the cause is fixed)",
                    "session");
   throw ApiError(404, "no session '" + id + "'", "session");
@@ -225,29 +281,41 @@ nlohmann::json scene_listing(std::uint64_t suite_seed) {
 }  // namespace
 
 nlohmann::json Service::session_list() {
-  // A session that could not be restored is listed from its record, with why.
+  // A session that could not be restored is listed from its record, with why; one not
+  // rebuilt yet from its record and its last event's "after".
   std::vector<std::shared_ptr<Session>> all;
-  std::vector<nlohmann::json> unavailable;
+  std::vector<nlohmann::json> from_records;  // the entries of sessions not in memory
   {
     std::lock_guard lock(mutex_);
     for (const std::string& id : order_) {
       const auto it = sessions_.find(id);
       all.push_back(it == sessions_.end() ? nullptr : it->second);
       if (it != sessions_.end()) {
-        unavailable.emplace_back();
+        from_records.emplace_back();
+        continue;
+      }
+      if (const auto dormant = dormant_.find(id); dormant != dormant_.end()) {
+        const SessionRecord& record = dormant->second.record;
+        const nlohmann::json& after = dormant->second.after;
+        const std::size_t tasks = record.spec.at("tasks").size();
+        const std::size_t current = after.at("current_task").get<std::size_t>();
+        from_records.push_back({{"id", record.id}, {"user", record.user}, {"created", record.created},
+                                {"tasks", tasks}, {"current_task", current}, {"complete", current >= tasks},
+                                {"events", after.at("events")}, {"model_version", after.at("model_version")},
+                                {"learner", record.spec.value("learner", std::string("tpp"))}});
         continue;
       }
       const auto& [record, why] = unavailable_.at(id);
-      unavailable.push_back({{"id", record.id},
-                             {"user", record.user},
-                             {"created", record.created},
-                             {"unavailable", why}});
+      from_records.push_back({{"id", record.id},
+                              {"user", record.user},
+                              {"created", record.created},
+                              {"unavailable", why}});
     }
   }
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (!all[i]) {
-      list.push_back(unavailable[i]);
+      list.push_back(from_records[i]);
       continue;
     }
     std::shared_ptr<Session> s = all[i];

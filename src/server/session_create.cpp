@@ -294,13 +294,13 @@ nlohmann::json Service::store_new_session(const std::shared_ptr<Session>& sessio
   const std::string key = random_hex(16);
   spec["participant_key_sha256"] = sha256_hex(key);
   std::lock_guard lock(mutex_);
-  if ((store_.shared() ? static_cast<std::size_t>(store_.count("sessions")) : sessions_.size() + unavailable_.size()) >=
+  if ((store_.shared() ? static_cast<std::size_t>(store_.count("sessions")) : sessions_.size() + unavailable_.size() + dormant_.size()) >=
       options_.max_sessions)  // others were created meanwhile
     throw ApiError(429, "the server holds " + std::to_string(options_.max_sessions) + " sessions, its limit");
   // Unguessable: knowing one session's id tells nothing of another's.
   std::string id;
   do id = "s" + random_hex(16);
-  while (sessions_.count(id) || unavailable_.count(id));
+  while (sessions_.count(id) || unavailable_.count(id) || dormant_.count(id));
   const std::string user = spec.at("user");
   session->record = {id, user, created, std::move(spec)};
   session->start = stored_start_model(session->record.spec, id, session->names, session->tasks.front()->scene.vocabulary,
@@ -353,7 +353,7 @@ void Service::remove(const std::string& id) {
   {
     std::lock_guard lock(mutex_);
     if (const auto it = sessions_.find(id); it != sessions_.end()) session = it->second;
-    else if (!unavailable_.count(id)) throw ApiError(404, "no session '" + id + "'", "session");
+    else if (!unavailable_.count(id) && !dormant_.count(id)) throw ApiError(404, "no session '" + id + "'", "session");
   }
   std::unique_lock<std::mutex> session_lock;
   if (session) session_lock = std::unique_lock<std::mutex>(session->mutex);
@@ -362,6 +362,7 @@ void Service::remove(const std::string& id) {
   std::lock_guard lock(mutex_);
   sessions_.erase(id);
   unavailable_.erase(id);
+  dormant_.erase(id);
   order_.erase(std::remove(order_.begin(), order_.end(), id), order_.end());
 }
 
@@ -382,6 +383,7 @@ std::optional<std::string> Service::session_of_participant_key(const std::string
     };
     for (const auto& [id, session] : sessions_) check(id, session->record.spec);
     for (const auto& [id, entry] : unavailable_) check(id, entry.first.spec);
+    for (const auto& [id, entry] : dormant_) check(id, entry.record.spec);
     return found;
   };
   std::optional<std::string> found = lookup();

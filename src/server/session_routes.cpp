@@ -88,6 +88,10 @@ EventRecord Service::SessionRequest::commit(EventRecord event, EventSideEffects 
   const std::size_t index = s.events.size() - 1;
   try {
     s.apply_last();
+    // The state after the event, kept with it: what the list of sessions shows of a session
+    // a restarted server has not rebuilt yet.
+    event.data["after"] = {{"events", s.events.size()}, {"current_task", s.current}, {"model_version", s.model_updates}};
+    s.events.back().data["after"] = event.data["after"];
     if (event.kind == "satisfied") {
       StudyRecord& r = *effects.study;
       const auto t = static_cast<std::size_t>(event.task);

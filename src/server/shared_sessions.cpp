@@ -11,23 +11,35 @@ void Service::sync_from_store() {
   if (!store_.shared()) return;
   const std::lock_guard sync(sync_mutex_);
   const std::vector<SessionRecord> stored = store_.sessions();
-  std::vector<const SessionRecord*> missing;
+  std::map<std::string, EventRecord> last;
+  for (EventRecord& event : store_.last_events()) last[event.session] = std::move(event);
+  // A session another process created is kept dormant (rebuilt here on its first request), and
+  // one not rebuilt yet is listed with its newest state; only a session whose last event does
+  // not record that state (stored by an older build) is rebuilt now.
+  std::vector<const SessionRecord*> to_rebuild;
   {
     std::lock_guard lock(mutex_);
     std::set<std::string> ids;
     for (const SessionRecord& record : stored) {
       ids.insert(record.id);
-      if (!sessions_.count(record.id) && !unavailable_.count(record.id)) missing.push_back(&record);
+      if (sessions_.count(record.id) || unavailable_.count(record.id)) continue;
+      const auto it = last.find(record.id);
+      if (!keep_dormant(record, it == last.end() ? nullptr : &it->second)) {
+        dormant_.erase(record.id);
+        to_rebuild.push_back(&record);
+      }
     }
     for (auto it = sessions_.begin(); it != sessions_.end();)
       it = ids.count(it->first) ? std::next(it) : sessions_.erase(it);
     for (auto it = unavailable_.begin(); it != unavailable_.end();)
       it = ids.count(it->first) ? std::next(it) : unavailable_.erase(it);
+    for (auto it = dormant_.begin(); it != dormant_.end();)
+      it = ids.count(it->first) ? std::next(it) : dormant_.erase(it);
   }
   // Rebuilt outside the lock: other sessions keep being served meanwhile.
   std::map<std::string, std::shared_ptr<Session>> built;
   std::map<std::string, std::pair<SessionRecord, std::string>> failed;
-  for (const SessionRecord* record : missing) {
+  for (const SessionRecord* record : to_rebuild) {
     try {
       built[record->id] = rebuild(*record);
     } catch (const std::exception& e) {
@@ -39,7 +51,8 @@ void Service::sync_from_store() {
   for (auto& [id, entry] : failed) unavailable_.emplace(id, std::move(entry));
   order_.clear();
   for (const SessionRecord& record : stored)
-    if (sessions_.count(record.id) || unavailable_.count(record.id)) order_.push_back(record.id);
+    if (sessions_.count(record.id) || unavailable_.count(record.id) || dormant_.count(record.id))
+      order_.push_back(record.id);
 }
 
 bool Service::load_from_store(const std::string& id) {
@@ -54,7 +67,7 @@ bool Service::load_from_store(const std::string& id) {
     failure = e.what();
   }
   std::lock_guard lock(mutex_);
-  if (sessions_.count(id) || unavailable_.count(id)) return true;  // another request loaded it meanwhile
+  if (sessions_.count(id) || unavailable_.count(id) || dormant_.count(id)) return true;  // another request loaded it meanwhile
   if (built)
     sessions_.emplace(id, std::move(built));
   else

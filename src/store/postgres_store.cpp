@@ -271,6 +271,13 @@ std::vector<EventRecord> PostgresStore::events_after(const std::string& session,
   });
 }
 
+std::vector<EventRecord> PostgresStore::last_events() const {
+  return impl_->with_transaction([&](pqxx::work& txn) {
+    return read_events(txn.exec("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
+                                "WHERE seq IN (SELECT MAX(seq) FROM events GROUP BY session) ORDER BY seq"));
+  });
+}
+
 std::vector<ModelRecord> PostgresStore::models(const std::string& session) const {
   return impl_->with_transaction([&](pqxx::work& txn) {
     std::vector<ModelRecord> out;

@@ -347,6 +347,13 @@ std::vector<EventRecord> SqliteStore::events_after(const std::string& session, s
   return read_events(s);
 }
 
+std::vector<EventRecord> SqliteStore::last_events() const {
+  std::lock_guard lock(impl_->mutex);
+  auto& s = impl_->statement("SELECT seq, session, task, kind, ranking, top, chosen, data, created FROM events "
+                             "WHERE seq IN (SELECT MAX(seq) FROM events GROUP BY session) ORDER BY seq");
+  return read_events(s);
+}
+
 std::vector<ModelRecord> SqliteStore::models(const std::string& session) const {
   std::lock_guard lock(impl_->mutex);
   std::vector<ModelRecord> out;

@@ -715,7 +715,25 @@ TEST(ServerApi, ASessionThatCannotBeRestoredIsKeptAsideAndTheOthersServe) {
   const auto moved = dir.path() / "elsewhere.stl";
   std::filesystem::rename(mesh, moved);
   {
+    // By default sessions are rebuilt on their first request: the broken one is listed as
+    // stored until a request finds it cannot be rebuilt (503), then as unavailable.
     Running server(db);
+    EXPECT_EQ(server.service().session_count(), 2u);
+    EXPECT_EQ(server.service().loaded_session_count(), 0u);
+    EXPECT_TRUE(server.service().unavailable_sessions().empty());
+    json list = server.call("GET", "/api/sessions").second["sessions"];
+    ASSERT_EQ(list.size(), 2u);
+    EXPECT_FALSE(list[0].contains("unavailable"));
+    EXPECT_EQ(list[0]["events"], 0);
+    expect_error(server.call("GET", "/api/sessions/" + with_mesh), 503, "session");
+    ASSERT_EQ(server.service().unavailable_sessions().size(), 1u);
+    list = server.call("GET", "/api/sessions").second["sessions"];
+    EXPECT_TRUE(list[0].contains("unavailable"));
+    EXPECT_EQ(server.call("GET", "/api/sessions/" + plain).first, 200);
+    EXPECT_EQ(server.service().loaded_session_count(), 1u);
+  }
+  {
+    Running server(db, "", {}, [](ServiceOptions& o) { o.rebuild_sessions_at_start = true; });
     EXPECT_EQ(server.service().session_count(), 2u);
     const auto unavailable = server.service().unavailable_sessions();
     ASSERT_EQ(unavailable.size(), 1u);

@@ -28,6 +28,9 @@ struct ServiceOptions {
   /// A session's model is stored after every this many events (and at its start): the event
   /// log is the record, the model versions are checkpoints of its replay (docs/api.md, store).
   std::size_t model_snapshot_interval = 100;
+  /// Rebuild every stored session when the server starts (a session that cannot be rebuilt is
+  /// then known at once: unavailable_sessions()), instead of each on its first request.
+  bool rebuild_sessions_at_start = false;
   std::size_t threads = 0;            ///< sampling and feature threads (0: all cores)
   std::uint64_t suite_seed = 1;       ///< seed of the generated suites whose tasks sessions pick
   std::vector<std::filesystem::path> package_paths;  ///< where package:// meshes are found
@@ -111,6 +114,10 @@ class Service {
 
   /// Stored sessions, those that could not be restored included.
   std::size_t session_count() const;
+  /// Sessions rebuilt in memory. A server starts without rebuilding the stored sessions: each
+  /// is rebuilt on its first request, listed until then from its record and the state its last
+  /// event recorded.
+  std::size_t loaded_session_count() const;
   /// Stored sessions that could not be rebuilt at startup (a scene's mesh or URDF no longer
   /// found, ...): id -> why. Their records are kept; requests to them are answered 503.
   std::map<std::string, std::string> unavailable_sessions() const;
@@ -133,6 +140,13 @@ class Service {
   /// On a shared store: the one session `id` another process created, loaded from the store
   /// (false when the store has no such session).
   bool load_from_store(const std::string& id);
+  /// A stored session not rebuilt yet, rebuilt now and served from then on (null when `id` is
+  /// not such a session, or it cannot be rebuilt: it is then unavailable).
+  std::shared_ptr<Session> wake(const std::string& id);
+  /// Keeps `record` as a session to rebuild on its first request when its last event (if any)
+  /// recorded the state after it; false otherwise (a store written before events recorded
+  /// it: the caller rebuilds the session). mutex_ held.
+  bool keep_dormant(const SessionRecord& record, const EventRecord* last);
   /// The last step of create_session: an id and a participant key for the session, its spec
   /// completed, the session stored and served.
   nlohmann::json store_new_session(const std::shared_ptr<Session>& session, nlohmann::json spec,
@@ -159,7 +173,14 @@ class Service {
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   /// Sessions that could not be rebuilt: their records and why.
   std::map<std::string, std::pair<SessionRecord, std::string>> unavailable_;
-  std::vector<std::string> order_;  ///< session ids in creation order (unavailable ones included)
+  /// Stored sessions not rebuilt yet: their records and what the list shows of them (the
+  /// "after" of their last event: events, current_task, model_version).
+  struct Dormant {
+    SessionRecord record;
+    nlohmann::json after;
+  };
+  std::map<std::string, Dormant> dormant_;
+  std::vector<std::string> order_;  ///< session ids in creation order (unavailable and dormant ones included)
 };
 
 /// `bytes` random bytes from the system's entropy (getrandom), as lowercase hex.

@@ -37,6 +37,7 @@ class PostgresStore : public Store {
   std::optional<std::int64_t> last_event_seq(const std::string& session) const override;
   std::vector<EventRecord> events(const std::string& session) const override;
   std::vector<EventRecord> events_after(const std::string& session, std::int64_t seq) const override;
+  std::vector<EventRecord> last_events() const override;
   std::vector<ModelRecord> models(const std::string& session) const override;
   std::optional<ModelRecord> latest_model(const std::string& session) const override;
   std::vector<StudyRecord> study_records() const override;

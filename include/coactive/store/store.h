@@ -144,6 +144,9 @@ class Store {
   /// The events of a session after event `seq` (every one for 0), in order: what another
   /// process appended since this one last read the session.
   virtual std::vector<EventRecord> events_after(const std::string& session, std::int64_t seq) const = 0;
+  /// The last event of every session that has events, in seq order: what a server lists of a
+  /// session it has not rebuilt yet (its `data` "after").
+  virtual std::vector<EventRecord> last_events() const = 0;
   virtual std::vector<ModelRecord> models(const std::string& session) const = 0;
   virtual std::optional<ModelRecord> latest_model(const std::string& session) const = 0;
 
@@ -184,6 +187,7 @@ class SqliteStore : public Store {
   std::optional<std::int64_t> last_event_seq(const std::string& session) const override;
   std::vector<EventRecord> events(const std::string& session) const override;
   std::vector<EventRecord> events_after(const std::string& session, std::int64_t seq) const override;
+  std::vector<EventRecord> last_events() const override;
   std::vector<ModelRecord> models(const std::string& session) const override;
   std::optional<ModelRecord> latest_model(const std::string& session) const override;
   std::vector<StudyRecord> study_records() const override;
