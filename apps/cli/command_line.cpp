@@ -150,6 +150,10 @@ CLI::App* add_serve_command(CLI::App& parent, ServeCommandOptions& options) {
   serve->add_option("--max-sessions", options.max_sessions, "Sessions the server holds (429 beyond)")
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
+  serve->add_option("--max-loaded-sessions", options.max_loaded_sessions,
+                    "Sessions kept rebuilt in memory (beyond, the least recently used idle one is rebuilt on its next request)")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
   serve->add_flag("--rebuild-at-start", options.rebuild_at_start,
                   "Rebuild every stored session before serving (reports those that cannot be rebuilt at once); "
                   "by default each is rebuilt on its first request");

@@ -200,6 +200,7 @@ struct ServeCommandOptions {
   double requests_per_second = 100.0;
   std::size_t max_sessions = 10000;
   bool rebuild_at_start = false;  ///< --rebuild-at-start
+  std::size_t max_loaded_sessions = 1000;
 };
 
 /// `coactive bench serve`.

@@ -102,6 +102,7 @@ ServiceOptions service_options_of(const ServeCommandOptions& options, const Comm
   service_options.package_paths = common.package_paths;
   service_options.max_sessions = options.max_sessions;
   service_options.rebuild_sessions_at_start = options.rebuild_at_start;
+  service_options.max_loaded_sessions = options.max_loaded_sessions;
   for (const std::string& directory : options.scene_directories) {
     std::error_code error;
     if (!std::filesystem::is_directory(directory, error))

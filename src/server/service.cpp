@@ -41,6 +41,7 @@ Service::Service(Store& store, ServiceOptions options) : store_(store), options_
       unavailable_[record.id] = {record, e.what()};
     }
   }
+  evict_idle();
 }
 
 bool Service::keep_dormant(const SessionRecord& record, const EventRecord* last) {
@@ -81,8 +82,26 @@ std::shared_ptr<Service::Session> Service::wake(const std::string& id) {
     unavailable_.emplace(id, std::make_pair(record, failure));
     return nullptr;
   }
+  built->last_used = ++use_clock_;
   sessions_.emplace(id, built);
+  evict_idle();
   return built;
+}
+
+void Service::evict_idle() {
+  const std::size_t limit = std::max<std::size_t>(1, options_.max_loaded_sessions);
+  while (sessions_.size() > limit) {
+    // Held by no request: only this map has it (every other copy is taken under mutex_).
+    auto victim = sessions_.end();
+    for (auto it = sessions_.begin(); it != sessions_.end(); ++it)
+      if (it->second.use_count() == 1 && (victim == sessions_.end() || it->second->last_used < victim->second->last_used))
+        victim = it;
+    if (victim == sessions_.end()) return;  // every one is in use: over the limit until they are done
+    const Session& s = *victim->second;
+    dormant_[victim->first] =
+        Dormant{s.record, {{"events", s.events.size()}, {"current_task", s.current}, {"model_version", s.model_updates}}};
+    sessions_.erase(victim);
+  }
 }
 
 Service::~Service() = default;
@@ -109,14 +128,20 @@ std::map<std::string, std::string> Service::unavailable_sessions() const {
 std::shared_ptr<Service::Session> Service::find(const std::string& id) {
   {
     std::lock_guard lock(mutex_);
-    if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
+    if (const auto it = sessions_.find(id); it != sessions_.end()) {
+      it->second->last_used = ++use_clock_;
+      return it->second;
+    }
   }
   // Stored and not rebuilt yet; or created by another server process on the shared store
   // since this one started.
   if (!wake(id) && id.size() <= 64) load_from_store(id);
   std::lock_guard lock(mutex_);
   const auto it = sessions_.find(id);
-  if (it != sessions_.end()) return it->second;
+  if (it != sessions_.end()) {
+    it->second->last_used = ++use_clock_;
+    return it->second;
+  }
   if (const auto kept = unavailable_.find(id); kept != unavailable_.end())
     throw ApiError(503,
                    "session '" + id + "' could not be restored from the store: " + kept->second.second +

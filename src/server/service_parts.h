@@ -423,6 +423,7 @@ struct Service::Session {
   using TaskState = server_detail::TaskState;
   SessionRecord record;
   bool deleted = false;  ///< removed while a request waited for it (under `mutex`)
+  std::uint64_t last_used = 0;  ///< Service::use_clock_ when last found (under Service::mutex_)
   std::uint64_t seed = 1;
   std::size_t candidate_count = 0;
   FeatureOptions feature_options;

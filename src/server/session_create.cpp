@@ -310,8 +310,10 @@ nlohmann::json Service::store_new_session(const std::shared_ptr<Session>& sessio
   for (std::size_t t = 0; t < candidate_docs.size(); ++t)
     records.push_back({id, static_cast<int>(t), created, std::move(candidate_docs[t])});
   store_.create_session(session->record, records, {id, 0, 0, weights_json(*session->learner, 0), created});
+  session->last_used = ++use_clock_;
   sessions_[id] = session;
   order_.push_back(id);
+  evict_idle();
   return {{"id", id}, {"participant_key", key}, {"participant_link", "/?session=" + id + "&token=" + key}};
 }
 

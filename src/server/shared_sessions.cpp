@@ -49,6 +49,7 @@ void Service::sync_from_store() {
   std::lock_guard lock(mutex_);
   for (auto& [id, session] : built) sessions_.emplace(id, std::move(session));
   for (auto& [id, entry] : failed) unavailable_.emplace(id, std::move(entry));
+  evict_idle();
   order_.clear();
   for (const SessionRecord& record : stored)
     if (sessions_.count(record.id) || unavailable_.count(record.id) || dormant_.count(record.id))
@@ -68,9 +69,11 @@ bool Service::load_from_store(const std::string& id) {
   }
   std::lock_guard lock(mutex_);
   if (sessions_.count(id) || unavailable_.count(id) || dormant_.count(id)) return true;  // another request loaded it meanwhile
-  if (built)
-    sessions_.emplace(id, std::move(built));
-  else
+  if (built) {
+    built->last_used = ++use_clock_;
+    sessions_.emplace(id, built);
+    evict_idle();  // not this one: `built` still holds it
+  } else
     unavailable_.emplace(id, std::make_pair(*record, failure));
   order_.push_back(id);
   return true;

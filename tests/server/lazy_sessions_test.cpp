@@ -111,5 +111,51 @@ TEST(LazySessions, ASessionStoredWithoutTheStateAfterItsEventsIsRebuiltAtStart) 
   EXPECT_EQ(server.call("GET", "/api/sessions/" + id).second["tasks"][0]["neither_answers"], 1);
 }
 
+TEST(LazySessions, IdleSessionsBeyondTheLimitLeaveMemoryAndComeBackAsTheyWere) {
+  testing::TempDir dir;
+  // Four sessions taught in turn, each twice; every request of the bounded server brings its
+  // session back from the store.
+  auto teach = [](Running& server, std::size_t most_loaded) {
+    std::vector<std::string> ids;
+    for (int k = 0; k < 4; ++k) {
+      ids.push_back(create_default(server, "u" + std::to_string(k), k + 1));
+      EXPECT_LE(server.service().loaded_session_count(), most_loaded);
+    }
+    for (int round = 0; round < 2; ++round)
+      for (const std::string& id : ids) {
+        const json shown = ranking(server, id);
+        const auto r = server.post("/api/sessions/" + id + "/tasks/0/rerank", {{"chosen", shown.back()["id"]}});
+        EXPECT_EQ(r.first, 200) << r.second.dump();
+        EXPECT_LE(server.service().loaded_session_count(), most_loaded);
+      }
+    std::vector<json> rankings;
+    for (const std::string& id : ids) {
+      rankings.push_back(ranking(server, id));
+      EXPECT_EQ(server.call("GET", "/api/sessions/" + id + "/replay").second["equal"], true);
+    }
+    return std::make_pair(ids, rankings);
+  };
+  Running bounded(dir.path() / "bounded.db", "", {}, [](ServiceOptions& o) { o.max_loaded_sessions = 2; });
+  Running roomy(dir.path() / "roomy.db");
+  const auto [ids, rankings] = teach(bounded, 2);
+  const auto [roomy_ids, roomy_rankings] = teach(roomy, 4);
+  EXPECT_EQ(bounded.service().session_count(), 4u);
+  EXPECT_EQ(bounded.service().loaded_session_count(), 2u);
+  EXPECT_EQ(roomy.service().loaded_session_count(), 4u);
+  // The same rankings as on a server that kept every session in memory, and the same list.
+  EXPECT_EQ(rankings, roomy_rankings);
+  json listed = bounded.call("GET", "/api/sessions").second["sessions"];
+  json roomy_listed = roomy.call("GET", "/api/sessions").second["sessions"];
+  ASSERT_EQ(listed.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(listed[k]["events"], 2);
+    for (const char* field : {"id", "created"}) {
+      listed[k].erase(field);
+      roomy_listed[k].erase(field);
+    }
+  }
+  EXPECT_EQ(listed, roomy_listed);
+}
+
 }  // namespace
 }  // namespace coactive

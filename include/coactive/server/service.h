@@ -31,6 +31,9 @@ struct ServiceOptions {
   /// Rebuild every stored session when the server starts (a session that cannot be rebuilt is
   /// then known at once: unavailable_sessions()), instead of each on its first request.
   bool rebuild_sessions_at_start = false;
+  /// Sessions kept rebuilt in memory: beyond, the one used least recently that no request
+  /// holds leaves memory (its records stay) and is rebuilt on its next request.
+  std::size_t max_loaded_sessions = 1000;
   std::size_t threads = 0;            ///< sampling and feature threads (0: all cores)
   std::uint64_t suite_seed = 1;       ///< seed of the generated suites whose tasks sessions pick
   std::vector<std::filesystem::path> package_paths;  ///< where package:// meshes are found
@@ -147,6 +150,9 @@ class Service {
   /// recorded the state after it; false otherwise (a store written before events recorded
   /// it: the caller rebuilds the session). mutex_ held.
   bool keep_dormant(const SessionRecord& record, const EventRecord* last);
+  /// While more than max_loaded_sessions are in memory, the least recently used one no
+  /// request holds goes back to the store alone (dormant). mutex_ held.
+  void evict_idle();
   /// The last step of create_session: an id and a participant key for the session, its spec
   /// completed, the session stored and served.
   nlohmann::json store_new_session(const std::shared_ptr<Session>& session, nlohmann::json spec,
@@ -180,6 +186,7 @@ class Service {
     nlohmann::json after;
   };
   std::map<std::string, Dormant> dormant_;
+  std::uint64_t use_clock_ = 0;  ///< counts find()s: a session's last use (under mutex_)
   std::vector<std::string> order_;  ///< session ids in creation order (unavailable and dormant ones included)
 };
 
