@@ -28,6 +28,7 @@
 #include "coactive/features/features.h"
 #include "coactive/learning/baselines.h"
 #include "coactive/learning/factory.h"
+#include "coactive/learning/forest_ranking.h"
 #include "coactive/learning/learner.h"
 #include "coactive/learning/metrics.h"
 #include "coactive/learning/scaling.h"
@@ -327,6 +328,19 @@ void bind_world_planning(py::class_<World>& world) {
 
 }
 
+/// Labelled candidate sets [(phi, labels), ...] from Python, checked.
+std::vector<LabelledSet> labelled_sets(const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training) {
+  if (training.empty()) throw InputError("", "training", "give at least one labelled candidate set");
+  std::vector<LabelledSet> sets;
+  for (const auto& [phi, labels] : training) {
+    if (static_cast<std::size_t>(phi.rows()) != labels.size())
+      throw InputError("", "training", "every candidate set needs one label per row");
+    if (phi.cols() != training.front().first.cols()) throw InputError("", "training", "the sets have different feature counts");
+    sets.push_back({phi, labels});
+  }
+  return sets;
+}
+
 void bind_learning(py::module_& m) {
   // Feature scaling.
   py::class_<FeatureScaling>(m, "FeatureScaling", "Per-dimension standardisation of features, saved with every model")
@@ -380,12 +394,13 @@ void bind_learning(py::module_& m) {
       .def("__repr__", [](const PyLearner& l) { return "<coactive.Learner '" + l.learner->name() + "'>"; });
   m.def("learner_names", [] {
     std::vector<std::string> names = feedback_learner_names();
-    names.insert(names.end(), {"oracle-svm", "manual", "geometric"});
+    names.insert(names.end(), {"oracle-svm", "oracle-forest", "manual", "geometric"});
     return names;
   });
   m.def("make_learner",
         [](const std::string& name, const std::vector<std::string>& feature_groups, double mmp_c) {
-          if (name == "oracle-svm") throw InputError("", "name", "oracle-svm is trained on labels: use coactive.train_oracle_svm");
+          if (trained_on_labels(name))
+            throw InputError("", "name", name + " is trained on labels: use coactive.train_" + (name == "oracle-svm" ? "oracle_svm" : "oracle_forest"));
           if (feature_groups.empty()) throw InputError("", "feature_groups", "give one group name per feature");
           return PyLearner{std::shared_ptr<Learner>(make_learner(name, LearnerSettings{mmp_c, feature_groups}, "name")),
                            static_cast<Eigen::Index>(feature_groups.size())};
@@ -396,23 +411,21 @@ void bind_learning(py::module_& m) {
         "one feature group name per feature (World.feature_groups())");
   m.def("train_oracle_svm",
         [](const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training, double c) {
-          if (training.empty()) throw InputError("", "training", "give at least one labelled candidate set");
-          std::vector<LabelledSet> sets;
-          for (const auto& [phi, labels] : training) {
-            if (static_cast<std::size_t>(phi.rows()) != labels.size())
-              throw InputError("", "training", "every candidate set needs one label per row");
-            if (phi.cols() != training.front().first.cols()) throw InputError("", "training", "the sets have different feature counts");
-            sets.push_back({phi, labels});
-          }
-          return PyLearner{std::make_shared<OracleSvm>(sets, c), training.front().first.cols()};
+          return PyLearner{std::make_shared<OracleSvm>(labelled_sets(training), c), training.front().first.cols()};
         },
         py::arg("training"), py::arg("c") = 1.0, "Oracle-svm (SVM-rank) on labelled sets [(phi, labels), ...]");
+  m.def("train_oracle_forest",
+        [](const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training) {
+          return PyLearner{std::make_shared<OracleForest>(labelled_sets(training)), training.front().first.cols()};
+        },
+        py::arg("training"),
+        "Oracle-forest (a random forest over phi, of each label minus its set's mean) on labelled sets [(phi, labels), ...]");
   m.def("save_model", [](const PyLearner& l, const FeatureScaling& scaling) { return to_python(save_model(*l.learner, scaling)); },
         py::arg("learner"), py::arg("scaling"), "A model file's document (dict)");
   m.def("load_model",
         [](const py::dict& model, const std::vector<std::string>& feature_names) {
           FeatureScaling scaling;
-          std::unique_ptr<Learner> learner = load_model(JsonField(from_python(model), "model"), feature_names, scaling);
+          std::unique_ptr<Learner> learner = load_any_model(JsonField(from_python(model), "model"), feature_names, scaling);
           return py::make_tuple(PyLearner{std::shared_ptr<Learner>(std::move(learner)), static_cast<Eigen::Index>(feature_names.size())},
                                 scaling);
         },

@@ -83,6 +83,7 @@ add_library(coactive_learning
   learning/baselines.cpp
   learning/explain.cpp
   learning/factory.cpp
+  learning/forest_ranking.cpp
   learning/mmp.cpp
   learning/svm_rank.cpp)
 add_library(coactive::learning ALIAS coactive_learning)

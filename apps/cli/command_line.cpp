@@ -220,10 +220,10 @@ CLI::App* add_eval_command(CLI::App& app, EvalCommandOptions& options) {
   CLI::App* eval = app.add_subcommand("eval", "Run the coactive loop on a labelled dataset; nDCG and regret per feedback");
   eval->add_option("--dataset", options.dataset, "Dataset directory (holding suite.json)")->required();
   eval->add_option("--learner", options.learner,
-                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm, manual or "
-                   "geometric (docs/learning.md)")
+                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm, oracle-forest, "
+                   "manual or geometric (docs/learning.md)")
       ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel", "mmp-online",
-                             "oracle-svm", "manual", "geometric"}))
+                             "oracle-svm", "oracle-forest", "manual", "geometric"}))
       ->capture_default_str();
   eval->add_option("--feedback", options.feedback,
                    "click-one-to-replace-top, click-one-from-5, approximate-argmax, approximate-argmax-robot, "
@@ -371,9 +371,9 @@ CLI::App* add_train_command(CLI::App& app, EvalCommandOptions& options, std::str
   train->add_option("--dataset", options.dataset, "Dataset directory (holding suite.json)")->required();
   train
       ->add_option("--learner", options.learner,
-                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online or oracle-svm")
-      ->check(CLI::IsMember(
-          {"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel", "mmp-online", "oracle-svm"}))
+                   "tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm or oracle-forest")
+      ->check(CLI::IsMember({"tpp", "tpp-averaged", "bayes", "bayes-blocks", "bayes-active", "bayes-kernel", "mmp-online",
+                             "oracle-svm", "oracle-forest"}))
       ->capture_default_str();
   train->add_option("--mmp-c", mmp_c, "MMP-online's regularisation C")
       ->check(CLI::PositiveNumber)

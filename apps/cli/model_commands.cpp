@@ -1,6 +1,7 @@
 // Saved models: train, rank and explain.
 #include "command_support.h"
 
+#include "coactive/learning/factory.h"
 #include "coactive/learning/kernel_learner.h"
 
 namespace coactive::cli {
@@ -19,7 +20,7 @@ SavedModel read_saved_model(const Scene& scene, const std::string& model_file) {
   SavedModel out;
   out.set = feature_set_of_model(saved, scene.vocabulary);
   const std::vector<std::string> names = feature_names(scene.vocabulary, out.set);
-  out.learner = load_model(JsonField(saved, model_file), names, out.scaling);
+  out.learner = load_any_model(JsonField(saved, model_file), names, out.scaling);
   return out;
 }
 
@@ -118,7 +119,10 @@ int run_explain(const ExplainCommandOptions& options, const CommonOptions& commo
   SavedModel saved = read_saved_model(task.scene, options.model_file);
   const Eigen::VectorXd w = saved.learner->linear_weights();
   const auto* kernel = dynamic_cast<const KernelPreferenceLearner*>(saved.learner.get());
-  if (w.size() == 0 && !kernel) throw InputError(options.model_file, "parameters.w", "the model has no weights to explain");
+  if (w.size() == 0 && !kernel)
+    throw InputError(options.model_file, "learner",
+                     "a " + saved.learner->name() +
+                         " model's score is not a sum over features: explain reads the linear and kernel models");
   const Eigen::MatrixXd raw = extend_features(candidate_features(task.world, {a, b}, FeatureOptions{}), task.scene, {a, b}, saved.set);
   const Eigen::MatrixXd scaled = saved.scaling.apply_rows(raw);
   const std::vector<FeatureInfo> table = feature_table(task.scene.vocabulary, saved.set);

@@ -163,6 +163,15 @@ def test_learners_update_score_save_load(world, candidates):
     labels = list(world.expert_scores(candidates))
     oracle = coactive.train_oracle_svm([(scaled, labels)])
     assert int(np.argmax(oracle.score(scaled))) == int(np.argmax(labels))
+    # Oracle-forest too: its scores follow the labels it was trained on, it saves and loads.
+    forest = coactive.train_oracle_forest([(scaled, labels)])
+    assert forest.name == "oracle-forest"
+    scores = forest.score(scaled)
+    assert np.corrcoef(scores, labels)[0, 1] > 0.8
+    restored, _ = coactive.load_model(json.loads(json.dumps(coactive.save_model(forest, scaling))), names)
+    np.testing.assert_array_equal(restored.score(scaled), scores)
+    with pytest.raises(coactive.InputError, match="use coactive.train_oracle_forest"):
+        coactive.make_learner("oracle-forest", groups)
 
 
 @pytest.fixture(scope="module")

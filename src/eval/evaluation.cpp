@@ -14,7 +14,7 @@ using namespace eval_detail;
 namespace {
 
 void check_learner_name(const std::string& name) {
-  if (name != "oracle-svm") make_learner(name, LearnerSettings{1.0, {"g"}});
+  if (!trained_on_labels(name)) make_learner(name, LearnerSettings{1.0, {"g"}});
 }
 
 
@@ -47,7 +47,7 @@ struct TaskCurves {
 /// task out; it never learns from feedback).
 std::unique_ptr<Learner> fresh_learner(const Shared& shared, std::size_t t, double c) {
   const EvalOptions& options = shared.options;
-  if (options.learner == "oracle-svm") {
+  if (trained_on_labels(options.learner)) {
     const bool pretrained = options.setting == "pretrained";
     const bool leave_out = pretrained && pretraining_tasks(options) == "other-tasks";
     std::vector<LabelledSet> labelled;
@@ -60,7 +60,7 @@ std::unique_ptr<Learner> fresh_learner(const Shared& shared, std::size_t t, doub
         for (const auto& member : shared.population_train)
           for (const Prepared& s : member[other]) labelled.push_back({*s.phi, s.judgement});
       }
-    return std::make_unique<OracleSvm>(labelled);
+    return train_on_labels(options.learner, labelled);
   }
   return make_learner(options.learner, LearnerSettings{c, shared.feature_groups});
 }
@@ -98,7 +98,7 @@ void pretrain_loop(Learner& learner, Shared& shared, std::uint64_t seed, std::si
 /// tasks (`rng` continues through it). Oracle-svm is trained, never pre-trained by the loop.
 std::unique_ptr<Learner> task_start(Shared& shared, std::size_t t, std::uint64_t seed, double c, Rng& rng) {
   std::unique_ptr<Learner> learner = fresh_learner(shared, t, c);
-  if (shared.options.setting == "pretrained" && shared.options.learner != "oracle-svm")
+  if (shared.options.setting == "pretrained" && !trained_on_labels(shared.options.learner))
     pretrain_loop(*learner, shared, seed, pretraining_tasks(shared.options) == "other-tasks" ? t : shared.dataset.tasks.size(), rng);
   return learner;
 }
@@ -299,7 +299,7 @@ Run run_single(Shared& shared, std::uint64_t seed, double c, const std::function
   std::unique_ptr<Learner> pretrained;
   if (options.setting == "pretrained" && pretraining_tasks(options) == "all-tasks") {
     pretrained = fresh_learner(shared, dataset.tasks.size(), c);
-    if (options.learner != "oracle-svm") {
+    if (!trained_on_labels(options.learner)) {
       Rng rng(derive_seed(seed ^ 0x9a11ULL, dataset.tasks.size()));
       pretrain_loop(*pretrained, shared, seed, dataset.tasks.size(), rng);
     }
@@ -532,9 +532,9 @@ void check_options(const Dataset& dataset, const EvalOptions& options) {
 std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions& options, FeatureScaling& scaling) {
   if (options.iterations == 0) throw InputError("", "--iterations", "must be at least 1");
   const auto& learners = feedback_learner_names();
-  if (options.learner != "oracle-svm" && std::find(learners.begin(), learners.end(), options.learner) == learners.end())
+  if (!trained_on_labels(options.learner) && std::find(learners.begin(), learners.end(), options.learner) == learners.end())
     throw InputError("", "--learner",
-                     "expected tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online or oracle-svm (the "
+                     "expected tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm or oracle-forest (the "
                      "learners with a "
                      "model), got '" + options.learner + "'");
   EvalOptions pretrained = options;
@@ -545,7 +545,7 @@ std::unique_ptr<Learner> train_learner(const Dataset& dataset, const EvalOptions
   scaling = shared.scaling;
   const std::size_t none = dataset.tasks.size();  // no task left out
   std::unique_ptr<Learner> learner = fresh_learner(shared, none, options.mmp_c_grid.empty() ? 1.0 : options.mmp_c_grid.front());
-  if (options.learner != "oracle-svm") {
+  if (!trained_on_labels(options.learner)) {
     Rng rng(derive_seed(options.seed ^ 0x9a11ULL, none));
     pretrain_loop(*learner, shared, options.seed, none, rng);
   }

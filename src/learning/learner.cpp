@@ -77,11 +77,7 @@ nlohmann::json save_model(const Learner& learner, const FeatureScaling& scaling)
 SavedLinearRanking::SavedLinearRanking(std::string learner, Eigen::VectorXd w, nlohmann::json parameters)
     : learner_(std::move(learner)), w_(std::move(w)), parameters_(std::move(parameters)) {}
 
-namespace {
-
-/// The checks every saved model passes: format, version, one of `learners` and the scaling of
-/// `feature_names` (into `scaling`); the learner's name.
-std::string read_saved_header(const JsonField& model, const std::vector<std::string>& feature_names, FeatureScaling& scaling,
+std::string read_model_header(const JsonField& model, const std::vector<std::string>& feature_names, FeatureScaling& scaling,
                               const std::vector<std::string>& learners) {
   model.allow_only({"format", "version", "learner", "parameters", "scaling"});
   if (model.at("format").as_string() != "coactive-model") model.at("format").fail("not a coactive model");
@@ -97,12 +93,14 @@ std::string read_saved_header(const JsonField& model, const std::vector<std::str
   return learner;
 }
 
-/// read_saved_header, then one weight per feature in the parameters' `w`; the learner's name
+namespace {
+
+/// read_model_header, then one weight per feature in the parameters' `w`; the learner's name
 /// and weights.
 std::pair<std::string, Eigen::VectorXd> read_saved_weights(const JsonField& model, const std::vector<std::string>& feature_names,
                                                            FeatureScaling& scaling, const std::vector<std::string>& learners,
                                                            std::initializer_list<std::string_view> parameter_keys) {
-  const std::string learner = read_saved_header(model, feature_names, scaling, learners);
+  const std::string learner = read_model_header(model, feature_names, scaling, learners);
   const JsonField parameters = model.at("parameters");
   parameters.allow_only(parameter_keys);
   const std::vector<double> w = parameters.at("w").as_number_array();
@@ -175,14 +173,14 @@ std::unique_ptr<BayesianPreferenceLearner> read_belief(const JsonField& paramete
 std::unique_ptr<Learner> load_bayesian(const JsonField& model, const std::vector<std::string>& feature_names,
                                        FeatureScaling& scaling) {
   BayesianPreferenceOptions options;
-  options.name = read_saved_header(model, feature_names, scaling, {"bayes", "bayes-blocks", "bayes-active"});
+  options.name = read_model_header(model, feature_names, scaling, {"bayes", "bayes-blocks", "bayes-active"});
   options.active = options.name == "bayes-active";
   return read_belief(model.at("parameters"), feature_names.size(), options);
 }
 
 std::unique_ptr<Learner> load_kernel(const JsonField& model, const std::vector<std::string>& feature_names,
                                      FeatureScaling& scaling) {
-  read_saved_header(model, feature_names, scaling, {"bayes-kernel"});
+  read_model_header(model, feature_names, scaling, {"bayes-kernel"});
   const JsonField parameters = model.at("parameters");
   parameters.allow_only({"features", "belief", "dataset"});
   const JsonField features = parameters.at("features");

@@ -37,7 +37,7 @@ std::unique_ptr<Learner> request_start_model(const JsonField& body, const Attrib
   // A learner that does not learn on is named before its parameters are read.
   if (model.has("learner") && model.at("learner").value().is_string() &&
       (model.at("learner").value() == "mmp-online" || model.at("learner").value() == "oracle-svm" ||
-       model.at("learner").value() == "bayes-kernel"))
+       model.at("learner").value() == "bayes-kernel" || model.at("learner").value() == "oracle-forest"))
     model.at("learner").fail("a saved " + model.at("learner").value().get<std::string>() +
                              " model does not learn on in a session; a session starts from a tpp, tpp-averaged, bayes, "
                              "bayes-blocks or bayes-active model");

@@ -677,7 +677,7 @@ TEST(CliFeatures, FeaturesOfASampledSet) {
 TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
   testing::TempDir dir;
   testing::write_synthetic_suite(dir);
-  for (const std::string learner : {"tpp", "mmp-online", "geometric", "manual", "oracle-svm"})
+  for (const std::string learner : {"tpp", "mmp-online", "geometric", "manual", "oracle-svm", "oracle-forest"})
     for (const std::string feedback :
          {"click-one-to-replace-top", "click-one-from-5", "approximate-argmax", "waypoint-correction", "mixed"}) {
       const CliRun r = run("eval --json --iterations 5 --dataset " + dir.path().string() + " --learner " + learner +
@@ -804,6 +804,24 @@ TEST(CliEval, SyntheticDatasetEveryLearnerAndFeedback) {
     EXPECT_EQ(written["parameters"]["belief"]["covariance"].size(), 783u * 784u / 2u);
     EXPECT_EQ(nlohmann::json::parse(r.out)["updates"], written["parameters"]["belief"]["updates"]);
     models["bayes-kernel"] = file.string();
+  }
+  // The forest: trained on every training label, saved as dlib's serialisation; rank reads it,
+  // explain says why it cannot.
+  {
+    const auto file = dir.path() / "oracle-forest.json";
+    const CliRun r = run("train --json --learner oracle-forest --dataset " + dir.path().string() + " --out " + file.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto written = nlohmann::json::parse(testing::read_text(file));
+    EXPECT_EQ(written["learner"], "oracle-forest");
+    EXPECT_EQ(written["parameters"]["trees"], 200);
+    EXPECT_EQ(written["parameters"]["features"], 271);
+    EXPECT_GT(written["parameters"]["forest"].get<std::string>().size(), 1000u);
+    models["oracle-forest"] = file.string();
+    const std::string candidates = (dir.path() / "t0s1" / "trajectories.json").string();
+    const CliRun why = run("explain --scene " + (dir.path() / "t0s1" / "scene.json").string() + " --trajectories " +
+                           candidates + " --model " + file.string() + " --a c00 --b c01");
+    EXPECT_EQ(why.code, 2);
+    EXPECT_NE(why.err.find("not a sum over features"), std::string::npos) << why.err;
   }
   const CliRun no_model = run("train --learner manual --dataset " + dir.path().string() + " --out " + (dir.path() / "m").string());
   EXPECT_EQ(no_model.code, 2);

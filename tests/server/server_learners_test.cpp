@@ -204,7 +204,8 @@ TEST(ServerLearners, BadLearnerAndFeatureChoicesAreRefusedAndStoreNothing) {
   testing::TempDir dir;
   Running server(dir.path() / "bad.db");
   const auto before = counts(server.store());
-  for (const json& learner : {json("mmp-online"), json("bayes-kernel"), json("manual"), json("oracle-svm"), json("perceptron"), json(""), json(3)}) {
+  for (const json& learner : {json("mmp-online"), json("bayes-kernel"), json("manual"), json("oracle-svm"),
+                              json("oracle-forest"), json("perceptron"), json(""), json(3)}) {
     SCOPED_TRACE(learner.dump());
     expect_error(server.post("/api/sessions", {{"scene", "default"}, {"learner", learner}}), 400, "learner");
   }

@@ -69,7 +69,7 @@ WaypointCorrection simulate_waypoint_correction(const Scenario& scenario, const 
 
 /// An experiment of the coactive loop on a dataset (docs/protocol.md).
 struct EvalOptions {
-  /// tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm, manual or geometric
+  /// tpp, tpp-averaged, bayes, bayes-blocks, bayes-active, bayes-kernel, mmp-online, oracle-svm, oracle-forest, manual or geometric
   std::string learner = "tpp";
   FeedbackModel feedback = FeedbackModel::kClickOneToReplaceTop;
   std::string setting = "untrained";  ///< "untrained" or "pretrained"

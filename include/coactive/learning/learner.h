@@ -137,6 +137,12 @@ std::unique_ptr<TrajectoryPreferencePerceptron> load_tpp_model(const JsonField& 
 std::unique_ptr<Learner> load_model(const JsonField& model, const std::vector<std::string>& feature_names,
                                     FeatureScaling& scaling);
 
+/// The checks every saved model passes: its format, version, learner (one of `learners`) and
+/// scaling (of `feature_names`, read into `scaling`); returns the learner's name.
+/// @throws InputError naming the field
+std::string read_model_header(const JsonField& model, const std::vector<std::string>& feature_names,
+                              FeatureScaling& scaling, const std::vector<std::string>& learners);
+
 inline constexpr int kModelFormatVersion = 1;
 
 }  // namespace coactive
