@@ -98,8 +98,7 @@ void Service::evict_idle() {
         victim = it;
     if (victim == sessions_.end()) return;  // every one is in use: over the limit until they are done
     const Session& s = *victim->second;
-    dormant_[victim->first] =
-        Dormant{s.record, {{"events", s.events.size()}, {"current_task", s.current}, {"model_version", s.model_updates}}};
+    dormant_[victim->first] = Dormant{s.record, s.state_after()};
     sessions_.erase(victim);
   }
 }

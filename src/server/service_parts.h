@@ -451,6 +451,12 @@ struct Service::Session {
   std::vector<bool> shown;        ///< the task was displayed (a "shown" event) since it became current
   std::size_t current = 0;        ///< tasks.size() when every task is satisfied
   std::size_t waypoint_events = 0;
+
+  /// What the list of sessions shows of the session when it is not in memory, kept with every
+  /// event as its data "after".
+  nlohmann::json state_after() const {
+    return {{"events", events.size()}, {"current_task", current}, {"model_version", model_updates}};
+  }
   std::mutex mutex;
 
   TaskState& task(std::size_t t) { return *tasks[t]; }

@@ -90,7 +90,7 @@ EventRecord Service::SessionRequest::commit(EventRecord event, EventSideEffects 
     s.apply_last();
     // The state after the event, kept with it: what the list of sessions shows of a session
     // a restarted server has not rebuilt yet.
-    event.data["after"] = {{"events", s.events.size()}, {"current_task", s.current}, {"model_version", s.model_updates}};
+    event.data["after"] = s.state_after();
     s.events.back().data["after"] = event.data["after"];
     if (event.kind == "satisfied") {
       StudyRecord& r = *effects.study;
