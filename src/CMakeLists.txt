@@ -124,6 +124,7 @@ target_link_libraries(coactive_store PUBLIC coactive_core PRIVATE SQLite::SQLite
 
 # cpp-httplib is kept to the server's sources.
 add_library(coactive_server
+  server/client_address.cpp
   server/guarded_server.cpp
   server/http_server.cpp
   server/service.cpp

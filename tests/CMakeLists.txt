@@ -35,7 +35,7 @@ coactive_test(eval_test eval/eval_test.cpp)
 add_dependencies(eval_test coactive_test_user)
 coactive_test(suites_expert_test suites/expert_test.cpp)
 coactive_test(suites_test suites/suite_test.cpp)
-coactive_test(server_test server/server_test.cpp server/server_learners_test.cpp server/postgres_test.cpp
+coactive_test(server_test server/server_test.cpp server/proxy_test.cpp server/server_learners_test.cpp server/postgres_test.cpp
               server/feedback_answers_test.cpp server/shared_worlds_test.cpp server/lazy_sessions_test.cpp)
 target_link_libraries(server_test PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3 OpenSSL::Crypto)
 add_dependencies(server_test coactive_cli)

@@ -134,6 +134,9 @@ CLI::App* add_serve_command(CLI::App& parent, ServeCommandOptions& options) {
                   "Serve an address other machines reach without an access token (refused otherwise)");
   serve->add_option("--allow-host", options.allowed_hosts,
                     "A Host name the server answers besides its own address (repeatable; a guard against DNS rebinding)");
+  serve->add_option("--trusted-proxy", options.trusted_proxies,
+                    "Address or range (10.0.0.0/8) of a reverse proxy in front of the server: its X-Forwarded-For "
+                    "names the client that rate limits count, its X-Forwarded-Host the host (repeatable)");
   serve->add_option("--scene-dir", options.scene_directories,
                     "A directory whose files (URDF, SRDF, meshes, .scene) a posted scene may name (repeatable; none by default)");
   serve->add_option("--max-connections", options.max_connections, "Connections served at once (503 beyond)")

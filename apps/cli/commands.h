@@ -193,6 +193,7 @@ struct ServeCommandOptions {
   bool token_given = false;  ///< --token or COACTIVE_TOKEN was given (an empty one is refused)
   bool insecure = false;     ///< serve a non-loopback address without a token
   std::vector<std::string> allowed_hosts;
+  std::vector<std::string> trusted_proxies;  ///< reverse proxies whose X-Forwarded-For is read
   std::vector<std::string> scene_directories;  ///< files a posted scene may name (--scene-dir)
   std::size_t max_connections = 64;
   std::size_t max_connections_per_client = 16;

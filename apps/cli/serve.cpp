@@ -89,6 +89,9 @@ void check_serve_options(const ServeCommandOptions& options) {
   if (!options.token.empty())
     if (const std::string problem = access_token_problem(options.token); !problem.empty())
       throw InputError("", "--token", problem);
+  for (const std::string& proxy : options.trusted_proxies)
+    if (const std::string problem = trusted_proxy_problem(proxy); !problem.empty())
+      throw InputError("", "--trusted-proxy", problem);
   if (!is_loopback_host(options.host) && options.token.empty() && !options.insecure)
     throw InputError("", "--host",
                      "'" + options.host + "' is reachable from other machines: give an access token (--token or "
@@ -143,6 +146,7 @@ HttpServerOptions http_options_of(const ServeCommandOptions& options) {
   http_options.web_dir = options.web.empty() ? default_web_dir() : std::filesystem::path(options.web);
   http_options.access_token = options.token;
   http_options.allowed_hosts = options.allowed_hosts;
+  http_options.trusted_proxies = options.trusted_proxies;
   http_options.max_connections = options.max_connections;
   http_options.max_connections_per_client = options.max_connections_per_client;
   http_options.request_deadline = options.request_deadline;

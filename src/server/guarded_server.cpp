@@ -165,7 +165,7 @@ bool GuardedServer::process_and_close_socket(socket_t socket) {
              "the server has " + std::to_string(limits_.max_connections) + " connections open; try again shortly");
       return false;
     }
-    if (per_client_[client] >= limits_.max_connections_per_client) {
+    if (!in_any(limits_.uncapped, client) && per_client_[client] >= limits_.max_connections_per_client) {
       refuse(socket, 429, "Too Many Requests",
              "this client has " + std::to_string(limits_.max_connections_per_client) +
                  " connections open; reuse one or close some");

@@ -13,6 +13,9 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include "client_address.h"
 
 namespace coactive::detail {
 
@@ -23,6 +26,7 @@ struct ConnectionLimits {
   double answer_deadline = 60.0;   ///< s to write an answer to the client
   double read_timeout = 5.0;       ///< s without a byte while a request is read
   double write_timeout = 5.0;      ///< s without progress while an answer is written
+  std::vector<AddressRange> uncapped;  ///< addresses not capped per client (trusted proxies)
 };
 
 class GuardedServer : public httplib::Server {

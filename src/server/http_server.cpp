@@ -155,6 +155,11 @@ bool is_loopback_host(const std::string& host) {
   return h == "localhost" || h == "::1" || h == "[::1]" || h.rfind("127.", 0) == 0;
 }
 
+std::string trusted_proxy_problem(const std::string& text) {
+  if (detail::AddressRange::parse(text)) return "";
+  return "'" + text + "' is not an IP address or a range (ADDRESS/PREFIX, as 10.0.0.0/8)";
+}
+
 std::string access_token_problem(const std::string& token) {
   if (token.size() < 8) return "an access token needs at least 8 characters";
   for (const char c : token)
@@ -196,6 +201,7 @@ class RateLimiter {
 struct HttpServer::Impl {
   Service& service;
   HttpServerOptions options;
+  std::vector<detail::AddressRange> proxies;  ///< trusted proxies
   detail::GuardedServer server;
   RateLimiter rates;
   int port = -1;
@@ -220,15 +226,45 @@ struct HttpServer::Impl {
     limits.max_connections = o.max_connections;
     limits.max_connections_per_client = o.max_connections_per_client;
     limits.request_deadline = o.request_deadline;
+    limits.uncapped = detail::parse_ranges(o.trusted_proxies);
     return limits;
   }
   Impl(Service& s, HttpServerOptions o)
-      : service(s), options(std::move(o)), server(limits(options)), rates(options.requests_per_second, options.request_burst) {}
+      : service(s),
+        options(std::move(o)),
+        proxies(detail::parse_ranges(options.trusted_proxies)),
+        server(limits(options)),
+        rates(options.requests_per_second, options.request_burst) {}
+
+  /// Every value of a header the request has, joined by commas (a proxy may add a line of its
+  /// own instead of appending to the client's).
+  static std::string joined_header(const httplib::Request& req, const char* name) {
+    std::string all;
+    for (std::size_t i = 0, n = req.get_header_value_count(name); i < n; ++i) {
+      if (i > 0) all.push_back(',');
+      all.append(req.get_header_value(name, i));
+    }
+    return all;
+  }
+  bool from_trusted_proxy(const httplib::Request& req) const { return detail::in_any(proxies, req.remote_addr); }
+  /// The client the request rate counts: the connection's address, or behind a trusted proxy
+  /// the one X-Forwarded-For names.
+  std::string client_of(const httplib::Request& req) const {
+    return detail::forwarded_client(req.remote_addr, joined_header(req, "X-Forwarded-For"), proxies);
+  }
+  /// The host the request was sent to: its Host header, or behind a trusted proxy the
+  /// X-Forwarded-Host it passes on.
+  std::string host_of(const httplib::Request& req) const {
+    if (from_trusted_proxy(req))
+      if (std::string forwarded = detail::last_entry(joined_header(req, "X-Forwarded-Host")); !forwarded.empty())
+        return forwarded;
+    return req.get_header_value("Host");
+  }
 
   /// Why a request may not reach the routes (the Host, Origin and Content-Type rules), or
   /// nothing.
   std::optional<ApiResponse> refused(const httplib::Request& req) const {
-    const std::string host_header = req.get_header_value("Host");
+    const std::string host_header = host_of(req);
     if (!host_header.empty()) {
       const std::string name = host_name(host_header);
       const auto& allowed = options.allowed_hosts;
@@ -294,7 +330,7 @@ struct HttpServer::Impl {
       send(req, *refusal, res);
       return httplib::Server::HandlerResponse::Handled;
     }
-    if (req.path.rfind("/api", 0) == 0 && !rates.take(req.remote_addr)) {
+    if (req.path.rfind("/api", 0) == 0 && !rates.take(client_of(req))) {
       ApiResponse slow = error_response(429, "too many requests from this address: slow down", "");
       slow.headers["Retry-After"] = "1";
       send(req, slow, res);

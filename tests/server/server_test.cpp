@@ -1481,6 +1481,10 @@ TEST(ServerHardening, ServeFailsClosed) {
   std::tie(code, err) = run_cli("serve --no-default-session --port 0 --host 0.0.0.0 --db " + db);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--host: '0.0.0.0' is reachable from other machines: give an access token"), std::string::npos) << err;
+  // A trusted proxy that is no address.
+  std::tie(code, err) = run_cli("serve --no-default-session --port 0 --db " + db + " --trusted-proxy proxy.lab.example");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--trusted-proxy: 'proxy.lab.example' is not an IP address or a range"), std::string::npos) << err;
   // A port another server holds, and a database another server holds.
   Running holder(dir.path() / "held.db");
   std::tie(code, err) = run_cli("serve --no-default-session --port " + std::to_string(holder.port()) + " --db " + db);

@@ -32,6 +32,13 @@ struct HttpServerOptions {
   /// address; a loopback server always answers localhost, 127.0.0.1 and [::1]. A server bound
   /// to every address (0.0.0.0, ::) answers any name unless this list is given.
   std::vector<std::string> allowed_hosts;
+  /// Addresses or ranges ("10.0.0.0/8", "::1") of reverse proxies (load balancers) in front of
+  /// this server. For a request whose connection comes from one, the client the per-client
+  /// request rate counts is the one its X-Forwarded-For header names (the rightmost entry
+  /// that is no trusted proxy), and the host the Host and Origin rules check is its
+  /// X-Forwarded-Host when it has one; a trusted proxy's connections are not capped per
+  /// client (they are many clients'). These headers are ignored from any other address.
+  std::vector<std::string> trusted_proxies;
   /// When not empty, every /api request must present it, as the header
   /// "Authorization: Bearer TOKEN" or the query parameter token=TOKEN (401 otherwise); the
   /// static files stay public. See valid_access_token for what a token may hold.
@@ -42,6 +49,10 @@ struct HttpServerOptions {
 /// digit or one of - . _ ~, so that it goes into a URL unescaped), else what is wrong with it.
 std::string access_token_problem(const std::string& token);
 
+/// An empty string when `text` is an IP address or a range of them (ADDRESS/PREFIX), as
+/// HttpServerOptions::trusted_proxies takes, else what is wrong with it.
+std::string trusted_proxy_problem(const std::string& text);
+
 /// True for the names of this machine's loopback interface: localhost, 127.x.y.z, ::1, [::1].
 bool is_loopback_host(const std::string& host);
 
@@ -50,7 +61,8 @@ bool is_loopback_host(const std::string& host);
 /// route: a Host header must name this server (403 otherwise: DNS rebinding), a write (POST,
 /// PUT, PATCH, DELETE) with an Origin header must come from this server's own origin (403:
 /// cross-site requests), and a write with a body must say Content-Type: application/json (415).
-/// @throws std::invalid_argument when options.access_token is not a valid token
+/// @throws std::invalid_argument when options.access_token is not a valid token, or an entry of
+///   options.trusted_proxies is not an address or a range
 class HttpServer {
  public:
   HttpServer(Service& service, HttpServerOptions options);
