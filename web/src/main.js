@@ -585,6 +585,7 @@ window.coactive = {
   },
   /// Joints of the robot model drawn (0 until its URDF is loaded).
   robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
+  robotDrawn: () => view.robotFrames > 0, // a frame with the robot has been drawn
   /// The watch on the session: {polls, updates, inFlight}.
   sync: () => sync.stats(),
   /// Waypoint previews: requests sent and the last answer.
@@ -636,6 +637,8 @@ async function start() {
     window.coactive.ready = true;
   } catch (error) {
     showError(error);
+  } finally {
+    view.startDrawing();
   }
 }
 

@@ -101,7 +101,43 @@ export class View {
 
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
+    // Nothing is drawn until startDrawing(): in a software renderer a frame takes tens of ms
+    // of the page's thread, which frames of an empty view would take from loading the first.
+    this.drawing = false;
+    this.robotFrames = 0; // frames drawn with the robot in them
+    this.warmShaders();
     this.renderer.setAnimationLoop(() => this.frame());
+  }
+
+  /// Compiles the shader programs the first view draws with (lit meshes, opaque and
+  /// transparent; plain and dashed lines; points) while its documents load, rather than
+  /// within its first frame: in a software renderer that is the frame's largest part. The
+  /// stand-ins are too small to see and leave the scene once compiled.
+  warmShaders() {
+    const standIns = new THREE.Group();
+    const box = new THREE.BoxGeometry(1e-6, 1e-6, 1e-6);
+    const line = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3(1e-6, 0, 0)]);
+    const dashed = new THREE.Line(line, new THREE.LineDashedMaterial({ color: '#000000', dashSize: 1, gapSize: 1 }));
+    dashed.computeLineDistances();
+    standIns.add(
+      new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color: '#c9ced3', roughness: 0.6, metalness: 0.1 })),
+      new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color: '#c9ced3', transparent: true, opacity: 0.25, depthWrite: false })),
+      new THREE.Line(line, new THREE.LineBasicMaterial({ color: '#000000' })),
+      dashed,
+      new THREE.Points(line, new THREE.PointsMaterial({ color: '#000000', size: 6, sizeAttenuation: false })),
+    );
+    this.scene.add(standIns);
+    // Taken out of the scene, not disposed: disposing their materials would release the
+    // programs they compiled.
+    const done = () => this.scene.remove(standIns);
+    Promise.resolve()
+      .then(() => this.renderer.compileAsync(this.scene, this.camera))
+      .then(done, done);
+  }
+
+  /// Starts drawing frames (once what the first view shows is loaded, or failed to).
+  startDrawing() {
+    this.drawing = true;
   }
 
   resize() {
@@ -596,6 +632,7 @@ export class View {
 
   frame() {
     const dt = this.clock.getDelta();
+    if (!this.drawing) return;
     const candidate = this.candidates.find((c) => c.id === this.selected);
     if (candidate && this.playing && !this.gizmo.dragging && !this.previewQ) {
       const duration = candidate.trajectory.waypoints.at(-1).t;
@@ -609,6 +646,7 @@ export class View {
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
     this.spreadLabels();
+    if (this.robot) this.robotFrames += 1;
   }
 
   /// Moves overlapping name labels apart (every frame): the objects' and the gizmo's

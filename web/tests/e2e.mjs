@@ -110,7 +110,7 @@ try {
   // Three candidates, listed and drawn; the first view's time is the page's own clock (from
   // the navigation's start) when the list and the robot are both there.
   const shownAt = await page.waitForFunction(() => window.coactive && window.coactive.ready && window.coactive.ranking().length >= 3 &&
-    window.coactive.robotJoints() > 0 && document.querySelectorAll('#candidates li[data-id]').length === 3 && performance.now(),
+    window.coactive.robotJoints() > 0 && window.coactive.robotDrawn() && document.querySelectorAll('#candidates li[data-id]').length === 3 && performance.now(),
   null, { timeout: 60000, polling: 10 });
   const firstView = (await shownAt.jsonValue()) / 1000;
   await page.waitForSelector('#candidates li[data-id] >> nth=2');
