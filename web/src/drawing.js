@@ -1,5 +1,6 @@
 // What the 3-D view draws with: the rank and attribute colours, poses, the scene's shapes and
-// meshes, labels, and disposing of what is no longer drawn. Used by view.js (and the colours by
+// meshes, labels (and spreading them apart), warming the shader programs up, and disposing of
+// what is no longer drawn. Used by view.js (and the colours by
 // the panel).
 import * as THREE from 'three';
 import { CSS2DObject } from 'three/examples/jsm/renderers/CSS2DRenderer.js';
@@ -127,4 +128,58 @@ export function clearGroup(group) {
     group.remove(child);
     disposeTree(child);
   }
+}
+
+/// Moves overlapping name labels apart (every frame): the objects' and the gizmo's
+/// labels, each kept at its place or pushed just below the labels above it that it would
+/// cover. Waypoint numbers are left where they are.
+export function spreadLabels(container) {
+  const boxes = [];
+  for (const element of container.querySelectorAll('.label')) {
+    if (/^\d+$/.test(element.textContent) || element.style.display === 'none') continue;
+    const offset = Number(element.dataset.offset || 0);
+    const rect = element.getBoundingClientRect();
+    if (!rect.width) continue;
+    boxes.push({ element, left: rect.left, right: rect.right, top: rect.top - offset, height: rect.height, offset });
+  }
+  boxes.sort((a, b) => a.top - b.top || a.left - b.left);
+  const placed = [];
+  for (const box of boxes) {
+    let top = box.top;
+    for (const other of placed)
+      if (box.left < other.right && other.left < box.right && top < other.top + other.height + 1 && other.top < top + box.height)
+        top = other.top + other.height + 1;
+    placed.push({ ...box, top });
+    const offset = Math.round(top - box.top);
+    if (offset !== box.offset) {
+      box.element.dataset.offset = String(offset);
+      box.element.style.marginTop = `${offset}px`;
+    }
+  }
+}
+
+/// Compiles the shader programs the first view draws with (lit meshes, opaque and
+/// transparent; plain and dashed lines; points) while its documents load, rather than
+/// within its first frame: in a software renderer that is the frame's largest part. The
+/// stand-ins are too small to see and leave the scene once compiled.
+export function warmShaders(renderer, scene, camera) {
+  const standIns = new THREE.Group();
+  const box = new THREE.BoxGeometry(1e-6, 1e-6, 1e-6);
+  const line = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3(1e-6, 0, 0)]);
+  const dashed = new THREE.Line(line, new THREE.LineDashedMaterial({ color: '#000000', dashSize: 1, gapSize: 1 }));
+  dashed.computeLineDistances();
+  standIns.add(
+    new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color: '#c9ced3', roughness: 0.6, metalness: 0.1 })),
+    new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color: '#c9ced3', transparent: true, opacity: 0.25, depthWrite: false })),
+    new THREE.Line(line, new THREE.LineBasicMaterial({ color: '#000000' })),
+    dashed,
+    new THREE.Points(line, new THREE.PointsMaterial({ color: '#000000', size: 6, sizeAttenuation: false })),
+  );
+  scene.add(standIns);
+  // Taken out of the scene, not disposed: disposing their materials would release the
+  // programs they compiled.
+  const done = () => scene.remove(standIns);
+  Promise.resolve()
+    .then(() => renderer.compileAsync(scene, camera))
+    .then(done, done);
 }

@@ -7,7 +7,7 @@ import { CSS2DRenderer } from 'three/examples/jsm/renderers/CSS2DRenderer.js';
 import URDFLoader from 'urdf-loader';
 import {
   RANK_COLOURS, RANK_DASHES, PLAIN_COLOUR, attributeColour, objectColour, toVector, toQuaternion, applyPose, MESH_FORMATS,
-  meshMarker, shapeMesh, shapeHeight, label, disposeTree, clearGroup,
+  meshMarker, shapeMesh, shapeHeight, label, disposeTree, clearGroup, spreadLabels, warmShaders,
 } from './drawing.js';
 
 export { RANK_COLOURS, RANK_PATTERNS, attributeColour, MESH_FORMATS } from './drawing.js';
@@ -105,35 +105,10 @@ export class View {
     // of the page's thread, which frames of an empty view would take from loading the first.
     this.drawing = false;
     this.robotFrames = 0; // frames drawn with the robot in them
-    this.warmShaders();
+    warmShaders(this.renderer, this.scene, this.camera);
     this.renderer.setAnimationLoop(() => this.frame());
   }
 
-  /// Compiles the shader programs the first view draws with (lit meshes, opaque and
-  /// transparent; plain and dashed lines; points) while its documents load, rather than
-  /// within its first frame: in a software renderer that is the frame's largest part. The
-  /// stand-ins are too small to see and leave the scene once compiled.
-  warmShaders() {
-    const standIns = new THREE.Group();
-    const box = new THREE.BoxGeometry(1e-6, 1e-6, 1e-6);
-    const line = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3(1e-6, 0, 0)]);
-    const dashed = new THREE.Line(line, new THREE.LineDashedMaterial({ color: '#000000', dashSize: 1, gapSize: 1 }));
-    dashed.computeLineDistances();
-    standIns.add(
-      new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color: '#c9ced3', roughness: 0.6, metalness: 0.1 })),
-      new THREE.Mesh(box, new THREE.MeshStandardMaterial({ color: '#c9ced3', transparent: true, opacity: 0.25, depthWrite: false })),
-      new THREE.Line(line, new THREE.LineBasicMaterial({ color: '#000000' })),
-      dashed,
-      new THREE.Points(line, new THREE.PointsMaterial({ color: '#000000', size: 6, sizeAttenuation: false })),
-    );
-    this.scene.add(standIns);
-    // Taken out of the scene, not disposed: disposing their materials would release the
-    // programs they compiled.
-    const done = () => this.scene.remove(standIns);
-    Promise.resolve()
-      .then(() => this.renderer.compileAsync(this.scene, this.camera))
-      .then(done, done);
-  }
 
   /// Starts drawing frames (once what the first view shows is loaded, or failed to).
   startDrawing() {
@@ -645,35 +620,7 @@ export class View {
     }
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
-    this.spreadLabels();
+    spreadLabels(this.labels.domElement);
     if (this.robot) this.robotFrames += 1;
-  }
-
-  /// Moves overlapping name labels apart (every frame): the objects' and the gizmo's
-  /// labels, each kept at its place or pushed just below the labels above it that it would
-  /// cover. Waypoint numbers are left where they are.
-  spreadLabels() {
-    const boxes = [];
-    for (const element of this.labels.domElement.querySelectorAll('.label')) {
-      if (/^\d+$/.test(element.textContent) || element.style.display === 'none') continue;
-      const offset = Number(element.dataset.offset || 0);
-      const rect = element.getBoundingClientRect();
-      if (!rect.width) continue;
-      boxes.push({ element, left: rect.left, right: rect.right, top: rect.top - offset, height: rect.height, offset });
-    }
-    boxes.sort((a, b) => a.top - b.top || a.left - b.left);
-    const placed = [];
-    for (const box of boxes) {
-      let top = box.top;
-      for (const other of placed)
-        if (box.left < other.right && other.left < box.right && top < other.top + other.height + 1 && other.top < top + box.height)
-          top = other.top + other.height + 1;
-      placed.push({ ...box, top });
-      const offset = Math.round(top - box.top);
-      if (offset !== box.offset) {
-        box.element.dataset.offset = String(offset);
-        box.element.style.marginTop = `${offset}px`;
-      }
-    }
   }
 }
