@@ -1,7 +1,6 @@
 // What the 3-D view draws with: the rank and attribute colours, poses, the scene's shapes and
 // meshes, labels (and spreading them apart), warming the shader programs up, and disposing of
-// what is no longer drawn. Used by view.js (and the colours by
-// the panel).
+// what is no longer drawn. Used by view.js (and the colours by the panel).
 import * as THREE from 'three';
 import { CSS2DObject } from 'three/examples/jsm/renderers/CSS2DRenderer.js';
 import { ColladaLoader } from 'three/examples/jsm/loaders/ColladaLoader.js';
