@@ -182,3 +182,13 @@ export function warmShaders(renderer, scene, camera) {
     .then(() => renderer.compileAsync(scene, camera))
     .then(done, done);
 }
+
+/// The farthest (m) a drag may carry the gizmo's handle, starting at `origin`, for a pointer
+/// motion of `pixels`: 2.5 times the width those pixels span at the handle's depth (as if the
+/// axis dragged along were at least 24 degrees from the line of sight; along an axis or a plane
+/// nearly edge-on to it, a few pixels would otherwise carry the handle far).
+export function dragReach(camera, origin, pixels, viewportHeight) {
+  const depth = camera.position.distanceTo(origin);
+  const perPixel = (2 * depth * Math.tan((camera.fov * Math.PI) / 360)) / Math.max(1, viewportHeight);
+  return 2.5 * pixels * perPixel;
+}

@@ -8,6 +8,7 @@ import { participantStep as studyStep, renderStudy } from './study.js';
 import { hideEffect, showEffect } from './effect.js';
 import { renderCandidateList } from './candidates.js';
 import { changeText, createSync } from './sync.js';
+import { consoleHooks } from './hooks.js';
 
 const $ = (id) => document.getElementById(id);
 const TOP = 3;
@@ -552,47 +553,8 @@ setInterval(() => {
 }, 500);
 
 // ---------------------------------------------------------------------------------------------
-// A small hook for the browser test and for scripting the interface from the console.
-
-window.coactive = {
-  ready: false,
-  state,
-  ranking: () => state.ranking.map((entry) => entry.id),
-  lastError: () => state.lastError,
-  busy: () => state.busy,
-  /// The id of the candidate the arm is animated along.
-  selected: () => view.selected,
-  /// Client coordinates of the gizmo's handle, after putting it on waypoint i when given.
-  waypointScreenPosition(i) {
-    if (i !== undefined && i !== Number($('waypoint-index').value)) {
-      $('waypoint-index').value = i;
-      placeGizmo();
-    }
-    view.camera.updateMatrixWorld();
-    return view.screenPosition();
-  },
-  setPlaying: (playing) => view.setPlaying(playing),
-  /// The task's objects and the held object as drawn: [{name, type, held, drawn, min, max}].
-  sceneObjects: () => view.describeScene(),
-  /// The point the camera orbits: [x, y, z].
-  cameraTarget: () => view.orbit.target.toArray(),
-  /// How the drawn paths sit in the view: {target, inside, heightShare}.
-  framing: () => view.framing(),
-  /// Moves the camera `scale` times as far from the point it orbits (a zoom).
-  zoom: (scale) => {
-    view.camera.position.sub(view.orbit.target).multiplyScalar(scale).add(view.orbit.target);
-    view.orbit.update();
-  },
-  /// Joints of the robot model drawn (0 until its URDF is loaded).
-  robotJoints: () => (view.robot ? Object.keys(view.robot.joints).length : 0),
-  robotDrawn: () => view.robotFrames > 0, // a frame with the robot has been drawn
-  /// The watch on the session: {polls, updates, inFlight}.
-  sync: () => sync.stats(),
-  /// Waypoint previews: requests sent and the last answer.
-  previews: () => previews.stats(),
-  /// The arm's drawn value of each chain joint (the task's joint order).
-  armJoints: () => (view.robot ? view.jointNames.map((name) => (view.robot.joints[name] ? view.robot.joints[name].angle : null)) : []),
-};
+// A small hook for the browser test and for scripting the interface from the console (hooks.js).
+window.coactive = consoleHooks({ state, view, sync, previews, placeGizmo });
 
 /// A participant's link (`/?session=ID&token=KEY`, docs/api.md): the key reaches that session
 /// only, so the page shows it alone, without the list of sessions or a way to create one.

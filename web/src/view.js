@@ -7,7 +7,7 @@ import { CSS2DRenderer } from 'three/examples/jsm/renderers/CSS2DRenderer.js';
 import URDFLoader from 'urdf-loader';
 import {
   RANK_COLOURS, RANK_DASHES, PLAIN_COLOUR, attributeColour, objectColour, toVector, toQuaternion, applyPose, MESH_FORMATS,
-  meshMarker, shapeMesh, shapeHeight, label, disposeTree, clearGroup, spreadLabels, warmShaders,
+  meshMarker, shapeMesh, shapeHeight, label, disposeTree, clearGroup, spreadLabels, warmShaders, dragReach,
 } from './drawing.js';
 
 export { RANK_COLOURS, RANK_PATTERNS, attributeColour, MESH_FORMATS } from './drawing.js';
@@ -66,13 +66,22 @@ export class View {
     // the held object rides on it.
     this.handle = new THREE.Object3D();
     this.scene.add(this.handle);
+    // The pointer, followed before the gizmo sees each event (these listeners come first).
+    this.pointer = null;
+    for (const type of ['pointerdown', 'pointermove'])
+      this.renderer.domElement.addEventListener(type, (e) => (this.pointer = [e.clientX, e.clientY]));
     this.gizmo = new TransformControls(this.camera, this.renderer.domElement);
     this.gizmo.setSize(0.9);
+    this.drag = null; // {pointer, position} where a drag of the gizmo began
     this.gizmo.addEventListener('dragging-changed', (event) => {
       this.orbit.enabled = !event.value;
+      this.drag = event.value ? { pointer: this.pointer && [...this.pointer], position: this.handle.position.clone() } : null;
       if (!event.value) this.releaseGizmo();
     });
-    this.gizmo.addEventListener('objectChange', () => this.gizmoMoved());
+    this.gizmo.addEventListener('objectChange', () => {
+      this.limitDrag();
+      this.gizmoMoved();
+    });
     this.previewGroup = new THREE.Group();
     this.scene.add(this.previewGroup);
     this.previewQ = null; // joint values the arm shows while a correction is previewed
@@ -548,9 +557,19 @@ export class View {
     };
   }
 
+  /// Keeps a drag of the gizmo's handle within dragReach of the pointer's motion (drawing.js).
+  limitDrag() {
+    if (!this.drag || !this.drag.pointer || !this.pointer || this.gizmo.mode !== 'translate') return;
+    const pixels = Math.hypot(this.pointer[0] - this.drag.pointer[0], this.pointer[1] - this.drag.pointer[1]);
+    const most = dragReach(this.camera, this.drag.position, pixels, this.renderer.domElement.clientHeight);
+    const offset = this.handle.position.clone().sub(this.drag.position);
+    if (offset.length() > most) this.handle.position.copy(this.drag.position).add(offset.setLength(most));
+  }
+
   gizmoMoved() {
     const correction = this.gizmoCorrection();
     if (correction) this.onPreview(correction);
+    else this.clearPreview(); // back where it began: nothing to preview
   }
 
   releaseGizmo() {

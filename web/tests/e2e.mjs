@@ -372,6 +372,40 @@ try {
     body: JSON.stringify({ trajectory: farTop, index: farIndex, tool: farTool }) });
   check(direct.status === 422, `the server refuses it sent directly (HTTP ${direct.status})`);
 
+  // A drag along an axis nearly parallel to the line of sight (the camera 12 degrees off the
+  // gizmo's z axis): 10 px carry the handle at most 2.5 times the width 10 px span at its depth
+  // (without the bound, about 1 / sin 12 degrees = 4.8 times). Brought back to where it began,
+  // nothing is sent.
+  {
+    const distance = 0.8, tilt = (12 * Math.PI) / 180;
+    const camera = await page.evaluate(([d, a]) => window.coactive.viewGizmoFrom([0, -d * Math.sin(a), d * Math.cos(a)]), [distance, tilt]);
+    await page.waitForTimeout(200);
+    const start = await page.evaluate(() => window.coactive.gizmoPosition());
+    const centre = await page.evaluate((p) => window.coactive.screenOf(p), start);
+    const tip = await page.evaluate((p) => window.coactive.screenOf([p[0], p[1], p[2] + 0.08]), start);
+    const along = Math.hypot(tip.x - centre.x, tip.y - centre.y);
+    const u = [(tip.x - centre.x) / along, (tip.y - centre.y) / along];
+    const grab = { x: centre.x + 0.7 * along * u[0], y: centre.y + 0.7 * along * u[1] };
+    await page.mouse.move(grab.x, grab.y);
+    await page.waitForTimeout(100);
+    const axis = await page.evaluate(() => window.coactive.gizmoAxis());
+    const sentBefore = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events.length;
+    await page.mouse.down();
+    await page.mouse.move(grab.x + 10 * u[0], grab.y + 10 * u[1], { steps: 5 });
+    const moved = await page.evaluate(() => window.coactive.gizmoPosition());
+    await page.mouse.move(grab.x, grab.y, { steps: 5 });
+    await page.mouse.up();
+    await page.waitForFunction(() => !window.coactive.busy(), null, { timeout: 20000 });
+    const reach = (2.5 * 10 * 2 * distance * Math.tan((45 * Math.PI) / 360)) / 820;
+    const carried = Math.hypot(moved[0] - start[0], moved[1] - start[1], moved[2] - start[2]);
+    check(axis === 'Z', `the pointer is on the gizmo's z axis (${axis})`);
+    check(carried > 0.5 * reach && carried <= reach * 1.01,
+      `10 px along a nearly parallel axis carry the handle ${(carried * 100).toFixed(2)} cm, at most ${(reach * 100).toFixed(2)} cm`);
+    const sentAfter = (await getJson(`${url}/api/sessions/${sessionId}/events`)).events.length;
+    check(sentAfter === sentBefore, `a drag brought back to where it began sends nothing (${sentAfter - sentBefore} events)`);
+    await page.evaluate((c) => window.coactive.setCamera(c), camera);
+  }
+
   // The interface still works: preferring the second candidate re-ranks and clears the banner.
   const reranks = storedAfter.filter((e) => e.kind === 'rerank').length;
   const secondAgain = rankingBefore[1];
