@@ -50,8 +50,25 @@ fetch('/api/sessions', headers).then(r => r.json()).then(d => {
 // brotli at its slowest quality: a second to compress the interface's script, tens of
 // milliseconds per trajectory document. It leaves alone a content type it does not list, such
 // as one naming its charset, so the server gives JSON and scripts their charset and gzips them
-// itself (zlib's default level, a few milliseconds), when the client accepts gzip. (A text/
-// type it always compresses, charset or not: the pages, the style sheet and CSV are small.)
+// itself (zlib's default level, a few milliseconds), when the client accepts gzip. A text/
+// type it always compresses, charset or not (the pages, the style sheet, CSV): for those the
+// request's Accept-Encoding loses its brotli before the library reads it (without_brotli), so
+// that the library gzips them too (8 ms against 1 ms for the 6 KB style sheet).
+
+/// `accept` (an Accept-Encoding value) without its br entries.
+std::string without_brotli(const std::string& accept) {
+  std::string kept;
+  std::size_t start = 0;
+  while (start <= accept.size()) {
+    const std::size_t comma = std::min(accept.find(',', start), accept.size());
+    std::string entry = accept.substr(start, comma - start);
+    const std::size_t first = entry.find_first_not_of(' ');
+    const std::string name = first == std::string::npos ? "" : entry.substr(first, entry.find_first_of(" ;", first) - first);
+    if (!name.empty() && name != "br") kept += (kept.empty() ? "" : ",") + entry;
+    start = comma + 1;
+  }
+  return kept;
+}
 
 bool accepts_gzip(const httplib::Request& req) {
   return req.get_header_value("Accept-Encoding").find("gzip") != std::string::npos;
@@ -323,6 +340,10 @@ struct HttpServer::Impl {
   /// Before the routes: requests refused by the Host, Origin and Content-Type rules, and API
   /// requests beyond the address's rate, are answered here.
   httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res) {
+    // The library hands the routes a request it owns and keeps (not a const object): its
+    // Accept-Encoding may be edited here, before the library compresses the answer.
+    if (auto it = req.headers.find("Accept-Encoding"); it != req.headers.end() && it->second.find("br") != std::string::npos)
+      const_cast<std::string&>(it->second) = without_brotli(it->second);
     // A request without a body is read whole by now: what remains is answering it (a static
     // file is written under the answer deadline; a route's handler lifts it while it runs).
     if (!is_write(req.method) || req.method == "DELETE") detail::GuardedServer::answering();

@@ -1077,8 +1077,8 @@ int status_of(const std::string& response) {
 
 TEST(ServerApi, AnswersAreGzippedWhenAcceptedAndNeverBrotli) {
   // The HTTP library would compress with brotli at its slowest quality (a second for the
-  // interface's script); the server gzips JSON and scripts itself and sends the rest as the
-  // library does for small text.
+  // interface's script); the server gzips JSON and scripts itself, and text (pages, style
+  // sheets, CSV) is gzipped by the library once the request's br is taken out.
   testing::TempDir dir;
   const auto web = dir.path() / "web";
   std::filesystem::create_directories(web);
@@ -1123,6 +1123,22 @@ TEST(ServerApi, AnswersAreGzippedWhenAcceptedAndNeverBrotli) {
   const auto js_identity = raw.Get("/app.js");
   ASSERT_TRUE(js_identity);
   EXPECT_FALSE(js_identity->has_header("Content-Encoding"));
+  // Text: gzip whatever the order and weights of the client's encodings, never br.
+  std::string style;
+  for (int i = 0; i < 200; ++i) style += ".rule" + std::to_string(i) + " { margin: " + std::to_string(i) + "px; }\n";
+  std::ofstream(web / "style.css") << style;
+  for (const std::string accept : {"gzip, deflate, br", "br;q=1.0, gzip;q=0.5", "br, gzip"}) {
+    const auto css = raw.Get("/style.css", httplib::Headers{{"Accept-Encoding", accept}});
+    ASSERT_TRUE(css) << accept;
+    EXPECT_EQ(css->get_header_value("Content-Encoding"), "gzip") << accept;
+  }
+  const auto css_plain = plain.Get("/style.css", httplib::Headers{{"Accept-Encoding", "br, gzip"}});
+  ASSERT_TRUE(css_plain);
+  EXPECT_EQ(css_plain->body, style);
+  const auto css_br_only = raw.Get("/style.css", httplib::Headers{{"Accept-Encoding", "br"}});
+  ASSERT_TRUE(css_br_only);
+  EXPECT_FALSE(css_br_only->has_header("Content-Encoding"));
+  EXPECT_EQ(css_br_only->body, style);
 }
 
 TEST(ServerHardening, TheStoreIsHeldByOneServerAtATime) {
