@@ -92,6 +92,12 @@ void check_serve_options(const ServeCommandOptions& options) {
   for (const std::string& proxy : options.trusted_proxies)
     if (const std::string problem = trusted_proxy_problem(proxy); !problem.empty())
       throw InputError("", "--trusted-proxy", problem);
+  // Behind a proxy the server is reachable from other machines; and the forwarded headers it
+  // then believes from the proxy's address, a page on that machine (DNS rebinding) could send.
+  if (!options.trusted_proxies.empty() && options.token.empty() && !options.insecure)
+    throw InputError("", "--trusted-proxy",
+                     "behind a proxy the server is reachable from other machines: give an access token (--token or "
+                     "COACTIVE_TOKEN), or --insecure to serve it open");
   if (!is_loopback_host(options.host) && options.token.empty() && !options.insecure)
     throw InputError("", "--host",
                      "'" + options.host + "' is reachable from other machines: give an access token (--token or "

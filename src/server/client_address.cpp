@@ -69,12 +69,14 @@ std::optional<AddressRange> AddressRange::parse(const std::string& text) {
   if (!range) return std::nullopt;
   if (slash == std::string::npos) return range;
   const std::string digits = text.substr(slash + 1);
-  const int most = range->v6 ? 128 : 32;
+  // An IPv4-mapped address (read as IPv4) counts its prefix in IPv6 bits:
+  // ::ffff:10.0.0.0/104 is 10.0.0.0/8; one of fewer than 96 bits reaches beyond the mapped
+  // addresses and is not taken.
+  const bool mapped = !range->v6 && text.find(':') != std::string::npos;
+  const int most = range->v6 || mapped ? 128 : 32;
   if (digits.empty() || digits.size() > 3 || digits.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
   const int prefix = std::stoi(digits);
   if (prefix > most) return std::nullopt;
-  // A mapped address's prefix counts the IPv6 bits: ::ffff:10.0.0.0/104 is 10.0.0.0/8.
-  const bool mapped = !range->v6 && text.find(':') != std::string::npos;
   range->prefix = mapped ? prefix - 96 : prefix;
   if (range->prefix < 0) return std::nullopt;
   return range;

@@ -55,16 +55,20 @@ fetch('/api/sessions', headers).then(r => r.json()).then(d => {
 // request's Accept-Encoding loses its brotli before the library reads it (without_brotli), so
 // that the library gzips them too (8 ms against 1 ms for the 6 KB style sheet).
 
-/// `accept` (an Accept-Encoding value) without its br entries.
+std::string lowercase(std::string text);
+
+/// `accept` (an Accept-Encoding value) without every entry in which "br" appears, in any case
+/// (the library picks brotli wherever the two letters appear: "br", "x-br", "brotli").
 std::string without_brotli(const std::string& accept) {
   std::string kept;
   std::size_t start = 0;
   while (start <= accept.size()) {
     const std::size_t comma = std::min(accept.find(',', start), accept.size());
-    std::string entry = accept.substr(start, comma - start);
-    const std::size_t first = entry.find_first_not_of(' ');
-    const std::string name = first == std::string::npos ? "" : entry.substr(first, entry.find_first_of(" ;", first) - first);
-    if (!name.empty() && name != "br") kept += (kept.empty() ? "" : ",") + entry;
+    const std::string entry = accept.substr(start, comma - start);
+    if (lowercase(entry).find("br") == std::string::npos && entry.find_first_not_of(" \t") != std::string::npos) {
+      if (!kept.empty()) kept.push_back(',');
+      kept.append(entry);
+    }
     start = comma + 1;
   }
   return kept;
@@ -193,7 +197,7 @@ class RateLimiter {
   bool take(const std::string& client) {
     const auto now = std::chrono::steady_clock::now();
     std::lock_guard lock(mutex_);
-    if (buckets_.size() > 100000) buckets_.clear();  // a bound on memory: forget every client
+    if (buckets_.size() > 100000) forget_rested(now);
     auto [it, fresh] = buckets_.try_emplace(client, Bucket{burst_, now});
     Bucket& b = it->second;
     if (!fresh) {
@@ -210,6 +214,14 @@ class RateLimiter {
     double tokens;
     std::chrono::steady_clock::time_point last;
   };
+  /// A bound on memory: forgets the clients whose buckets have filled up again (the same as
+  /// a client not seen yet), then, if as many are still spending, every client.
+  void forget_rested(std::chrono::steady_clock::time_point now) {
+    std::erase_if(buckets_, [&](const auto& entry) {
+      return entry.second.tokens + rate_ * std::chrono::duration<double>(now - entry.second.last).count() >= burst_;
+    });
+    if (buckets_.size() > 100000) buckets_.clear();
+  }
   double rate_, burst_;
   std::mutex mutex_;
   std::map<std::string, Bucket> buckets_;
@@ -342,8 +354,9 @@ struct HttpServer::Impl {
   httplib::Server::HandlerResponse pre_route(const httplib::Request& req, httplib::Response& res) {
     // The library hands the routes a request it owns and keeps (not a const object): its
     // Accept-Encoding may be edited here, before the library compresses the answer.
-    if (auto it = req.headers.find("Accept-Encoding"); it != req.headers.end() && it->second.find("br") != std::string::npos)
-      const_cast<std::string&>(it->second) = without_brotli(it->second);
+    for (auto [it, end] = req.headers.equal_range("Accept-Encoding"); it != end; ++it)
+      if (lowercase(it->second).find("br") != std::string::npos)
+        const_cast<std::string&>(it->second) = without_brotli(it->second);
     // A request without a body is read whole by now: what remains is answering it (a static
     // file is written under the answer deadline; a route's handler lifts it while it runs).
     if (!is_write(req.method) || req.method == "DELETE") detail::GuardedServer::answering();

@@ -69,6 +69,17 @@ TEST(ServerBehindProxy, ProxiesInARangeAndChainsOfThem) {
   EXPECT_EQ(get_status(server, forwarded_for("10.2.0.1")), 429);
 }
 
+TEST(ServerBehindProxy, AMappedRangeNamesTheIpv4Proxies) {
+  testing::TempDir dir;
+  Running server(dir.path() / "mapped.db", "", [](HttpServerOptions& http) {
+    small_buckets(http);
+    http.trusted_proxies = {"::ffff:127.0.0.0/104"};  // 127.0.0.0/8
+  });
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(get_status(server, forwarded_for("203.0.113.21")), 200) << i;
+  EXPECT_EQ(get_status(server, forwarded_for("203.0.113.21")), 429);
+  EXPECT_EQ(get_status(server, forwarded_for("203.0.113.22")), 200);
+}
+
 TEST(ServerBehindProxy, AnUntrustedPeerCannotNameAnotherClient) {
   testing::TempDir dir;
   Running server(dir.path() / "plain.db", "", [](HttpServerOptions& http) {
@@ -133,6 +144,11 @@ TEST(ServerBehindProxy, ATrustedProxyMustBeAnAddressOrARange) {
   EXPECT_NE(trusted_proxy_problem("10.0.0.0/"), "");
   EXPECT_NE(trusted_proxy_problem("10.0.0.0/-1"), "");
   EXPECT_NE(trusted_proxy_problem(""), "");
+  // IPv4-mapped ranges count IPv6 bits: ::ffff:10.0.0.0/104 is 10.0.0.0/8.
+  EXPECT_EQ(trusted_proxy_problem("::ffff:10.0.0.0/104"), "");
+  EXPECT_EQ(trusted_proxy_problem("::ffff:0:0/96"), "");
+  EXPECT_NE(trusted_proxy_problem("::ffff:10.0.0.0/95"), "");
+  EXPECT_NE(trusted_proxy_problem("::ffff:10.0.0.0/129"), "");
   testing::TempDir dir;
   SqliteStore store(dir.path() / "s.db", StoreOptions{"normal"});
   Service service(store, ServiceOptions{});

@@ -1127,7 +1127,8 @@ TEST(ServerApi, AnswersAreGzippedWhenAcceptedAndNeverBrotli) {
   std::string style;
   for (int i = 0; i < 200; ++i) style += ".rule" + std::to_string(i) + " { margin: " + std::to_string(i) + "px; }\n";
   std::ofstream(web / "style.css") << style;
-  for (const std::string accept : {"gzip, deflate, br", "br;q=1.0, gzip;q=0.5", "br, gzip"}) {
+  for (const std::string accept : {"gzip, deflate, br", "br;q=1.0, gzip;q=0.5", "br, gzip", "gzip,\tbr", "BR, gzip",
+                                    "x-br, gzip", "brotli, gzip"}) {
     const auto css = raw.Get("/style.css", httplib::Headers{{"Accept-Encoding", accept}});
     ASSERT_TRUE(css) << accept;
     EXPECT_EQ(css->get_header_value("Content-Encoding"), "gzip") << accept;
@@ -1135,10 +1136,12 @@ TEST(ServerApi, AnswersAreGzippedWhenAcceptedAndNeverBrotli) {
   const auto css_plain = plain.Get("/style.css", httplib::Headers{{"Accept-Encoding", "br, gzip"}});
   ASSERT_TRUE(css_plain);
   EXPECT_EQ(css_plain->body, style);
-  const auto css_br_only = raw.Get("/style.css", httplib::Headers{{"Accept-Encoding", "br"}});
-  ASSERT_TRUE(css_br_only);
-  EXPECT_FALSE(css_br_only->has_header("Content-Encoding"));
-  EXPECT_EQ(css_br_only->body, style);
+  for (const std::string accept : {"br", "x-br", "br;q=1.0"}) {
+    const auto css_br_only = raw.Get("/style.css", httplib::Headers{{"Accept-Encoding", accept}});
+    ASSERT_TRUE(css_br_only) << accept;
+    EXPECT_FALSE(css_br_only->has_header("Content-Encoding")) << accept;
+    EXPECT_EQ(css_br_only->body, style) << accept;
+  }
 }
 
 TEST(ServerHardening, TheStoreIsHeldByOneServerAtATime) {
@@ -1497,10 +1500,16 @@ TEST(ServerHardening, ServeFailsClosed) {
   std::tie(code, err) = run_cli("serve --no-default-session --port 0 --host 0.0.0.0 --db " + db);
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--host: '0.0.0.0' is reachable from other machines: give an access token"), std::string::npos) << err;
-  // A trusted proxy that is no address.
+  // A trusted proxy that is no address; a proxy without a token (it reaches other machines, and
+  // a page on the proxy's machine could send the forwarded headers).
   std::tie(code, err) = run_cli("serve --no-default-session --port 0 --db " + db + " --trusted-proxy proxy.lab.example");
   EXPECT_EQ(code, 2);
   EXPECT_NE(err.find("--trusted-proxy: 'proxy.lab.example' is not an IP address or a range"), std::string::npos) << err;
+  std::tie(code, err) = run_cli("serve --no-default-session --port 0 --db " + db + " --trusted-proxy 127.0.0.1");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(err.find("--trusted-proxy: behind a proxy the server is reachable from other machines: give an access token"),
+            std::string::npos)
+      << err;
   // A port another server holds, and a database another server holds.
   Running holder(dir.path() / "held.db");
   std::tie(code, err) = run_cli("serve --no-default-session --port " + std::to_string(holder.port()) + " --db " + db);

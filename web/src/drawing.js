@@ -160,7 +160,8 @@ export function spreadLabels(container) {
 /// Compiles the shader programs the first view draws with (lit meshes, opaque and
 /// transparent; plain and dashed lines; points) while its documents load, rather than
 /// within its first frame: in a software renderer that is the frame's largest part. The
-/// stand-ins are too small to see and leave the scene once compiled.
+/// stand-ins leave the scene once compiled, or when the returned function is called (before
+/// the first frame is drawn: the compilation has begun).
 export function warmShaders(renderer, scene, camera) {
   const standIns = new THREE.Group();
   const box = new THREE.BoxGeometry(1e-6, 1e-6, 1e-6);
@@ -181,6 +182,7 @@ export function warmShaders(renderer, scene, camera) {
   Promise.resolve()
     .then(() => renderer.compileAsync(scene, camera))
     .then(done, done);
+  return done;
 }
 
 /// The farthest (m) a drag may carry the gizmo's handle, starting at `origin`, for a pointer

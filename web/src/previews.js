@@ -54,8 +54,10 @@ export function createPreviews({ state, api, view }) {
   }
 
   return {
+    /// `correction` null: the gizmo is back on its waypoint (nothing to ask; the line cleared).
     request(correction) {
       preview.pending = correction;
+      if (!correction) $('gizmo-status').textContent = '';
       $('detour').hidden = true;
       if (!preview.inFlight) pump();
     },

@@ -17,7 +17,8 @@ export class View {
   /// a mesh that cannot be drawn; `urlModifier(url)` rewrites the addresses of the robot's
   /// URDF and meshes before they are loaded (the server's access token).
   /// `onPreview(correction)` is called as the gizmo moves (drag or keys) with the correction
-  /// its pose would send; showPreview() draws the server's answer.
+  /// its pose would send (null once it is back on its waypoint); showPreview() draws the
+  /// server's answer.
   constructor(container, { onCorrection, onPreview, onPick, onSelect, onError, fetchBytes, urlModifier }) {
     this.container = container;
     this.onSelect = onSelect || (() => {});
@@ -114,13 +115,14 @@ export class View {
     // of the page's thread, which frames of an empty view would take from loading the first.
     this.drawing = false;
     this.robotFrames = 0; // frames drawn with the robot in them
-    warmShaders(this.renderer, this.scene, this.camera);
+    this.removeStandIns = warmShaders(this.renderer, this.scene, this.camera);
     this.renderer.setAnimationLoop(() => this.frame());
   }
 
 
   /// Starts drawing frames (once what the first view shows is loaded, or failed to).
   startDrawing() {
+    this.removeStandIns(); // their programs are compiled or compiling by now
     this.drawing = true;
   }
 
@@ -568,8 +570,8 @@ export class View {
 
   gizmoMoved() {
     const correction = this.gizmoCorrection();
-    if (correction) this.onPreview(correction);
-    else this.clearPreview(); // back where it began: nothing to preview
+    if (!correction) this.clearPreview(); // back on its waypoint: nothing to preview
+    this.onPreview(correction);
   }
 
   releaseGizmo() {
@@ -604,6 +606,11 @@ export class View {
 
   clearPreview() {
     clearGroup(this.previewGroup);
+    if (this.previewQ) {
+      // The arm back on the path, where the animation is.
+      const candidate = this.candidates.find((c) => c.id === this.selected);
+      if (candidate) this.pose(candidate.trajectory, Math.min(this.time, candidate.trajectory.waypoints.at(-1).t));
+    }
     this.previewQ = null;
     if (this.ghost) this.ghost.traverse((o) => o.material && o.material.color && o.material.color.set('#ff6f00'));
   }
