@@ -66,8 +66,13 @@ std::shared_ptr<Service::Session> Service::wake(const std::string& id) {
     if (it == dormant_.end()) return nullptr;
     record = it->second.record;
   }
-  // Rebuilt outside the lock: other sessions keep being served meanwhile. Two first requests
-  // of one session may both rebuild it; the first one done is kept.
+  // Two first requests of one session may both rebuild it; the first one done is kept. Not
+  // when it was deleted meanwhile, or found unavailable by another request.
+  return rebuild_and_serve(record, [&] { return dormant_.erase(id) > 0; });
+}
+
+std::shared_ptr<Service::Session> Service::rebuild_and_serve(const SessionRecord& record,
+                                                             const std::function<bool()>& claim) {
   std::shared_ptr<Session> built;
   std::string failure;
   try {
@@ -76,15 +81,15 @@ std::shared_ptr<Service::Session> Service::wake(const std::string& id) {
     failure = e.what();
   }
   std::lock_guard lock(mutex_);
-  if (const auto it = sessions_.find(id); it != sessions_.end()) return it->second;
-  if (!dormant_.erase(id)) return nullptr;  // deleted meanwhile, or found unavailable by another request
+  if (const auto it = sessions_.find(record.id); it != sessions_.end()) return it->second;
+  if (!claim()) return nullptr;
   if (!built) {
-    unavailable_.emplace(id, std::make_pair(record, failure));
+    unavailable_.emplace(record.id, std::make_pair(record, failure));
     return nullptr;
   }
   built->last_used = ++use_clock_;
-  sessions_.emplace(id, built);
-  evict_idle();
+  sessions_.emplace(record.id, built);
+  evict_idle();  // not this one: `built` still holds it
   return built;
 }
 

@@ -60,22 +60,12 @@ bool Service::load_from_store(const std::string& id) {
   if (!store_.shared()) return false;
   const std::optional<SessionRecord> record = store_.session(id);
   if (!record) return false;
-  std::shared_ptr<Session> built;
-  std::string failure;
-  try {
-    built = rebuild(*record);
-  } catch (const std::exception& e) {
-    failure = e.what();
-  }
-  std::lock_guard lock(mutex_);
-  if (sessions_.count(id) || unavailable_.count(id) || dormant_.count(id)) return true;  // another request loaded it meanwhile
-  if (built) {
-    built->last_used = ++use_clock_;
-    sessions_.emplace(id, built);
-    evict_idle();  // not this one: `built` still holds it
-  } else
-    unavailable_.emplace(id, std::make_pair(*record, failure));
-  order_.push_back(id);
+  // Listed from now on, served or unavailable; unless another request loaded it meanwhile.
+  rebuild_and_serve(*record, [&] {
+    if (unavailable_.count(id) || dormant_.count(id)) return false;
+    order_.push_back(id);
+    return true;
+  });
   return true;
 }
 

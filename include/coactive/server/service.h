@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -146,6 +147,10 @@ class Service {
   /// A stored session not rebuilt yet, rebuilt now and served from then on (null when `id` is
   /// not such a session, or it cannot be rebuilt: it is then unavailable).
   std::shared_ptr<Session> wake(const std::string& id);
+  /// Rebuilds `record` (outside the lock: other sessions keep being served meanwhile) and
+  /// serves it, or keeps it unavailable when it cannot be rebuilt, if `claim()` (run under
+  /// mutex_) agrees; the session another request put in memory meanwhile, if any; else null.
+  std::shared_ptr<Session> rebuild_and_serve(const SessionRecord& record, const std::function<bool()>& claim);
   /// Keeps `record` as a session to rebuild on its first request when its last event (if any)
   /// recorded the state after it; false otherwise (a store written before events recorded
   /// it: the caller rebuilds the session). mutex_ held.
