@@ -1,6 +1,8 @@
 // Helpers of the browser test (e2e.mjs): checks, the server it starts, requests with its
 // token, a mesh file, and the page actions it repeats.
 import { spawn } from 'node:child_process';
+import { existsSync } from 'node:fs';
+import { join } from 'node:path';
 import { createInterface } from 'node:readline';
 
 export function check(condition, message) {
@@ -15,6 +17,20 @@ export async function until(what, seconds, probe) {
     if (value) return value;
     if (Date.now() > deadline) throw new Error(`timed out after ${seconds} s waiting for ${what}`);
     await new Promise((r) => setTimeout(r, 200));
+  }
+}
+
+/// Playwright's Chromium, once the browser, the coactive binary and the built interfaces
+/// (`dists`, folders with an index.html) are all there; otherwise `skip(why)`, which exits.
+export async function chromiumOrSkip({ chromiumPath, coactive, dists, skip }) {
+  for (const dist of dists)
+    if (!existsSync(join(dist, 'index.html'))) skip(`the interface is not built (${dist}/index.html is missing: run scripts/build-web.sh)`);
+  if (!existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (Debian: apt-get install chromium)`);
+  if (!existsSync(coactive)) skip(`no coactive binary at ${coactive}`);
+  try {
+    return (await import('playwright-core')).chromium;
+  } catch (error) {
+    return skip(`playwright-core is not installed (cd web && npm ci): ${error.message}`);
   }
 }
 

@@ -16,11 +16,11 @@
 // page is opened at the address the server prints (?token=...), takes the token out of the
 // address bar and sends it with every request, the robot's URDF included.
 // Exits 77 (skipped) when Chromium, playwright-core or the built interface is missing.
-import { existsSync, mkdtempSync, readFileSync, rmSync, mkdirSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { TOKEN, boxStl, check, dragGizmo, getJson, postJson, preferSecond, startServer, until } from './e2e-helpers.mjs';
+import { TOKEN, boxStl, check, chromiumOrSkip, dragGizmo, getJson, postJson, preferSecond, startServer, until } from './e2e-helpers.mjs';
 
 const SKIP = 77;
 const here = dirname(fileURLToPath(import.meta.url));
@@ -44,15 +44,7 @@ function skip(why) {
 const started = Date.now();
 const log = (message) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)} s] ${message}`);
 
-if (!existsSync(join(dist, 'index.html'))) skip(`the interface is not built (${dist}/index.html is missing: run scripts/build-web.sh)`);
-if (!existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (Debian: apt-get install chromium)`);
-if (!existsSync(coactive)) skip(`no coactive binary at ${coactive}`);
-let chromium;
-try {
-  ({ chromium } = await import('playwright-core'));
-} catch (error) {
-  skip(`playwright-core is not installed (cd web && npm ci): ${error.message}`);
-}
+const chromium = await chromiumOrSkip({ chromiumPath, coactive, dists: [dist], skip });
 
 const scratch = mkdtempSync(join(tmpdir(), 'coactive-e2e-'));
 // The scene posted below names a mesh file of the scratch folder: the server may read it.

@@ -12,11 +12,11 @@
 // drawn with the robot in it (an interface that does not count its frames: the next frame after
 // the robot was loaded); then the medians. Exits 77 when Chromium, playwright-core or the
 // built interface is missing.
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { postJson, startServer } from './e2e-helpers.mjs';
+import { chromiumOrSkip, postJson, startServer } from './e2e-helpers.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const webRoot = resolve(here, '..');
@@ -36,15 +36,7 @@ function skip(why) {
   console.log(`SKIPPED: ${why}`);
   process.exit(77);
 }
-for (const [, dir] of interfaces) if (!existsSync(join(dir, 'index.html'))) skip(`no built interface in ${dir} (index.html)`);
-if (!existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath}`);
-if (!existsSync(coactive)) skip(`no coactive binary at ${coactive}`);
-let chromium;
-try {
-  ({ chromium } = await import('playwright-core'));
-} catch (error) {
-  skip(`playwright-core is not installed (cd web && npm ci): ${error.message}`);
-}
+const chromium = await chromiumOrSkip({ chromiumPath, coactive, dists: interfaces.map(([, dir]) => dir), skip });
 
 const median = (values) => {
   const sorted = [...values].sort((a, b) => a - b);
