@@ -1,6 +1,7 @@
 #include "srdf_groups.h"
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "coactive/core/error.h"
@@ -13,39 +14,50 @@ bool movable(const urdf::Joint& joint) {
          joint.type == urdf::Joint::PRISMATIC;
 }
 
+/// A group naming what the URDF does not have (a link, a joint, a chain whose tip is not below
+/// its base), or containing itself: bad input whether or not the group is the one used.
+struct BadGroup {
+  std::string reason;
+};
+
 std::size_t depth(const urdf::ModelInterface& urdf, const std::string& link) {
   std::size_t d = 0;
   for (auto l = urdf.getLink(link); l && l->getParent(); l = l->getParent()) ++d;
   return d;
 }
 
-/// Every URDF joint a group names, through its chains, joints, links and subgroups.
-/// @throws std::string (the reason) for names the URDF lacks
+/// Every URDF joint a group names, through its chains, joints, links and subgroups (each
+/// subgroup's joints found once, in `done`, however often groups name it).
+/// @throws BadGroup for names the URDF lacks and a group containing itself
 std::set<std::string> group_joints(const SemanticRobotDescription& srdf, const urdf::ModelInterface& urdf,
-                                   const SrdfGroup& group, std::set<std::string>& visiting) {
-  if (!visiting.insert(group.name).second) throw std::string("it contains itself through its subgroups");
+                                   const SrdfGroup& group, std::set<std::string>& visiting,
+                                   std::map<std::string, std::set<std::string>>& done) {
+  if (const auto found = done.find(group.name); found != done.end()) return found->second;
+  if (!visiting.insert(group.name).second) throw BadGroup{"it contains itself through its subgroups"};
   std::set<std::string> joints;
   for (const auto& [base, tip] : group.chains) {
-    if (!urdf.getLink(base)) throw "its chain names link '" + base + "', which the URDF does not have";
+    if (!urdf.getLink(base)) throw BadGroup{"its chain names link '" + base + "', which the URDF does not have"};
     auto link = urdf.getLink(tip);
-    if (!link) throw "its chain names link '" + tip + "', which the URDF does not have";
-    for (; link && link->name != base; link = link->getParent()) joints.insert(link->parent_joint->name);
-    if (!link) throw "its chain's link '" + tip + "' is not below link '" + base + "'";
+    if (!link) throw BadGroup{"its chain names link '" + tip + "', which the URDF does not have"};
+    // Up from the tip to the base; past the root (no parent joint) the tip was not below it.
+    for (; link->name != base && link->parent_joint; link = link->getParent()) joints.insert(link->parent_joint->name);
+    if (link->name != base) throw BadGroup{"its chain's link '" + tip + "' is not below link '" + base + "'"};
   }
   for (const std::string& joint : group.joints) {
-    if (!urdf.getJoint(joint)) throw "it names joint '" + joint + "', which the URDF does not have";
+    if (!urdf.getJoint(joint)) throw BadGroup{"it names joint '" + joint + "', which the URDF does not have"};
     joints.insert(joint);
   }
   for (const std::string& name : group.links) {
     const auto link = urdf.getLink(name);
-    if (!link) throw "it names link '" + name + "', which the URDF does not have";
+    if (!link) throw BadGroup{"it names link '" + name + "', which the URDF does not have"};
     if (link->parent_joint) joints.insert(link->parent_joint->name);
   }
   for (const std::string& sub : group.subgroups) {
-    const auto inner = group_joints(srdf, urdf, *srdf.find_group(sub), visiting);
+    const auto inner = group_joints(srdf, urdf, *srdf.find_group(sub), visiting, done);
     joints.insert(inner.begin(), inner.end());
   }
   visiting.erase(group.name);
+  done[group.name] = joints;
   return joints;
 }
 
@@ -54,10 +66,11 @@ std::set<std::string> group_joints(const SemanticRobotDescription& srdf, const u
 /// the group.
 /// @throws std::string (the reason) when it is not one
 ChainSpec serial_chain(const SemanticRobotDescription& srdf, const urdf::ModelInterface& urdf, const SrdfGroup& group) {
+  std::set<std::string> visiting;
+  std::map<std::string, std::set<std::string>> done;
+  const std::set<std::string> joints = group_joints(srdf, urdf, group, visiting, done);
   if (group.chains.size() == 1 && group.joints.empty() && group.links.empty() && group.subgroups.empty())
     return ChainSpec{group.chains[0].first, group.chains[0].second};
-  std::set<std::string> visiting;
-  const std::set<std::string> joints = group_joints(srdf, urdf, group, visiting);
   if (joints.empty()) throw std::string("it has no joints");
   std::string deepest;
   std::size_t deepest_depth = 0;
@@ -111,15 +124,20 @@ ChainSpec srdf_group_chain(const SemanticRobotDescription& srdf, const urdf::Mod
     } catch (const std::string& reason) {
       throw InputError(spec_source, field,
                        "group '" + requested + "' of " + srdf.source + " is not one serial chain of the URDF: " + reason);
+    } catch (const BadGroup& bad) {
+      throw InputError(spec_source, field, "group '" + requested + "' of " + srdf.source + ": " + bad.reason);
     }
   }
   std::vector<std::pair<std::string, ChainSpec>> arms;
-  for (const SrdfGroup& group : srdf.groups) {
+  for (std::size_t g = 0; g < srdf.groups.size(); ++g) {
+    const SrdfGroup& group = srdf.groups[g];
     try {
       const ChainSpec chain = serial_chain(srdf, urdf, group);
       if (movable_joints(urdf, chain) >= 2) arms.emplace_back(group.name, chain);
     } catch (const std::string&) {
       // Not a serial chain (a hand, a whole robot): not a candidate for the arm.
+    } catch (const BadGroup& bad) {
+      throw InputError(srdf.source, "group[" + std::to_string(g) + "] '" + group.name + "'", bad.reason);
     }
   }
   if (arms.size() == 1) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -172,6 +173,46 @@ TEST(Srdf, AGroupNamedIsUsedOrRefusedWithTheReason) {
                             "states.srdf");
   EXPECT_NE(message("").find("states.srdf: group_state[0] 'up'[1]: value 9 of joint 'j2' is outside its limits"),
             std::string::npos);
+}
+
+TEST(Srdf, AnyGroupNamingWhatTheUrdfLacksIsRefused) {
+  // Whether or not the group is the arm: an inverted chain (the tip above the base), a link or
+  // joint the URDF lacks, a group containing itself.
+  RobotLoadOptions options = toy_options();
+  auto message = [&](const std::string& srdf) {
+    options.srdf = parse_srdf(srdf, "groups.srdf");
+    try {
+      RobotModel::from_urdf(kArm, options);
+    } catch (const InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  const std::string arm = R"(<group name="arm"><chain base_link="base" tip_link="flange"/></group>)";
+  EXPECT_EQ(message("<robot name='toy'>" + arm + R"(<group name="bad"><chain base_link="c" tip_link="a"/><joint name="j1"/></group></robot>)"),
+            "groups.srdf: group[1] 'bad': its chain's link 'a' is not below link 'c'");
+  EXPECT_EQ(message("<robot name='toy'>" + arm + R"(<group name="bad"><chain base_link="c" tip_link="base"/></group></robot>)"),
+            "groups.srdf: group[1] 'bad': its chain's link 'base' is not below link 'c'");
+  EXPECT_EQ(message("<robot name='toy'>" + arm + R"(<group name="hand"><link name="palm"/></group></robot>)"),
+            "groups.srdf: group[1] 'hand': it names link 'palm', which the URDF does not have");
+  EXPECT_EQ(message("<robot name='toy'>" + arm + R"(<group name="hand"><joint name="j9"/></group></robot>)"),
+            "groups.srdf: group[1] 'hand': it names joint 'j9', which the URDF does not have");
+  EXPECT_EQ(message("<robot name='toy'>" + arm + R"(<group name="x"><group name="y"/></group><group name="y"><group name="x"/></group></robot>)"),
+            "groups.srdf: group[1] 'x': it contains itself through its subgroups");
+  // Groups naming a subgroup twice, 40 levels deep: each group's joints are found once (2^40
+  // walks otherwise).
+  std::ostringstream deep;
+  deep << "<robot name='toy'>" << arm;
+  for (int i = 0; i < 40; ++i) {
+    std::ostringstream inner;
+    if (i == 39) inner << "arm";
+    else inner << "d" << i + 1;
+    deep << "<group name='d" << i << "'><group name='" << inner.str() << "'/><group name='" << inner.str() << "'/></group>";
+  }
+  deep << "</robot>";
+  options.group = "d0";
+  EXPECT_EQ(message(deep.str()), "no error");
+  EXPECT_EQ(RobotModel::from_urdf(kArm, options).frames().back().link, "flange");
 }
 
 /// A scene of the toy arm whose folded start puts the ball on link c against the base's post.
