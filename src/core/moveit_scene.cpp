@@ -113,20 +113,34 @@ class Tokens {
 
 Pose read_pose(Tokens& in, const std::string& where) {
   Eigen::Vector3d p;
-  for (int i = 0; i < 3; ++i) p[i] = in.number(where, "a position coordinate");
+  for (int i = 0; i < 3; ++i) {
+    p[i] = in.number(where, "a position coordinate");
+    if (std::abs(p[i]) > kMaxPositionMagnitude) {
+      std::ostringstream text;
+      text << "coordinates beyond " << kMaxPositionMagnitude << " m are not a place in a robot's workspace";
+      in.fail_last(where, text.str());
+    }
+  }
   double q[4];
   for (double& value : q) value = in.number(where, "a quaternion component (x y z w)");
   const Eigen::Quaterniond rotation(q[3], q[0], q[1], q[2]);
-  if (!(rotation.norm() > 1e-9)) in.fail_last(where, "the orientation quaternion is zero");
+  // As a scene's JSON: a unit quaternion, to the few digits a file writes.
+  if (std::abs(rotation.norm() - 1.0) > kQuaternionNormTolerance) {
+    std::ostringstream text;
+    text << "the orientation quaternion (x y z w) must have unit norm, its norm is " << rotation.norm();
+    in.fail_last(where, text.str());
+  }
   Pose pose = Pose::Identity();
   pose.translation() = p;
   pose.linear() = rotation.normalized().toRotationMatrix();
   return pose;
 }
 
+/// A size (m): positive and, as in a scene's JSON, at most 1000.
 double positive(Tokens& in, const std::string& where, const std::string& what) {
   const double value = in.number(where, what);
   if (!(value > 0)) in.fail_last(where, what + " must be positive, got " + std::to_string(value));
+  if (value > 1e3) in.fail_last(where, what + ": sizes beyond 1000 m are not objects a robot handles");
   return value;
 }
 

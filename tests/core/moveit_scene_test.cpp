@@ -103,7 +103,16 @@ TEST(MoveItScene, BadFilesNameTheLineAndObject) {
   EXPECT_EQ(message("s\n* a\n1\nsphere\n0.1\n0 0 x\n0 0 0 1\n0 0 0 0\n.\n"),
             "bad.scene: line 6 (object 'a' shape 0): expected a position coordinate (a finite number), got 'x'");
   EXPECT_EQ(message("s\n* a\n1\nsphere\n0.1\n0 0 0\n0 0 0 0\n0 0 0 0\n.\n"),
-            "bad.scene: line 7 (object 'a' shape 0): the orientation quaternion is zero");
+            "bad.scene: line 7 (object 'a' shape 0): the orientation quaternion (x y z w) must have unit norm, its norm is 0");
+  // The bounds of a scene's JSON: unit quaternions, sizes to 1000 m, coordinates to 10 km.
+  EXPECT_EQ(message("s\n* a\n1\nsphere\n0.1\n0 0 0\n0 0 0 7\n0 0 0 0\n.\n"),
+            "bad.scene: line 7 (object 'a' shape 0): the orientation quaternion (x y z w) must have unit norm, its norm is 7");
+  EXPECT_EQ(message("s\n* a\n1\nbox\n1e300 1 1\n0 0 0\n0 0 0 1\n0 0 0 0\n.\n"),
+            "bad.scene: line 5 (object 'a' shape 0): a box size: sizes beyond 1000 m are not objects a robot handles");
+  EXPECT_EQ(message("s\n* a\n1\nsphere\n0.1\n1e300 0 0\n0 0 0 1\n0 0 0 0\n.\n"),
+            "bad.scene: line 6 (object 'a' shape 0): coordinates beyond 10000 m are not a place in a robot's workspace");
+  EXPECT_EQ(message("s\n* a\n0.5 0 0.7071068\n0 0 0.7071068 0.7071068\n1\nsphere\n0.1\n0 0 0\n0 0 0 1\n0 0 0 0\n0\n.\n"),
+            "no error");  // a quaternion to the digits a file writes
   EXPECT_EQ(message("s\n* a\n0\n* a\n0\n.\n"), "bad.scene: line 4 (object 'a'): an earlier object has the same id");
   EXPECT_EQ(message("s\n* a\n0\n"), "bad.scene: line 3: the file ends where an object marker '*' or the closing '.' was expected");
   EXPECT_EQ(message("s\n+ a\n.\n"), "bad.scene: line 2: unknown marker '+' (expected '*' before an object or '.' at the end)");
