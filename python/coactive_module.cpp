@@ -70,6 +70,17 @@ struct PyLearner {
   void check(const Eigen::MatrixXd& phi, const char* what) const {
     if (phi.cols() != dimensions)
       throw InputError("", what, "expected " + std::to_string(dimensions) + " feature columns, got " + std::to_string(phi.cols()));
+    if (!phi.allFinite()) throw InputError("", what, "every feature value must be a finite number");
+  }
+  /// The geometric rankers need the trajectories (and the manual one the world) besides phi.
+  void check_geometry(const Eigen::MatrixXd& phi, const std::optional<std::vector<Trajectory>>& trajectories,
+                      const void* world) const {
+    const bool geometry = learner->name() == "manual" || learner->name() == "geometric";
+    if (geometry && !trajectories)
+      throw InputError("", "trajectories", learner->name() + " ranks from geometry: give the trajectories (and the world)");
+    if (learner->name() == "manual" && !world) throw InputError("", "world", "manual ranks from the scene: give the world");
+    if (trajectories && static_cast<Eigen::Index>(trajectories->size()) != phi.rows())
+      throw InputError("", "trajectories", "expected one trajectory per row of phi");
   }
 };
 
@@ -332,10 +343,16 @@ void bind_world_planning(py::class_<World>& world) {
 std::vector<LabelledSet> labelled_sets(const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training) {
   if (training.empty()) throw InputError("", "training", "give at least one labelled candidate set");
   std::vector<LabelledSet> sets;
-  for (const auto& [phi, labels] : training) {
-    if (static_cast<std::size_t>(phi.rows()) != labels.size())
-      throw InputError("", "training", "every candidate set needs one label per row");
-    if (phi.cols() != training.front().first.cols()) throw InputError("", "training", "the sets have different feature counts");
+  for (std::size_t i = 0; i < training.size(); ++i) {
+    const auto& [phi, labels] = training[i];
+    const std::string field = "training[" + std::to_string(i) + "]";
+    if (phi.rows() < 2) throw InputError("", field, "a candidate set needs at least two candidates to rank");
+    if (phi.cols() < 1) throw InputError("", field, "a candidate set needs at least one feature");
+    if (static_cast<std::size_t>(phi.rows()) != labels.size()) throw InputError("", field, "give one label per row of phi");
+    if (phi.cols() != training.front().first.cols()) throw InputError("", field, "the sets have different feature counts");
+    if (!phi.allFinite()) throw InputError("", field, "every feature value must be a finite number");
+    for (const double label : labels)
+      if (!std::isfinite(label)) throw InputError("", field, "every label must be a finite number");
     sets.push_back({phi, labels});
   }
   return sets;
@@ -344,8 +361,25 @@ std::vector<LabelledSet> labelled_sets(const std::vector<std::pair<Eigen::Matrix
 void bind_learning(py::module_& m) {
   // Feature scaling.
   py::class_<FeatureScaling>(m, "FeatureScaling", "Per-dimension standardisation of features, saved with every model")
-      .def_static("fit", &FeatureScaling::fit, py::arg("features"), py::arg("names"))
-      .def("apply", &FeatureScaling::apply_rows, py::arg("features"))
+      .def_static("fit",
+                  [](const Eigen::MatrixXd& features, std::vector<std::string> names) {
+                    if (features.rows() < 1) throw InputError("", "features", "give at least one row of features");
+                    if (static_cast<std::size_t>(features.cols()) != names.size())
+                      throw InputError("", "names", "expected one name per feature column (" + std::to_string(features.cols()) +
+                                                        "), got " + std::to_string(names.size()));
+                    if (!features.allFinite()) throw InputError("", "features", "every feature value must be a finite number");
+                    return FeatureScaling::fit(features, std::move(names));
+                  },
+                  py::arg("features"), py::arg("names"))
+      .def("apply",
+           [](const FeatureScaling& s, const Eigen::MatrixXd& features) {
+             if (features.cols() != s.offset.size())
+               throw InputError("", "features", "expected " + std::to_string(s.offset.size()) + " feature columns, got " +
+                                                    std::to_string(features.cols()));
+             if (!features.allFinite()) throw InputError("", "features", "every feature value must be a finite number");
+             return s.apply_rows(features);
+           },
+           py::arg("features"))
       .def_readonly("names", &FeatureScaling::names)
       .def_readonly("bound", &FeatureScaling::bound)
       .def("to_json", [](const FeatureScaling& s) { return to_python(s.to_json()); });
@@ -358,27 +392,28 @@ void bind_learning(py::module_& m) {
            [](const PyLearner& l, const Eigen::MatrixXd& phi, const std::optional<std::vector<Trajectory>>& trajectories,
               const World* world) {
              l.check(phi, "phi");
-             const bool geometry = l.learner->name() == "manual" || l.learner->name() == "geometric";
-             if (geometry && !trajectories)
-               throw InputError("", "trajectories", l.learner->name() + " ranks from geometry: give the trajectories (and the world)");
-             if (l.learner->name() == "manual" && !world) throw InputError("", "world", "manual ranks from the scene: give the world");
-             if (trajectories && static_cast<Eigen::Index>(trajectories->size()) != phi.rows())
-               throw InputError("", "trajectories", "expected one trajectory per row of phi");
+             l.check_geometry(phi, trajectories, world);
              return l.learner->score(candidate_set(phi, trajectories ? &*trajectories : nullptr, world));
            },
            py::arg("phi"), py::arg("trajectories") = std::nullopt, py::arg("world") = nullptr,
            "Scores of the candidates (rows of phi, scaled), higher is better")
       .def("presentation",
-           [](const PyLearner& l, const Eigen::MatrixXd& phi, std::uint64_t seed) {
+           [](const PyLearner& l, const Eigen::MatrixXd& phi, std::uint64_t seed,
+              const std::optional<std::vector<Trajectory>>& trajectories, const World* world) {
              l.check(phi, "phi");
-             return l.learner->presentation(candidate_set(phi, nullptr, nullptr), seed);
+             l.check_geometry(phi, trajectories, world);
+             return l.learner->presentation(candidate_set(phi, trajectories ? &*trajectories : nullptr, world), seed);
            },
-           py::arg("phi"), py::arg("seed") = 0, "The order shown to the user, the robot's proposal first")
+           py::arg("phi"), py::arg("seed") = 0, py::arg("trajectories") = std::nullopt, py::arg("world") = nullptr,
+           "The order shown to the user, the robot's proposal first")
       .def("update",
            [](PyLearner& l, const Eigen::VectorXd& phi_top, const Eigen::VectorXd& phi_feedback, const std::string& kind,
               std::optional<Eigen::MatrixXd> candidates, const std::string& context) {
-             if (phi_top.size() != l.dimensions || phi_feedback.size() != l.dimensions)
-               throw InputError("", "phi_top", "expected " + std::to_string(l.dimensions) + " feature values");
+             for (const auto& [vector, name] : {std::pair{&phi_top, "phi_top"}, std::pair{&phi_feedback, "phi_feedback"}}) {
+               if (vector->size() != l.dimensions)
+                 throw InputError("", name, "expected " + std::to_string(l.dimensions) + " feature values");
+               if (!vector->allFinite()) throw InputError("", name, "every feature value must be a finite number");
+             }
              FeedbackEvent event{context, phi_top, phi_feedback, kind, nullptr};
              if (candidates) {
                l.check(*candidates, "candidates");
@@ -402,6 +437,7 @@ void bind_learning(py::module_& m) {
           if (trained_on_labels(name))
             throw InputError("", "name", name + " is trained on labels: use coactive.train_" + (name == "oracle-svm" ? "oracle_svm" : "oracle_forest"));
           if (feature_groups.empty()) throw InputError("", "feature_groups", "give one group name per feature");
+          if (!(mmp_c > 0.0) || !std::isfinite(mmp_c)) throw InputError("", "mmp_c", "must be a positive number");
           return PyLearner{std::shared_ptr<Learner>(make_learner(name, LearnerSettings{mmp_c, feature_groups}, "name")),
                            static_cast<Eigen::Index>(feature_groups.size())};
         },
@@ -411,16 +447,27 @@ void bind_learning(py::module_& m) {
         "one feature group name per feature (World.feature_groups())");
   m.def("train_oracle_svm",
         [](const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training, double c) {
-          return PyLearner{std::make_shared<OracleSvm>(labelled_sets(training), c), training.front().first.cols()};
+          if (!(c > 0.0) || !std::isfinite(c)) throw InputError("", "c", "must be a positive number");
+          const std::vector<LabelledSet> sets = labelled_sets(training);
+          py::gil_scoped_release unlocked;  // training touches no Python object
+          return PyLearner{std::make_shared<OracleSvm>(sets, c), training.front().first.cols()};
         },
         py::arg("training"), py::arg("c") = 1.0, "Oracle-svm (SVM-rank) on labelled sets [(phi, labels), ...]");
   m.def("train_oracle_forest",
         [](const std::vector<std::pair<Eigen::MatrixXd, std::vector<double>>>& training) {
-          return PyLearner{std::make_shared<OracleForest>(labelled_sets(training)), training.front().first.cols()};
+          const std::vector<LabelledSet> sets = labelled_sets(training);
+          py::gil_scoped_release unlocked;  // training touches no Python object
+          return PyLearner{std::make_shared<OracleForest>(sets), training.front().first.cols()};
         },
         py::arg("training"),
         "Oracle-forest (a random forest over phi, of each label minus its set's mean) on labelled sets [(phi, labels), ...]");
-  m.def("save_model", [](const PyLearner& l, const FeatureScaling& scaling) { return to_python(save_model(*l.learner, scaling)); },
+  m.def("save_model",
+        [](const PyLearner& l, const FeatureScaling& scaling) {
+          if (static_cast<Eigen::Index>(scaling.names.size()) != l.dimensions)
+            throw InputError("", "scaling", "the scaling has " + std::to_string(scaling.names.size()) + " features, the learner " +
+                                                std::to_string(l.dimensions));
+          return to_python(save_model(*l.learner, scaling));
+        },
         py::arg("learner"), py::arg("scaling"), "A model file's document (dict)");
   m.def("load_model",
         [](const py::dict& model, const std::vector<std::string>& feature_names) {

@@ -224,3 +224,35 @@ def test_dataset_and_evaluation(dataset, world):
         coactive.evaluate(dataset, protocol="sideways")
     with pytest.raises(coactive.InputError, match="no built-in user|user"):
         coactive.evaluate(dataset, user="nobody")
+
+
+def test_bad_learning_input_is_input_error():
+    # Each of these crashed the interpreter, hung it, or was taken silently before.
+    groups = ["a", "a", "b"]
+    with pytest.raises(coactive.InputError, match="geometric ranks from geometry: give the trajectories"):
+        coactive.make_learner("geometric", groups).presentation(np.ones((3, 3)))
+    with pytest.raises(coactive.InputError, match="features: give at least one row"):
+        coactive.FeatureScaling.fit(np.zeros((0, 3)), ["a", "b", "c"])
+    with pytest.raises(coactive.InputError, match=r"names: expected one name per feature column \(3\), got 1"):
+        coactive.FeatureScaling.fit(np.random.default_rng(1).random((4, 3)), ["a"])
+    scaling = coactive.FeatureScaling.fit(np.random.default_rng(1).random((4, 3)), ["a", "b", "c"])
+    with pytest.raises(coactive.InputError, match="features: expected 3 feature columns, got 2"):
+        scaling.apply(np.ones((2, 2)))
+    with pytest.raises(coactive.InputError, match="finite"):
+        scaling.apply(np.full((2, 3), np.nan))
+    with pytest.raises(coactive.InputError, match=r"training\[0\]: a candidate set needs at least two candidates"):
+        coactive.train_oracle_svm([(np.zeros((0, 3)), [])])
+    with pytest.raises(coactive.InputError, match=r"training\[1\]: every label must be a finite number"):
+        coactive.train_oracle_forest([(np.ones((2, 3)), [1, 2]), (np.ones((2, 3)), [1, float("nan")])])
+    with pytest.raises(coactive.InputError, match="c: must be a positive number"):
+        coactive.train_oracle_svm([(np.ones((3, 3)), [1, 2, 3])], c=-1)
+    with pytest.raises(coactive.InputError, match="mmp_c: must be a positive number"):
+        coactive.make_learner("mmp-online", groups, mmp_c=float("nan"))
+    tpp = coactive.make_learner("tpp", groups)
+    with pytest.raises(coactive.InputError, match="phi_feedback: every feature value must be a finite number"):
+        tpp.update(np.ones(3), np.array([1.0, np.inf, 0.0]))
+    with pytest.raises(coactive.InputError, match="phi_feedback: expected 3 feature values"):
+        tpp.update(np.ones(3), np.ones(4))
+    with pytest.raises(coactive.InputError, match="scaling: the scaling has 2 features, the learner 3"):
+        coactive.save_model(tpp, coactive.FeatureScaling.fit(np.ones((2, 2)), ["a", "b"]))
+    assert np.all(tpp.score(np.ones((2, 3))) == 0.0)  # nothing bad was learned
