@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 #include "coactive/core/error.h"
 
@@ -226,6 +227,16 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
     const double speed = std::sqrt(x[i]) + std::sqrt(x[i + 1]);
     times[i + 1] = times[i] + (speed > 0.0 ? 2.0 * (grid[i + 1] - grid[i]) / speed : 0.0);
   }
+  // A bound before sampling: a path the limits make last beyond kMaxTrajectoryDuration (scales
+  // near 0, say) is not a motion to send, and its samples would not fit in memory.
+  if (!(times.back() <= kMaxTrajectoryDuration)) {
+    std::ostringstream text;
+    text << "timed within these limits the path lasts " << times.back() << " s, beyond " << kMaxTrajectoryDuration
+         << " s: raise the velocity and acceleration limits or their scales";
+    throw InputError("", "--velocity-scale", text.str());
+  }
+  if (times.back() / options.sample_period > 1e7)
+    throw InputError("", "--sample-period", "more than 10 million samples for the path: give a longer period");
   // Sampled, checked, and slowed down uniformly where a sample exceeds a limit (the limits
   // hold at the grid points; between them the path's curvature changes).
   double scale = 1.0;

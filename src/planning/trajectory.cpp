@@ -118,6 +118,22 @@ void append_waypoint(Trajectory& trajectory, Waypoint w) {
   trajectory.waypoints.push_back(std::move(w));
 }
 
+/// A waypoint's time stamp against the trajectory so far: within [0, kMaxTrajectoryDuration],
+/// not before the last one, and not the last one's time at another configuration (a jump in no
+/// time). `w.q` is set.
+void check_time_stamp(const JsonField& field, const Waypoint& w, const Trajectory& trajectory) {
+  if (!(w.t >= 0.0 && w.t <= kMaxTrajectoryDuration)) {
+    std::ostringstream text;
+    text << "a time stamp must lie in [0, " << kMaxTrajectoryDuration << "] s, got " << w.t;
+    field.fail(text.str());
+  }
+  if (trajectory.waypoints.empty()) return;
+  const Waypoint& last = trajectory.waypoints.back();
+  if (w.t < last.t) field.fail("time stamps must not decrease");
+  if (w.t == last.t && (w.q - last.q).norm() > 1e-12)
+    field.fail("the same time stamp as the waypoint before, at another configuration (a jump in no time)");
+}
+
 /// A trajectory from a ROS 2 trajectory_msgs/JointTrajectory message: joints matched to the
 /// chain by name (any order), positions wrapped as the robot wraps them, time from
 /// time_from_start, frames by forward kinematics.
@@ -160,7 +176,7 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
     if (sec != std::floor(sec) || nanosec != std::floor(nanosec) || nanosec < 0 || nanosec >= 1e9)
       time.fail("expected whole sec and nanosec in [0, 1e9)");
     w.t = sec + nanosec * 1e-9;
-    if (!trajectory.waypoints.empty() && w.t < trajectory.waypoints.back().t) time.fail("time stamps must not decrease");
+    check_time_stamp(time, w, trajectory);
     set_frames(world, w, frames);
     append_waypoint(trajectory, std::move(w));
   }
@@ -247,12 +263,11 @@ std::vector<Trajectory> trajectories_from_json(const JsonField& document, const 
       const JsonField wf = waypoints.at(k);
       Waypoint w;
       w.t = wf.at("t").as_number();
-      if (!trajectory.waypoints.empty() && w.t < trajectory.waypoints.back().t)
-        wf.at("t").fail("time stamps must not decrease");
       const JsonField q = wf.at("q");
       const std::vector<double> values = q.as_number_array();
       if (values.size() != robot.dof()) q.fail("expected " + std::to_string(robot.dof()) + " joint values");
       w.q = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+      check_time_stamp(wf.at("t"), w, trajectory);
       if (!robot.within_limits(w.q, 1e-9)) q.fail("a joint value is outside its limits");
       set_frames(world, w, frames);
       append_waypoint(trajectory, std::move(w));

@@ -73,6 +73,14 @@ TEST(TimeParameterization, ContinuousJointsAreUnwrappedAndBadInputIsNamed) {
   bad = {};
   bad.acceleration = 0.0;
   COACTIVE_EXPECT_INPUT_ERROR(joint_limits(robot, bad), "--max-acceleration: must be a positive number");
+  // 1 rad at 1e-6 rad/s lasts about 10^6 s: beyond an hour, refused before it is sampled.
+  const JointLimits crawl{Eigen::VectorXd::Constant(1, 1e-6), Eigen::VectorXd::Constant(1, 1.0)};
+  COACTIVE_EXPECT_INPUT_ERROR(time_parameterize({Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, 1.0)}, crawl),
+                              "--velocity-scale: timed within these limits the path lasts .* s, beyond 3600 s");
+  TimeParameterizationOptions tiny = fine();
+  tiny.sample_period = 1e-7;
+  COACTIVE_EXPECT_INPUT_ERROR(time_parameterize({Eigen::VectorXd::Constant(1, 0.0), Eigen::VectorXd::Constant(1, 3.0)}, limits, tiny),
+                              "--sample-period: more than 10 million samples");
 }
 
 TEST(TimeParameterization, SampledCandidatesRunWithinTheLimits) {
@@ -190,6 +198,21 @@ TEST(RosFormats, CandidatesPlannedElsewhereReadAsTrajectories) {
   bad["points"][2]["positions"].erase(0);
   COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
                               "bad\\.json: points\\[2\\]\\.positions: expected 7 positions");
+  // Time stamps: within [0, 3600] s (one at 2^40 s took gigabytes to sample), and no jump to
+  // another configuration in no time.
+  bad = message;
+  bad["points"].back()["time_from_start"] = {{"sec", 1099511627776.0}, {"nanosec", 0}};
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
+                              "time_from_start: a time stamp must lie in \\[0, 3600\\] s");
+  bad = message;
+  bad["points"][0]["time_from_start"] = {{"sec", -1}, {"nanosec", 0}};
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
+                              "points\\[0\\]\\.time_from_start: a time stamp must lie in \\[0, 3600\\] s, got -1");
+  bad = message;
+  bad["points"][2]["time_from_start"] = bad["points"][1]["time_from_start"];
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(bad, "bad.json"), world),
+                              "points\\[2\\]\\.time_from_start: the same time stamp as the waypoint before, at another "
+                              "configuration");
 }
 
 }  // namespace

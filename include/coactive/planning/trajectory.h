@@ -14,6 +14,10 @@ namespace coactive {
 
 class CollisionWorld;
 
+/// The longest a candidate trajectory may last (s): an hour. Time stamps read from a file
+/// beyond it (or below 0) are bad input, and a timing beyond it is refused.
+inline constexpr double kMaxTrajectoryDuration = 3600.0;
+
 /// One waypoint of a trajectory: the joint configuration and the frames the features need,
 /// all in the world frame.
 struct Waypoint {
