@@ -207,6 +207,10 @@ std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& documen
   if (value.contains("joint_trajectory") && !value.contains("trajectories"))  // moveit_msgs/RobotTrajectory
     return std::vector<Trajectory>{joint_trajectory_message(document.at("joint_trajectory"), world, id_of(0))};
   if (value.value("format", "") == "coactive-joint-trajectories") {
+    // As a trajectory set: timed for another scene, it would be ranked against the wrong objects.
+    if (const auto scene = document.find("scene"); scene && scene->as_string() != world.scene().name)
+      scene->fail("the trajectories were planned for scene '" + scene->as_string() + "', not for the scene given ('" +
+                  world.scene().name + "')");
     if (const auto robot = document.find("robot"); robot && robot->as_string() != world.robot().name())
       robot->fail("the trajectories were timed for robot '" + robot->as_string() + "', not for the scene's robot ('" +
                   world.robot().name() + "')");

@@ -491,6 +491,14 @@ TEST(CliSample, JointTrajectoryFormats) {
   const CliRun bad = run("sample --count 1 --quiet --format joint-trajectory --acceleration-scale 0");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--acceleration-scale: must be a positive number"), std::string::npos) << bad.err;
+  // The document names its scene: read back for another scene, it is refused as a set would be.
+  const CliRun other = run("rank --scene baxter-checkout --trajectories " + out.string());
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("scene: the trajectories were planned for scene"), std::string::npos) << other.err;
+  // Timed so slowly that it would last beyond an hour: refused, not written with overflowed times.
+  const CliRun crawl = run("sample --count 1 --quiet --format joint-trajectory --velocity-scale 1e-9 --acceleration-scale 1e-9");
+  EXPECT_EQ(crawl.code, 2);
+  EXPECT_NE(crawl.err.find("beyond 3600 s"), std::string::npos) << crawl.err;
 }
 
 TEST(CliSample, LevelFocusOptions) {
