@@ -49,8 +49,17 @@ namespace {
 /// nlohmann JSON to Python objects and back, through the json module (exact for the JSON
 /// the library writes).
 py::object to_python(const nlohmann::json& value) { return py::module_::import("json").attr("loads")(value.dump()); }
+/// What json.dumps cannot write as JSON (NaN, infinity, an object that is no JSON value) is
+/// bad input, as in a file.
 nlohmann::json from_python(const py::handle& value) {
-  return nlohmann::json::parse(py::module_::import("json").attr("dumps")(value).cast<std::string>());
+  std::string text;
+  try {
+    text = py::module_::import("json").attr("dumps")(value, py::arg("allow_nan") = false).cast<std::string>();
+  } catch (const py::error_already_set& error) {
+    if (!error.matches(PyExc_ValueError) && !error.matches(PyExc_TypeError)) throw;
+    throw InputError("", "", "not a JSON value: " + py::str(error.value()).cast<std::string>());
+  }
+  return nlohmann::json::parse(text);
 }
 
 /// A scene with its robot and collision world, built once: what sampling, checks and features

@@ -256,3 +256,14 @@ def test_bad_learning_input_is_input_error():
     with pytest.raises(coactive.InputError, match="scaling: the scaling has 2 features, the learner 3"):
         coactive.save_model(tpp, coactive.FeatureScaling.fit(np.ones((2, 2)), ["a", "b"]))
     assert np.all(tpp.score(np.ones((2, 3))) == 0.0)  # nothing bad was learned
+
+
+def test_values_json_cannot_hold_are_input_error():
+    scene = coactive.builtin_scene("default").to_json()
+    scene["manipulated"]["goal"]["position"][0] = float("nan")
+    with pytest.raises(coactive.InputError, match="not a JSON value: Out of range float values"):
+        coactive.parse_scene(scene)
+    scene = coactive.builtin_scene("default").to_json()
+    scene["name"] = object()
+    with pytest.raises(coactive.InputError, match="not a JSON value: Object of type object is not JSON serializable"):
+        coactive.parse_scene(scene)
