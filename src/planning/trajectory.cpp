@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -135,7 +136,8 @@ void check_time_stamp(const JsonField& field, const Waypoint& w, const Trajector
 }
 
 /// A trajectory from a ROS 2 trajectory_msgs/JointTrajectory message: joints matched to the
-/// chain by name (any order), positions wrapped as the robot wraps them, time from
+/// chain by name (any order), the first point's positions wrapped as the robot wraps them and
+/// continuous joints unwrapped from there on, time from
 /// time_from_start, frames by forward kinematics.
 Trajectory joint_trajectory_message(const JsonField& message, const CollisionWorld& world, const std::string& id) {
   const RobotModel& robot = world.robot();
@@ -169,6 +171,15 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
     w.q.resize(static_cast<Eigen::Index>(chain.size()));
     for (std::size_t j = 0; j < chain.size(); ++j) w.q[static_cast<Eigen::Index>(j)] = values[column[j]];
     w.q = robot.wrap(w.q);
+    // A continuous joint moves the short way from the point before (as the sampler's paths do,
+    // which pass pi unwrapped): wrapped point by point, a roll through pi would count 2 pi more.
+    if (!trajectory.waypoints.empty())
+      for (std::size_t j = 0; j < chain.size(); ++j)
+        if (robot.joints()[j].continuous()) {
+          const auto i = static_cast<Eigen::Index>(j);
+          const double before = trajectory.waypoints.back().q[i];
+          w.q[i] += 2.0 * std::numbers::pi * std::round((before - w.q[i]) / (2.0 * std::numbers::pi));
+        }
     if (!robot.within_limits(w.q, 1e-9)) positions.fail("a joint value is outside its limits");
     const JsonField time = p.at("time_from_start");
     time.allow_only({"sec", "nanosec"});

@@ -170,9 +170,24 @@ TEST(RosFormats, CandidatesPlannedElsewhereReadAsTrajectories) {
   EXPECT_EQ(read[0].id, "jt00");
   EXPECT_EQ(read[0].method, "joint-trajectory");
   ASSERT_EQ(read[0].waypoints.size(), timed.samples.size());
+  // The first point wrapped as the robot wraps configurations, the path unwrapped from there on.
+  const Eigen::VectorXd shift = robot.wrap(timed.samples.front().position) - timed.samples.front().position;
   for (std::size_t k = 0; k < timed.samples.size(); ++k) {
-    EXPECT_LT((read[0].waypoints[k].q - robot.wrap(timed.samples[k].position)).norm(), 1e-12);
+    EXPECT_LT((read[0].waypoints[k].q - (timed.samples[k].position + shift)).norm(), 1e-9);
     EXPECT_NEAR(read[0].waypoints[k].t, timed.samples[k].t, 1e-9);
+  }
+  {
+    // A continuous joint (the forearm roll) passing pi: read the short way, as it moved, not
+    // wrapped point by point into a jump of 2 pi.
+    const auto names = robot.joint_names();
+    const auto roll = static_cast<std::size_t>(std::find(names.begin(), names.end(), "r_forearm_roll_joint") - names.begin());
+    ASSERT_TRUE(robot.joints()[roll].continuous());
+    nlohmann::json rolled = message;
+    const std::size_t n = rolled["points"].size();
+    for (std::size_t k = 0; k < n; ++k) rolled["points"][k]["positions"][roll] = 3.0 + 0.4 * static_cast<double>(k) / static_cast<double>(n - 1);
+    const Trajectory through = trajectories_from_json(JsonField(rolled, "roll.json"), world).front();
+    for (std::size_t k = 0; k < n; ++k)
+      EXPECT_NEAR(through.waypoints[k].q[static_cast<Eigen::Index>(roll)], 3.0 + 0.4 * static_cast<double>(k) / static_cast<double>(n - 1), 1e-12);
   }
   // Frames by forward kinematics: the tool at the last point is the planned one's.
   EXPECT_LT((read[0].waypoints.back().tool.translation() - planned.waypoints.back().tool.translation()).norm(), 1e-9);
