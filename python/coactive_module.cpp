@@ -496,12 +496,26 @@ void bind_ranking_datasets_and_evaluation(py::module_& m) {
   m.def("ndcg_at_k",
         [](const std::vector<std::size_t>& order, const std::vector<double>& labels, std::size_t k) {
           if (order.size() != labels.size()) throw InputError("", "order", "expected one index per label");
-          for (const std::size_t i : order)
+          std::vector<bool> seen(labels.size(), false);
+          for (const std::size_t i : order) {
             if (i >= labels.size()) throw InputError("", "order", "index " + std::to_string(i) + " is out of range");
+            if (seen[i]) throw InputError("", "order", "index " + std::to_string(i) + " is given twice (expected a ranking of every candidate)");
+            seen[i] = true;
+          }
+          if (k == 0) throw InputError("", "k", "must be at least 1");
+          for (const double label : labels)
+            if (!std::isfinite(label)) throw InputError("", "labels", "every label must be a finite number");
           return ndcg_at_k(order, labels, k);
         },
         py::arg("order"), py::arg("labels"), py::arg("k"));
-  m.def("expected_random_ndcg", &expected_random_ndcg, py::arg("labels"), py::arg("k"), "The chance level of nDCG@k");
+  m.def("expected_random_ndcg",
+        [](const std::vector<double>& labels, std::size_t k) {
+          if (k == 0) throw InputError("", "k", "must be at least 1");
+          for (const double label : labels)
+            if (!std::isfinite(label)) throw InputError("", "labels", "every label must be a finite number");
+          return expected_random_ndcg(labels, k);
+        },
+        py::arg("labels"), py::arg("k"), "The chance level of nDCG@k");
 
   // Datasets and the evaluation.
   py::class_<Scenario>(m, "Scenario")

@@ -267,3 +267,13 @@ def test_values_json_cannot_hold_are_input_error():
     scene["name"] = object()
     with pytest.raises(coactive.InputError, match="not a JSON value: Object of type object is not JSON serializable"):
         coactive.parse_scene(scene)
+
+
+def test_ndcg_needs_a_ranking():
+    with pytest.raises(coactive.InputError, match="order: index 1 is given twice"):
+        coactive.ndcg_at_k([1, 1, 0], [1, 5, 3], 3)
+    with pytest.raises(coactive.InputError, match="k: must be at least 1"):
+        coactive.ndcg_at_k([0, 1, 2], [1, 5, 3], 0)
+    with pytest.raises(coactive.InputError, match="k: must be at least 1"):
+        coactive.expected_random_ndcg([1, 5, 3], 0)
+    assert coactive.ndcg_at_k([1, 2, 0], [1, 5, 3], 1) == 1.0
