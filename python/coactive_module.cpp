@@ -72,6 +72,18 @@ struct World {
   }
 };
 
+/// Trajectories given to a world must be of its robot: every waypoint one value per chain joint
+/// (those of another world's robot would be featurised against the wrong arm).
+void check_trajectories(const World& w, const std::vector<Trajectory>& trajectories) {
+  const auto dof = static_cast<Eigen::Index>(w.world->robot().dof());
+  for (std::size_t i = 0; i < trajectories.size(); ++i)
+    for (const Waypoint& waypoint : trajectories[i].waypoints)
+      if (waypoint.q.size() != dof)
+        throw InputError("", "trajectories[" + std::to_string(i) + "]",
+                         "has waypoints of " + std::to_string(waypoint.q.size()) + " joints, the world's robot " +
+                             std::to_string(dof) + " (a trajectory of another world?)");
+}
+
 /// A learner with the feature layout it was made for.
 struct PyLearner {
   std::shared_ptr<Learner> learner;
@@ -83,7 +95,8 @@ struct PyLearner {
   }
   /// The geometric rankers need the trajectories (and the manual one the world) besides phi.
   void check_geometry(const Eigen::MatrixXd& phi, const std::optional<std::vector<Trajectory>>& trajectories,
-                      const void* world) const {
+                      const World* world) const {
+    if (trajectories && world) check_trajectories(*world, *trajectories);
     const bool geometry = learner->name() == "manual" || learner->name() == "geometric";
     if (geometry && !trajectories)
       throw InputError("", "trajectories", learner->name() + " ranks from geometry: give the trajectories (and the world)");
@@ -271,6 +284,7 @@ void bind_world_planning(py::class_<World>& world) {
            "Diverse collision-free candidate trajectories (docs/planning.md); the same seed gives the same set")
       .def("features",
            [](const World& w, const std::vector<Trajectory>& trajectories, const std::string& set) {
+             check_trajectories(w, trajectories);
              const FeatureSet features = parse_feature_set(set, "set");
              Eigen::MatrixXd raw;
              {
@@ -301,6 +315,7 @@ void bind_world_planning(py::class_<World>& world) {
            py::arg("document"), "Trajectories from a trajectory-set dict (docs/planning.md); frames recomputed")
       .def("trajectory_set",
            [](const World& w, const std::vector<Trajectory>& trajectories) {
+             check_trajectories(w, trajectories);
              return to_python(trajectory_set_to_json(w.world->scene().name, w.world->robot(), trajectories, nlohmann::json::object()));
            },
            py::arg("trajectories"), "A trajectory-set document (dict) of these trajectories")
@@ -340,6 +355,7 @@ void bind_world_planning(py::class_<World>& world) {
            "accelerations, and the ROS 2 JointTrajectory message as a dict")
       .def("expert_scores",
            [](const World& w, const std::vector<Trajectory>& trajectories, const std::string& user) {
+             check_trajectories(w, trajectories);
              const SimulatedExpert expert(builtin_user(user, "user"));
              return expert.scores(w.world->scene(), *w.world, trajectories);
            },

@@ -277,3 +277,14 @@ def test_ndcg_needs_a_ranking():
     with pytest.raises(coactive.InputError, match="k: must be at least 1"):
         coactive.expected_random_ndcg([1, 5, 3], 0)
     assert coactive.ndcg_at_k([1, 2, 0], [1, 5, 3], 1) == 1.0
+
+
+def test_trajectories_of_another_world_are_refused(world, candidates):
+    scene = coactive.builtin_scene("default").to_json()
+    scene["robot"]["chain"] = {"base": "torso_lift_link", "tip": "r_wrist_flex_link"}  # 6 joints
+    del scene["robot"]["arm"]
+    short = coactive.World(coactive.parse_scene(scene))
+    for call in (lambda: short.features(candidates), lambda: short.expert_scores(candidates),
+                 lambda: short.trajectory_set(candidates)):
+        with pytest.raises(coactive.InputError, match=r"trajectories\[0\]: has waypoints of 7 joints, the world's robot 6"):
+            call()
