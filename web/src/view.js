@@ -111,8 +111,7 @@ export class View {
 
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
-    // Nothing is drawn until startDrawing(): in a software renderer a frame takes tens of ms
-    // of the page's thread, which frames of an empty view would take from loading the first.
+    // Nothing is drawn until startDrawing(): a software-rendered frame takes tens of ms of the page's thread.
     this.drawing = false;
     this.robotFrames = 0; // frames drawn with the robot in them
     this.removeStandIns = warmShaders(this.renderer, this.scene, this.camera);
@@ -606,11 +605,8 @@ export class View {
 
   clearPreview() {
     clearGroup(this.previewGroup);
-    if (this.previewQ) {
-      // The arm back on the path, where the animation is.
-      const candidate = this.candidates.find((c) => c.id === this.selected);
-      if (candidate) this.pose(candidate.trajectory, Math.min(this.time, candidate.trajectory.waypoints.at(-1).t));
-    }
+    const candidate = this.previewQ && this.candidates.find((c) => c.id === this.selected);
+    if (candidate) this.pose(candidate.trajectory, Math.min(this.time, candidate.trajectory.waypoints.at(-1).t)); // the arm back on its path
     this.previewQ = null;
     if (this.ghost) this.ghost.traverse((o) => o.material && o.material.color && o.material.color.set('#ff6f00'));
   }
