@@ -140,7 +140,7 @@ Pose read_pose(Tokens& in, const std::string& where) {
 double positive(Tokens& in, const std::string& where, const std::string& what) {
   const double value = in.number(where, what);
   if (!(value > 0)) in.fail_last(where, what + " must be positive, got " + std::to_string(value));
-  if (value > 1e3) in.fail_last(where, what + ": sizes beyond 1000 m are not objects a robot handles");
+  if (value > kMaxShapeSize) in.fail_last(where, what + ": sizes beyond 1000 m are not objects a robot handles");
   return value;
 }
 

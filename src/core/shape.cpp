@@ -7,8 +7,6 @@
 
 namespace coactive {
 namespace {
-/// Largest size (m) or scale factor accepted for a shape.
-constexpr double kMaxShapeSize = 1e3;
 
 double size_value(const JsonField& field) {
   const double value = field.as_positive_number();

@@ -165,11 +165,7 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
   std::vector<Eigen::VectorXd> path;
   for (const Eigen::VectorXd& w : waypoints) {
     if (w.size() != dof || !w.allFinite()) throw InputError("", "waypoints", "every configuration needs " + std::to_string(dof) + " finite values");
-    Eigen::VectorXd q = w;
-    if (!path.empty())
-      for (Eigen::Index j = 0; j < dof; ++j)
-        if (static_cast<std::size_t>(j) < continuous.size() && continuous[static_cast<std::size_t>(j)])
-          q[j] += 2.0 * std::numbers::pi * std::round((path.back()[j] - q[j]) / (2.0 * std::numbers::pi));
+    const Eigen::VectorXd q = path.empty() ? w : nearest_turns(w, path.back(), continuous);
     if (path.empty() || (q - path.back()).norm() > 1e-12) path.push_back(q);
   }
   TimedTrajectory out;
@@ -262,11 +258,7 @@ TimedTrajectory time_parameterize(const Trajectory& trajectory, const RobotModel
   std::vector<Eigen::VectorXd> path;
   std::vector<double> length;
   for (const Eigen::VectorXd& w : trajectory.configurations()) {
-    Eigen::VectorXd q = w;
-    if (!path.empty())
-      for (Eigen::Index j = 0; j < q.size(); ++j)
-        if (continuous[static_cast<std::size_t>(j)])
-          q[j] += 2.0 * std::numbers::pi * std::round((path.back()[j] - q[j]) / (2.0 * std::numbers::pi));
+    const Eigen::VectorXd q = path.empty() ? w : nearest_turns(w, path.back(), continuous);
     if (!path.empty() && (q - path.back()).norm() <= 1e-12) continue;
     length.push_back(path.empty() ? 0.0 : length.back() + (q - path.back()).norm());
     path.push_back(q);

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -155,6 +154,8 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
     column[j] = static_cast<std::size_t>(found - names.begin());
   }
   if (names.size() != chain.size()) names_field.fail("a joint is named twice");
+  std::vector<bool> continuous;
+  for (const ChainJoint& joint : robot.joints()) continuous.push_back(joint.continuous());
   const JsonField points = message.at("points");
   if (points.array_size() < 2) points.fail("a trajectory needs at least 2 points");
   Trajectory trajectory;
@@ -170,16 +171,10 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
     Waypoint w;
     w.q.resize(static_cast<Eigen::Index>(chain.size()));
     for (std::size_t j = 0; j < chain.size(); ++j) w.q[static_cast<Eigen::Index>(j)] = values[column[j]];
-    w.q = robot.wrap(w.q);
-    // A continuous joint moves the short way from the point before (as the sampler's paths do,
-    // which pass pi unwrapped): wrapped point by point, a roll through pi would count 2 pi more.
-    if (!trajectory.waypoints.empty())
-      for (std::size_t j = 0; j < chain.size(); ++j)
-        if (robot.joints()[j].continuous()) {
-          const auto i = static_cast<Eigen::Index>(j);
-          const double before = trajectory.waypoints.back().q[i];
-          w.q[i] += 2.0 * std::numbers::pi * std::round((before - w.q[i]) / (2.0 * std::numbers::pi));
-        }
+    // The first point wrapped; then a continuous joint moves the short way from the point
+    // before (as the sampler's paths do, which pass pi unwrapped): wrapped point by point, a
+    // roll through pi would count 2 pi more.
+    w.q = trajectory.waypoints.empty() ? robot.wrap(w.q) : nearest_turns(w.q, trajectory.waypoints.back().q, continuous);
     if (!robot.within_limits(w.q, 1e-9)) positions.fail("a joint value is outside its limits");
     const JsonField time = p.at("time_from_start");
     time.allow_only({"sec", "nanosec"});

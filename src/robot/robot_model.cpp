@@ -233,6 +233,13 @@ bool RobotModel::within_limits(const Eigen::VectorXd& q, double tolerance) const
   return true;
 }
 
+Eigen::VectorXd nearest_turns(const Eigen::VectorXd& q, const Eigen::VectorXd& reference, const std::vector<bool>& continuous) {
+  Eigen::VectorXd out = q;
+  for (Eigen::Index j = 0; j < out.size() && static_cast<std::size_t>(j) < continuous.size(); ++j)
+    if (continuous[static_cast<std::size_t>(j)]) out[j] += 2 * kPi * std::round((reference[j] - out[j]) / (2 * kPi));
+  return out;
+}
+
 Eigen::VectorXd RobotModel::wrap(const Eigen::VectorXd& q) const {
   Eigen::VectorXd out = q;
   for (std::size_t i = 0; i < joints_.size(); ++i) {

@@ -107,17 +107,23 @@ bool in_any(const std::vector<AddressRange>& ranges, const std::string& address)
   return std::any_of(ranges.begin(), ranges.end(), [&](const AddressRange& r) { return r.contains(address); });
 }
 
+std::vector<std::string> header_list(const std::string& value) {
+  std::vector<std::string> entries;
+  std::size_t start = 0;
+  while (start <= value.size()) {
+    const auto comma = std::min(value.find(',', start), value.size());
+    std::string entry = trimmed(value.substr(start, comma - start));
+    if (!entry.empty()) entries.push_back(std::move(entry));
+    start = comma + 1;
+  }
+  return entries;
+}
+
 std::string forwarded_client(const std::string& peer, const std::string& forwarded_for,
                              const std::vector<AddressRange>& trusted) {
   if (forwarded_for.empty() || !in_any(trusted, peer)) return peer;
-  std::vector<std::string> entries;
-  std::size_t start = 0;
-  while (start <= forwarded_for.size()) {
-    const auto comma = std::min(forwarded_for.find(',', start), forwarded_for.size());
-    const std::string entry = without_port(trimmed(forwarded_for.substr(start, comma - start)));
-    if (!entry.empty()) entries.push_back(entry);
-    start = comma + 1;
-  }
+  std::vector<std::string> entries = header_list(forwarded_for);
+  for (std::string& entry : entries) entry = without_port(entry);
   if (entries.empty()) return peer;
   for (auto it = entries.rbegin(); it != entries.rend(); ++it)
     if (!in_any(trusted, *it)) return canonical(*it);
@@ -125,8 +131,8 @@ std::string forwarded_client(const std::string& peer, const std::string& forward
 }
 
 std::string last_entry(const std::string& header) {
-  const auto comma = header.rfind(',');
-  return trimmed(comma == std::string::npos ? header : header.substr(comma + 1));
+  const std::vector<std::string> entries = header_list(header);
+  return entries.empty() ? "" : entries.back();
 }
 
 }  // namespace coactive::detail

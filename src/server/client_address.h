@@ -39,6 +39,10 @@ bool in_any(const std::vector<AddressRange>& ranges, const std::string& address)
 std::string forwarded_client(const std::string& peer, const std::string& forwarded_for,
                              const std::vector<AddressRange>& trusted);
 
+/// The entries of a comma-separated header value ("gzip, br", "1.2.3.4, 10.0.0.1"), each
+/// trimmed of spaces and tabs, empty ones left out.
+std::vector<std::string> header_list(const std::string& value);
+
 /// The last entry of a header a proxy appends to (X-Forwarded-Host), trimmed; empty when none.
 std::string last_entry(const std::string& header);
 

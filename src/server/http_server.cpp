@@ -61,16 +61,8 @@ std::string lowercase(std::string text);
 /// (the library picks brotli wherever the two letters appear: "br", "x-br", "brotli").
 std::string without_brotli(const std::string& accept) {
   std::string kept;
-  std::size_t start = 0;
-  while (start <= accept.size()) {
-    const std::size_t comma = std::min(accept.find(',', start), accept.size());
-    const std::string entry = accept.substr(start, comma - start);
-    if (lowercase(entry).find("br") == std::string::npos && entry.find_first_not_of(" \t") != std::string::npos) {
-      if (!kept.empty()) kept.push_back(',');
-      kept.append(entry);
-    }
-    start = comma + 1;
-  }
+  for (const std::string& entry : detail::header_list(accept))
+    if (lowercase(entry).find("br") == std::string::npos) kept += (kept.empty() ? "" : ", ") + entry;
   return kept;
 }
 
@@ -250,19 +242,19 @@ struct HttpServer::Impl {
     return zipped;
   }
 
-  static detail::ConnectionLimits limits(const HttpServerOptions& o) {
+  static detail::ConnectionLimits limits(const HttpServerOptions& o, const std::vector<detail::AddressRange>& proxies) {
     detail::ConnectionLimits limits;
     limits.max_connections = o.max_connections;
     limits.max_connections_per_client = o.max_connections_per_client;
     limits.request_deadline = o.request_deadline;
-    limits.uncapped = detail::parse_ranges(o.trusted_proxies);
+    limits.uncapped = proxies;
     return limits;
   }
   Impl(Service& s, HttpServerOptions o)
       : service(s),
         options(std::move(o)),
         proxies(detail::parse_ranges(options.trusted_proxies)),
-        server(limits(options)),
+        server(limits(options, proxies)),
         rates(options.requests_per_second, options.request_burst) {}
 
   /// Every value of a header the request has, joined by commas (a proxy may add a line of its

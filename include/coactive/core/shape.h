@@ -10,6 +10,9 @@
 
 namespace coactive {
 
+/// Largest size (m) or scale factor a shape may have: beyond it no object a robot handles.
+inline constexpr double kMaxShapeSize = 1e3;
+
 /// Axis-aligned box in its own frame, centred on the origin. `size` holds full edge lengths (m).
 struct Box {
   Eigen::Vector3d size = Eigen::Vector3d::Ones();

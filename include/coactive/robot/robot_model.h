@@ -32,6 +32,10 @@ struct ChainJoint {
   bool continuous() const { return type == JointType::kContinuous; }
 };
 
+/// `q` with each continuous joint j (continuous[j]; a shorter list leaves the rest) moved by a
+/// whole number of turns to within pi of `reference`: the short way from `reference` to `q`.
+Eigen::VectorXd nearest_turns(const Eigen::VectorXd& q, const Eigen::VectorXd& reference, const std::vector<bool>& continuous);
+
 /// One link on the chain from the base link to the tip link. Frame i > 0 is placed relative
 /// to frame i-1 by `origin` followed by the motion of `joint` (if any) about/along `axis`.
 struct ChainFrame {
