@@ -46,6 +46,20 @@ using namespace coactive;
 
 namespace {
 
+/// A waypoint vector (velocities or accelerations) of every waypoint, one row each; None for a
+/// set read without them (written before candidates carried them).
+py::object waypoint_rows(const Trajectory& t, Eigen::VectorXd Waypoint::*field) {
+  const auto n = static_cast<Eigen::Index>(t.waypoints.size());
+  const Eigen::Index dof = n ? t.waypoints.front().q.size() : 0;
+  Eigen::MatrixXd out(n, dof);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::VectorXd& v = t.waypoints[static_cast<std::size_t>(i)].*field;
+    if (v.size() != dof) return py::none();
+    out.row(i) = v.transpose();
+  }
+  return py::cast(out);
+}
+
 /// nlohmann JSON to Python objects and back, through the json module (exact for the JSON
 /// the library writes).
 py::object to_python(const nlohmann::json& value) { return py::module_::import("json").attr("loads")(value.dump()); }
@@ -203,6 +217,12 @@ void bind_scenes_and_trajectories(py::module_& m) {
                                return out;
                              },
                              "Joint values, one row per waypoint")
+      .def_property_readonly("velocities",
+                             [](const Trajectory& t) { return waypoint_rows(t, &Waypoint::qd); },
+                             "Joint velocities at the waypoints (the timed path's), one row per waypoint; None when not known")
+      .def_property_readonly("accelerations",
+                             [](const Trajectory& t) { return waypoint_rows(t, &Waypoint::qdd); },
+                             "Joint accelerations at the waypoints, one row per waypoint; None when not known")
       .def_property_readonly("object_positions",
                              [](const Trajectory& t) {
                                Eigen::MatrixXd out(static_cast<Eigen::Index>(t.waypoints.size()), 3);
@@ -320,10 +340,11 @@ void bind_world_planning(py::class_<World>& world) {
            },
            py::arg("trajectories"), "A trajectory-set document (dict) of these trajectories")
       .def("time_parameterize",
-           [](const World& w, const Trajectory& trajectory, double acceleration, double velocity_scale,
+           [](const World& w, const Trajectory& trajectory, double acceleration, double joint_speed, double velocity_scale,
               double acceleration_scale, double sample_period) {
              TimeParameterizationOptions options;
              options.acceleration = acceleration;
+             options.joint_speed = joint_speed;
              options.velocity_scale = velocity_scale;
              options.acceleration_scale = acceleration_scale;
              options.sample_period = sample_period;
@@ -349,7 +370,7 @@ void bind_world_planning(py::class_<World>& world) {
              out["joint_trajectory"] = to_python(joint_trajectory_to_json(w.world->robot().joint_names(), timed));
              return out;
            },
-           py::arg("trajectory"), py::arg("acceleration") = 1.5, py::arg("velocity_scale") = 1.0,
+           py::arg("trajectory"), py::arg("acceleration") = 1.5, py::arg("joint_speed") = 0.5, py::arg("velocity_scale") = 1.0,
            py::arg("acceleration_scale") = 1.0, py::arg("sample_period") = 0.01,
            "The trajectory timed within the joint limits, rest to rest (docs/planning.md): t, positions, velocities, "
            "accelerations, and the ROS 2 JointTrajectory message as a dict")

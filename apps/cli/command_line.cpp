@@ -52,12 +52,15 @@ void add_robot_options(CLI::App& command, RobotSelection& selection) {
   command.add_option("--group", selection.group, "SRDF planning group used as the arm chain (default: its only arm group)");
 }
 
-/// The limits and sampling of the timed trajectory formats (docs/planning.md).
+/// The timing of the candidates and the sampling of the timed formats (docs/planning.md).
 void add_timing_options(CLI::App& command, TimeParameterizationOptions& timing) {
   command.add_option("--max-acceleration", timing.acceleration,
-                     "Acceleration limit for the timed formats of the joints whose robot gives none (rad/s^2; a URDF cannot, a joint_limits.yaml can)")
+                     "Acceleration limit of the joints whose robot gives none (rad/s^2; a URDF cannot, a joint_limits.yaml can)")
       ->capture_default_str();
   command.add_option("--default-velocity", timing.default_velocity, "Velocity limit (rad/s) of a joint the URDF gives none")
+      ->capture_default_str();
+  command.add_option("--joint-speed", timing.joint_speed,
+                     "Largest joint-space speed of the candidates (rad/s, norm of the joint velocities)")
       ->capture_default_str();
   command.add_option("--velocity-scale", timing.velocity_scale, "Share of the velocity limits used, in (0, 1]")
       ->capture_default_str();

@@ -228,6 +228,7 @@ SamplerOptions sampler_options(const SampleCommandOptions& options) {
   sampler.diversity.block_waypoints = !options.no_block_waypoints;
   sampler.diversity.level = !options.no_level;
   sampler.segment_resolution.certified = !options.sampled_segments;
+  sampler.timing = options.timing;
   return sampler;
 }
 
@@ -249,6 +250,12 @@ nlohmann::json report_json(const SampleReport& report, const SamplerOptions& opt
            {{"joint", options.segment_resolution.joint},
             {"cartesian", options.segment_resolution.cartesian},
             {"certified", options.segment_resolution.certified}}},
+          {"timing",
+           {{"joint_speed", options.timing.joint_speed},
+            {"velocity_scale", options.timing.velocity_scale},
+            {"acceleration_scale", options.timing.acceleration_scale},
+            {"default_velocity", options.timing.default_velocity},
+            {"max_acceleration", options.timing.acceleration}}},
           {"message", report.message}};
 }
 

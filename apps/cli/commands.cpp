@@ -71,7 +71,7 @@ int run_sample(const SampleCommandOptions& options, const CommonOptions& common)
   }
   const Eigen::VectorXd start = validate_task(world);
   const SamplerOptions sampler = sampler_options(options);
-  if (options.format != "coactive") check_timing_options(robot, options.timing);  // before the sampling
+  check_timing_options(robot, options.timing);  // before the sampling
   SampleReport report;
   {
     Progress bar(!options.quiet && !options.geometric);

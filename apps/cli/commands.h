@@ -73,10 +73,6 @@ struct TimedOutputOptions {
   TimeParameterizationOptions timing;
 };
 
-/// Bad input for the timed formats (limits, sample period) before any work is done.
-/// @throws InputError naming the option
-void check_timing_options(const RobotModel& robot, const TimeParameterizationOptions& timing);
-
 /// The candidates, in the order given, timed within the joint limits as JointTrajectory messages
 /// (joint_trajectories.cpp), to options.out or stdout. `extra`'s fields join the JSON document's
 /// (the sampling report, the ranking).

@@ -18,12 +18,6 @@ namespace coactive::cli {
 
 /// The candidates timed within the joint limits as ROS 2 JointTrajectory messages
 /// (docs/planning.md, *Executable trajectories*): one JSON document, or YAML documents.
-void check_timing_options(const RobotModel& robot, const TimeParameterizationOptions& timing) {
-  joint_limits(robot, timing);
-  if (!(timing.sample_period > 0.0) || !std::isfinite(timing.sample_period))
-    throw InputError("", "--sample-period", "must be a positive number");
-}
-
 void write_joint_trajectories(const TimedOutputOptions& options, const CollisionWorld& world,
                               const std::vector<Trajectory>& trajectories, const nlohmann::json& extra) {
   const RobotModel& robot = world.robot();

@@ -67,13 +67,27 @@ def test_sampling_is_seeded(world, candidates):
     assert np.all(np.diff(t.times) >= 0)
     # Joint-space length is the polyline length of the waypoints.
     assert math.isclose(t.joint_length, np.linalg.norm(np.diff(t.positions, axis=0), axis=1).sum(), rel_tol=1e-9)
-    # A trajectory set written and read back gives the same waypoints.
+    # Timed from rest to rest within the joint-space speed (0.5 rad/s by default).
+    assert t.velocities.shape == (50, 7) and t.accelerations.shape == (50, 7)
+    assert np.all(t.velocities[0] == 0) and np.all(t.velocities[-1] == 0)
+    assert np.linalg.norm(t.velocities, axis=1).max() <= 0.5 + 1e-9
+    # A trajectory set written and read back gives the same waypoints, times and velocities.
     read = world.read_trajectories(world.trajectory_set(candidates))
     np.testing.assert_allclose(read[2].positions, candidates[2].positions, atol=1e-12)
+    np.testing.assert_array_equal(read[2].times, candidates[2].times)
+    np.testing.assert_array_equal(read[2].velocities, candidates[2].velocities)
+    # A set without them (written before candidates carried them) keeps its times; its
+    # velocities are not known.
+    document = world.trajectory_set(candidates[:1])
+    for w in document["trajectories"][0]["waypoints"]:
+        del w["qd"], w["qdd"]
+    old = world.read_trajectories(document)[0]
+    assert old.velocities is None and old.accelerations is None
+    np.testing.assert_array_equal(old.times, candidates[0].times)
 
 
 def test_time_parameterization(world, candidates):
-    timed = world.time_parameterize(candidates[0], acceleration=1.0, sample_period=0.02)
+    timed = world.time_parameterize(candidates[0], acceleration=1.0, joint_speed=2.0, sample_period=0.02)
     t, q, qd = timed["t"], timed["positions"], timed["velocities"]
     assert t[0] == 0.0 and math.isclose(t[-1], timed["duration"])
     np.testing.assert_allclose(q[0], candidates[0].positions[0], atol=1e-9)

@@ -11,6 +11,7 @@
 #include <tbb/task_arena.h>
 
 #include "coactive/collision/geometry.h"
+#include "coactive/core/error.h"
 #include "coactive/features/spectrogram.h"
 
 namespace coactive {
@@ -67,8 +68,8 @@ constexpr Entry kEnvironmentWhole[] = {
 };
 constexpr const char* kOoNames[] = {"dx", "dy", "dz", "below"};
 
-/// First waypoint of part p (0, 1, 2; 3 gives n): waypoint i belongs to part floor(3 i / n),
-/// equal thirds in time since waypoints are evenly timed.
+/// First sample of part p (0, 1, 2; 3 gives n): sample i belongs to part floor(3 i / n), equal
+/// thirds in time since the samples are evenly spaced in time (time_uniform).
 std::size_t part_begin(int p, std::size_t n) { return (static_cast<std::size_t>(p) * n + 2) / 3; }
 
 double tilt(const Pose& object, const Eigen::Vector3d& goal_axis) {
@@ -152,9 +153,10 @@ WaypointGeometry waypoint_geometry(const CollisionWorld& world, const Pose& obje
 
 namespace {
 
-/// The per-waypoint quantities phi_E is computed from: the held object's position, its tilt
-/// from its goal axis, the capped clearances and the distance to the goal; the wrist, elbow and
-/// tool in cylindrical coordinates about the shoulder.
+/// The quantities phi_E is computed from, at each waypoint or each instant of a time-uniform
+/// resampling: the held object's position, its tilt from its goal axis, the capped clearances
+/// and the distance to the goal; the wrist, elbow and tool relative to the shoulder in the arm
+/// base's axes (Cartesian at the waypoints, cylindrical once resampled).
 struct WaypointSignals {
   explicit WaypointSignals(std::size_t n)
       : x(n), y(n), z(n), tilts(n), vertical(n), horizontal(n), table(n), goal(n), wrist(n), elbow(n), tool(n) {}
@@ -193,7 +195,6 @@ WaypointSignals waypoint_signals(const CollisionWorld& world, const Trajectory& 
   const Scene& scene = world.scene();
   const std::size_t n = trajectory.waypoints.size();
   const Eigen::Matrix3d base = world.robot().chain_base_pose().linear();
-  const Eigen::Vector3d goal_position = scene.manipulated.goal.translation();
   const Eigen::Vector3d goal_axis = trajectory.waypoints.back().object.linear().col(2);
   auto cap = [&](double d) { return std::min(d, options.distance_cap); };
   WaypointSignals s(n);
@@ -204,10 +205,9 @@ WaypointSignals waypoint_signals(const CollisionWorld& world, const Trajectory& 
     s.y[i] = p.y();
     s.z[i] = p.z();
     s.tilts[i] = tilt(w.object, goal_axis);
-    s.wrist[i] = cylindrical(w.wrist, w.shoulder, base);
-    s.elbow[i] = cylindrical(w.elbow, w.shoulder, base);
-    s.tool[i] = cylindrical(w.tool.translation(), w.shoulder, base);
-    s.goal[i] = (p - goal_position).norm();
+    s.wrist[i] = base.transpose() * (w.wrist - w.shoulder);
+    s.elbow[i] = base.transpose() * (w.elbow - w.shoulder);
+    s.tool[i] = base.transpose() * (w.tool.translation() - w.shoulder);
     const WaypointGeometry geometry = waypoint_geometry(world, w.object, options, workspace);
     const Clearance& c = geometry.clearance;
     s.vertical[i] = cap(c.vertical);
@@ -219,7 +219,45 @@ WaypointSignals waypoint_signals(const CollisionWorld& world, const Trajectory& 
   return s;
 }
 
-/// The waypoints [begin, end) of part p of n.
+/// The quantities at `count` instants evenly spaced in time from the first waypoint's time to
+/// the last's, each interpolated linearly in time between the waypoints around it (by waypoint
+/// index when the trajectory has no duration); the distance to the goal from the interpolated
+/// position, the arm's points in cylindrical coordinates once interpolated (an azimuth is not
+/// interpolated across its wrap).
+WaypointSignals time_uniform(const WaypointSignals& at, const Trajectory& trajectory, const Eigen::Vector3d& goal,
+                             std::size_t count) {
+  const std::size_t n = trajectory.waypoints.size();
+  std::vector<double> times(n);
+  for (std::size_t i = 0; i < n; ++i) times[i] = trajectory.waypoints[i].t;
+  if (!(times.back() > times.front()))
+    for (std::size_t i = 0; i < n; ++i) times[i] = static_cast<double>(i);
+  WaypointSignals out(count);
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double f_time = static_cast<double>(k) / static_cast<double>(count - 1);
+    const double time = k + 1 == count ? times.back() : times.front() + (times.back() - times.front()) * f_time;
+    while (i + 2 < n && times[i + 1] <= time) ++i;
+    const double span = times[i + 1] - times[i];
+    const double f = span > 0.0 ? std::clamp((time - times[i]) / span, 0.0, 1.0) : 1.0;
+    auto mix = [&](const auto& v) { return (1.0 - f) * v[i] + f * v[i + 1]; };
+    out.x[k] = mix(at.x);
+    out.y[k] = mix(at.y);
+    out.z[k] = mix(at.z);
+    out.tilts[k] = mix(at.tilts);
+    out.vertical[k] = mix(at.vertical);
+    out.horizontal[k] = mix(at.horizontal);
+    out.table[k] = mix(at.table);
+    out.goal[k] = (Eigen::Vector3d(out.x[k], out.y[k], out.z[k]) - goal).norm();
+    const Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    out.wrist[k] = cylindrical(mix(at.wrist), origin, axes);
+    out.elbow[k] = cylindrical(mix(at.elbow), origin, axes);
+    out.tool[k] = cylindrical(mix(at.tool), origin, axes);
+  }
+  return out;
+}
+
+/// The samples [begin, end) of part p of n.
 std::pair<std::size_t, std::size_t> part_range(int p, std::size_t n) {
   return {part_begin(p, n), part_begin(p + 1, n)};
 }
@@ -305,10 +343,12 @@ void add_environment_features(const WaypointSignals& s, std::size_t n, const Fea
 Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory,
                                     const FeatureOptions& options, CollisionWorkspace& workspace) {
   const Scene& scene = world.scene();
-  const std::size_t n = trajectory.waypoints.size();
+  const std::size_t n = options.time_samples;
+  if (n < 3) throw InputError("", "time_samples", "must be at least 3");
   Eigen::VectorXd phi = Eigen::VectorXd::Zero(
       static_cast<Eigen::Index>(object_feature_count(scene.vocabulary) + kEnvironmentFeatureCount));
-  const WaypointSignals signals = waypoint_signals(world, trajectory, options, workspace, phi);
+  const WaypointSignals signals = time_uniform(waypoint_signals(world, trajectory, options, workspace, phi), trajectory,
+                                               scene.manipulated.goal.translation(), n);
   // phi_E, in the order of feature_table().
   Eigen::Index k = static_cast<Eigen::Index>(object_feature_count(scene.vocabulary));
   add_arm_features(signals, n, phi, k);

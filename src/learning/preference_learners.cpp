@@ -148,7 +148,10 @@ void BayesianPreferenceLearner::update(const FeedbackEvent& event) {
   mu_ += (lambda / s) * sd;
   // lambda (lambda + z) lies in (0, 1): the variance along d shrinks but stays positive.
   const double shrink = lambda * (lambda + z) / (s * s);
-  sigma_.noalias() -= shrink * sd * sd.transpose();
+  // On the lower triangle, mirrored: the covariance stays exactly symmetric, as a model file
+  // (its lower triangle) restores it, so a restored belief scores bit for bit alike.
+  sigma_.selfadjointView<Eigen::Lower>().rankUpdate(sd, -shrink);
+  sigma_.triangularView<Eigen::StrictlyUpper>() = sigma_.transpose();
   ++updates_;
 }
 

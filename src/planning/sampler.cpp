@@ -64,6 +64,7 @@ struct RunSetup {
 std::optional<RunSetup> begin_run(const CollisionWorld& world, const Eigen::VectorXd& start, const SamplerOptions& options,
                                   SampleReport& report) {
   check_options(options);
+  check_timing_options(world.robot(), options.timing);
   RunSetup setup;
   setup.started = Clock::now();
   if (!prepare(world, start, options, setup.goals, report)) return std::nullopt;
@@ -73,6 +74,16 @@ std::optional<RunSetup> begin_run(const CollisionWorld& world, const Eigen::Vect
 }
 
 double seconds_since(Clock::time_point started) { return std::chrono::duration<double>(Clock::now() - started).count(); }
+
+/// The accepted candidates timed (time_trajectory), in parallel: each alone, so the result does
+/// not depend on the thread count.
+void time_candidates(const CollisionWorld& world, const SamplerOptions& options, tbb::task_arena& arena,
+                     std::vector<Trajectory>& trajectories) {
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, trajectories.size(),
+                      [&](std::size_t i) { time_trajectory(trajectories[i], world.robot(), options.timing); });
+  });
+}
 
 /// Counts a finished attempt in the report; true when it produced a usable trajectory.
 bool tally(SampleReport& report, const Attempt& attempt) {
@@ -178,7 +189,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
   std::vector<Trajectory> direct;  // per goal configuration: the straight path from the start (method (c))
   if (options.diversity.block_waypoints)
     for (const Eigen::VectorXd& goal : goals)
-      direct.push_back(make_trajectory(world, {start, goal}, options.waypoints, options.timing));
+      direct.push_back(untimed_trajectory(world, resample_path({start, goal}, options.waypoints)));
   if (progress) progress(0, options.count);
   while (accepted.size() < options.count && report.attempts < max_attempts) {
     if (Clock::now() > run_deadline) {
@@ -235,6 +246,7 @@ SampleReport sample_trajectories(const CollisionWorld& world, const Eigen::Vecto
     }
   }
   report.trajectories = std::move(accepted);
+  time_candidates(world, options, arena, report.trajectories);
   report.seconds = seconds_since(setup->started);
   if (report.trajectories.size() == options.count) {
     report.status = SampleStatus::kComplete;
@@ -266,6 +278,7 @@ SampleReport plain_rrtconnect_trajectories(const CollisionWorld& world, const Ei
     attempt.trajectory.id = "p" + std::to_string(k);
     report.trajectories.push_back(std::move(attempt.trajectory));
   }
+  for (Trajectory& trajectory : report.trajectories) time_trajectory(trajectory, world.robot(), options.timing);
   report.seconds = seconds_since(setup->started);
   report.status = report.trajectories.size() == solves ? SampleStatus::kComplete
                   : report.trajectories.empty()        ? SampleStatus::kNoPath
@@ -309,6 +322,7 @@ SampleReport geometric_trajectory(const CollisionWorld& world, const Eigen::Vect
   trajectory.id = "geometric";
   trajectory.method = "geometric";
   trajectory.diversity = {{"solves", kSolves}, {"chosen", *best}};
+  time_trajectory(trajectory, world.robot(), options.timing);
   report.trajectories.push_back(std::move(trajectory));
   report.status = SampleStatus::kComplete;
   return report;

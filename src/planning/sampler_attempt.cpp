@@ -337,8 +337,9 @@ Attempt run_attempt(const CollisionWorld& world, const Eigen::VectorXd& start,
   SeededSimplifier simplifier(context.si, seed32(rng));
   smooth(path, simplifier, spec, options);
 
+  // Timed once accepted (time_candidates): most attempts end as duplicates.
   attempt.trajectory =
-      make_trajectory(world, to_configurations(path, world.robot().dof()), options.waypoints, options.timing);
+      untimed_trajectory(world, resample_path(to_configurations(path, world.robot().dof()), options.waypoints));
   attempt.trajectory.method = spec.planner;
   attempt.trajectory.diversity = record;
   attempt.outcome = judge(world, attempt.trajectory, accepted, band, options);

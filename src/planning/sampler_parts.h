@@ -9,6 +9,7 @@
 // trajectory through a corrected waypoint.
 
 #include "coactive/planning/sampler.h"
+#include "coactive/planning/time_parameterization.h"
 
 #include <algorithm>
 #include <atomic>

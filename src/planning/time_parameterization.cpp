@@ -141,6 +141,7 @@ JointLimits joint_limits(const RobotModel& robot, const TimeParameterizationOpti
   positive(options.acceleration, "--max-acceleration");
   positive(options.velocity_scale, "--velocity-scale");
   positive(options.acceleration_scale, "--acceleration-scale");
+  positive(options.joint_speed, "--joint-speed");
   if (options.velocity_scale > 1.0) throw InputError("", "--velocity-scale", "must be at most 1");
   if (options.acceleration_scale > 1.0) throw InputError("", "--acceleration-scale", "must be at most 1");
   JointLimits limits;
@@ -152,7 +153,14 @@ JointLimits joint_limits(const RobotModel& robot, const TimeParameterizationOpti
     limits.velocity[j] = (joint.velocity > 0.0 ? joint.velocity : options.default_velocity) * options.velocity_scale;
     limits.acceleration[j] = (joint.acceleration > 0.0 ? joint.acceleration : options.acceleration) * options.acceleration_scale;
   }
+  limits.joint_speed = options.joint_speed;
   return limits;
+}
+
+void check_timing_options(const RobotModel& robot, const TimeParameterizationOptions& options) {
+  joint_limits(robot, options);
+  if (!(options.sample_period > 0.0) || !std::isfinite(options.sample_period))
+    throw InputError("", "--sample-period", "must be a positive number");
 }
 
 TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints, const JointLimits& limits,
@@ -161,16 +169,21 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
   const Eigen::Index dof = limits.velocity.size();
   if (!(options.sample_period > 0.0) || !std::isfinite(options.sample_period))
     throw InputError("", "--sample-period", "must be a positive number");
-  // Unwrap continuous joints, drop repeated configurations.
+  // Unwrap continuous joints, drop repeated configurations (`merged`: each waypoint's index
+  // in the path).
   std::vector<Eigen::VectorXd> path;
+  std::vector<std::size_t> merged;
+  merged.reserve(waypoints.size());
   for (const Eigen::VectorXd& w : waypoints) {
     if (w.size() != dof || !w.allFinite()) throw InputError("", "waypoints", "every configuration needs " + std::to_string(dof) + " finite values");
     const Eigen::VectorXd q = path.empty() ? w : nearest_turns(w, path.back(), continuous);
     if (path.empty() || (q - path.back()).norm() > 1e-12) path.push_back(q);
+    merged.push_back(path.size() - 1);
   }
   TimedTrajectory out;
   if (path.size() == 1) {
     out.samples.push_back({0.0, path.front(), Eigen::VectorXd::Zero(dof), Eigen::VectorXd::Zero(dof), 0.0});
+    out.waypoints.assign(waypoints.size(), out.samples.front());
     return out;
   }
   std::vector<double> knots = {0.0};
@@ -192,6 +205,7 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
     double v = std::numeric_limits<double>::infinity();
     for (Eigen::Index j = 0; j < dof; ++j)
       if (std::abs(d1[i][j]) > 1e-12) v = std::min(v, std::pow(limits.velocity[j] / std::abs(d1[i][j]), 2));
+    if (d1[i].norm() > 1e-12) v = std::min(v, std::pow(limits.joint_speed / d1[i].norm(), 2));
     velocity_max[i] = std::isfinite(v) ? v : 1e12;
   }
   // Backward pass: the controllable sets [0, hi_i], ending at rest.
@@ -241,11 +255,24 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
     out.duration = out.samples.back().t;
     out.time_scale = scale;
     const LimitCheck check = check_limits(out, limits);
-    const double worst = std::max({check.velocity_ratio, check.reported_velocity_ratio, std::sqrt(check.acceleration_ratio),
-                                   std::sqrt(check.reported_acceleration_ratio)});
+    const double worst = std::max({check.velocity_ratio, check.reported_velocity_ratio, check.joint_speed_ratio,
+                                   std::sqrt(check.acceleration_ratio), std::sqrt(check.reported_acceleration_ratio)});
     if (worst <= 1.0) break;
     scale *= worst * 1.002;
   }
+  // The state where the path passes each waypoint: its knot is grid point k * per, where the
+  // acceleration is the one of the interval ahead (behind, at the end).
+  std::vector<TimedSample> at_knots;
+  at_knots.reserve(path.size());
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    const std::size_t g = k * per;
+    const std::size_t ahead = g + 1 < n ? g : g - 1;
+    const double u = (x[ahead + 1] - x[ahead]) / (2.0 * (grid[ahead + 1] - grid[ahead]));
+    at_knots.push_back({times[g] * scale, path[k], d1[g] * (std::sqrt(std::max(0.0, x[g])) / scale),
+                        (d1[g] * u + d2[g] * x[g]) / (scale * scale), grid[g]});
+  }
+  out.waypoints.reserve(waypoints.size());
+  for (const std::size_t k : merged) out.waypoints.push_back(at_knots[k]);
   return out;
 }
 
@@ -257,11 +284,14 @@ TimedTrajectory time_parameterize(const Trajectory& trajectory, const RobotModel
   // The polyline that was checked for collisions, unwrapped as time_parameterize unwraps it.
   std::vector<Eigen::VectorXd> path;
   std::vector<double> length;
+  std::vector<std::size_t> merged;  // each waypoint's index in the path
   for (const Eigen::VectorXd& w : trajectory.configurations()) {
     const Eigen::VectorXd q = path.empty() ? w : nearest_turns(w, path.back(), continuous);
-    if (!path.empty() && (q - path.back()).norm() <= 1e-12) continue;
-    length.push_back(path.empty() ? 0.0 : length.back() + (q - path.back()).norm());
-    path.push_back(q);
+    if (path.empty() || (q - path.back()).norm() > 1e-12) {
+      length.push_back(path.empty() ? 0.0 : length.back() + (q - path.back()).norm());
+      path.push_back(q);
+    }
+    merged.push_back(path.size() - 1);
   }
   if (path.empty()) throw InputError("", "waypoints", "a path needs at least one configuration");
   auto deviation = [&](const TimedTrajectory& timed) {
@@ -291,9 +321,27 @@ TimedTrajectory time_parameterize(const Trajectory& trajectory, const RobotModel
     per.grid_per_segment = std::max<std::size_t>(4, (options.grid_per_segment + pieces - 1) / pieces);
     out = time_parameterize(knots, limits, per, continuous);
     out.max_tool_deviation = deviation(out);
-    if (out.max_tool_deviation <= options.tool_tolerance || pieces >= 16) break;
+    if (out.max_tool_deviation <= options.tool_tolerance || pieces >= 16) {
+      // out.waypoints holds the knots' states; waypoint p of the path is knot p * pieces.
+      std::vector<TimedSample> at_waypoints;
+      at_waypoints.reserve(merged.size());
+      for (const std::size_t p : merged) at_waypoints.push_back(out.waypoints[p * pieces]);
+      out.waypoints = std::move(at_waypoints);
+      break;
+    }
   }
   return out;
+}
+
+void time_trajectory(Trajectory& trajectory, const RobotModel& robot, const TimeParameterizationOptions& timing) {
+  const TimedTrajectory timed = time_parameterize(trajectory, robot, timing);
+  for (std::size_t i = 0; i < trajectory.waypoints.size(); ++i) {
+    Waypoint& w = trajectory.waypoints[i];
+    w.t = timed.waypoints[i].t;
+    w.qd = timed.waypoints[i].velocity;
+    w.qdd = timed.waypoints[i].acceleration;
+  }
+  trajectory.duration = timed.duration;
 }
 
 LimitCheck check_limits(const TimedTrajectory& timed, const JointLimits& limits) {
@@ -304,6 +352,7 @@ LimitCheck check_limits(const TimedTrajectory& timed, const JointLimits& limits)
         std::max(check.reported_velocity_ratio, (sample.velocity.cwiseAbs().array() / limits.velocity.array()).maxCoeff());
     check.reported_acceleration_ratio = std::max(
         check.reported_acceleration_ratio, (sample.acceleration.cwiseAbs().array() / limits.acceleration.array()).maxCoeff());
+    check.joint_speed_ratio = std::max(check.joint_speed_ratio, sample.velocity.norm() / limits.joint_speed);
   }
   if (s.size() < 3) return check;
   for (std::size_t k = 0; k + 1 < s.size(); ++k) {
@@ -311,6 +360,7 @@ LimitCheck check_limits(const TimedTrajectory& timed, const JointLimits& limits)
     if (dt <= 0.0) continue;
     const Eigen::VectorXd v = (s[k + 1].position - s[k].position) / dt;
     check.velocity_ratio = std::max(check.velocity_ratio, (v.cwiseAbs().array() / limits.velocity.array()).maxCoeff());
+    check.joint_speed_ratio = std::max(check.joint_speed_ratio, v.norm() / limits.joint_speed);
   }
   for (std::size_t k = 1; k + 1 < s.size(); ++k) {
     const double h0 = s[k].t - s[k - 1].t, h1 = s[k + 1].t - s[k].t;

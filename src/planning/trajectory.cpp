@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "coactive/collision/collision_world.h"
+#include "coactive/planning/time_parameterization.h"
 
 namespace coactive {
 namespace {
@@ -60,41 +61,32 @@ std::vector<Eigen::VectorXd> resample_path(const std::vector<Eigen::VectorXd>& p
   return samples;
 }
 
-Trajectory trajectory_from_waypoints(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& samples,
-                                     const TimingOptions& timing) {
-  const RobotModel& robot = world.robot();
-  // Constant joint-space speed, capped by the joints' velocity limits.
-  double speed = timing.joint_speed;
-  for (std::size_t i = 1; i < samples.size(); ++i) {
-    const Eigen::VectorXd step = samples[i] - samples[i - 1];
-    const double length = step.norm();
-    if (length <= 0.0) continue;
-    for (std::size_t j = 0; j < robot.dof(); ++j) {
-      const double limit = timing.velocity_scale * robot.joints()[j].velocity;
-      const double moved = std::abs(step[static_cast<Eigen::Index>(j)]);
-      if (limit > 0.0 && moved > 0.0) speed = std::min(speed, limit * length / moved);
-    }
-  }
-
+Trajectory untimed_trajectory(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& configurations) {
   Trajectory trajectory;
   std::vector<Pose> frames;
-  double arc = 0.0;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (i > 0) arc += (samples[i] - samples[i - 1]).norm();
+  trajectory.waypoints.reserve(configurations.size());
+  for (std::size_t i = 0; i < configurations.size(); ++i) {
     Waypoint w;
-    w.t = speed > 0.0 ? arc / speed : 0.0;
-    w.q = samples[i];
+    w.q = configurations[i];
     set_frames(world, w, frames);
-    if (i > 0) trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
+    if (i > 0) {
+      trajectory.joint_length += (w.q - trajectory.waypoints.back().q).norm();
+      trajectory.object_length += (w.object.translation() - trajectory.waypoints.back().object.translation()).norm();
+    }
     trajectory.waypoints.push_back(std::move(w));
   }
-  trajectory.joint_length = arc;
-  trajectory.duration = trajectory.waypoints.back().t;
+  return trajectory;
+}
+
+Trajectory trajectory_from_waypoints(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& configurations,
+                                     const TimeParameterizationOptions& timing) {
+  Trajectory trajectory = untimed_trajectory(world, configurations);
+  time_trajectory(trajectory, world.robot(), timing);
   return trajectory;
 }
 
 Trajectory make_trajectory(const CollisionWorld& world, const std::vector<Eigen::VectorXd>& path, std::size_t count,
-                           const TimingOptions& timing) {
+                           const TimeParameterizationOptions& timing) {
   return trajectory_from_waypoints(world, resample_path(path, count), timing);
 }
 
@@ -108,6 +100,15 @@ double object_path_distance(const Trajectory& a, const Trajectory& b) {
 }
 
 namespace {
+
+/// `size` finite numbers (joint velocities or accelerations).
+Eigen::VectorXd joint_vector(const JsonField& field, std::size_t size) {
+  const std::vector<double> values = field.as_number_array();
+  if (values.size() != size) field.fail("expected " + std::to_string(size) + " joint values");
+  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+  if (!out.allFinite()) field.fail("joint values must be finite numbers");
+  return out;
+}
 
 /// Appends a read waypoint, adding to the trajectory's joint and object path lengths.
 void append_waypoint(Trajectory& trajectory, Waypoint w) {
@@ -138,7 +139,8 @@ void check_time_stamp(const JsonField& field, const Waypoint& w, const Trajector
 /// chain by name (any order), the first point's positions wrapped as the robot wraps them and
 /// continuous joints unwrapped from there on, time from
 /// time_from_start, frames by forward kinematics.
-Trajectory joint_trajectory_message(const JsonField& message, const CollisionWorld& world, const std::string& id) {
+Trajectory joint_trajectory_message(const JsonField& message, const CollisionWorld& world, const std::string& id,
+                                    const TimeParameterizationOptions& timing) {
   const RobotModel& robot = world.robot();
   message.allow_only({"header", "joint_names", "points"});
   const JsonField names_field = message.at("joint_names");
@@ -162,15 +164,28 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
   trajectory.id = id;
   trajectory.method = "joint-trajectory";
   std::vector<Pose> frames;
+  // Timed by the planner when every point has velocities and accelerations (MoveIt's do);
+  // otherwise timed here (time_trajectory).
+  bool timed = true;
+  for (std::size_t k = 0; k < points.array_size(); ++k)
+    timed = timed && points.at(k).has("velocities") && points.at(k).has("accelerations");
+  auto chain_order = [&](const JsonField& field, const char* what) {
+    const std::vector<double> values = field.as_number_array();
+    if (values.size() != names.size()) field.fail("expected " + std::to_string(names.size()) + " " + what);
+    Eigen::VectorXd out(static_cast<Eigen::Index>(chain.size()));
+    for (std::size_t j = 0; j < chain.size(); ++j) out[static_cast<Eigen::Index>(j)] = values[column[j]];
+    return out;
+  };
   for (std::size_t k = 0; k < points.array_size(); ++k) {
     const JsonField p = points.at(k);
     p.allow_only({"positions", "velocities", "accelerations", "effort", "time_from_start"});
     const JsonField positions = p.at("positions");
-    const std::vector<double> values = positions.as_number_array();
-    if (values.size() != names.size()) positions.fail("expected " + std::to_string(names.size()) + " positions");
     Waypoint w;
-    w.q.resize(static_cast<Eigen::Index>(chain.size()));
-    for (std::size_t j = 0; j < chain.size(); ++j) w.q[static_cast<Eigen::Index>(j)] = values[column[j]];
+    w.q = chain_order(positions, "positions");
+    if (timed) {
+      w.qd = chain_order(p.at("velocities"), "velocities");
+      w.qdd = chain_order(p.at("accelerations"), "accelerations");
+    }
     // The first point wrapped; then a continuous joint moves the short way from the point
     // before (as the sampler's paths do, which pass pi unwrapped): wrapped point by point, a
     // roll through pi would count 2 pi more.
@@ -187,12 +202,14 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
     append_waypoint(trajectory, std::move(w));
   }
   trajectory.duration = trajectory.waypoints.back().t - trajectory.waypoints.front().t;
+  if (!timed) time_trajectory(trajectory, robot, timing);
   return trajectory;
 }
 
 /// Trajectories in one of the ROS formats (docs/planning.md, *Candidates planned elsewhere*),
 /// or nothing when the document is a coactive trajectory set.
-std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& document, const CollisionWorld& world) {
+std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& document, const CollisionWorld& world,
+                                                        const TimeParameterizationOptions& timing) {
   const nlohmann::json& value = document.value();
   std::vector<Trajectory> out;
   auto id_of = [](std::size_t i) {
@@ -204,14 +221,14 @@ std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& documen
     for (std::size_t i = 0; i < document.array_size(); ++i) {
       const JsonField entry = document.at(i);
       out.push_back(joint_trajectory_message(entry.has("joint_trajectory") && !entry.has("points") ? entry.at("joint_trajectory") : entry,
-                                             world, id_of(i)));
+                                             world, id_of(i), timing));
     }
     return out;
   }
   if (!value.is_object()) return std::nullopt;
-  if (value.contains("points")) return std::vector<Trajectory>{joint_trajectory_message(document, world, id_of(0))};
+  if (value.contains("points")) return std::vector<Trajectory>{joint_trajectory_message(document, world, id_of(0), timing)};
   if (value.contains("joint_trajectory") && !value.contains("trajectories"))  // moveit_msgs/RobotTrajectory
-    return std::vector<Trajectory>{joint_trajectory_message(document.at("joint_trajectory"), world, id_of(0))};
+    return std::vector<Trajectory>{joint_trajectory_message(document.at("joint_trajectory"), world, id_of(0), timing)};
   if (value.value("format", "") == "coactive-joint-trajectories") {
     // As a trajectory set: timed for another scene, it would be ranked against the wrong objects.
     if (const auto scene = document.find("scene"); scene && scene->as_string() != world.scene().name)
@@ -226,7 +243,7 @@ std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& documen
       const JsonField entry = list.at(i);
       const std::string id = entry.at("id").as_nonempty_string();
       if (!ids.insert(id).second) entry.at("id").fail("the id '" + id + "' is used twice");
-      out.push_back(joint_trajectory_message(entry.at("joint_trajectory"), world, id));
+      out.push_back(joint_trajectory_message(entry.at("joint_trajectory"), world, id, timing));
     }
     return out;
   }
@@ -235,8 +252,9 @@ std::optional<std::vector<Trajectory>> ros_trajectories(const JsonField& documen
 
 }  // namespace
 
-std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world) {
-  if (auto ros = ros_trajectories(document, world)) return std::move(*ros);
+std::vector<Trajectory> trajectories_from_json(const JsonField& document, const CollisionWorld& world,
+                                               const TimeParameterizationOptions& timing) {
+  if (auto ros = ros_trajectories(document, world, timing)) return std::move(*ros);
   const RobotModel& robot = world.robot();
   // A set planned for another scene or robot would be featurised and ranked against the wrong
   // objects without any error: the names, when the set has them, must match.
@@ -279,6 +297,11 @@ std::vector<Trajectory> trajectories_from_json(const JsonField& document, const 
       w.q = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
       check_time_stamp(wf.at("t"), w, trajectory);
       if (!robot.within_limits(w.q, 1e-9)) q.fail("a joint value is outside its limits");
+      // Velocities and accelerations: both or neither (a set written before they were kept).
+      if (wf.has("qd") || wf.has("qdd")) {
+        w.qd = joint_vector(wf.at("qd"), robot.dof());
+        w.qdd = joint_vector(wf.at("qdd"), robot.dof());
+      }
       set_frames(world, w, frames);
       append_waypoint(trajectory, std::move(w));
     }
@@ -295,13 +318,18 @@ nlohmann::json point(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 nlohmann::json trajectory_to_json(const Trajectory& trajectory) {
   nlohmann::json waypoints = nlohmann::json::array();
   for (const Waypoint& w : trajectory.waypoints) {
-    waypoints.push_back({{"t", w.t},
-                         {"q", std::vector<double>(w.q.data(), w.q.data() + w.q.size())},
-                         {"object", pose_to_json(w.object)},
-                         {"tool", pose_to_json(w.tool)},
-                         {"elbow", point(w.elbow)},
-                         {"wrist", point(w.wrist)},
-                         {"shoulder", point(w.shoulder)}});
+    nlohmann::json entry = {{"t", w.t},
+                            {"q", std::vector<double>(w.q.data(), w.q.data() + w.q.size())},
+                            {"object", pose_to_json(w.object)},
+                            {"tool", pose_to_json(w.tool)},
+                            {"elbow", point(w.elbow)},
+                            {"wrist", point(w.wrist)},
+                            {"shoulder", point(w.shoulder)}};
+    if (w.qd.size() > 0) {
+      entry["qd"] = std::vector<double>(w.qd.data(), w.qd.data() + w.qd.size());
+      entry["qdd"] = std::vector<double>(w.qdd.data(), w.qdd.data() + w.qdd.size());
+    }
+    waypoints.push_back(std::move(entry));
   }
   return {{"id", trajectory.id},
           {"duration", trajectory.duration},

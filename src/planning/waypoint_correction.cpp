@@ -64,6 +64,7 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
   check_options(options);
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   const RobotModel& robot = world.robot();
+  check_timing_options(robot, options.timing);
   const std::size_t count = base.waypoints.size();
   if (count < 3 || index == 0 || index + 1 >= count)
     throw InputError("", "waypoint",
@@ -90,8 +91,9 @@ CorrectionReport replan_through_waypoint(const CollisionWorld& world, const Traj
   std::string why;
   auto finish = [&](std::vector<Eigen::VectorXd> samples, std::size_t from, std::size_t to, const char* how,
                     std::size_t attempt) -> bool {
-    Trajectory trajectory = trajectory_from_waypoints(world, samples, options.timing);
+    Trajectory trajectory = untimed_trajectory(world, samples);
     if (!trajectory_is_valid(world, trajectory, options.segment_resolution, &why)) return false;
+    time_trajectory(trajectory, robot, options.timing);
     trajectory.id = base.id + "+w" + std::to_string(index);
     trajectory.method = "waypoint-correction";
     trajectory.diversity = {{"corrected_from", base.id}, {"waypoint", index},          {"via_index", index},

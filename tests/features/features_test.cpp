@@ -2,6 +2,7 @@
 #include "coactive/features/features.h"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <set>
@@ -176,9 +177,52 @@ TEST(Features, NearObjectsMakeEdgesWithTheirNearestPointVector) {
   EXPECT_DOUBLE_EQ(f.get(phi, "oo.electronic-liquid.below"), 0.0);
 }
 
+TEST(Features, TheTemporalPartsReadTimeNotWaypoints) {
+  // One motion: x from -0.5 to 0.5 m and z oscillating at 1.25 Hz over 4.9 s. Seen at 50
+  // waypoints 0.1 s apart, and at 150 waypoints crowded near both ends (as a timed path from
+  // rest to rest has them): the features read both alike. Read by waypoint index instead (the
+  // 150 waypoints evenly timed), the same positions give other features.
+  Fixture f;
+  const double duration = 4.9;
+  auto motion = [](double t) {
+    return at(-0.5 + t / 4.9, 0.6, 1.0 + 0.02 * std::sin(2 * std::numbers::pi * 1.25 * t));
+  };
+  std::vector<Pose> even, crowded;
+  std::vector<double> crowded_times;
+  for (int i = 0; i < 50; ++i) even.push_back(motion(0.1 * i));
+  for (int i = 0; i < 150; ++i) {
+    const double u = i / 149.0;
+    crowded_times.push_back(duration * u * u * (3 - 2 * u));
+    crowded.push_back(motion(crowded_times.back()));
+  }
+  const auto a = f.phi(f.trajectory(even));
+  Trajectory timed = f.trajectory(crowded);
+  for (std::size_t i = 0; i < crowded.size(); ++i) timed.waypoints[i].t = crowded_times[i];
+  timed.duration = duration;
+  const auto b = f.phi(timed);
+  const auto by_index = f.phi(f.trajectory(crowded));
+  double largest_by_time = 0.0, largest_by_index = 0.0;
+  for (int p = 0; p < 3; ++p)
+    for (const char* name : {"z_psd_low", "z_psd_high", "x_psd_low", "x_psd_high"}) {
+      // Relative to the part's z power in the low band, where the oscillation is.
+      const std::string key = "object.p" + std::to_string(p) + "." + name;
+      const double reference = f.get(a, "object.p" + std::to_string(p) + ".z_psd_low");
+      largest_by_time = std::max(largest_by_time, std::abs(f.get(b, key) - f.get(a, key)) / reference);
+      largest_by_index = std::max(largest_by_index, std::abs(f.get(by_index, key) - f.get(a, key)) / reference);
+    }
+  EXPECT_LT(largest_by_time, 0.1);
+  EXPECT_GT(largest_by_index, 1.0);
+  // The thirds are thirds of the time: the smallest distance to the goal in the first third is
+  // where the object is at 1.63 s, whatever the waypoints' spacing.
+  EXPECT_NEAR(f.get(b, "env.p0.goal_min"), f.get(a, "env.p0.goal_min"), 0.01);
+  // Two waypoints are enough now: 50 samples along the segment between them.
+  const auto two = f.phi(f.trajectory({at(-0.5, 0.6, 1.0), at(0.5, 0.6, 1.0)}));
+  EXPECT_NEAR(f.get(two, "arm.p2.wrist_r_max"), f.get(f.phi(f.trajectory(straight(-0.5, 0.5, 0.6, 1.0, 50))), "arm.p2.wrist_r_max"), 1e-9);
+}
+
 TEST(Features, OscillationInZLandsInTheRightBand) {
   Fixture f;
-  auto slow = straight(-0.5, 0.5, 0.6, 1.0, 48);
+  auto slow = straight(-0.5, 0.5, 0.6, 1.0, 50);  // 50 evenly timed waypoints: the 50 time samples
   auto fast = slow;
   for (std::size_t i = 0; i < slow.size(); ++i) {
     // 0.125 cycles per waypoint: bin 1 of an 8-sample window (low band); 0.375: bin 3 (high).

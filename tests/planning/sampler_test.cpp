@@ -539,8 +539,11 @@ TEST(Trajectory, ResamplingIsEvenInJointSpace) {
   for (std::size_t i = 1; i < 5; ++i)
     EXPECT_NEAR((t.waypoints[i].q - t.waypoints[i - 1].q).norm(), 0.1, 1e-12);
   EXPECT_NEAR(t.waypoints[3].q[0], a[0] + 0.3, 1e-12);  // the corner at arc length 0.3
-  // Speed: 0.5 rad/s unless a joint limit binds (PR2 joint velocities are >= 2 rad/s).
-  EXPECT_NEAR(t.duration, 0.4 / 0.5, 1e-12);
+  // Timed from rest to rest: at most 0.5 rad/s along the path (PR2 joint velocities are >= 2
+  // rad/s), so longer than the 0.8 s the length takes at that speed throughout.
+  EXPECT_GT(t.duration, 0.4 / 0.5);
+  EXPECT_EQ(t.waypoints.front().qd.norm(), 0.0);
+  EXPECT_EQ(t.waypoints.back().qd.norm(), 0.0);
   const Trajectory u = make_trajectory(task.world, {a, b, c}, 5);
   EXPECT_NEAR(object_path_distance(t, u), 0.0, 1e-15);
 }

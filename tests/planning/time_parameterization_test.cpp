@@ -273,3 +273,132 @@ TEST(TimeParameterization, EachJointKeepsItsOwnAccelerationLimit) {
 
 }  // namespace
 }  // namespace coactive
+
+namespace coactive {
+namespace {
+
+TEST(TimeParameterization, JointSpeedBoundsTheNormOfTheVelocities) {
+  // A diagonal line of two joints, each joint's own limits far away: the joint-space speed bound
+  // (0.5 rad/s) and the acceleration limits (2 rad/s^2 per joint, so 2 sqrt 2 along the
+  // diagonal) make a bang-bang profile along the path.
+  JointLimits limits{Eigen::VectorXd::Constant(2, 10.0), Eigen::VectorXd::Constant(2, 2.0), 0.5};
+  const double d = std::sqrt(2.0);
+  const TimedTrajectory timed = time_parameterize({Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 1.0)}, limits, fine());
+  EXPECT_NEAR(timed.duration, bang_bang_duration(d, 0.5, 2.0 * std::sqrt(2.0)), 0.01 * timed.duration);
+  double fastest = 0.0;
+  for (const TimedSample& s : timed.samples) fastest = std::max(fastest, s.velocity.norm());
+  EXPECT_LE(fastest, 0.5 * (1.0 + 1e-9));
+  EXPECT_GT(fastest, 0.49);
+  EXPECT_LE(check_limits(timed, limits).joint_speed_ratio, 1.0 + 1e-9);
+  // The states at the two waypoints: at rest, at the start and at the duration.
+  ASSERT_EQ(timed.waypoints.size(), 2u);
+  EXPECT_EQ(timed.waypoints.front().t, 0.0);
+  EXPECT_EQ(timed.waypoints.front().velocity.norm(), 0.0);
+  EXPECT_DOUBLE_EQ(timed.waypoints.back().t, timed.duration);
+  EXPECT_EQ(timed.waypoints.back().velocity.norm(), 0.0);
+  TimeParameterizationOptions bad;
+  bad.joint_speed = 0.0;
+  COACTIVE_EXPECT_INPUT_ERROR(joint_limits(RobotModel::load(default_scene().robot, ""), bad), "--joint-speed: must be a positive number");
+}
+
+/// Position and velocity of the timed samples at time t (linear between samples).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> sampled_state(const TimedTrajectory& timed, double t) {
+  const auto& s = timed.samples;
+  std::size_t k = 0;
+  while (k + 2 < s.size() && s[k + 1].t < t) ++k;
+  const double f = std::clamp((t - s[k].t) / (s[k + 1].t - s[k].t), 0.0, 1.0);
+  return {(1 - f) * s[k].position + f * s[k + 1].position, (1 - f) * s[k].velocity + f * s[k + 1].velocity};
+}
+
+TEST(TimeParameterization, CandidatesCarryTheirTiming) {
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions options;
+  options.count = 3;
+  options.seed = 7;
+  const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
+  ASSERT_EQ(report.trajectories.size(), 3u);
+  const JointLimits limits = joint_limits(robot, options.timing);
+  for (const Trajectory& t : report.trajectories) {
+    SCOPED_TRACE(t.id);
+    const TimedTrajectory timed = time_parameterize(t, robot, options.timing);
+    EXPECT_DOUBLE_EQ(t.duration, timed.duration);
+    EXPECT_DOUBLE_EQ(t.waypoints.back().t, t.duration);
+    EXPECT_EQ(t.waypoints.front().t, 0.0);
+    EXPECT_EQ(t.waypoints.front().qd.norm(), 0.0);
+    EXPECT_EQ(t.waypoints.back().qd.norm(), 0.0);
+    for (std::size_t i = 0; i < t.waypoints.size(); ++i) {
+      const Waypoint& w = t.waypoints[i];
+      ASSERT_EQ(w.qd.size(), 7);
+      ASSERT_EQ(w.qdd.size(), 7);
+      if (i > 0) {
+        EXPECT_GT(w.t, t.waypoints[i - 1].t) << i;
+      }
+      EXPECT_LE(w.qd.norm(), limits.joint_speed * (1.0 + 1e-9)) << i;
+      for (Eigen::Index j = 0; j < 7; ++j) {
+        EXPECT_LE(std::abs(w.qd[j]), limits.velocity[j] * (1.0 + 1e-9)) << i;
+        EXPECT_LE(std::abs(w.qdd[j]), limits.acceleration[j] * (1.0 + 1e-6)) << i;
+      }
+      // The timed samples (every 10 ms, computed along another path of the code) pass the
+      // waypoint at its time, moving at its velocity: at most 1.5 rad/s^2 x 10 ms apart.
+      const auto [q, qd] = sampled_state(timed, w.t);
+      EXPECT_LT((q - w.q).cwiseAbs().maxCoeff(), 1e-3) << i;
+      EXPECT_LT((qd - w.qd).cwiseAbs().maxCoeff(), 0.02) << i;
+    }
+  }
+  // A trajectory set keeps them: written and read back, the same times, velocities and
+  // accelerations.
+  const nlohmann::json set = trajectory_set_to_json(scene.name, robot, report.trajectories, nlohmann::json::object());
+  const std::vector<Trajectory> read = trajectories_from_json(JsonField(set, "set.json"), world);
+  ASSERT_EQ(read.size(), 3u);
+  for (std::size_t k = 0; k < read.size(); ++k)
+    for (std::size_t i = 0; i < read[k].waypoints.size(); ++i) {
+      EXPECT_EQ(read[k].waypoints[i].t, report.trajectories[k].waypoints[i].t);
+      EXPECT_EQ(read[k].waypoints[i].qd, report.trajectories[k].waypoints[i].qd);
+      EXPECT_EQ(read[k].waypoints[i].qdd, report.trajectories[k].waypoints[i].qdd);
+    }
+  nlohmann::json half = set;
+  half["trajectories"][0]["waypoints"][4].erase("qdd");
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(half, "set.json"), world),
+                              "set\\.json: trajectories\\[0\\]\\.waypoints\\[4\\]\\.qdd: ");
+}
+
+TEST(RosFormats, AMessageWithoutVelocitiesIsTimedHere) {
+  const Scene scene = default_scene();
+  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  const CollisionWorld world(scene, robot);
+  SamplerOptions options;
+  options.count = 1;
+  options.seed = 2;
+  const Trajectory planned = sample_trajectories(world, start_configuration(scene, robot), options).trajectories.front();
+  // Positions every waypoint, one second apart, no velocities: a path with times, not a motion.
+  nlohmann::json message = {{"joint_names", robot.joint_names()}, {"points", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < planned.waypoints.size(); ++i) {
+    const Eigen::VectorXd& q = planned.waypoints[i].q;
+    message["points"].push_back({{"positions", std::vector<double>(q.data(), q.data() + q.size())},
+                                 {"time_from_start", {{"sec", i}, {"nanosec", 0}}}});
+  }
+  const Trajectory read = trajectories_from_json(JsonField(message, "msg.json"), world).front();
+  // Timed as the sampler times its own: the same path, so the same times and velocities.
+  ASSERT_EQ(read.waypoints.size(), planned.waypoints.size());
+  EXPECT_NEAR(read.duration, planned.duration, 1e-9);
+  for (std::size_t i = 0; i < read.waypoints.size(); ++i) {
+    EXPECT_NEAR(read.waypoints[i].t, planned.waypoints[i].t, 1e-9) << i;
+    EXPECT_LT((read.waypoints[i].qd - planned.waypoints[i].qd).norm(), 1e-9) << i;
+  }
+  // With velocities and accelerations at every point the message's own timing is kept.
+  for (auto& p : message["points"]) {
+    p["velocities"] = std::vector<double>(7, 0.0);
+    p["accelerations"] = std::vector<double>(7, 0.0);
+  }
+  const Trajectory kept = trajectories_from_json(JsonField(message, "msg.json"), world).front();
+  EXPECT_EQ(kept.waypoints[3].t, 3.0);
+  EXPECT_EQ(kept.duration, static_cast<double>(planned.waypoints.size() - 1));
+  message["points"][2]["velocities"].erase(0);
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(message, "msg.json"), world),
+                              "msg\\.json: points\\[2\\]\\.velocities: expected 7 velocities");
+}
+
+}  // namespace
+}  // namespace coactive

@@ -21,6 +21,9 @@ struct FeatureOptions {
   int part_hop = 2;           ///< samples between windows
   int vertical_window = 16;   ///< window of the whole-trajectory vertical-distance spectrogram
   int vertical_hop = 4;
+  /// phi_E reads the waypoints' quantities at this many instants evenly spaced in time over the
+  /// trajectory (linear interpolation between waypoints), whatever their number and timing.
+  std::size_t time_samples = 50;
 };
 
 /// One dimension of phi = [phi_O; phi_E].
@@ -54,7 +57,8 @@ WaypointGeometry waypoint_geometry(const CollisionWorld& world, const Pose& obje
                                    CollisionWorkspace& workspace);
 
 /// phi(x, y) of one trajectory in its scene. The trajectory's waypoints carry the frames.
-/// @pre the trajectory has at least 3 waypoints
+/// @pre the trajectory has at least 2 waypoints, non-decreasing time stamps, and
+///      options.time_samples >= 3
 Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory,
                                     const FeatureOptions& options, CollisionWorkspace& workspace);
 

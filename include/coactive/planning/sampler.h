@@ -78,7 +78,8 @@ struct SamplerOptions {
   double planning_resolution = 0.08;     ///< rad (joint-space distance) between checks inside the planner
   double shortcut_fraction = 1.0;        ///< shortcut iterations as a fraction of OMPL's default
   DiversityOptions diversity;
-  TimingOptions timing;
+  /// How candidates are timed (docs/planning.md, *Time stamps*).
+  TimeParameterizationOptions timing;
 };
 
 /// Why sampling stopped.

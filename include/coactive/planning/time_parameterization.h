@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -16,30 +17,19 @@ namespace coactive {
 struct JointLimits {
   Eigen::VectorXd velocity;
   Eigen::VectorXd acceleration;
-};
-
-/// How a path is timed (docs/planning.md, *Executable trajectories*).
-struct TimeParameterizationOptions {
-  /// Used when the URDF gives a joint no velocity limit (rad/s or m/s).
-  double default_velocity = 1.0;
-  /// The acceleration limit of a joint whose robot gives none (a URDF cannot; the robot's
-  /// joint limits may, RobotModel): rad/s^2 or m/s^2.
-  double acceleration = 1.5;
-  double velocity_scale = 1.0;      ///< in (0, 1]: the share of the velocity limits used
-  double acceleration_scale = 1.0;  ///< in (0, 1]: the share of the acceleration limits used
-  std::size_t grid_per_segment = 8; ///< path grid points per waypoint interval (the reachability analysis)
-  double sample_period = 0.01;      ///< s between output samples (the last one ends at the duration)
-  /// m: how far the tool frame's origin may stray from the waypoints' polyline (the path that
-  /// was checked for collisions); the Trajectory overload subdivides the waypoint intervals
-  /// (2, 4, 8, 16 pieces) until it holds and reports what it reached.
-  double tool_tolerance = 0.001;
+  double joint_speed = std::numeric_limits<double>::infinity();  ///< bound on the norm of the velocities
 };
 
 /// The limits a robot's chain has under `options`: each joint's velocity and acceleration
 /// limits (ChainJoint: the URDF's velocity, the robot's joint limits), options' defaults where
-/// it has none, each times its scale.
+/// it has none, each times its scale; and the joint-space speed bound.
 /// @throws InputError naming the option for a non-positive or non-finite limit or scale
 JointLimits joint_limits(const RobotModel& robot, const TimeParameterizationOptions& options);
+
+/// Checks timing options against a robot before any work: joint_limits' checks, and a positive
+/// finite sample period.
+/// @throws InputError naming the option
+void check_timing_options(const RobotModel& robot, const TimeParameterizationOptions& options);
 
 /// One sample of a timed trajectory.
 struct TimedSample {
@@ -51,6 +41,10 @@ struct TimedSample {
 /// A path timed within joint limits, from rest to rest.
 struct TimedTrajectory {
   std::vector<TimedSample> samples;  ///< every sample_period, the last at `duration`
+  /// The state where the timed path passes each given waypoint, in their order (repeated
+  /// waypoints share one): its time, the configuration unwrapped as timed, its velocity, and the
+  /// acceleration of the grid interval ahead of it (behind it, for the last).
+  std::vector<TimedSample> waypoints;
   double duration = 0.0;             ///< s
   /// The time scaling applied after the reachability analysis so that no sample exceeds a
   /// limit (1: none needed).
@@ -81,6 +75,14 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
 TimedTrajectory time_parameterize(const Trajectory& trajectory, const RobotModel& robot,
                                   const TimeParameterizationOptions& options = {});
 
+/// Times a trajectory's waypoints in place: the path through them timed by time_parameterize
+/// within the robot's joint limits under `timing`, from rest to rest; each waypoint gets the time
+/// the timed path passes it, and its velocities and accelerations there; `duration` the timed
+/// path's. The waypoints' configurations and frames stay as they are.
+/// @throws InputError naming the option for bad limits or scales, or a path that would last
+///         beyond kMaxTrajectoryDuration
+void time_trajectory(Trajectory& trajectory, const RobotModel& robot, const TimeParameterizationOptions& timing = {});
+
 /// The largest |velocity| / limit and |acceleration| / limit over the samples, measured by
 /// finite differences of the positions (central differences; one-sided at the ends), and the
 /// samples' own velocities and accelerations: a check independent of how they were computed.
@@ -89,6 +91,7 @@ struct LimitCheck {
   double acceleration_ratio = 0.0;  ///< from finite differences of the positions
   double reported_velocity_ratio = 0.0;
   double reported_acceleration_ratio = 0.0;
+  double joint_speed_ratio = 0.0;  ///< the norm of the velocities over joint_speed, both ways, the larger
 };
 LimitCheck check_limits(const TimedTrajectory& timed, const JointLimits& limits);
 
