@@ -1,9 +1,11 @@
 // Feature benchmarks: trajectories featurised per second (50 waypoints, 10 scene objects), and
-// the distance queries alone on the same waypoints as the reference.
+// the distance queries alone on the same waypoints as the reference; the timing of a candidate
+// beside them.
 #include <benchmark/benchmark.h>
 
 #include "coactive/features/features.h"
 #include "coactive/planning/sampler.h"
+#include "coactive/planning/time_parameterization.h"
 
 namespace {
 
@@ -76,7 +78,21 @@ void BM_CandidateSetFeatures(benchmark::State& state) {
       static_cast<double>(state.iterations() * static_cast<long>(s.trajectories.size())), benchmark::Counter::kIsRate);
 }
 
+// Timing one candidate (time_trajectory: the spline, the reachability analysis, the samples'
+// check and the tool's deviation), beside the features of the same trajectories above.
+void BM_TimeTrajectory(benchmark::State& state) {
+  Setup& s = setup();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    Trajectory t = s.trajectories[i++ % s.trajectories.size()];
+    time_trajectory(t, s.robot);
+    benchmark::DoNotOptimize(t.duration);
+  }
+  state.counters["trajectories_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_TrajectoryFeatures)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TimeTrajectory)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DistanceQueriesOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CandidateSetFeatures)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 

@@ -33,11 +33,11 @@ constexpr Entry kArmPart[] = {
     {"wrist_z_max", "highest wrist above the shoulder", "m", "max over the part of z(wrist)"},
     {"wrist_z_min", "lowest wrist above the shoulder", "m", "min over the part of z(wrist)"},
     {"elbow_r_at_tool_r_max", "elbow r where the tool is farthest from the shoulder axis", "m",
-     "r(elbow) at the waypoint of the part with the largest r(tool)"},
+     "r(elbow) at the time sample of the part with the largest r(tool)"},
     {"elbow_theta_at_tool_theta_max", "elbow azimuth where the tool's azimuth is largest", "rad",
-     "theta(elbow) at the waypoint of the part with the largest theta(tool)"},
+     "theta(elbow) at the time sample of the part with the largest theta(tool)"},
     {"elbow_z_at_tool_z_max", "elbow height where the tool is highest", "m",
-     "z(elbow) at the waypoint of the part with the largest z(tool)"},
+     "z(elbow) at the time sample of the part with the largest z(tool)"},
 };
 constexpr Entry kObjectPart[] = {
     {"cos_max_tilt", "cosine of the largest angle between the object's z axis and its z axis at the goal", "1",
@@ -53,7 +53,7 @@ constexpr Entry kObjectPart[] = {
      "mean spectrogram power of the tilt, bins w/4+1..w/2"},
 };
 constexpr Entry kObjectWhole = {"max_tilt", "largest angle between the object's z axis and its z axis at the goal",
-                                "rad", "max over all waypoints of angle(z_object, z_object at the last waypoint)"};
+                                "rad", "max over all time samples of angle(z_object, z_object at the last waypoint)"};
 constexpr Entry kEnvironmentPart[] = {
     {"vertical_min", "smallest gap between the object and the surface below it", "m",
      "min over the part of Clearance::vertical, capped"},
@@ -63,8 +63,8 @@ constexpr Entry kEnvironmentPart[] = {
     {"goal_min", "smallest distance of the object to its goal position", "m", "min over the part of |p - p_goal|"},
 };
 constexpr Entry kEnvironmentWhole[] = {
-    {"horizontal_mean", "mean distance to surfaces beside the object", "m", "mean over all waypoints of Clearance::horizontal, capped"},
-    {"vertical_mean", "mean gap to the surface below", "m", "mean over all waypoints of Clearance::vertical, capped"},
+    {"horizontal_mean", "mean distance to surfaces beside the object", "m", "mean over all time samples of Clearance::horizontal, capped"},
+    {"vertical_mean", "mean gap to the surface below", "m", "mean over all time samples of Clearance::vertical, capped"},
 };
 constexpr const char* kOoNames[] = {"dx", "dy", "dz", "below"};
 

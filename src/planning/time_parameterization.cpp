@@ -65,52 +65,69 @@ struct Spline {
 };
 
 /// The largest x = sdot^2 at grid point i such that some u keeps the acceleration limits at i
-/// and x + 2 delta u lies in [0, next]: a two-variable linear program, solved at the vertices
-/// of its feasible polygon (every pair of constraint lines).
+/// and x + 2 delta u lies in [0, next]: a two-variable linear program over rows a x + b u <= c.
 /// The interval's u also holds at its far end, where x = x_i + 2 delta u (`e1`, `e2`: the path
 /// derivatives there): TOPP-RA's first-order interpolation of the constraints, which keeps the
 /// limits between grid points far better than imposing them at the near end alone.
+/// Rows with b = 0 bound x; the others bound u from above (b > 0) or below (b < 0) by lines in
+/// x, so the u left at x is an interval of width h(x) = (lowest upper line) - (highest lower
+/// line), a concave function. The answer is the largest x within the x bounds where h(x) >= 0:
+/// from the upper bound, each step goes to where the two lines active at x cross (Newton's step
+/// on the piecewise linear h, which from the right never passes the answer), a few steps at
+/// most, each linear in the rows.
 double controllable_max(const Eigen::VectorXd& d1, const Eigen::VectorXd& d2, const Eigen::VectorXd& e1,
                         const Eigen::VectorXd& e2, const Eigen::VectorXd& acceleration, double velocity_max, double delta,
                         double next) {
-  // Constraints a x + b u <= c.
   struct Row {
     double a, b, c;
   };
-  std::vector<Row> rows = {{-1.0, 0.0, 0.0}, {1.0, 0.0, velocity_max}, {1.0, 2.0 * delta, next}, {-1.0, -2.0 * delta, 0.0}};
-  for (Eigen::Index j = 0; j < d1.size(); ++j) {
-    rows.push_back({d2[j], d1[j], acceleration[j]});
-    rows.push_back({-d2[j], -d1[j], acceleration[j]});
-    const double far_u = e1[j] + 2.0 * delta * e2[j];
-    rows.push_back({e2[j], far_u, acceleration[j]});
-    rows.push_back({-e2[j], -far_u, acceleration[j]});
-  }
-  double best = 0.0;
-  const double scale = std::max({1.0, velocity_max, next});
-  for (std::size_t p = 0; p < rows.size(); ++p)
-    for (std::size_t r = p + 1; r < rows.size(); ++r) {
-      const double det = rows[p].a * rows[r].b - rows[p].b * rows[r].a;
-      if (std::abs(det) < 1e-14) continue;
-      const double x = (rows[p].c * rows[r].b - rows[p].b * rows[r].c) / det;
-      const double u = (rows[p].a * rows[r].c - rows[p].c * rows[r].a) / det;
-      if (!(x > best)) continue;
-      bool feasible = true;
-      for (const Row& row : rows)
-        if (row.a * x + row.b * u > row.c + 1e-9 * (scale + std::abs(row.c))) {
-          feasible = false;
-          break;
-        }
-      if (feasible) best = x;
+  auto for_each_row = [&](auto&& f) {
+    f(Row{1.0, 2.0 * delta, next});   // x + 2 delta u <= next
+    f(Row{-1.0, -2.0 * delta, 0.0});  // x + 2 delta u >= 0
+    for (Eigen::Index j = 0; j < d1.size(); ++j) {
+      const double far_u = e1[j] + 2.0 * delta * e2[j];
+      f(Row{d2[j], d1[j], acceleration[j]});
+      f(Row{-d2[j], -d1[j], acceleration[j]});
+      f(Row{e2[j], far_u, acceleration[j]});
+      f(Row{-e2[j], -far_u, acceleration[j]});
     }
-  return std::min(best, velocity_max);
+  };
+  double x_lo = 0.0, x_hi = velocity_max;
+  for_each_row([&](const Row& r) {
+    if (r.b != 0.0) return;
+    if (r.a > 0.0) x_hi = std::min(x_hi, r.c / r.a);
+    if (r.a < 0.0) x_lo = std::max(x_lo, r.c / r.a);
+    if (r.a == 0.0 && r.c < 0.0) x_hi = -1.0;  // 0 <= c fails: nothing is feasible
+  });
+  if (!(x_hi >= x_lo)) return 0.0;
+  double x = x_hi;
+  for (int step = 0; step < 200; ++step) {
+    Row upper{0, 0, 0}, lower{0, 0, 0};
+    double u_max = std::numeric_limits<double>::infinity(), u_min = -std::numeric_limits<double>::infinity();
+    for_each_row([&](const Row& r) {
+      if (r.b == 0.0) return;
+      const double u = (r.c - r.a * x) / r.b;
+      if (r.b > 0.0 && u < u_max) u_max = u, upper = r;
+      if (r.b < 0.0 && u > u_min) u_min = u, lower = r;
+    });
+    if (u_max - u_min >= -1e-12 * (1.0 + std::abs(u_max) + std::abs(u_min))) return std::min(x, velocity_max);
+    // Where the two active lines cross; to the right of x (or parallel) nothing is feasible.
+    const double det = upper.a * lower.b - upper.b * lower.a;
+    if (det == 0.0) return 0.0;
+    const double crossing = (upper.c * lower.b - upper.b * lower.c) / det;
+    if (!(crossing < x) || crossing < x_lo) return 0.0;
+    x = crossing;
+  }
+  return 0.0;
 }
 
-/// Samples of the timed path every `period` seconds of the scaled time (t' = scale t).
-std::vector<TimedSample> sample_path(const Spline& spline, const std::vector<double>& grid, const std::vector<double>& x,
-                                     const std::vector<double>& times, double period, double scale) {
-  std::vector<TimedSample> out;
+/// Samples of the timed path every `period` seconds of the scaled time (t' = scale t), written
+/// into `out` (its vectors reused from an earlier call: this runs once per slowdown).
+void sample_path(const Spline& spline, const std::vector<double>& grid, const std::vector<double>& x,
+                 const std::vector<double>& times, double period, double scale, std::vector<TimedSample>& out) {
   const double duration = times.back() * scale;
   const auto count = static_cast<std::size_t>(std::ceil(duration / period - 1e-9));
+  out.resize(count + 1);
   Eigen::VectorXd q, d1, d2;
   std::size_t i = 0;
   for (std::size_t k = 0; k <= count; ++k) {
@@ -124,11 +141,15 @@ std::vector<TimedSample> sample_path(const Spline& spline, const std::vector<dou
     const double s = std::min(grid[i] + sdot0 * tau + 0.5 * u * tau * tau, grid[i + 1]);
     const double sdot = std::max(0.0, sdot0 + u * tau);
     spline.evaluate(s, q, d1, d2);
-    out.push_back({t_scaled, q, d1 * (sdot / scale), (d1 * u + d2 * (sdot * sdot)) / (scale * scale), s});
+    TimedSample& sample = out[k];
+    sample.t = t_scaled;
+    sample.position = q;
+    sample.velocity = d1 * (sdot / scale);
+    sample.acceleration = (d1 * u + d2 * (sdot * sdot)) / (scale * scale);
+    sample.path = s;
   }
   out.front().velocity.setZero();
   out.back().velocity.setZero();
-  return out;
 }
 
 }  // namespace
@@ -251,7 +272,7 @@ TimedTrajectory time_parameterize(const std::vector<Eigen::VectorXd>& waypoints,
   // hold at the grid points; between them the path's curvature changes).
   double scale = 1.0;
   for (int attempt = 0; attempt < 8; ++attempt) {
-    out.samples = sample_path(spline, grid, x, times, options.sample_period, scale);
+    sample_path(spline, grid, x, times, options.sample_period, scale, out.samples);
     out.duration = out.samples.back().t;
     out.time_scale = scale;
     const LimitCheck check = check_limits(out, limits);
@@ -294,18 +315,25 @@ TimedTrajectory time_parameterize(const Trajectory& trajectory, const RobotModel
     merged.push_back(path.size() - 1);
   }
   if (path.empty()) throw InputError("", "waypoints", "a path needs at least one configuration");
+  std::vector<Pose> frames;  // reused: forward kinematics of every sample, twice
+  Eigen::VectorXd on_line(static_cast<Eigen::Index>(robot.dof()));
+  auto tool_position = [&](const Eigen::VectorXd& q) {
+    robot.forward_kinematics(q, frames);
+    return Eigen::Vector3d(frames.back().translation());
+  };
   auto deviation = [&](const TimedTrajectory& timed) {
     double worst = 0.0;
     for (const TimedSample& sample : timed.samples) {
       const auto it = std::upper_bound(length.begin(), length.end(), sample.path);
       const std::size_t k = std::min<std::size_t>(it == length.begin() ? 0 : static_cast<std::size_t>(it - length.begin()) - 1,
                                                   path.size() > 1 ? path.size() - 2 : 0);
-      Eigen::VectorXd on_line = path[k];
+      on_line = path[k];
       if (path.size() > 1) {
         const double f = std::clamp((sample.path - length[k]) / (length[k + 1] - length[k]), 0.0, 1.0);
         on_line = path[k] + f * (path[k + 1] - path[k]);
       }
-      worst = std::max(worst, (robot.tool_pose(sample.position).translation() - robot.tool_pose(on_line).translation()).norm());
+      const Eigen::Vector3d timed_tool = tool_position(sample.position);
+      worst = std::max(worst, (timed_tool - tool_position(on_line)).norm());
     }
     return worst;
   };
@@ -345,29 +373,40 @@ void time_trajectory(Trajectory& trajectory, const RobotModel& robot, const Time
 }
 
 LimitCheck check_limits(const TimedTrajectory& timed, const JointLimits& limits) {
+  // Joint by joint, without temporaries: it runs on every sample of every timing.
   LimitCheck check;
   const auto& s = timed.samples;
+  const Eigen::Index dof = limits.velocity.size();
   for (const TimedSample& sample : s) {
-    check.reported_velocity_ratio =
-        std::max(check.reported_velocity_ratio, (sample.velocity.cwiseAbs().array() / limits.velocity.array()).maxCoeff());
-    check.reported_acceleration_ratio = std::max(
-        check.reported_acceleration_ratio, (sample.acceleration.cwiseAbs().array() / limits.acceleration.array()).maxCoeff());
-    check.joint_speed_ratio = std::max(check.joint_speed_ratio, sample.velocity.norm() / limits.joint_speed);
+    double speed2 = 0.0;
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      check.reported_velocity_ratio = std::max(check.reported_velocity_ratio, std::abs(sample.velocity[j]) / limits.velocity[j]);
+      check.reported_acceleration_ratio =
+          std::max(check.reported_acceleration_ratio, std::abs(sample.acceleration[j]) / limits.acceleration[j]);
+      speed2 += sample.velocity[j] * sample.velocity[j];
+    }
+    check.joint_speed_ratio = std::max(check.joint_speed_ratio, std::sqrt(speed2) / limits.joint_speed);
   }
   if (s.size() < 3) return check;
   for (std::size_t k = 0; k + 1 < s.size(); ++k) {
     const double dt = s[k + 1].t - s[k].t;
     if (dt <= 0.0) continue;
-    const Eigen::VectorXd v = (s[k + 1].position - s[k].position) / dt;
-    check.velocity_ratio = std::max(check.velocity_ratio, (v.cwiseAbs().array() / limits.velocity.array()).maxCoeff());
-    check.joint_speed_ratio = std::max(check.joint_speed_ratio, v.norm() / limits.joint_speed);
+    double speed2 = 0.0;
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      const double v = (s[k + 1].position[j] - s[k].position[j]) / dt;
+      check.velocity_ratio = std::max(check.velocity_ratio, std::abs(v) / limits.velocity[j]);
+      speed2 += v * v;
+    }
+    check.joint_speed_ratio = std::max(check.joint_speed_ratio, std::sqrt(speed2) / limits.joint_speed);
   }
   for (std::size_t k = 1; k + 1 < s.size(); ++k) {
     const double h0 = s[k].t - s[k - 1].t, h1 = s[k + 1].t - s[k].t;
     if (h0 <= 0.0 || h1 <= 0.0) continue;
-    const Eigen::VectorXd a =
-        2.0 * ((s[k + 1].position - s[k].position) / h1 - (s[k].position - s[k - 1].position) / h0) / (h0 + h1);
-    check.acceleration_ratio = std::max(check.acceleration_ratio, (a.cwiseAbs().array() / limits.acceleration.array()).maxCoeff());
+    for (Eigen::Index j = 0; j < dof; ++j) {
+      const double a = 2.0 * ((s[k + 1].position[j] - s[k].position[j]) / h1 - (s[k].position[j] - s[k - 1].position[j]) / h0) /
+                       (h0 + h1);
+      check.acceleration_ratio = std::max(check.acceleration_ratio, std::abs(a) / limits.acceleration[j]);
+    }
   }
   return check;
 }
