@@ -29,6 +29,19 @@ TimeParameterizationOptions fine() {
   return o;
 }
 
+/// The default scene's world and `count` candidates sampled from its start with `seed`.
+struct DefaultTask {
+  Scene scene = default_scene();
+  RobotModel robot = RobotModel::load(scene.robot, scene.source);
+  CollisionWorld world{scene, robot};
+  std::vector<Trajectory> sample(std::size_t count, std::uint64_t seed) const {
+    SamplerOptions options;
+    options.count = count;
+    options.seed = seed;
+    return sample_trajectories(world, start_configuration(scene, robot), options).trajectories;
+  }
+};
+
 TEST(TimeParameterization, StraightLineIsTheBangBangProfile) {
   JointLimits limits{Eigen::VectorXd::Constant(1, 0.5), Eigen::VectorXd::Constant(1, 2.0)};
   for (const double d : {2.0, 0.05}) {  // trapezoidal, then triangular
@@ -84,14 +97,11 @@ TEST(TimeParameterization, ContinuousJointsAreUnwrappedAndBadInputIsNamed) {
 }
 
 TEST(TimeParameterization, SampledCandidatesRunWithinTheLimits) {
-  const Scene scene = default_scene();
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
-  const CollisionWorld world(scene, robot);
-  SamplerOptions options;
-  options.count = 4;
-  options.seed = 5;
-  const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
-  ASSERT_EQ(report.trajectories.size(), 4u);
+  const DefaultTask task;
+  const RobotModel& robot = task.robot;
+  const CollisionWorld& world = task.world;
+  const std::vector<Trajectory> sampled = task.sample(4, 5);
+  ASSERT_EQ(sampled.size(), 4u);
   TimeParameterizationOptions timing;
   const JointLimits limits = joint_limits(robot, timing);
   // The URDF's velocity limits are used.
@@ -100,7 +110,7 @@ TEST(TimeParameterization, SampledCandidatesRunWithinTheLimits) {
       EXPECT_DOUBLE_EQ(limits.velocity[static_cast<Eigen::Index>(j)], robot.joints()[j].velocity);
     }
   CollisionWorkspace workspace = world.make_workspace();
-  for (const Trajectory& t : report.trajectories) {
+  for (const Trajectory& t : sampled) {
     const TimedTrajectory timed = time_parameterize(t, robot, timing);
     ASSERT_GE(timed.samples.size(), 3u);
     // Rest to rest, from the first waypoint to the last.
@@ -156,13 +166,10 @@ TEST(RosFormats, JointTrajectoryMessage) {
 }
 
 TEST(RosFormats, CandidatesPlannedElsewhereReadAsTrajectories) {
-  const Scene scene = default_scene();
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
-  const CollisionWorld world(scene, robot);
-  SamplerOptions options;
-  options.count = 1;
-  options.seed = 2;
-  const Trajectory planned = sample_trajectories(world, start_configuration(scene, robot), options).trajectories.front();
+  const DefaultTask task;
+  const RobotModel& robot = task.robot;
+  const CollisionWorld& world = task.world;
+  const Trajectory planned = task.sample(1, 2).front();
   const TimedTrajectory timed = time_parameterize(planned, robot);
   nlohmann::json message = joint_trajectory_to_json(robot.joint_names(), timed);
   const std::vector<Trajectory> read = trajectories_from_json(JsonField(message, "msg.json"), world);
@@ -246,13 +253,14 @@ TEST(TimeParameterization, EachJointKeepsItsOwnAccelerationLimit) {
   options.count = 2;
   options.seed = 3;
   const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
-  ASSERT_EQ(report.trajectories.size(), 2u) << report.message;
+  const std::vector<Trajectory>& sampled = report.trajectories;
+  ASSERT_EQ(sampled.size(), 2u) << report.message;
   const TimeParameterizationOptions timing;
   const JointLimits limits = joint_limits(robot, timing);
   EXPECT_DOUBLE_EQ(limits.acceleration[1], 7.5);
   EXPECT_DOUBLE_EQ(limits.acceleration[6], 20.0);
   double above_default = 0.0;  // the largest acceleration beyond the uniform 1.5 rad/s^2 of robots without limits
-  for (const Trajectory& t : report.trajectories) {
+  for (const Trajectory& t : sampled) {
     const TimedTrajectory timed = time_parameterize(t, robot, timing);
     const auto& s = timed.samples;
     for (std::size_t k = 1; k + 1 < s.size(); ++k) {
@@ -311,16 +319,13 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> sampled_state(const TimedTrajectory&
 }
 
 TEST(TimeParameterization, CandidatesCarryTheirTiming) {
-  const Scene scene = default_scene();
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
-  const CollisionWorld world(scene, robot);
-  SamplerOptions options;
-  options.count = 3;
-  options.seed = 7;
-  const SampleReport report = sample_trajectories(world, start_configuration(scene, robot), options);
-  ASSERT_EQ(report.trajectories.size(), 3u);
+  const DefaultTask task;
+  const RobotModel& robot = task.robot;
+  const std::vector<Trajectory> sampled = task.sample(3, 7);
+  ASSERT_EQ(sampled.size(), 3u);
+  const SamplerOptions options;  // the timing the candidates were sampled with
   const JointLimits limits = joint_limits(robot, options.timing);
-  for (const Trajectory& t : report.trajectories) {
+  for (const Trajectory& t : sampled) {
     SCOPED_TRACE(t.id);
     const TimedTrajectory timed = time_parameterize(t, robot, options.timing);
     EXPECT_DOUBLE_EQ(t.duration, timed.duration);
@@ -349,29 +354,26 @@ TEST(TimeParameterization, CandidatesCarryTheirTiming) {
   }
   // A trajectory set keeps them: written and read back, the same times, velocities and
   // accelerations.
-  const nlohmann::json set = trajectory_set_to_json(scene.name, robot, report.trajectories, nlohmann::json::object());
-  const std::vector<Trajectory> read = trajectories_from_json(JsonField(set, "set.json"), world);
+  const nlohmann::json set = trajectory_set_to_json(task.scene.name, robot, sampled, nlohmann::json::object());
+  const std::vector<Trajectory> read = trajectories_from_json(JsonField(set, "set.json"), task.world);
   ASSERT_EQ(read.size(), 3u);
   for (std::size_t k = 0; k < read.size(); ++k)
     for (std::size_t i = 0; i < read[k].waypoints.size(); ++i) {
-      EXPECT_EQ(read[k].waypoints[i].t, report.trajectories[k].waypoints[i].t);
-      EXPECT_EQ(read[k].waypoints[i].qd, report.trajectories[k].waypoints[i].qd);
-      EXPECT_EQ(read[k].waypoints[i].qdd, report.trajectories[k].waypoints[i].qdd);
+      EXPECT_EQ(read[k].waypoints[i].t, sampled[k].waypoints[i].t);
+      EXPECT_EQ(read[k].waypoints[i].qd, sampled[k].waypoints[i].qd);
+      EXPECT_EQ(read[k].waypoints[i].qdd, sampled[k].waypoints[i].qdd);
     }
   nlohmann::json half = set;
   half["trajectories"][0]["waypoints"][4].erase("qdd");
-  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(half, "set.json"), world),
+  COACTIVE_EXPECT_INPUT_ERROR(trajectories_from_json(JsonField(half, "set.json"), task.world),
                               "set\\.json: trajectories\\[0\\]\\.waypoints\\[4\\]\\.qdd: ");
 }
 
 TEST(RosFormats, AMessageWithoutVelocitiesIsTimedHere) {
-  const Scene scene = default_scene();
-  const RobotModel robot = RobotModel::load(scene.robot, scene.source);
-  const CollisionWorld world(scene, robot);
-  SamplerOptions options;
-  options.count = 1;
-  options.seed = 2;
-  const Trajectory planned = sample_trajectories(world, start_configuration(scene, robot), options).trajectories.front();
+  const DefaultTask task;
+  const RobotModel& robot = task.robot;
+  const CollisionWorld& world = task.world;
+  const Trajectory planned = task.sample(1, 2).front();
   // Positions every waypoint, one second apart, no velocities: a path with times, not a motion.
   nlohmann::json message = {{"joint_names", robot.joint_names()}, {"points", nlohmann::json::array()}};
   for (std::size_t i = 0; i < planned.waypoints.size(); ++i) {
