@@ -157,13 +157,15 @@ int run_rank(const RankCommandOptions& options, const CommonOptions& common) {
   scene_options.scene_file = options.scene_file;
   const LoadedTask task(load_scene(scene_options), common);
   const nlohmann::json set = read_json_file(options.trajectories_file);
-  const std::vector<Trajectory> trajectories = trajectories_from_json(JsonField(set, options.trajectories_file), task.world);
+  // Candidates read without velocities are timed with rank's own timing options.
+  check_timing_options(task.robot, options.timing);
+  const std::vector<Trajectory> trajectories =
+      trajectories_from_json(JsonField(set, options.trajectories_file), task.world, options.timing);
   if (trajectories.empty()) throw InputError(options.trajectories_file, "trajectories", "the candidate set is empty");
   for (std::size_t i = 0; i < trajectories.size(); ++i)
     if (trajectories[i].waypoints.size() < 3)
       throw InputError(options.trajectories_file, "trajectories[" + std::to_string(i) + "].waypoints",
                        "ranking needs at least 3 waypoints");
-  if (options.format != "ranking") check_timing_options(task.robot, options.timing);
   std::string used;
   const Eigen::VectorXd scores = rank_scores(task.scene, task.world, trajectories, options.model_file, options.learner, used);
   const auto order = rank_by_score(scores, options.seed);

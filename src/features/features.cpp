@@ -237,9 +237,10 @@ WaypointSignals time_uniform(const WaypointSignals& at, const Trajectory& trajec
     const double f_time = static_cast<double>(k) / static_cast<double>(count - 1);
     const double time = k + 1 == count ? times.back() : times.front() + (times.back() - times.front()) * f_time;
     while (i + 2 < n && times[i + 1] <= time) ++i;
-    const double span = times[i + 1] - times[i];
+    const std::size_t j = std::min(i + 1, n - 1);  // a single waypoint: itself throughout
+    const double span = times[j] - times[i];
     const double f = span > 0.0 ? std::clamp((time - times[i]) / span, 0.0, 1.0) : 1.0;
-    auto mix = [&](const auto& v) { return (1.0 - f) * v[i] + f * v[i + 1]; };
+    auto mix = [&](const auto& v) { return (1.0 - f) * v[i] + f * v[j]; };
     out.x[k] = mix(at.x);
     out.y[k] = mix(at.y);
     out.z[k] = mix(at.z);

@@ -57,7 +57,7 @@ WaypointGeometry waypoint_geometry(const CollisionWorld& world, const Pose& obje
                                    CollisionWorkspace& workspace);
 
 /// phi(x, y) of one trajectory in its scene. The trajectory's waypoints carry the frames.
-/// @pre the trajectory has at least 2 waypoints, non-decreasing time stamps, and
+/// @pre the trajectory has at least 1 waypoint, non-decreasing time stamps, and
 ///      options.time_samples >= 3
 Eigen::VectorXd trajectory_features(const CollisionWorld& world, const Trajectory& trajectory,
                                     const FeatureOptions& options, CollisionWorkspace& workspace);
