@@ -165,10 +165,14 @@ Trajectory joint_trajectory_message(const JsonField& message, const CollisionWor
   trajectory.method = "joint-trajectory";
   std::vector<Pose> frames;
   // Timed by the planner when every point has velocities and accelerations (MoveIt's do);
-  // otherwise timed here (time_trajectory).
+  // otherwise (absent, or the empty lists of a message that leaves them unset) timed here
+  // (time_trajectory).
   bool timed = true;
+  auto given = [](const JsonField& point, const char* key) {
+    return point.has(key) && point.value().at(key).is_array() && !point.value().at(key).empty();
+  };
   for (std::size_t k = 0; k < points.array_size(); ++k)
-    timed = timed && points.at(k).has("velocities") && points.at(k).has("accelerations");
+    timed = timed && given(points.at(k), "velocities") && given(points.at(k), "accelerations");
   auto chain_order = [&](const JsonField& field, const char* what) {
     const std::vector<double> values = field.as_number_array();
     if (values.size() != names.size()) field.fail("expected " + std::to_string(names.size()) + " " + what);

@@ -381,13 +381,18 @@ TEST(RosFormats, AMessageWithoutVelocitiesIsTimedHere) {
     message["points"].push_back({{"positions", std::vector<double>(q.data(), q.data() + q.size())},
                                  {"time_from_start", {{"sec", i}, {"nanosec", 0}}}});
   }
-  const Trajectory read = trajectories_from_json(JsonField(message, "msg.json"), world).front();
-  // Timed as the sampler times its own: the same path, so the same times and velocities.
-  ASSERT_EQ(read.waypoints.size(), planned.waypoints.size());
-  EXPECT_NEAR(read.duration, planned.duration, 1e-9);
-  for (std::size_t i = 0; i < read.waypoints.size(); ++i) {
-    EXPECT_NEAR(read.waypoints[i].t, planned.waypoints[i].t, 1e-9) << i;
-    EXPECT_LT((read.waypoints[i].qd - planned.waypoints[i].qd).norm(), 1e-9) << i;
+  // Timed as the sampler times its own: the same path, so the same times and velocities; the
+  // same with the empty lists a message leaves unset fields as.
+  nlohmann::json unset = message;
+  for (auto& p : unset["points"]) p["velocities"] = p["accelerations"] = nlohmann::json::array();
+  for (const nlohmann::json& m : {message, unset}) {
+    const Trajectory read = trajectories_from_json(JsonField(m, "msg.json"), world).front();
+    ASSERT_EQ(read.waypoints.size(), planned.waypoints.size());
+    EXPECT_NEAR(read.duration, planned.duration, 1e-9);
+    for (std::size_t i = 0; i < read.waypoints.size(); ++i) {
+      EXPECT_NEAR(read.waypoints[i].t, planned.waypoints[i].t, 1e-9) << i;
+      EXPECT_LT((read.waypoints[i].qd - planned.waypoints[i].qd).norm(), 1e-9) << i;
+    }
   }
   // With velocities and accelerations at every point the message's own timing is kept.
   for (auto& p : message["points"]) {
