@@ -249,11 +249,10 @@ WaypointSignals time_uniform(const WaypointSignals& at, const Trajectory& trajec
     out.horizontal[k] = mix(at.horizontal);
     out.table[k] = mix(at.table);
     out.goal[k] = (Eigen::Vector3d(out.x[k], out.y[k], out.z[k]) - goal).norm();
-    const Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-    out.wrist[k] = cylindrical(mix(at.wrist), origin, axes);
-    out.elbow[k] = cylindrical(mix(at.elbow), origin, axes);
-    out.tool[k] = cylindrical(mix(at.tool), origin, axes);
+    // The points are already relative to the shoulder, in the arm base's axes.
+    out.wrist[k] = cylindrical(mix(at.wrist), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+    out.elbow[k] = cylindrical(mix(at.elbow), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
+    out.tool[k] = cylindrical(mix(at.tool), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
   }
   return out;
 }
